@@ -1,0 +1,43 @@
+//! The background grid and the shape functions of the four MPM variants.
+//!
+//! A [`Grid`] is a uniform Cartesian grid in `D` dimensions. A [`ShapeFunction`]
+//! gives, for a material point and its particle domain, the weight `S_ip` and
+//! the weight gradient `G_ip` at every grid node `i` of the point's support:
+//!
+//! * original MPM: linear hats `N_i` at the point;
+//! * uGIMP and cpGIMP: the hat averaged over the particle domain (an
+//!   axis-aligned box; in 1D `S_ip = (h / 2l) [Phi((x_p + l - x_i)/h) - Phi((x_p - l - x_i)/h)]`,
+//!   `G_ip = [N_i(x_p + l) - N_i(x_p - l)] / 2l`, any `l`, also `l > h`);
+//! * CPDI: the hats at the corners of the particle domain (a parallelepiped),
+//!   `S_ip = mean_c N_i(x_c)`, `G_ip = R^-T g` with `g_k = 2^-D sum_c s_k N_i(x_c)`,
+//!   where `x_c = x_p + R s`, `s in {-1, 1}^D` and `R` holds the half-axis vectors.
+//!
+//! Supports of many points are stored back to back in [`Supports`] (compressed
+//! rows), computed once per step and reused by the scatter and the gather.
+//!
+//! **Depends on:** `granmpm-math`, `serde`, `thiserror`. Never on the
+//! constitutive, connectivity, solver or I/O crates.
+//!
+//! ```
+//! use granmpm_grid::{Grid, ShapeFunction, Supports};
+//! use granmpm_math::{Tensor, Vector};
+//! let grid = Grid::<1>::new(Vector::new([-0.2]), 0.01, [40]).unwrap();
+//! let mut supports = Supports::new();
+//! // A uGIMP point of length 1 cm (half-length 0.005) centred at 0.0295.
+//! let half_axes = Tensor::new([[0.005]]);
+//! ShapeFunction::Ugimp
+//!     .push_support(&grid, &Vector::new([0.0295]), &half_axes, &mut supports)
+//!     .unwrap();
+//! let total: f64 = supports.point(0).iter().map(|e| e.weight).sum();
+//! assert!((total - 1.0).abs() < 1e-14);
+//! ```
+
+mod error;
+mod grid;
+mod shape;
+mod supports;
+
+pub use error::{GridError, SupportError};
+pub use grid::Grid;
+pub use shape::{hat, hat_antiderivative, ShapeFunction};
+pub use supports::{NodeWeight, Supports};

@@ -1,0 +1,299 @@
+//! Shape functions of original MPM, uGIMP, cpGIMP and CPDI.
+
+use crate::{Grid, NodeWeight, SupportError, Supports};
+use granmpm_math::{Tensor, Vector};
+use serde::{Deserialize, Serialize};
+
+/// The linear hat `N(xi) = max(0, 1 - |xi|)` in units of the grid spacing.
+#[inline]
+pub fn hat(xi: f64) -> f64 {
+    (1.0 - xi.abs()).max(0.0)
+}
+
+/// The antiderivative `Phi(xi) = int_{-inf}^{xi} N`: 0 below -1,
+/// `(1 + xi)^2 / 2` on [-1, 0], `1 - (1 - xi)^2 / 2` on [0, 1], 1 above.
+#[inline]
+pub fn hat_antiderivative(xi: f64) -> f64 {
+    if xi <= -1.0 {
+        0.0
+    } else if xi <= 0.0 {
+        0.5 * (1.0 + xi) * (1.0 + xi)
+    } else if xi < 1.0 {
+        1.0 - 0.5 * (1.0 - xi) * (1.0 - xi)
+    } else {
+        1.0
+    }
+}
+
+/// How the weights `S_ip` and gradients `G_ip` of a material point are made.
+///
+/// The particle domain is given as a tensor `R` whose columns are its
+/// half-axis vectors (the domain is `x_p + R s`, `s in [-1, 1]^D`). Original
+/// MPM ignores it; uGIMP and cpGIMP use its diagonal as the half-lengths of an
+/// axis-aligned box; CPDI uses it whole. uGIMP and cpGIMP differ only in how
+/// the solver evolves the domain (fixed, or following the deformation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShapeFunction {
+    /// Original MPM (Sulsky et al. 1994): linear hats at the point.
+    Mpm,
+    /// uGIMP (Bardenhagen & Kober 2004): hat averaged over a domain fixed at its initial size.
+    Ugimp,
+    /// cpGIMP: hat averaged over a domain that follows the deformation.
+    Cpgimp,
+    /// CPDI (Sadeghirad et al. 2011): hats at the corners of the particle domain.
+    Cpdi,
+}
+
+impl ShapeFunction {
+    /// All four variants, in the paper's order.
+    pub const ALL: [ShapeFunction; 4] = [Self::Mpm, Self::Ugimp, Self::Cpgimp, Self::Cpdi];
+
+    /// A short lower-case name (`mpm`, `ugimp`, `cpgimp`, `cpdi`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Mpm => "mpm",
+            Self::Ugimp => "ugimp",
+            Self::Cpgimp => "cpgimp",
+            Self::Cpdi => "cpdi",
+        }
+    }
+
+    /// Whether the particle domain follows the deformation (cpGIMP, CPDI).
+    pub fn domain_follows_deformation(self) -> bool {
+        matches!(self, Self::Cpgimp | Self::Cpdi)
+    }
+
+    /// Append to `out` the support of the point at `position` with particle
+    /// domain `half_axes`: every grid node with a non-zero weight or gradient,
+    /// each once.
+    ///
+    /// On error nothing is appended.
+    pub fn push_support<const D: usize>(
+        self,
+        grid: &Grid<D>,
+        position: &Vector<D>,
+        half_axes: &Tensor<D>,
+        out: &mut Supports<D>,
+    ) -> Result<(), SupportError> {
+        if !position.is_finite() || !half_axes.is_finite() {
+            return Err(SupportError::NotFinite);
+        }
+        let r = match self {
+            Self::Mpm => push_tensor_product(grid, position, None, out),
+            Self::Ugimp | Self::Cpgimp => {
+                push_tensor_product(grid, position, Some(half_axes.diagonal()), out)
+            }
+            Self::Cpdi => push_cpdi(grid, position, half_axes, out),
+        };
+        match r {
+            Ok(()) => {
+                out.finish_point();
+                Ok(())
+            }
+            Err(e) => {
+                out.abandon_point();
+                Err(e)
+            }
+        }
+    }
+}
+
+/// The 1D weights along one axis: node indices `first..first + len` with
+/// weight and derivative (per unit length), written into `scratch`.
+#[inline]
+fn axis_weights(
+    x: f64,
+    origin: f64,
+    h: f64,
+    inv_h: f64,
+    half_length: Option<f64>,
+    scratch: &mut Vec<(i64, f64, f64)>,
+) {
+    let xi = (x - origin) * inv_h;
+    match half_length {
+        None => {
+            let e = xi.floor();
+            let f = xi - e;
+            let e = e as i64;
+            scratch.push((e, 1.0 - f, -inv_h));
+            scratch.push((e + 1, f, inv_h));
+        }
+        Some(l) => {
+            let lh = l * inv_h;
+            let first = (xi - lh - 1.0).floor() as i64;
+            let last = (xi + lh + 1.0).ceil() as i64;
+            let inv_2l = 0.5 / l;
+            for k in first..=last {
+                let xk = origin + h * k as f64;
+                let a = (x - l - xk) * inv_h;
+                let b = (x + l - xk) * inv_h;
+                let s = (h * inv_2l) * (hat_antiderivative(b) - hat_antiderivative(a));
+                let g = (hat(b) - hat(a)) * inv_2l;
+                if s != 0.0 || g != 0.0 {
+                    scratch.push((k, s, g));
+                }
+            }
+        }
+    }
+}
+
+fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usize, SupportError> {
+    let last = grid.cells()[axis];
+    if k < 0 || k as u64 > last as u64 {
+        Err(SupportError::OutsideGrid { axis, node_index: k, last_node: last })
+    } else {
+        Ok(k as usize)
+    }
+}
+
+/// Original MPM and GIMP: products of 1D weights.
+fn push_tensor_product<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    half_lengths: Option<Vector<D>>,
+    out: &mut Supports<D>,
+) -> Result<(), SupportError> {
+    let h = grid.spacing();
+    let inv_h = grid.inv_spacing();
+    let origin = grid.origin();
+    let mut start = [0usize; D];
+    let mut len = [0usize; D];
+    let mut scratch = std::mem::take(&mut out.scratch);
+    scratch.clear();
+    let mut result = Ok(());
+    for axis in 0..D {
+        start[axis] = scratch.len();
+        let l = half_lengths.map(|l| l[axis]);
+        if let Some(l) = l {
+            if l <= 0.0 {
+                out.scratch = scratch;
+                return Err(SupportError::DegenerateDomain(l));
+            }
+        }
+        axis_weights(position[axis], origin[axis], h, inv_h, l, &mut scratch);
+        // Original MPM: a point exactly on the last node of an axis belongs to the last cell.
+        if l.is_none() {
+            let n = grid.cells()[axis] as i64;
+            let s = start[axis];
+            if scratch[s].0 == n && scratch[s].1 == 1.0 {
+                scratch[s] = (n - 1, 0.0, -inv_h);
+                scratch[s + 1] = (n, 1.0, inv_h);
+            }
+        }
+        len[axis] = scratch.len() - start[axis];
+        for j in start[axis]..scratch.len() {
+            let (k, s, g) = scratch[j];
+            if s != 0.0 || g != 0.0 {
+                if let Err(e) = check_axis(grid, axis, k) {
+                    result = Err(e);
+                    break;
+                }
+            }
+        }
+        if result.is_err() {
+            break;
+        }
+    }
+    if result.is_ok() {
+        let strides = grid.strides();
+        let mut idx = [0usize; D];
+        'outer: loop {
+            let mut node = 0usize;
+            let mut weight = 1.0;
+            let mut gradient = Vector::splat(1.0);
+            for axis in 0..D {
+                let (k, s, g) = scratch[start[axis] + idx[axis]];
+                node += k as usize * strides[axis];
+                weight *= s;
+                for b in 0..D {
+                    gradient[b] *= if b == axis { g } else { s };
+                }
+            }
+            if weight != 0.0 || gradient.max_abs() != 0.0 {
+                out.push_entry(NodeWeight { node: node as u32, weight, gradient });
+            }
+            // Odometer over the per-axis lists.
+            for axis in 0..D {
+                idx[axis] += 1;
+                if idx[axis] < len[axis] {
+                    continue 'outer;
+                }
+                idx[axis] = 0;
+            }
+            break;
+        }
+    }
+    out.scratch = scratch;
+    result
+}
+
+/// CPDI: weights from the hats at the corners of the parallelepiped domain.
+fn push_cpdi<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    half_axes: &Tensor<D>,
+    out: &mut Supports<D>,
+) -> Result<(), SupportError> {
+    let det = half_axes.determinant();
+    if !(det > 0.0) {
+        return Err(SupportError::DegenerateDomain(det));
+    }
+    let inv_t = half_axes.inverse().map_err(|_| SupportError::DegenerateDomain(det))?.transpose();
+    let corners = 1usize << D;
+    let inv_corners = 1.0 / corners as f64;
+    let inv_h = grid.inv_spacing();
+    let origin = grid.origin();
+    let strides = grid.strides();
+    for c in 0..corners {
+        // s_k = +1 if bit k of c is set, else -1.
+        let s: Vector<D> = Vector::new(std::array::from_fn(|k| if c >> k & 1 == 1 { 1.0 } else { -1.0 }));
+        let corner = *position + half_axes.mul_vector(&s);
+        // The hat weights at the corner: cell e, fractions f.
+        let mut cell = [0i64; D];
+        let mut frac = [0.0; D];
+        for axis in 0..D {
+            let xi = (corner[axis] - origin[axis]) * inv_h;
+            let mut e = xi.floor();
+            let n = grid.cells()[axis] as f64;
+            if xi == n {
+                e = n - 1.0;
+            }
+            cell[axis] = e as i64;
+            frac[axis] = xi - e;
+        }
+        for n in 0..corners {
+            let mut node = 0usize;
+            let mut weight = 1.0;
+            let mut outside = None;
+            for axis in 0..D {
+                let upper = n >> axis & 1 == 1;
+                weight *= if upper { frac[axis] } else { 1.0 - frac[axis] };
+                let k = cell[axis] + upper as i64;
+                match check_axis(grid, axis, k) {
+                    Ok(k) => node += k * strides[axis],
+                    Err(e) => outside = Some(e),
+                }
+            }
+            if weight == 0.0 {
+                continue;
+            }
+            if let Some(e) = outside {
+                return Err(e);
+            }
+            let contribution = s * (weight * inv_corners);
+            let entries = out.open_entries_mut();
+            if let Some(e) = entries.iter_mut().find(|e| e.node as usize == node) {
+                e.weight += weight * inv_corners;
+                e.gradient += contribution;
+            } else {
+                out.push_entry(NodeWeight { node: node as u32, weight: weight * inv_corners, gradient: contribution });
+            }
+        }
+    }
+    // g holds 2^-D sum_c s_k N_i(x_c); the gradient is R^-T g.
+    for e in out.open_entries_mut() {
+        e.gradient = inv_t.mul_vector(&e.gradient);
+    }
+    Ok(())
+}
