@@ -1,0 +1,111 @@
+//! The density switch of Dunatunga & Kamrin.
+
+use crate::{positive, ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase};
+use granmpm_math::Tensor;
+use serde::{Deserialize, Serialize};
+
+/// Gas below a critical density, a solid model above it.
+///
+/// With `rho = m / V` at the end of the step:
+/// * `rho < rho_c`: gas, `sigma = 0`;
+/// * `rho >= rho_c`: solid, `sigma` updated by the solid model. A point that
+///   was gas had zero stress, so a point that turns solid starts from zero.
+///
+/// With `no_tension` (off by default; Dunatunga & Kamrin's own code does it),
+/// a solid whose trial pressure `p = -tr(sigma) / D` is not positive has its
+/// stress set to zero (it stays solid). The paper's solid carries tension
+/// until it disconnects, hence the default.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "DensitySwitchSpec<S>", into = "DensitySwitchSpec<S>")]
+#[serde(bound(serialize = "S: Serialize + Clone", deserialize = "S: Deserialize<'de>"))]
+pub struct DensitySwitch<S = LinearElastic> {
+    critical_density: f64,
+    solid: S,
+    no_tension: bool,
+}
+
+/// The serialised form, checked on the way in.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DensitySwitchSpec<S> {
+    critical_density: f64,
+    solid: S,
+    #[serde(default)]
+    no_tension: bool,
+}
+
+impl<S> TryFrom<DensitySwitchSpec<S>> for DensitySwitch<S> {
+    type Error = ModelError;
+    fn try_from(s: DensitySwitchSpec<S>) -> Result<Self, ModelError> {
+        Ok(Self::new(s.critical_density, s.solid)?.with_no_tension(s.no_tension))
+    }
+}
+
+impl<S> From<DensitySwitch<S>> for DensitySwitchSpec<S> {
+    fn from(m: DensitySwitch<S>) -> Self {
+        Self { critical_density: m.critical_density, solid: m.solid, no_tension: m.no_tension }
+    }
+}
+
+impl<S> DensitySwitch<S> {
+    /// A switch at `critical_density > 0` around the `solid` model, tension allowed.
+    pub fn new(critical_density: f64, solid: S) -> Result<Self, ModelError> {
+        positive("critical_density", critical_density)?;
+        Ok(Self { critical_density, solid, no_tension: false })
+    }
+
+    /// The same switch, with the no-tension cut-off on or off.
+    pub fn with_no_tension(mut self, no_tension: bool) -> Self {
+        self.no_tension = no_tension;
+        self
+    }
+
+    /// Whether the no-tension cut-off is on.
+    pub fn no_tension(&self) -> bool {
+        self.no_tension
+    }
+
+    /// The solid model.
+    pub fn solid(&self) -> &S {
+        &self.solid
+    }
+
+    /// The phase at `density`: gas strictly below `rho_c`.
+    pub fn phase_at(&self, density: f64) -> Phase {
+        if density < self.critical_density {
+            Phase::Gas
+        } else {
+            Phase::Solid
+        }
+    }
+}
+
+impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySwitch<S> {
+    fn initial_state(&self, density: f64) -> MaterialState<D> {
+        MaterialState { stress: Tensor::zeros(), phase: self.phase_at(density) }
+    }
+
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
+        match self.phase_at(k.density) {
+            Phase::Gas => *state = MaterialState { stress: Tensor::zeros(), phase: Phase::Gas },
+            Phase::Solid => {
+                if state.phase == Phase::Gas {
+                    state.stress = Tensor::zeros();
+                }
+                self.solid.update(k, state);
+                state.phase = Phase::Solid;
+                if self.no_tension && -state.stress.trace() / D as f64 <= 0.0 {
+                    state.stress = Tensor::zeros();
+                }
+            }
+        }
+    }
+
+    fn wave_speed(&self, density: f64) -> f64 {
+        self.solid.wave_speed(density)
+    }
+
+    fn critical_density(&self) -> Option<f64> {
+        Some(self.critical_density)
+    }
+}

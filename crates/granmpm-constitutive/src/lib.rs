@@ -1,0 +1,62 @@
+//! Constitutive models for granular material through its solid and gaseous
+//! (disconnected) states.
+//!
+//! A [`ConstitutiveModel`] updates a material point's [`MaterialState`]
+//! (stress and [`Phase`]) from its [`Kinematics`] over one time step. The
+//! models:
+//!
+//! * [`LinearElastic`]: rate form, `sigma <- sigma + E d_eps` in 1D
+//!   (`d_eps = L dt`), isotropic Hooke `sigma <- sigma + lambda tr(d_eps) I + 2 mu d_eps`
+//!   with the Jaumann spin in 2D and 3D;
+//! * [`StressFree`]: `sigma = 0` always (a gas);
+//! * [`DensitySwitch`] (Dunatunga & Kamrin): with `rho = m / V`, gas with zero
+//!   stress when `rho < rho_c`, otherwise the solid model. A point that turns
+//!   from gas to solid starts again from zero stress, since a gas carries none.
+//!
+//! [`MaterialModel`] gathers the built-in models in one serialisable enum.
+//!
+//! **Depends on:** `granmpm-math`, `serde`, `thiserror`; no other granmpm crate
+//! (a downstream crate may use this one alone).
+//!
+//! ```
+//! use granmpm_constitutive::{ConstitutiveModel, DensitySwitch, Kinematics, LinearElastic, Phase};
+//! use granmpm_math::Tensor;
+//! let model = DensitySwitch::new(1400.0, LinearElastic::new(1.0e5, 0.0)?)?;
+//! let mut state = model.initial_state(1500.0);
+//! assert_eq!(state.phase, Phase::Solid);
+//! // Stretch at L = 10 /s for dt = 2e-5 s: d_eps = 2e-4, sigma = E d_eps = 20 Pa.
+//! let kin = Kinematics { velocity_gradient: Tensor::new([[10.0]]),
+//!     deformation_gradient: Tensor::new([[1.0002]]), dt: 2e-5, density: 1500.0 / 1.0002 };
+//! model.update(&kin, &mut state);
+//! assert!((state.stress[(0, 0)] - 20.0).abs() < 1e-9);
+//! // Below the critical density the point is a gas and carries no stress.
+//! let kin = Kinematics { density: 1399.0, ..kin };
+//! model.update(&kin, &mut state);
+//! assert_eq!((state.phase, state.stress[(0, 0)]), (Phase::Gas, 0.0));
+//! # Ok::<(), granmpm_constitutive::ModelError>(())
+//! ```
+
+mod density_switch;
+mod error;
+mod linear_elastic;
+mod material_model;
+mod model;
+mod stress_free;
+
+pub use density_switch::DensitySwitch;
+pub use error::ModelError;
+pub use linear_elastic::LinearElastic;
+pub use material_model::MaterialModel;
+pub use model::{ConstitutiveModel, Kinematics, MaterialState, Phase};
+pub use stress_free::StressFree;
+
+/// Check that a model parameter is finite and strictly positive.
+pub(crate) fn positive(parameter: &'static str, value: f64) -> Result<f64, ModelError> {
+    if !value.is_finite() {
+        Err(ModelError::NotFinite { parameter, value })
+    } else if value <= 0.0 {
+        Err(ModelError::NotPositive { parameter, value })
+    } else {
+        Ok(value)
+    }
+}

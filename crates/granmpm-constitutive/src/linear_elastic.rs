@@ -1,0 +1,110 @@
+//! Linear elasticity in rate form.
+
+use crate::{positive, ConstitutiveModel, Kinematics, MaterialState, ModelError, Phase};
+use granmpm_math::Tensor;
+use serde::{Deserialize, Serialize};
+
+/// Isotropic linear elasticity in rate form.
+///
+/// With `d_eps = sym(L) dt`:
+/// * 1D (uniaxial stress): `sigma <- sigma + E d_eps`, `c = sqrt(E / rho)`;
+/// * 2D (plane strain) and 3D: `sigma <- sigma + (W sigma - sigma W) dt + lambda tr(d_eps) I + 2 mu d_eps`
+///   with `W = skew(L)` (Jaumann), `lambda = E nu / ((1 + nu)(1 - 2 nu))`,
+///   `mu = E / (2 (1 + nu))`, `c = sqrt((lambda + 2 mu) / rho)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LinearElasticSpec", into = "LinearElasticSpec")]
+pub struct LinearElastic {
+    youngs_modulus: f64,
+    poisson_ratio: f64,
+}
+
+/// The serialised form, checked on the way in.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LinearElasticSpec {
+    youngs_modulus: f64,
+    #[serde(default)]
+    poisson_ratio: f64,
+}
+
+impl TryFrom<LinearElasticSpec> for LinearElastic {
+    type Error = ModelError;
+    fn try_from(s: LinearElasticSpec) -> Result<Self, ModelError> {
+        Self::new(s.youngs_modulus, s.poisson_ratio)
+    }
+}
+
+impl From<LinearElastic> for LinearElasticSpec {
+    fn from(m: LinearElastic) -> Self {
+        Self { youngs_modulus: m.youngs_modulus, poisson_ratio: m.poisson_ratio }
+    }
+}
+
+impl LinearElastic {
+    /// A linear elastic model with Young's modulus `E > 0` and Poisson's ratio
+    /// `nu` in (-1, 0.5) (unused in 1D).
+    pub fn new(youngs_modulus: f64, poisson_ratio: f64) -> Result<Self, ModelError> {
+        positive("youngs_modulus", youngs_modulus)?;
+        if !poisson_ratio.is_finite() {
+            return Err(ModelError::NotFinite { parameter: "poisson_ratio", value: poisson_ratio });
+        }
+        if !(poisson_ratio > -1.0 && poisson_ratio < 0.5) {
+            return Err(ModelError::PoissonRatio(poisson_ratio));
+        }
+        Ok(Self { youngs_modulus, poisson_ratio })
+    }
+
+    /// Young's modulus `E`.
+    pub fn youngs_modulus(&self) -> f64 {
+        self.youngs_modulus
+    }
+
+    /// Poisson's ratio `nu`.
+    pub fn poisson_ratio(&self) -> f64 {
+        self.poisson_ratio
+    }
+
+    /// Lamé's parameters `(lambda, mu)`.
+    pub fn lame(&self) -> (f64, f64) {
+        let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
+        (e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu)))
+    }
+
+    /// The stress increment for a strain increment `d_eps`, with the Jaumann
+    /// rotation of the current `stress` by the spin of `l` over `dt`.
+    pub fn stress_increment<const D: usize>(&self, stress: &Tensor<D>, l: &Tensor<D>, dt: f64) -> Tensor<D> {
+        let d_eps = l.symmetric() * dt;
+        if D == 1 {
+            return d_eps * self.youngs_modulus;
+        }
+        let (lambda, mu) = self.lame();
+        let w = (*l - l.transpose()) * (0.5 * dt);
+        let rotation = w * *stress - *stress * w;
+        rotation + Tensor::identity() * (lambda * d_eps.trace()) + d_eps * (2.0 * mu)
+    }
+
+    /// The P-wave modulus: `E` in 1D, `lambda + 2 mu` otherwise.
+    pub fn p_wave_modulus(&self, dimension: usize) -> f64 {
+        if dimension == 1 {
+            self.youngs_modulus
+        } else {
+            let (lambda, mu) = self.lame();
+            lambda + 2.0 * mu
+        }
+    }
+}
+
+impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
+    fn initial_state(&self, _density: f64) -> MaterialState<D> {
+        MaterialState { stress: Tensor::zeros(), phase: Phase::Solid }
+    }
+
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
+        state.stress += self.stress_increment(&state.stress, &k.velocity_gradient, k.dt);
+        state.phase = Phase::Solid;
+    }
+
+    fn wave_speed(&self, density: f64) -> f64 {
+        (self.p_wave_modulus(D) / density).sqrt()
+    }
+}

@@ -1,0 +1,174 @@
+//! The constitutive models, used the way a downstream crate would: through
+//! this crate alone.
+//!
+//! Tolerances: the 1D updates are one multiply-add per step, so results are
+//! exact to a few ulps of the stress (1e-12 relative is generous); sums over
+//! many steps accumulate at most one rounding per step.
+
+use granmpm_constitutive::*;
+use granmpm_math::Tensor;
+
+fn kin1(l: f64, dt: f64, density: f64) -> Kinematics<1> {
+    Kinematics {
+        velocity_gradient: Tensor::new([[l]]),
+        deformation_gradient: Tensor::new([[1.0]]),
+        dt,
+        density,
+    }
+}
+
+fn table1() -> DensitySwitch {
+    DensitySwitch::new(1400.0, LinearElastic::new(1.0e5, 0.0).unwrap()).unwrap()
+}
+
+#[test]
+fn linear_elastic_1d_is_e_times_strain_increment() {
+    let m = LinearElastic::new(1.0e5, 0.3).unwrap();
+    let mut s = ConstitutiveModel::<1>::initial_state(&m, 1500.0);
+    for _ in 0..100 {
+        m.update(&kin1(-3.0, 2e-5, 1500.0), &mut s);
+    }
+    // 100 increments of E * L * dt = 1e5 * -3 * 2e-5 = -6 Pa.
+    assert!((s.stress[(0, 0)] + 600.0).abs() < 1e-10);
+    assert_eq!(s.phase, Phase::Solid);
+    // 1D wave speed ignores nu.
+    assert_eq!(ConstitutiveModel::<1>::wave_speed(&m, 1000.0), 10.0);
+}
+
+#[test]
+fn linear_elastic_3d_is_isotropic_hooke() {
+    let (e, nu) = (2.0e6, 0.25);
+    let m = LinearElastic::new(e, nu).unwrap();
+    let (lambda, mu) = m.lame();
+    assert!((lambda - e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu))).abs() < 1e-6);
+    assert!((mu - 8.0e5).abs() < 1e-6);
+    // A symmetric velocity gradient: no spin, so sigma = lambda tr(eps) I + 2 mu eps.
+    let l = Tensor::new([[1.0, 0.5, 0.0], [0.5, -2.0, 0.25], [0.0, 0.25, 0.5]]);
+    let mut s = ConstitutiveModel::<3>::initial_state(&m, 1000.0);
+    let k = Kinematics { velocity_gradient: l, deformation_gradient: Tensor::identity(), dt: 1e-3, density: 1000.0 };
+    m.update(&k, &mut s);
+    let eps = l * 1e-3;
+    for i in 0..3 {
+        for j in 0..3 {
+            let expect = if i == j { lambda * eps.trace() } else { 0.0 } + 2.0 * mu * eps[(i, j)];
+            assert!((s.stress[(i, j)] - expect).abs() < 1e-12 * e, "({i},{j})");
+        }
+    }
+    // The P-wave speed.
+    let c = ConstitutiveModel::<3>::wave_speed(&m, 1000.0);
+    assert!((c * c * 1000.0 - (lambda + 2.0 * mu)).abs() < 1e-6);
+}
+
+#[test]
+fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
+    // A pure spin rotates an existing stress: its trace is unchanged to first order.
+    let m = LinearElastic::new(1.0e6, 0.2).unwrap();
+    let mut s = MaterialState { stress: Tensor::new([[100.0, 0.0], [0.0, -50.0]]), phase: Phase::Solid };
+    let spin = Tensor::new([[0.0, -1.0], [1.0, 0.0]]);
+    let k = Kinematics { velocity_gradient: spin, deformation_gradient: Tensor::identity(), dt: 1e-4, density: 1.0 };
+    m.update(&k, &mut s);
+    assert!((s.stress.trace() - 50.0).abs() < 1e-12);
+    // Shear appears: (W s - s W)_01 = w01 s11 - s00 w01 with w01 = -1e-4.
+    assert!((s.stress[(0, 1)] - (-1e-4 * -50.0 - 100.0 * -1e-4)).abs() < 1e-12);
+}
+
+#[test]
+fn stress_free_is_always_gas_with_zero_stress() {
+    let mut s = MaterialState { stress: Tensor::new([[7.0]]), phase: Phase::Solid };
+    StressFree.update(&kin1(5.0, 1e-3, 2000.0), &mut s);
+    assert_eq!(s, MaterialState { stress: Tensor::zeros(), phase: Phase::Gas });
+    assert_eq!(ConstitutiveModel::<1>::wave_speed(&StressFree, 1.0), 0.0);
+    assert_eq!(ConstitutiveModel::<1>::critical_density(&StressFree), None);
+}
+
+#[test]
+fn density_switch_phases_and_restart_from_zero() {
+    let m = table1();
+    assert_eq!(ConstitutiveModel::<1>::critical_density(&m), Some(1400.0));
+    assert_eq!(ConstitutiveModel::<1>::initial_state(&m, 1300.0).phase, Phase::Gas);
+    assert_eq!(ConstitutiveModel::<1>::initial_state(&m, 1400.0).phase, Phase::Solid, "rho = rho_c is solid");
+    let mut s = ConstitutiveModel::<1>::initial_state(&m, 1500.0);
+    m.update(&kin1(10.0, 2e-5, 1450.0), &mut s);
+    assert!((s.stress[(0, 0)] - 20.0).abs() < 1e-12, "solid carries tension by default");
+    m.update(&kin1(10.0, 2e-5, 1399.9), &mut s);
+    assert_eq!((s.phase, s.stress[(0, 0)]), (Phase::Gas, 0.0));
+    // Back above rho_c under compression: starts from zero stress.
+    m.update(&kin1(-5.0, 2e-5, 1400.5), &mut s);
+    assert_eq!(s.phase, Phase::Solid);
+    assert!((s.stress[(0, 0)] + 10.0).abs() < 1e-12);
+}
+
+#[test]
+fn no_tension_option_zeroes_tensile_trial_stress() {
+    let m = table1().with_no_tension(true);
+    assert!(m.no_tension());
+    let mut s = ConstitutiveModel::<1>::initial_state(&m, 1500.0);
+    m.update(&kin1(10.0, 2e-5, 1450.0), &mut s);
+    assert_eq!((s.phase, s.stress[(0, 0)]), (Phase::Solid, 0.0));
+    m.update(&kin1(-10.0, 2e-5, 1460.0), &mut s);
+    assert!((s.stress[(0, 0)] + 20.0).abs() < 1e-12, "compression is kept");
+}
+
+#[test]
+fn bad_parameters_are_typed_errors() {
+    assert_eq!(
+        LinearElastic::new(0.0, 0.0),
+        Err(ModelError::NotPositive { parameter: "youngs_modulus", value: 0.0 })
+    );
+    assert!(matches!(
+        LinearElastic::new(f64::INFINITY, 0.0),
+        Err(ModelError::NotFinite { parameter: "youngs_modulus", .. })
+    ));
+    assert_eq!(LinearElastic::new(1.0, 0.5), Err(ModelError::PoissonRatio(0.5)));
+    assert!(matches!(LinearElastic::new(1.0, f64::NAN), Err(ModelError::NotFinite { .. })));
+    let solid = LinearElastic::new(1.0, 0.0).unwrap();
+    assert_eq!(
+        DensitySwitch::new(-1.0, solid),
+        Err(ModelError::NotPositive { parameter: "critical_density", value: -1.0 })
+    );
+    assert!(matches!(DensitySwitch::new(f64::NAN, solid), Err(ModelError::NotFinite { .. })));
+}
+
+#[test]
+fn material_model_serde_checks_parameters() {
+    let m: MaterialModel = serde_json::from_str(
+        r#"{"model":"density-switch","critical_density":1400.0,"solid":{"youngs_modulus":1e5}}"#,
+    )
+    .unwrap();
+    assert_eq!(m, MaterialModel::DensitySwitch(table1()));
+    let back: MaterialModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+    assert_eq!(back, m);
+    let err = serde_json::from_str::<MaterialModel>(r#"{"model":"linear-elastic","youngs_modulus":-3}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("youngs_modulus must be > 0"), "{err}");
+    let err = serde_json::from_str::<MaterialModel>(r#"{"model":"linear-elastic","youngs_modulus":3,"E":1}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("unknown field"), "{err}");
+}
+
+/// A model written downstream, against the trait alone.
+struct Viscous(f64);
+
+impl ConstitutiveModel<1> for Viscous {
+    fn initial_state(&self, _: f64) -> MaterialState<1> {
+        MaterialState::default()
+    }
+    fn update(&self, k: &Kinematics<1>, s: &mut MaterialState<1>) {
+        s.stress = k.velocity_gradient * self.0;
+    }
+    fn wave_speed(&self, _: f64) -> f64 {
+        0.0
+    }
+}
+
+#[test]
+fn a_downstream_model_fits_the_density_switch() {
+    let m = DensitySwitch::new(1000.0, Viscous(2.0)).unwrap();
+    let mut s = m.initial_state(1200.0);
+    m.update(&kin1(3.0, 1e-3, 1200.0), &mut s);
+    assert_eq!(s.stress[(0, 0)], 6.0);
+    m.update(&kin1(3.0, 1e-3, 900.0), &mut s);
+    assert_eq!(s.stress[(0, 0)], 0.0);
+}
