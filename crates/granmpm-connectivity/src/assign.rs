@@ -1,0 +1,106 @@
+//! Velocity fields as connected components of overlapping domains of interaction.
+
+use crate::union_find::UnionFind;
+use crate::{ConnectivityError, DomainOfInteraction};
+
+/// Assigns velocity fields; keeps its scratch memory between calls, so that
+/// assigning every time step allocates nothing once the sizes have settled.
+#[derive(Clone, Debug, Default)]
+pub struct FieldAssigner {
+    order: Vec<u32>,
+    active: Vec<u32>,
+    sets: UnionFind,
+    label: Vec<u32>,
+}
+
+const UNLABELLED: u32 = u32::MAX;
+
+impl FieldAssigner {
+    /// A fresh assigner.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Write into `fields[p]` the velocity field of material point `p` and
+    /// return the number of fields. Fields are numbered in order of their
+    /// first point in storage order (the paper's flood fill), so the result
+    /// depends only on the domains, never on the order of previous calls.
+    pub fn assign<const D: usize>(
+        &mut self,
+        domains: &[DomainOfInteraction<D>],
+        fields: &mut Vec<u32>,
+    ) -> Result<usize, ConnectivityError> {
+        let n = domains.len();
+        if n >= u32::MAX as usize {
+            return Err(ConnectivityError::TooManyPoints(n));
+        }
+        if let Some(point) = domains.iter().position(|d| !d.is_finite()) {
+            return Err(ConnectivityError::NotFinite { point });
+        }
+        // Sort by lower bound along axis 0. The previous order is kept as the
+        // starting permutation: between steps points barely move, and the
+        // sort is then close to linear.
+        if self.order.len() != n {
+            self.order.clear();
+            self.order.extend(0..n as u32);
+        }
+        self.order
+            .sort_unstable_by(|&a, &b| domains[a as usize].lower[0].total_cmp(&domains[b as usize].lower[0]));
+        self.sets.reset(n);
+        if D == 1 {
+            self.sweep_1d(domains);
+        } else {
+            self.sweep(domains);
+        }
+        // Label the components in storage order.
+        self.label.clear();
+        self.label.resize(n, UNLABELLED);
+        fields.clear();
+        fields.reserve(n);
+        let mut count = 0u32;
+        for p in 0..n as u32 {
+            let root = self.sets.find(p) as usize;
+            if self.label[root] == UNLABELLED {
+                self.label[root] = count;
+                count += 1;
+            }
+            fields.push(self.label[root]);
+        }
+        Ok(count as usize)
+    }
+
+    /// 1D: one pass with the running furthest upper bound. A segment whose
+    /// lower bound lies strictly below that bound overlaps (with positive
+    /// length) the segment that holds it; one that does not overlaps none of
+    /// the segments before it.
+    fn sweep_1d<const D: usize>(&mut self, domains: &[DomainOfInteraction<D>]) {
+        let mut reach = f64::NEG_INFINITY;
+        let mut holder = 0u32;
+        for &j in &self.order {
+            let d = &domains[j as usize];
+            if d.lower[0] < reach {
+                self.sets.union(j, holder);
+            }
+            if d.upper[0] > reach {
+                reach = d.upper[0];
+                holder = j;
+            }
+        }
+    }
+
+    /// Any dimension: sweep along axis 0 with the list of boxes still open
+    /// there; test the other axes for each candidate pair.
+    fn sweep<const D: usize>(&mut self, domains: &[DomainOfInteraction<D>]) {
+        self.active.clear();
+        for &j in &self.order {
+            let d = &domains[j as usize];
+            self.active.retain(|&a| domains[a as usize].upper[0] > d.lower[0]);
+            for &a in &self.active {
+                if domains[a as usize].overlaps(d) {
+                    self.sets.union(a, j);
+                }
+            }
+            self.active.push(j);
+        }
+    }
+}

@@ -1,0 +1,25 @@
+//! Errors of the connectivity crate.
+
+use thiserror::Error;
+
+/// Why velocity fields cannot be assigned, or a domain of interaction made.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum ConnectivityError {
+    /// A domain of interaction with a non-finite bound.
+    #[error("domain of interaction of material point {point} is not finite")]
+    NotFinite {
+        /// Index of the offending material point.
+        point: usize,
+    },
+    /// A mass, density or volume that must be finite and > 0 is not.
+    #[error("{quantity} must be finite and > 0, got {value}")]
+    NotPositive {
+        /// What was given (`mass`, `critical_density`, ...).
+        quantity: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// More material points than the field labels can count.
+    #[error("{0} material points exceed the u32 field labels")]
+    TooManyPoints(usize),
+}
