@@ -1,0 +1,94 @@
+//! Errors of the solver.
+
+use granmpm_connectivity::ConnectivityError;
+use granmpm_grid::SupportError;
+use thiserror::Error;
+
+/// Why a simulation cannot be made or cannot go on.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum SolverError {
+    /// A material point given with a bad value.
+    #[error("material point {point}: {field} must be {requirement}, got {value}")]
+    BadPoint {
+        /// Index of the point, in the order points were added.
+        point: usize,
+        /// Which input (`position`, `length`, `density`, `velocity`).
+        field: &'static str,
+        /// What it must be.
+        requirement: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A material point refers to a material that does not exist.
+    #[error("material point {point} uses material {material}, but only {count} materials are defined")]
+    UnknownMaterial {
+        /// Index of the point.
+        point: usize,
+        /// The material index it names.
+        material: usize,
+        /// How many materials there are.
+        count: usize,
+    },
+    /// Velocity fields need a critical density for every material in use.
+    #[error("velocity fields are on, but material {material} has no critical density (use a density switch)")]
+    NoCriticalDensity {
+        /// Index of the material.
+        material: usize,
+    },
+    /// The time step is not finite and positive.
+    #[error("time step dt must be finite and > 0, got {0}")]
+    BadTimeStep(f64),
+    /// The time step exceeds the CFL limit.
+    #[error("time step dt = {dt} exceeds the CFL limit h / c = {limit} (set allow_dt_above_cfl to override)")]
+    DtAboveCfl {
+        /// The time step given.
+        dt: f64,
+        /// The CFL limit `h / c_max`.
+        limit: f64,
+    },
+    /// Gravity has a component that is not finite.
+    #[error("gravity component {axis} is not finite")]
+    BadGravity {
+        /// The offending axis.
+        axis: usize,
+    },
+    /// A fixed node that does not exist.
+    #[error("grid node {node} does not exist (the grid has {count} nodes)")]
+    NoSuchNode {
+        /// The node index given.
+        node: usize,
+        /// How many nodes the grid has.
+        count: usize,
+    },
+    /// The support of a material point left the grid (or its position is no longer finite).
+    #[error("material point {point} at step {step}: {source}")]
+    PointLeftGrid {
+        /// Index of the point.
+        point: usize,
+        /// The step that could not be taken (counted from 0).
+        step: u64,
+        /// What the shape function reported.
+        source: SupportError,
+    },
+    /// A material point's state became non-finite during a step.
+    #[error("material point {point} at step {step}: {quantity} is not finite")]
+    NonFinite {
+        /// Index of the point.
+        point: usize,
+        /// The step that produced it (counted from 0).
+        step: u64,
+        /// Which quantity (`position`, `velocity`, `stress`, `volume`).
+        quantity: &'static str,
+    },
+    /// Velocity fields could not be assigned.
+    #[error("at step {step}: {source}")]
+    Connectivity {
+        /// The step (counted from 0).
+        step: u64,
+        /// What the connectivity crate reported.
+        source: ConnectivityError,
+    },
+    /// A combination this version does not implement.
+    #[error("not implemented: {0}")]
+    Unsupported(&'static str),
+}

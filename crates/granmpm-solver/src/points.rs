@@ -1,0 +1,178 @@
+//! The material-point store (structure of arrays).
+
+use crate::SolverError;
+use granmpm_constitutive::{MaterialState, Phase};
+use granmpm_math::{Tensor, Vector};
+
+/// One material point as a user describes it: the centre and side lengths of
+/// its particle domain (an axis-aligned box), density, velocity and material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MaterialPoint<const D: usize> {
+    /// Centre `x_p` (m).
+    pub position: Vector<D>,
+    /// Side lengths of the particle domain (m); in 1D with unit cross-section, its volume.
+    pub lengths: Vector<D>,
+    /// Density `rho_p` (kg/m^3); the mass is `rho_p` times the volume.
+    pub density: f64,
+    /// Velocity `v_p` (m/s).
+    pub velocity: Vector<D>,
+    /// Index of the material in the simulation's list.
+    pub material: usize,
+}
+
+impl<const D: usize> MaterialPoint<D> {
+    /// A point from plain arrays.
+    pub fn new(position: [f64; D], lengths: [f64; D], density: f64, velocity: [f64; D], material: usize) -> Self {
+        Self {
+            position: Vector::new(position),
+            lengths: Vector::new(lengths),
+            density,
+            velocity: Vector::new(velocity),
+            material,
+        }
+    }
+}
+
+/// Every material point's state, one array per quantity; a point's index is
+/// the order in which it was pushed, stable for the whole run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MaterialPoints<const D: usize> {
+    pub(crate) position: Vec<Vector<D>>,
+    pub(crate) velocity: Vec<Vector<D>>,
+    pub(crate) mass: Vec<f64>,
+    pub(crate) initial_volume: Vec<f64>,
+    pub(crate) volume: Vec<f64>,
+    pub(crate) deformation_gradient: Vec<Tensor<D>>,
+    pub(crate) initial_domain: Vec<Tensor<D>>,
+    pub(crate) domain: Vec<Tensor<D>>,
+    pub(crate) state: Vec<MaterialState<D>>,
+    pub(crate) material: Vec<u32>,
+    pub(crate) field: Vec<u32>,
+}
+
+fn check(point: usize, field: &'static str, requirement: &'static str, value: f64, ok: bool) -> Result<(), SolverError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SolverError::BadPoint { point, field, requirement, value })
+    }
+}
+
+impl<const D: usize> MaterialPoints<D> {
+    /// No points.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Add a point; returns its index. Values are checked: finite position
+    /// and velocity, lengths and density finite and > 0.
+    pub fn push(&mut self, p: MaterialPoint<D>) -> Result<usize, SolverError> {
+        let i = self.len();
+        for k in 0..D {
+            check(i, "position", "finite", p.position[k], p.position[k].is_finite())?;
+            check(i, "velocity", "finite", p.velocity[k], p.velocity[k].is_finite())?;
+            let l = p.lengths[k];
+            check(i, "length", "finite and > 0", l, l.is_finite() && l > 0.0)?;
+        }
+        check(i, "density", "finite and > 0", p.density, p.density.is_finite() && p.density > 0.0)?;
+        let volume = p.lengths.product();
+        let half_axes = Tensor::from_diagonal(&(p.lengths * 0.5));
+        self.position.push(p.position);
+        self.velocity.push(p.velocity);
+        self.mass.push(p.density * volume);
+        self.initial_volume.push(volume);
+        self.volume.push(volume);
+        self.deformation_gradient.push(Tensor::identity());
+        self.initial_domain.push(half_axes);
+        self.domain.push(half_axes);
+        self.state.push(MaterialState::default());
+        self.material.push(p.material as u32);
+        self.field.push(0);
+        Ok(i)
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    /// Position `x_p`.
+    pub fn position(&self, p: usize) -> Vector<D> {
+        self.position[p]
+    }
+
+    /// All positions.
+    pub fn positions(&self) -> &[Vector<D>] {
+        &self.position
+    }
+
+    /// Velocity `v_p`.
+    pub fn velocity(&self, p: usize) -> Vector<D> {
+        self.velocity[p]
+    }
+
+    /// All velocities.
+    pub fn velocities(&self) -> &[Vector<D>] {
+        &self.velocity
+    }
+
+    /// Mass `m_p` (constant).
+    pub fn mass(&self, p: usize) -> f64 {
+        self.mass[p]
+    }
+
+    /// Current volume `V_p = V_p0 det F_p`.
+    pub fn volume(&self, p: usize) -> f64 {
+        self.volume[p]
+    }
+
+    /// Initial volume `V_p0`.
+    pub fn initial_volume(&self, p: usize) -> f64 {
+        self.initial_volume[p]
+    }
+
+    /// Current density `m_p / V_p`.
+    pub fn density(&self, p: usize) -> f64 {
+        self.mass[p] / self.volume[p]
+    }
+
+    /// Deformation gradient `F_p`.
+    pub fn deformation_gradient(&self, p: usize) -> Tensor<D> {
+        self.deformation_gradient[p]
+    }
+
+    /// Current particle domain: half-axis vectors as columns.
+    pub fn domain(&self, p: usize) -> Tensor<D> {
+        self.domain[p]
+    }
+
+    /// Cauchy stress `sigma_p`.
+    pub fn stress(&self, p: usize) -> Tensor<D> {
+        self.state[p].stress
+    }
+
+    /// Solid or gas.
+    pub fn phase(&self, p: usize) -> Phase {
+        self.state[p].phase
+    }
+
+    /// Material index.
+    pub fn material(&self, p: usize) -> usize {
+        self.material[p] as usize
+    }
+
+    /// The velocity field the point was in during the last step (0 before any step).
+    pub fn field(&self, p: usize) -> u32 {
+        self.field[p]
+    }
+
+    /// All field labels.
+    pub fn fields(&self) -> &[u32] {
+        &self.field
+    }
+}

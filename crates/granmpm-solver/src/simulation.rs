@@ -1,0 +1,204 @@
+//! The simulation: grid, materials, material points and the scratch of the step.
+
+use crate::{MaterialPoints, NodalFields, SimulationConfig, SolverError, StepTimings};
+use granmpm_connectivity::{DomainOfInteraction, FieldAssigner};
+use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
+use granmpm_grid::{Grid, ShapeFunction, Supports};
+use granmpm_math::{Tensor, Vector};
+
+/// An explicit MPM simulation with velocity fields.
+///
+/// `M` is the constitutive model type of the materials; the built-in
+/// [`MaterialModel`] by default, any [`ConstitutiveModel`] otherwise.
+#[derive(Clone, Debug)]
+pub struct Simulation<const D: usize, M = MaterialModel> {
+    pub(crate) config: SimulationConfig<D>,
+    pub(crate) grid: Grid<D>,
+    pub(crate) materials: Vec<M>,
+    pub(crate) points: MaterialPoints<D>,
+    pub(crate) step: u64,
+    /// Bit mask of fixed axes per grid node (bit k: axis k fixed).
+    pub(crate) fixed: Vec<u8>,
+    pub(crate) has_fixed: bool,
+    /// `m_p / rho_c` per point (constant: masses are), when velocity fields are on.
+    pub(crate) critical_volume: Vec<f64>,
+    /// Nodal masses below this are ignored in the gather: 1e-12 times the largest point mass.
+    pub(crate) mass_threshold: f64,
+    pub(crate) field_count: usize,
+    // Scratch reused by every step.
+    pub(crate) supports: Supports<D>,
+    pub(crate) nodal: NodalFields<D>,
+    pub(crate) assigner: FieldAssigner,
+    pub(crate) domains: Vec<DomainOfInteraction<D>>,
+    pub(crate) velocity_gradient: Vec<Tensor<D>>,
+    pub(crate) timings: StepTimings,
+}
+
+impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
+    /// Check the set-up and make the simulation. Every point's material must
+    /// exist; with velocity fields every material in use needs a critical
+    /// density; `dt` must be at most the CFL limit `h / c_max` unless
+    /// `allow_dt_above_cfl`; every point's support must lie in the grid.
+    pub fn new(
+        config: SimulationConfig<D>,
+        grid: Grid<D>,
+        materials: Vec<M>,
+        mut points: MaterialPoints<D>,
+    ) -> Result<Self, SolverError> {
+        if !(config.dt.is_finite() && config.dt > 0.0) {
+            return Err(SolverError::BadTimeStep(config.dt));
+        }
+        if let Some(axis) = (0..D).find(|&k| !config.gravity[k].is_finite()) {
+            return Err(SolverError::BadGravity { axis });
+        }
+        if config.velocity_fields && config.shape_function == ShapeFunction::Cpdi && D > 1 {
+            return Err(SolverError::Unsupported(
+                "velocity fields with CPDI in 2D/3D (parallelogram domains of interaction)",
+            ));
+        }
+        let n = points.len();
+        let mut critical_volume = Vec::new();
+        let mut c_max: f64 = 0.0;
+        for p in 0..n {
+            let mat = points.material[p] as usize;
+            let model = materials.get(mat).ok_or(SolverError::UnknownMaterial {
+                point: p,
+                material: mat,
+                count: materials.len(),
+            })?;
+            let density = points.density(p);
+            points.state[p] = model.initial_state(density);
+            c_max = c_max.max(model.wave_speed(density));
+            if config.velocity_fields {
+                let rho_c = model.critical_density().ok_or(SolverError::NoCriticalDensity { material: mat })?;
+                critical_volume.push(points.mass[p] / rho_c);
+            }
+        }
+        if c_max > 0.0 {
+            let limit = grid.spacing() / c_max;
+            if config.dt > limit && !config.allow_dt_above_cfl {
+                return Err(SolverError::DtAboveCfl { dt: config.dt, limit });
+            }
+        }
+        let max_mass = points.mass.iter().fold(0.0_f64, |m, &x| m.max(x));
+        let mut sim = Self {
+            fixed: vec![0; grid.node_count()],
+            has_fixed: false,
+            critical_volume,
+            mass_threshold: 1e-12 * max_mass,
+            field_count: usize::from(n > 0),
+            supports: Supports::new(),
+            nodal: NodalFields::new(),
+            assigner: FieldAssigner::new(),
+            domains: Vec::new(),
+            velocity_gradient: vec![Tensor::zeros(); n],
+            timings: StepTimings::default(),
+            config,
+            grid,
+            materials,
+            points,
+            step: 0,
+        };
+        // Every point must start inside the grid.
+        sim.compute_supports()?;
+        Ok(sim)
+    }
+
+    /// Fix the given axes of grid node `node` (`P_if = F_if = 0` along them in every field).
+    pub fn fix_node(&mut self, node: usize, axes: [bool; D]) -> Result<(), SolverError> {
+        let count = self.grid.node_count();
+        let mask = self.fixed.get_mut(node).ok_or(SolverError::NoSuchNode { node, count })?;
+        for (k, &on) in axes.iter().enumerate() {
+            if on {
+                *mask |= 1 << k;
+            }
+        }
+        self.has_fixed = self.fixed.iter().any(|&m| m != 0);
+        Ok(())
+    }
+
+    /// Fix every axis of every grid node on a face of the grid: the lower
+    /// (`upper = false`) or upper face normal to `axis`. Returns how many
+    /// nodes were fixed.
+    pub fn fix_face(&mut self, axis: usize, upper: bool) -> Result<usize, SolverError> {
+        if axis >= D {
+            return Err(SolverError::Unsupported("a face normal to an axis beyond the dimension"));
+        }
+        let k_face = if upper { self.grid.cells()[axis] } else { 0 };
+        let mut count = 0;
+        for node in 0..self.grid.node_count() {
+            if self.grid.node_multi_index(node)[axis] == k_face {
+                self.fix_node(node, [true; D])?;
+                count += 1;
+            }
+        }
+        Ok(count)
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &SimulationConfig<D> {
+        &self.config
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &Grid<D> {
+        &self.grid
+    }
+
+    /// The materials.
+    pub fn materials(&self) -> &[M] {
+        &self.materials
+    }
+
+    /// The material points.
+    pub fn points(&self) -> &MaterialPoints<D> {
+        &self.points
+    }
+
+    /// Steps taken.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Time reached, `steps * dt`.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.config.dt
+    }
+
+    /// Number of velocity fields in the last step (1 before any step, 0 without points).
+    pub fn field_count(&self) -> usize {
+        self.field_count
+    }
+
+    /// The nodal store of the last step.
+    pub fn nodal(&self) -> &NodalFields<D> {
+        &self.nodal
+    }
+
+    /// Where the time of the steps went.
+    pub fn timings(&self) -> StepTimings {
+        self.timings
+    }
+
+    /// Total momentum `sum_p m_p v_p`.
+    pub fn total_momentum(&self) -> Vector<D> {
+        let mut s = Vector::zeros();
+        for (m, v) in self.points.mass.iter().zip(&self.points.velocity) {
+            s += *v * *m;
+        }
+        s
+    }
+
+    /// Total kinetic energy `sum_p m_p |v_p|^2 / 2`.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.points.mass.iter().zip(&self.points.velocity).map(|(m, v)| 0.5 * m * v.dot(v)).sum()
+    }
+
+    /// Take `steps` steps; stops at the first error.
+    pub fn run(&mut self, steps: u64) -> Result<(), SolverError> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,25 @@
+//! Where the time of the steps goes.
+
+use std::time::Duration;
+
+/// Wall time spent in each phase of the steps taken so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepTimings {
+    /// Assigning velocity fields (domains of interaction, sweep, labels).
+    pub fields: Duration,
+    /// Shape functions: the supports of every point.
+    pub supports: Duration,
+    /// The (grid node, velocity field) pairs and the scatter to them.
+    pub scatter: Duration,
+    /// The nodal update and boundary conditions.
+    pub grid: Duration,
+    /// The gather to the points and the stress update.
+    pub gather: Duration,
+}
+
+impl StepTimings {
+    /// The sum of all phases.
+    pub fn total(&self) -> Duration {
+        self.fields + self.supports + self.scatter + self.grid + self.gather
+    }
+}
