@@ -1,1 +1,69 @@
-//! todo
+//! The layering rule, checked over `cargo metadata`: lower crates never
+//! import higher ones; the constitutive and connectivity crates stand alone
+//! (granmpm-math is the only granmpm crate they may use).
+
+use std::collections::BTreeMap;
+use std::process::Command;
+
+/// Every workspace crate's granmpm dependencies (all kinds: normal, dev, build).
+fn granmpm_edges() -> BTreeMap<String, Vec<(String, Option<String>)>> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cargo metadata runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mut edges = BTreeMap::new();
+    for pkg in meta["packages"].as_array().unwrap() {
+        let name = pkg["name"].as_str().unwrap().to_string();
+        let deps = pkg["dependencies"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|d| d["path"].is_string())
+            .map(|d| (d["name"].as_str().unwrap().to_string(), d["kind"].as_str().map(String::from)))
+            .collect();
+        edges.insert(name, deps);
+    }
+    edges
+}
+
+/// Which workspace crates each crate may depend on (normal dependencies;
+/// dev-dependencies may reach no higher either).
+const ALLOWED: &[(&str, &[&str])] = &[
+    ("granmpm-math", &[]),
+    ("granmpm-grid", &["granmpm-math"]),
+    ("granmpm-constitutive", &["granmpm-math"]),
+    ("granmpm-connectivity", &["granmpm-math"]),
+    ("granmpm-solver", &["granmpm-math", "granmpm-grid", "granmpm-constitutive", "granmpm-connectivity"]),
+    (
+        "granmpm-tests",
+        &["granmpm-math", "granmpm-grid", "granmpm-constitutive", "granmpm-connectivity", "granmpm-solver"],
+    ),
+    ("xtask", &[]),
+];
+
+#[test]
+fn no_forbidden_edge_between_workspace_crates() {
+    let edges = granmpm_edges();
+    for (name, deps) in &edges {
+        let allowed = ALLOWED
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("crate {name} is not in the layering table of tests/layering.rs"))
+            .1;
+        for (dep, kind) in deps {
+            assert!(
+                allowed.contains(&dep.as_str()),
+                "forbidden edge: {name} depends on {dep} ({})",
+                kind.as_deref().unwrap_or("normal")
+            );
+        }
+    }
+    // The table names every crate it knows, so a renamed crate is noticed.
+    for (n, _) in ALLOWED {
+        assert!(edges.contains_key(*n), "layering table names {n}, which is not in the workspace");
+    }
+}

@@ -10,6 +10,8 @@ pub struct FieldAssigner {
     order: Vec<u32>,
     active: Vec<u32>,
     sets: UnionFind,
+    /// A component id (< n) per point, before labelling.
+    component: Vec<u32>,
     label: Vec<u32>,
 }
 
@@ -46,7 +48,8 @@ impl FieldAssigner {
         }
         self.order
             .sort_unstable_by(|&a, &b| domains[a as usize].lower[0].total_cmp(&domains[b as usize].lower[0]));
-        self.sets.reset(n);
+        self.component.clear();
+        self.component.resize(n, 0);
         if D == 1 {
             self.sweep_1d(domains);
         } else {
@@ -58,39 +61,39 @@ impl FieldAssigner {
         fields.clear();
         fields.reserve(n);
         let mut count = 0u32;
-        for p in 0..n as u32 {
-            let root = self.sets.find(p) as usize;
-            if self.label[root] == UNLABELLED {
-                self.label[root] = count;
+        for &c in &self.component {
+            let label = &mut self.label[c as usize];
+            if *label == UNLABELLED {
+                *label = count;
                 count += 1;
             }
-            fields.push(self.label[root]);
+            fields.push(*label);
         }
         Ok(count as usize)
     }
 
-    /// 1D: one pass with the running furthest upper bound. A segment whose
-    /// lower bound lies strictly below that bound overlaps (with positive
-    /// length) the segment that holds it; one that does not overlaps none of
-    /// the segments before it.
+    /// 1D: in the order of lower bounds, the components are contiguous runs.
+    /// A segment whose lower bound lies strictly below the furthest upper
+    /// bound so far overlaps (with positive length) the segment holding that
+    /// bound; one that does not overlaps no segment before it, and no later
+    /// segment (their lower bounds are no smaller) reaches back past it.
     fn sweep_1d<const D: usize>(&mut self, domains: &[DomainOfInteraction<D>]) {
         let mut reach = f64::NEG_INFINITY;
-        let mut holder = 0u32;
-        for &j in &self.order {
+        let mut run = 0u32;
+        for (k, &j) in self.order.iter().enumerate() {
             let d = &domains[j as usize];
-            if d.lower[0] < reach {
-                self.sets.union(j, holder);
+            if k > 0 && d.lower[0] >= reach {
+                run += 1;
             }
-            if d.upper[0] > reach {
-                reach = d.upper[0];
-                holder = j;
-            }
+            reach = reach.max(d.upper[0]);
+            self.component[j as usize] = run;
         }
     }
 
     /// Any dimension: sweep along axis 0 with the list of boxes still open
-    /// there; test the other axes for each candidate pair.
+    /// there; test the other axes for each candidate pair; union-find.
     fn sweep<const D: usize>(&mut self, domains: &[DomainOfInteraction<D>]) {
+        self.sets.reset(domains.len());
         self.active.clear();
         for &j in &self.order {
             let d = &domains[j as usize];
@@ -101,6 +104,9 @@ impl FieldAssigner {
                 }
             }
             self.active.push(j);
+        }
+        for p in 0..domains.len() as u32 {
+            self.component[p as usize] = self.sets.find(p);
         }
     }
 }

@@ -11,9 +11,10 @@
 //! the paper's flood fill labels them: the component of the first point is
 //! field 0, the component of the first point not yet labelled is field 1, and
 //! so on, in storage order. [`FieldAssigner`] finds them with a sort-and-sweep
-//! along the first axis and a union-find, never by testing all pairs: in 1D it
-//! is `O(N log N)` (one union per point); in 2D and 3D it is
-//! `O(N log N + K)` with `K` the pairs whose extents overlap along the first axis.
+//! along the first axis, never by testing all pairs: in 1D the components are
+//! the runs of the sorted segments, `O(N log N)`; in 2D and 3D a union-find
+//! over the candidate pairs, `O(N log N + K)` with `K` the pairs whose extents
+//! overlap along the first axis.
 //!
 //! **Depends on:** `granmpm-math`, `serde`, `thiserror`; no other granmpm crate
 //! (a downstream crate may use this one alone).

@@ -25,6 +25,18 @@ pub fn hat_antiderivative(xi: f64) -> f64 {
     }
 }
 
+/// `floor(x)` as an integer, exact for |x| < 2^62, without a libm call
+/// (baseline x86-64 has no rounding instruction). `x` must be finite.
+#[inline(always)]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t - 1
+    } else {
+        t
+    }
+}
+
 /// How the weights `S_ip` and gradients `G_ip` of a material point are made.
 ///
 /// The particle domain is given as a tensor `R` whose columns are its
@@ -80,10 +92,8 @@ impl ShapeFunction {
             return Err(SupportError::NotFinite);
         }
         let r = match self {
-            Self::Mpm => push_tensor_product(grid, position, None, out),
-            Self::Ugimp | Self::Cpgimp => {
-                push_tensor_product(grid, position, Some(half_axes.diagonal()), out)
-            }
+            Self::Mpm => push_mpm(grid, position, out),
+            Self::Ugimp | Self::Cpgimp => push_gimp(grid, position, &half_axes.diagonal(), out),
             Self::Cpdi => push_cpdi(grid, position, half_axes, out),
         };
         match r {
@@ -99,41 +109,24 @@ impl ShapeFunction {
     }
 }
 
-/// The 1D weights along one axis: node indices `first..first + len` with
-/// weight and derivative (per unit length), written into `scratch`.
+/// The 1D GIMP weights along one axis, for a domain of half-length `l`: the
+/// nodes with a non-zero weight or derivative, as (node index, weight,
+/// derivative per unit length), appended to `scratch`.
 #[inline]
-fn axis_weights(
-    x: f64,
-    origin: f64,
-    h: f64,
-    inv_h: f64,
-    half_length: Option<f64>,
-    scratch: &mut Vec<(i64, f64, f64)>,
-) {
+fn axis_weights(x: f64, origin: f64, h: f64, inv_h: f64, l: f64, scratch: &mut Vec<(i64, f64, f64)>) {
     let xi = (x - origin) * inv_h;
-    match half_length {
-        None => {
-            let e = xi.floor();
-            let f = xi - e;
-            let e = e as i64;
-            scratch.push((e, 1.0 - f, -inv_h));
-            scratch.push((e + 1, f, inv_h));
-        }
-        Some(l) => {
-            let lh = l * inv_h;
-            let first = (xi - lh - 1.0).floor() as i64;
-            let last = (xi + lh + 1.0).ceil() as i64;
-            let inv_2l = 0.5 / l;
-            for k in first..=last {
-                let xk = origin + h * k as f64;
-                let a = (x - l - xk) * inv_h;
-                let b = (x + l - xk) * inv_h;
-                let s = (h * inv_2l) * (hat_antiderivative(b) - hat_antiderivative(a));
-                let g = (hat(b) - hat(a)) * inv_2l;
-                if s != 0.0 || g != 0.0 {
-                    scratch.push((k, s, g));
-                }
-            }
+    let lh = l * inv_h;
+    let first = floor_i64(xi - lh - 1.0);
+    let last = -floor_i64(-(xi + lh + 1.0));
+    let inv_2l = 0.5 / l;
+    for k in first..=last {
+        let xk = origin + h * k as f64;
+        let a = (x - l - xk) * inv_h;
+        let b = (x + l - xk) * inv_h;
+        let s = (h * inv_2l) * (hat_antiderivative(b) - hat_antiderivative(a));
+        let g = (hat(b) - hat(a)) * inv_2l;
+        if s != 0.0 || g != 0.0 {
+            scratch.push((k, s, g));
         }
     }
 }
@@ -147,85 +140,113 @@ fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usi
     }
 }
 
-/// Original MPM and GIMP: products of 1D weights.
-fn push_tensor_product<const D: usize>(
-    grid: &Grid<D>,
-    position: &Vector<D>,
-    half_lengths: Option<Vector<D>>,
-    out: &mut Supports<D>,
-) -> Result<(), SupportError> {
-    let h = grid.spacing();
+/// Original MPM: the hats of the `2^D` nodes of the point's cell, directly.
+#[inline]
+fn push_mpm<const D: usize>(grid: &Grid<D>, position: &Vector<D>, out: &mut Supports<D>) -> Result<(), SupportError> {
     let inv_h = grid.inv_spacing();
     let origin = grid.origin();
+    let strides = grid.strides();
+    let mut base = 0usize;
+    let mut frac = [0.0; D];
+    for axis in 0..D {
+        let xi = (position[axis] - origin[axis]) * inv_h;
+        let n = grid.cells()[axis];
+        let mut e = floor_i64(xi);
+        // A point exactly on the last node of an axis belongs to the last cell.
+        if e == n as i64 && xi == n as f64 {
+            e -= 1;
+        }
+        if e < 0 || e >= n as i64 {
+            // The support needs node e (below) or e + 1 (above) of this axis.
+            let node_index = if e < 0 { e } else { e + 1 };
+            return Err(SupportError::OutsideGrid { axis, node_index, last_node: n });
+        }
+        frac[axis] = xi - e as f64;
+        base += e as usize * strides[axis];
+    }
+    for corner in 0..1usize << D {
+        let mut node = base;
+        let mut weight = 1.0;
+        let mut gradient = Vector::splat(1.0);
+        for axis in 0..D {
+            let upper = corner >> axis & 1 == 1;
+            let (s, g) = if upper { (frac[axis], inv_h) } else { (1.0 - frac[axis], -inv_h) };
+            node += usize::from(upper) * strides[axis];
+            weight *= s;
+            for b in 0..D {
+                gradient[b] *= if b == axis { g } else { s };
+            }
+        }
+        if weight != 0.0 || gradient.max_abs() != 0.0 {
+            out.push_entry(NodeWeight { node: node as u32, weight, gradient });
+        }
+    }
+    Ok(())
+}
+
+/// GIMP: products of 1D weights over the axis-aligned domain.
+fn push_gimp<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    half_lengths: &Vector<D>,
+    out: &mut Supports<D>,
+) -> Result<(), SupportError> {
+    let mut scratch = std::mem::take(&mut out.scratch);
+    let r = gimp_into(grid, position, half_lengths, &mut scratch, out);
+    out.scratch = scratch;
+    r
+}
+
+fn gimp_into<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    half_lengths: &Vector<D>,
+    scratch: &mut Vec<(i64, f64, f64)>,
+    out: &mut Supports<D>,
+) -> Result<(), SupportError> {
+    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin());
     let mut start = [0usize; D];
     let mut len = [0usize; D];
-    let mut scratch = std::mem::take(&mut out.scratch);
     scratch.clear();
-    let mut result = Ok(());
     for axis in 0..D {
+        let l = half_lengths[axis];
+        if l <= 0.0 {
+            return Err(SupportError::DegenerateDomain(l));
+        }
         start[axis] = scratch.len();
-        let l = half_lengths.map(|l| l[axis]);
-        if let Some(l) = l {
-            if l <= 0.0 {
-                out.scratch = scratch;
-                return Err(SupportError::DegenerateDomain(l));
-            }
-        }
-        axis_weights(position[axis], origin[axis], h, inv_h, l, &mut scratch);
-        // Original MPM: a point exactly on the last node of an axis belongs to the last cell.
-        if l.is_none() {
-            let n = grid.cells()[axis] as i64;
-            let s = start[axis];
-            if scratch[s].0 == n && scratch[s].1 == 1.0 {
-                scratch[s] = (n - 1, 0.0, -inv_h);
-                scratch[s + 1] = (n, 1.0, inv_h);
-            }
-        }
+        axis_weights(position[axis], origin[axis], h, inv_h, l, scratch);
         len[axis] = scratch.len() - start[axis];
-        for j in start[axis]..scratch.len() {
-            let (k, s, g) = scratch[j];
-            if s != 0.0 || g != 0.0 {
-                if let Err(e) = check_axis(grid, axis, k) {
-                    result = Err(e);
-                    break;
-                }
-            }
-        }
-        if result.is_err() {
-            break;
+        for &(k, _, _) in &scratch[start[axis]..] {
+            check_axis(grid, axis, k)?;
         }
     }
-    if result.is_ok() {
-        let strides = grid.strides();
-        let mut idx = [0usize; D];
-        'outer: loop {
-            let mut node = 0usize;
-            let mut weight = 1.0;
-            let mut gradient = Vector::splat(1.0);
-            for axis in 0..D {
-                let (k, s, g) = scratch[start[axis] + idx[axis]];
-                node += k as usize * strides[axis];
-                weight *= s;
-                for b in 0..D {
-                    gradient[b] *= if b == axis { g } else { s };
-                }
+    let strides = grid.strides();
+    let mut idx = [0usize; D];
+    'outer: loop {
+        let mut node = 0usize;
+        let mut weight = 1.0;
+        let mut gradient = Vector::splat(1.0);
+        for axis in 0..D {
+            let (k, s, g) = scratch[start[axis] + idx[axis]];
+            node += k as usize * strides[axis];
+            weight *= s;
+            for b in 0..D {
+                gradient[b] *= if b == axis { g } else { s };
             }
-            if weight != 0.0 || gradient.max_abs() != 0.0 {
-                out.push_entry(NodeWeight { node: node as u32, weight, gradient });
-            }
-            // Odometer over the per-axis lists.
-            for axis in 0..D {
-                idx[axis] += 1;
-                if idx[axis] < len[axis] {
-                    continue 'outer;
-                }
-                idx[axis] = 0;
-            }
-            break;
         }
+        if weight != 0.0 || gradient.max_abs() != 0.0 {
+            out.push_entry(NodeWeight { node: node as u32, weight, gradient });
+        }
+        // Odometer over the per-axis lists.
+        for axis in 0..D {
+            idx[axis] += 1;
+            if idx[axis] < len[axis] {
+                continue 'outer;
+            }
+            idx[axis] = 0;
+        }
+        return Ok(());
     }
-    out.scratch = scratch;
-    result
 }
 
 /// CPDI: weights from the hats at the corners of the parallelepiped domain.
@@ -254,13 +275,13 @@ fn push_cpdi<const D: usize>(
         let mut frac = [0.0; D];
         for axis in 0..D {
             let xi = (corner[axis] - origin[axis]) * inv_h;
-            let mut e = xi.floor();
-            let n = grid.cells()[axis] as f64;
-            if xi == n {
-                e = n - 1.0;
+            let n = grid.cells()[axis] as i64;
+            let mut e = floor_i64(xi);
+            if e == n && xi == n as f64 {
+                e -= 1;
             }
-            cell[axis] = e as i64;
-            frac[axis] = xi - e;
+            cell[axis] = e;
+            frac[axis] = xi - e as f64;
         }
         for n in 0..corners {
             let mut node = 0usize;

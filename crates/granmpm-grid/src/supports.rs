@@ -53,6 +53,11 @@ impl<const D: usize> Supports<D> {
         self.offsets[p]..self.offsets[p + 1]
     }
 
+    /// Where each point's entries start, and the end: `offsets()[p]..offsets()[p + 1]`.
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
     /// All entries, point after point.
     pub fn entries(&self) -> &[NodeWeight<D>] {
         &self.entries

@@ -1,1 +1,143 @@
-fn main() {}
+//! Throughput of the 1D step, as a ratio to a plain C loop of the simplest
+//! step measured in the same run.
+//!
+//!     cargo bench -p granmpm-solver --bench step            # all sizes
+//!     cargo bench -p granmpm-solver --bench step -- quick   # 1e3 and 1e5 only
+//!
+//! Cases: 1e3, 1e5 and 1e6 points, 2 points per cell; a contiguous bar (the
+//! C loop's first-mode vibrating bar: E = 100, rho = 1, length 25, fixed left
+//! end, dt = 0.2 h / c) and a fully disconnected gas cloud (every point its
+//! own velocity field); velocity fields on and off. Each figure is the median
+//! of 5 repetitions, in point-steps per second, with the share of the step
+//! spent assigning velocity fields. The C loop (`../shared/bench/mpm1d_ref.c`,
+//! or `$GRANMPM_C_REF`) is compiled with `cc -O3 -march=native` and run with
+//! the same sizes; without a C compiler the ratios are left out.
+#![allow(missing_docs, clippy::print_stdout)]
+
+use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
+use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_math::Vector;
+use granmpm_solver::{MaterialPoint, MaterialPoints, Simulation, SimulationConfig};
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Instant;
+
+const REPS: usize = 5;
+
+#[derive(Clone, Copy, PartialEq)]
+enum Layout {
+    Bar,
+    Cloud,
+}
+
+fn build(n: usize, layout: Layout, fields: bool, shape: ShapeFunction) -> Simulation<1> {
+    let (e, rho, length) = (100.0, 1.0, 25.0);
+    let cells = n / 2;
+    let mut pts = MaterialPoints::new();
+    let (grid, dt) = match layout {
+        Layout::Bar => {
+            let h = length / cells as f64;
+            let beta = 0.5 * std::f64::consts::PI / length;
+            let v0 = 0.1 * 16.0 / cells as f64;
+            for p in 0..2 * cells {
+                let x = (p as f64 + 0.5) * h / 2.0;
+                pts.push(MaterialPoint::new([x], [h / 2.0], rho, [v0 * (beta * x).sin()], 0)).unwrap();
+            }
+            // A spare cell on each side for the GIMP supports; the fixed end is node 1 at x = 0.
+            (Grid::new(Vector::new([-h]), h, [cells + 2]).unwrap(), 0.2 * h / (e / rho as f64).sqrt())
+        }
+        Layout::Cloud => {
+            // One point in every other cell, at a quarter of the critical
+            // density: domains of interaction 4x the point, still apart.
+            let h = 1.0;
+            for p in 0..n {
+                let x = (2 * p + 1) as f64 * h + 0.5 * h;
+                pts.push(MaterialPoint::new([x], [0.2 * h], 0.25 * rho, [if p % 2 == 0 { 0.01 } else { -0.01 }], 0))
+                    .unwrap();
+            }
+            (Grid::new(Vector::new([0.0]), h, [2 * n + 2]).unwrap(), 0.2 * h / (e / rho as f64).sqrt())
+        }
+    };
+    let material: MaterialModel = DensitySwitch::new(0.9 * rho, LinearElastic::new(e, 0.0).unwrap()).unwrap().into();
+    let config = SimulationConfig { allow_dt_above_cfl: true, ..SimulationConfig::new(shape, dt) }.with_velocity_fields(fields);
+    let mut sim = Simulation::new(config, grid, vec![material], pts).unwrap();
+    if layout == Layout::Bar {
+        sim.fix_node(1, [true]).unwrap();
+    }
+    sim
+}
+
+/// Median point-steps per second and the share of time in field assignment.
+fn measure(n: usize, layout: Layout, fields: bool, shape: ShapeFunction, steps: u64) -> (f64, f64) {
+    let mut sim = build(n, layout, fields, shape);
+    sim.run(3).unwrap();
+    let before = sim.timings();
+    let mut rates = Vec::new();
+    for _ in 0..REPS {
+        let t = Instant::now();
+        sim.run(steps).unwrap();
+        rates.push((n as u64 * steps) as f64 / t.elapsed().as_secs_f64());
+    }
+    rates.sort_by(f64::total_cmp);
+    let after = sim.timings();
+    let fields_time = (after.fields - before.fields).as_secs_f64();
+    let total = (after.total() - before.total()).as_secs_f64();
+    (rates[REPS / 2], fields_time / total)
+}
+
+fn steps_for(n: usize) -> u64 {
+    (20_000_000 / n as u64).clamp(20, 20_000)
+}
+
+/// Build and run the C reference loop; its median point-steps per second.
+fn c_reference(n: usize, steps: u64) -> Option<f64> {
+    let source = std::env::var_os("GRANMPM_C_REF").map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/mpm1d_ref.c")
+    });
+    if !source.exists() {
+        return None;
+    }
+    let exe = std::env::temp_dir().join("granmpm_mpm1d_ref");
+    let built = Command::new("cc")
+        .args(["-O3", "-march=native", "-o"])
+        .arg(&exe)
+        .arg(&source)
+        .arg("-lm")
+        .status()
+        .ok()?;
+    if !built.success() {
+        return None;
+    }
+    let out = Command::new(&exe).args([n.to_string(), steps.to_string(), REPS.to_string()]).output().ok()?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let median = text.split("\"median\":").nth(1)?;
+    median.trim().trim_end_matches('}').trim().parse().ok()
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "quick");
+    let sizes: &[usize] = if quick { &[1_000, 100_000] } else { &[1_000, 100_000, 1_000_000] };
+    println!("granmpm 1D step, {} logical CPUs, one thread; median of {REPS} repetitions", std::thread::available_parallelism().map_or(1, |n| n.get()));
+    println!("{:>9} {:<6} {:<7} {:<6} {:>14} {:>9} {:>13}", "points", "layout", "variant", "fields", "point-steps/s", "vs C loop", "fields share");
+    for &n in sizes {
+        let steps = steps_for(n);
+        let c = c_reference(n, steps);
+        if let Some(c) = c {
+            println!("{n:>9} {:<6} {:<7} {:<6} {:>14.3e} {:>9} {:>13}", "bar", "C loop", "-", c, "1.00", "-");
+        }
+        for (layout, name) in [(Layout::Bar, "bar"), (Layout::Cloud, "cloud")] {
+            for shape in [ShapeFunction::Mpm, ShapeFunction::Cpgimp] {
+                for fields in [false, true] {
+                    let (rate, share) = measure(n, layout, fields, shape, steps);
+                    let ratio = c.map_or("-".to_string(), |c| format!("{:.2}", rate / c));
+                    println!(
+                        "{n:>9} {name:<6} {:<7} {:<6} {rate:>14.3e} {ratio:>9} {:>12.1}%",
+                        shape.name(),
+                        if fields { "on" } else { "off" },
+                        100.0 * share
+                    );
+                }
+            }
+        }
+    }
+}

@@ -70,8 +70,8 @@ pub enum SolverError {
         /// What the shape function reported.
         source: SupportError,
     },
-    /// A material point's state became non-finite during a step.
-    #[error("material point {point} at step {step}: {quantity} is not finite")]
+    /// A material point's state became non-finite during a step (or its volume not positive).
+    #[error("material point {point} at step {step}: {quantity} is not finite (or, for the volume, not > 0)")]
     NonFinite {
         /// Index of the point.
         point: usize,

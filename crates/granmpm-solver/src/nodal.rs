@@ -4,13 +4,25 @@
 use granmpm_grid::Supports;
 use granmpm_math::Vector;
 
+/// The values of one (grid node, velocity field) pair, side by side in memory.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct NodalValues<const D: usize> {
+    /// Nodal mass `m_if`.
+    pub(crate) mass: f64,
+    /// Nodal momentum `P_if`.
+    pub(crate) momentum: Vector<D>,
+    /// Nodal force `F_if`.
+    pub(crate) force: Vector<D>,
+}
+
 /// Nodal mass, momentum and force per (grid node, velocity field) pair.
 ///
 /// A *slot* is one such pair. Slots are made each step from the supports and
 /// the field labels: points are visited grouped by field, and a grid node
 /// gets a new slot the first time a point of the current field reaches it.
-/// Memory is two arrays the size of the grid plus arrays the size of the
-/// slots in use; never nodes x fields.
+/// With a single field the slot of a grid node is the node itself. Memory is
+/// two arrays the size of the grid plus arrays the size of the slots in use;
+/// never nodes x fields.
 #[derive(Clone, Debug, Default)]
 pub struct NodalFields<const D: usize> {
     /// Slot of every support entry, in the order of [`Supports::entries`].
@@ -19,14 +31,11 @@ pub struct NodalFields<const D: usize> {
     pub(crate) slot_node: Vec<u32>,
     /// Velocity field of each slot.
     pub(crate) slot_field: Vec<u32>,
-    /// Nodal mass `m_if`.
-    pub(crate) mass: Vec<f64>,
-    /// Nodal momentum `P_if`.
-    pub(crate) momentum: Vec<Vector<D>>,
-    /// Nodal force `F_if`.
-    pub(crate) force: Vec<Vector<D>>,
-    // Per grid node: the last field that reached it and that field's slot there.
-    last_field: Vec<u32>,
+    /// Nodal mass, momentum and force of each slot.
+    pub(crate) values: Vec<NodalValues<D>>,
+    // Per grid node: the mark of the last field that reached it and that field's slot there.
+    last_field: Vec<u64>,
+    epoch: u64,
     last_slot: Vec<u32>,
     // Points grouped by field (counting sort, stable).
     by_field: Vec<u32>,
@@ -50,14 +59,19 @@ impl<const D: usize> NodalFields<D> {
         (self.slot_node[s] as usize, self.slot_field[s])
     }
 
-    /// Nodal mass of slot `s`.
+    /// Nodal mass `m_if` of slot `s`.
     pub fn mass(&self, s: usize) -> f64 {
-        self.mass[s]
+        self.values[s].mass
     }
 
-    /// Nodal momentum of slot `s`.
+    /// Nodal momentum `P_if` of slot `s`.
     pub fn momentum(&self, s: usize) -> Vector<D> {
-        self.momentum[s]
+        self.values[s].momentum
+    }
+
+    /// Nodal force `F_if` of slot `s`.
+    pub fn force(&self, s: usize) -> Vector<D> {
+        self.values[s].force
     }
 
     /// Bytes held by the store (its allocations).
@@ -67,19 +81,37 @@ impl<const D: usize> NodalFields<D> {
         (self.entry_slot.capacity()
             + self.slot_node.capacity()
             + self.slot_field.capacity()
-            + self.last_field.capacity()
+            + 2 * self.last_field.capacity()
             + self.last_slot.capacity()
             + self.by_field.capacity()
             + self.field_start.capacity()
             + self.cursor.capacity())
             * u
-            + self.mass.capacity() * size_of::<f64>()
-            + (self.momentum.capacity() + self.force.capacity()) * size_of::<Vector<D>>()
+            + self.values.capacity() * size_of::<NodalValues<D>>()
     }
 
     /// Make the slots for `supports` (one support per point) and the field
     /// labels `fields` (`field_count` fields), and zero their values.
     pub(crate) fn build(&mut self, node_count: usize, supports: &Supports<D>, fields: &[u32], field_count: usize) {
+        let entries = supports.entries();
+        self.entry_slot.clear();
+        self.slot_node.clear();
+        self.slot_field.clear();
+        if field_count <= 1 {
+            // One field: the slot of a grid node is the node itself.
+            self.entry_slot.extend(entries.iter().map(|e| e.node));
+            self.slot_node.extend(0..node_count as u32);
+            self.slot_field.resize(node_count, 0);
+        } else {
+            self.build_fields(node_count, supports, fields, field_count);
+        }
+        self.values.clear();
+        self.values.resize(self.slot_node.len(), NodalValues::default());
+    }
+
+    /// Several fields: visit the points grouped by field; a grid node gets a
+    /// new slot the first time a point of the current field reaches it.
+    fn build_fields(&mut self, node_count: usize, supports: &Supports<D>, fields: &[u32], field_count: usize) {
         let n = fields.len();
         // Counting sort of the points by field; stable, so storage order is kept within a field.
         self.field_start.clear();
@@ -99,23 +131,27 @@ impl<const D: usize> NodalFields<D> {
             self.by_field[*c as usize] = p as u32;
             *c += 1;
         }
-        self.last_field.clear();
-        self.last_field.resize(node_count, u32::MAX);
-        self.last_slot.clear();
-        self.last_slot.resize(node_count, 0);
-        self.entry_slot.clear();
-        self.entry_slot.resize(supports.entries().len(), 0);
-        self.slot_node.clear();
-        self.slot_field.clear();
+        // `last_field[node]` holds `epoch + field` of the last field that
+        // reached the node; the epoch grows by the field count every build,
+        // so stale marks never match and the array is never cleared.
+        if self.last_field.len() != node_count || self.epoch.checked_add(2 * field_count as u64).is_none() {
+            self.last_field.clear();
+            self.last_field.resize(node_count, u64::MAX);
+            self.last_slot.clear();
+            self.last_slot.resize(node_count, 0);
+            self.epoch = 0;
+        }
         let entries = supports.entries();
+        self.entry_slot.resize(entries.len(), 0);
         for f in 0..field_count {
+            let mark = self.epoch + f as u64;
             let (lo, hi) = (self.field_start[f] as usize, self.field_start[f + 1] as usize);
             for k in lo..hi {
                 let p = self.by_field[k] as usize;
                 for e in supports.range(p) {
                     let node = entries[e].node as usize;
-                    if self.last_field[node] != f as u32 {
-                        self.last_field[node] = f as u32;
+                    if self.last_field[node] != mark {
+                        self.last_field[node] = mark;
                         self.last_slot[node] = self.slot_node.len() as u32;
                         self.slot_node.push(node as u32);
                         self.slot_field.push(f as u32);
@@ -124,12 +160,6 @@ impl<const D: usize> NodalFields<D> {
                 }
             }
         }
-        let slots = self.slot_node.len();
-        self.mass.clear();
-        self.mass.resize(slots, 0.0);
-        self.momentum.clear();
-        self.momentum.resize(slots, Vector::zeros());
-        self.force.clear();
-        self.force.resize(slots, Vector::zeros());
+        self.epoch += field_count as u64;
     }
 }

@@ -171,6 +171,20 @@ impl<const D: usize> MaterialPoints<D> {
         self.field[p]
     }
 
+    /// The first quantity of point `p` that is not finite (or a volume that
+    /// is not positive), for error messages.
+    pub(crate) fn first_non_finite(&self, p: usize) -> &'static str {
+        if !self.position[p].is_finite() {
+            "position"
+        } else if !self.velocity[p].is_finite() {
+            "velocity"
+        } else if !(self.volume[p].is_finite() && self.volume[p] > 0.0) {
+            "volume"
+        } else {
+            "stress"
+        }
+    }
+
     /// All field labels.
     pub fn fields(&self) -> &[u32] {
         &self.field

@@ -10,19 +10,19 @@ use std::time::Instant;
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Take one step with the configured [`UpdateScheme`].
     ///
-    /// The fields, the supports and the slots are made before any state
-    /// changes, so an error there (a point leaving the grid) leaves the
-    /// simulation as it was. A non-finite state found after the update is
+    /// The supports, the velocity fields and the slots are made before any
+    /// state changes (supports first: they do not depend on the fields), so
+    /// an error there (a point leaving the grid) leaves the simulation as it was. A non-finite state found after the update is
     /// reported naming the point and the step.
     pub fn step(&mut self) -> Result<(), SolverError> {
         let t0 = Instant::now();
-        self.assign_fields()?;
-        let t1 = Instant::now();
         self.compute_supports()?;
+        let t1 = Instant::now();
+        self.assign_fields()?;
         let t2 = Instant::now();
         self.nodal.build(self.grid.node_count(), &self.supports, &self.points.field, self.field_count);
-        self.timings.fields += t1 - t0;
-        self.timings.supports += t2 - t1;
+        self.timings.supports += t1 - t0;
+        self.timings.fields += t2 - t1;
         match self.config.scheme {
             UpdateScheme::Usl => {
                 self.scatter(true);
@@ -74,6 +74,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     }
 
     /// Step 1: velocity fields from the domains of interaction, or one field.
+    /// Called after the supports succeeded, so positions are finite.
     fn assign_fields(&mut self) -> Result<(), SolverError> {
         let n = self.points.len();
         if !self.config.velocity_fields {
@@ -113,21 +114,24 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// `F_if += -V_p sigma_p G + S m_p g`.
     fn scatter(&mut self, forces: bool) {
         let pts = &self.points;
-        let entries = self.supports.entries();
-        let nodal = &mut self.nodal;
+        let n = pts.len();
+        let (mass, velocity, volume, state) = (&pts.mass[..n], &pts.velocity[..n], &pts.volume[..n], &pts.state[..n]);
+        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let slots = &self.nodal.entry_slot[..entries.len()];
+        let values = &mut self.nodal.values;
         let g = self.config.gravity;
-        for p in 0..pts.len() {
-            let m = pts.mass[p];
-            let mv = pts.velocity[p] * m;
-            let vs = pts.state[p].stress * pts.volume[p];
+        for p in 0..n {
+            let (lo, hi) = (offsets[p], offsets[p + 1]);
+            let m = mass[p];
+            let mv = velocity[p] * m;
+            let vs = state[p].stress * volume[p];
             let mg = g * m;
-            for e in self.supports.range(p) {
-                let w = &entries[e];
-                let s = nodal.entry_slot[e] as usize;
-                nodal.mass[s] += w.weight * m;
-                nodal.momentum[s] += mv * w.weight;
+            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                let node = &mut values[s as usize];
+                node.mass += w.weight * m;
+                node.momentum += mv * w.weight;
                 if forces {
-                    nodal.force[s] += mg * w.weight - vs.mul_vector(&w.gradient);
+                    node.force += mg * w.weight - vs.mul_vector(&w.gradient);
                 }
             }
         }
@@ -136,16 +140,18 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// USF: the forces, with the stresses and volumes just updated.
     fn scatter_forces(&mut self) {
         let pts = &self.points;
-        let entries = self.supports.entries();
-        let nodal = &mut self.nodal;
+        let n = pts.len();
+        let (mass, volume, state) = (&pts.mass[..n], &pts.volume[..n], &pts.state[..n]);
+        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let slots = &self.nodal.entry_slot[..entries.len()];
+        let values = &mut self.nodal.values;
         let g = self.config.gravity;
-        for p in 0..pts.len() {
-            let vs = pts.state[p].stress * pts.volume[p];
-            let mg = g * pts.mass[p];
-            for e in self.supports.range(p) {
-                let w = &entries[e];
-                let s = nodal.entry_slot[e] as usize;
-                nodal.force[s] += mg * w.weight - vs.mul_vector(&w.gradient);
+        for p in 0..n {
+            let (lo, hi) = (offsets[p], offsets[p + 1]);
+            let vs = state[p].stress * volume[p];
+            let mg = g * mass[p];
+            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                values[s as usize].force += mg * w.weight - vs.mul_vector(&w.gradient);
             }
         }
     }
@@ -153,13 +159,17 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// MUSL: `P_if = sum S m_p v_p` from the updated point velocities.
     fn rescatter_momentum(&mut self) {
         let pts = &self.points;
-        let entries = self.supports.entries();
-        let nodal = &mut self.nodal;
-        nodal.momentum.iter_mut().for_each(|m| *m = Vector::zeros());
-        for p in 0..pts.len() {
-            let mv = pts.velocity[p] * pts.mass[p];
-            for e in self.supports.range(p) {
-                nodal.momentum[nodal.entry_slot[e] as usize] += mv * entries[e].weight;
+        let n = pts.len();
+        let (mass, velocity) = (&pts.mass[..n], &pts.velocity[..n]);
+        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let slots = &self.nodal.entry_slot[..entries.len()];
+        let values = &mut self.nodal.values;
+        values.iter_mut().for_each(|v| v.momentum = Vector::zeros());
+        for p in 0..n {
+            let (lo, hi) = (offsets[p], offsets[p + 1]);
+            let mv = velocity[p] * mass[p];
+            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                values[s as usize].momentum += mv * w.weight;
             }
         }
     }
@@ -167,17 +177,25 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Step 3: `P_if += F_if dt`, then `P_if = F_if = 0` along fixed axes.
     fn integrate_nodes(&mut self) {
         let dt = self.config.dt;
-        let nodal = &mut self.nodal;
-        for (p, f) in nodal.momentum.iter_mut().zip(&nodal.force) {
-            *p += *f * dt;
+        for v in &mut self.nodal.values {
+            v.momentum += v.force * dt;
         }
-        if self.has_fixed {
-            for s in 0..nodal.slot_node.len() {
-                let mask = self.fixed[nodal.slot_node[s] as usize];
-                for k in 0..D {
-                    if mask >> k & 1 == 1 {
-                        nodal.momentum[s][k] = 0.0;
-                        nodal.force[s][k] = 0.0;
+        self.apply_fixed(true);
+    }
+
+    /// `P_if = 0` (and with `force`, `F_if = 0`) along the fixed axes of every slot.
+    fn apply_fixed(&mut self, force: bool) {
+        if !self.has_fixed {
+            return;
+        }
+        let nodal = &mut self.nodal;
+        for (v, &node) in nodal.values.iter_mut().zip(&nodal.slot_node) {
+            let mask = self.fixed[node as usize];
+            for k in 0..D {
+                if mask >> k & 1 == 1 {
+                    v.momentum[k] = 0.0;
+                    if force {
+                        v.force[k] = 0.0;
                     }
                 }
             }
@@ -186,18 +204,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
 
     /// `P_if = 0` along fixed axes (before a gradient is taken in USF and MUSL).
     fn fix_momentum(&mut self) {
-        if !self.has_fixed {
-            return;
-        }
-        let nodal = &mut self.nodal;
-        for s in 0..nodal.slot_node.len() {
-            let mask = self.fixed[nodal.slot_node[s] as usize];
-            for k in 0..D {
-                if mask >> k & 1 == 1 {
-                    nodal.momentum[s][k] = 0.0;
-                }
-            }
-        }
+        self.apply_fixed(false);
     }
 
     /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt`, and with
@@ -206,31 +213,34 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     fn gather_motion(&mut self, gradient: bool) {
         let dt = self.config.dt;
         let threshold = self.mass_threshold;
-        let entries = self.supports.entries();
-        let nodal = &self.nodal;
+        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let slots = &self.nodal.entry_slot[..entries.len()];
+        let values = &self.nodal.values;
         let pts = &mut self.points;
-        for p in 0..pts.len() {
+        let n = pts.len();
+        let (position, velocity) = (&mut pts.position[..n], &mut pts.velocity[..n]);
+        let grad = &mut self.velocity_gradient[..n];
+        for p in 0..n {
+            let (lo, hi) = (offsets[p], offsets[p + 1]);
             let mut acceleration = Vector::<D>::zeros();
-            let mut velocity = Vector::<D>::zeros();
+            let mut nodal_velocity = Vector::<D>::zeros();
             let mut l = Tensor::<D>::zeros();
-            for e in self.supports.range(p) {
-                let w = &entries[e];
-                let s = nodal.entry_slot[e] as usize;
-                let m = nodal.mass[s];
-                if m > threshold {
-                    let inv_m = 1.0 / m;
-                    acceleration += nodal.force[s] * (w.weight * inv_m);
-                    let v = nodal.momentum[s] * inv_m;
-                    velocity += v * w.weight;
+            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                let node = &values[s as usize];
+                if node.mass > threshold {
+                    let inv_m = 1.0 / node.mass;
+                    acceleration += node.force * (w.weight * inv_m);
+                    let v = node.momentum * inv_m;
+                    nodal_velocity += v * w.weight;
                     if gradient {
                         l += Tensor::outer(&v, &w.gradient);
                     }
                 }
             }
-            pts.velocity[p] += acceleration * dt;
-            pts.position[p] += velocity * dt;
+            velocity[p] += acceleration * dt;
+            position[p] += nodal_velocity * dt;
             if gradient {
-                self.velocity_gradient[p] = l;
+                grad[p] = l;
             }
         }
     }
@@ -238,18 +248,21 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// `L_p = sum (P_if / m_if) (x) G` from the current nodal momentum.
     fn gather_gradient(&mut self) {
         let threshold = self.mass_threshold;
-        let entries = self.supports.entries();
-        let nodal = &self.nodal;
-        for p in 0..self.points.len() {
+        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let slots = &self.nodal.entry_slot[..entries.len()];
+        let values = &self.nodal.values;
+        let n = self.points.len();
+        let grad = &mut self.velocity_gradient[..n];
+        for p in 0..n {
+            let (lo, hi) = (offsets[p], offsets[p + 1]);
             let mut l = Tensor::<D>::zeros();
-            for e in self.supports.range(p) {
-                let s = nodal.entry_slot[e] as usize;
-                let m = nodal.mass[s];
-                if m > threshold {
-                    l += Tensor::outer(&(nodal.momentum[s] * (1.0 / m)), &entries[e].gradient);
+            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                let node = &values[s as usize];
+                if node.mass > threshold {
+                    l += Tensor::outer(&(node.momentum * (1.0 / node.mass)), &w.gradient);
                 }
             }
-            self.velocity_gradient[p] = l;
+            grad[p] = l;
         }
     }
 
@@ -260,34 +273,34 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let shape = self.config.shape_function;
         let step = self.step;
         let pts = &mut self.points;
-        for p in 0..pts.len() {
-            let l = self.velocity_gradient[p];
-            let f = (Tensor::identity() + l * dt) * pts.deformation_gradient[p];
-            pts.deformation_gradient[p] = f;
-            let volume = pts.initial_volume[p] * f.determinant();
-            pts.volume[p] = volume;
+        let n = pts.len();
+        let grad = &self.velocity_gradient[..n];
+        let (f_all, v0, volume_all) = (&mut pts.deformation_gradient[..n], &pts.initial_volume[..n], &mut pts.volume[..n]);
+        let (domain, domain0) = (&mut pts.domain[..n], &pts.initial_domain[..n]);
+        let (mass, material, state) = (&pts.mass[..n], &pts.material[..n], &mut pts.state[..n]);
+        let (position, velocity) = (&pts.position[..n], &pts.velocity[..n]);
+        for p in 0..n {
+            let l = grad[p];
+            let f = (Tensor::identity() + l * dt) * f_all[p];
+            f_all[p] = f;
+            let volume = v0[p] * f.determinant();
+            volume_all[p] = volume;
             match shape {
                 ShapeFunction::Mpm | ShapeFunction::Ugimp => {}
                 ShapeFunction::Cpgimp => {
-                    pts.domain[p] = Tensor::from_diagonal(&f.diagonal().component_mul(&pts.initial_domain[p].diagonal()))
+                    domain[p] = Tensor::from_diagonal(&f.diagonal().component_mul(&domain0[p].diagonal()))
                 }
-                ShapeFunction::Cpdi => pts.domain[p] = f * pts.initial_domain[p],
+                ShapeFunction::Cpdi => domain[p] = f * domain0[p],
             }
-            let kinematics = Kinematics { velocity_gradient: l, deformation_gradient: f, dt, density: pts.mass[p] / volume };
-            self.materials[pts.material[p] as usize].update(&kinematics, &mut pts.state[p]);
-            let bad = if !pts.position[p].is_finite() {
-                Some("position")
-            } else if !pts.velocity[p].is_finite() {
-                Some("velocity")
-            } else if !(volume.is_finite() && volume > 0.0) {
-                Some("volume")
-            } else if !pts.state[p].stress.is_finite() {
-                Some("stress")
-            } else {
-                None
-            };
-            if let Some(quantity) = bad {
-                return Err(SolverError::NonFinite { point: p, step, quantity });
+            let kinematics = Kinematics { velocity_gradient: l, deformation_gradient: f, dt, density: mass[p] / volume };
+            self.materials[material[p] as usize].update(&kinematics, &mut state[p]);
+            // One test on a sum catches any NaN or infinity (they propagate
+            // through it); only then find which quantity it was.
+            let sum = position[p].0.iter().sum::<f64>()
+                + velocity[p].0.iter().sum::<f64>()
+                + state[p].stress.0.iter().flatten().sum::<f64>();
+            if !(sum.is_finite() && volume > 0.0 && volume.is_finite()) {
+                return Err(SolverError::NonFinite { point: p, step, quantity: pts.first_non_finite(p) });
             }
         }
         Ok(())
@@ -297,11 +310,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     fn check_motion(&self) -> Result<(), SolverError> {
         let pts = &self.points;
         for p in 0..pts.len() {
-            if !pts.position[p].is_finite() {
-                return Err(SolverError::NonFinite { point: p, step: self.step, quantity: "position" });
-            }
-            if !pts.velocity[p].is_finite() {
-                return Err(SolverError::NonFinite { point: p, step: self.step, quantity: "velocity" });
+            let sum = pts.position[p].0.iter().sum::<f64>() + pts.velocity[p].0.iter().sum::<f64>();
+            if !sum.is_finite() {
+                return Err(SolverError::NonFinite { point: p, step: self.step, quantity: pts.first_non_finite(p) });
             }
         }
         Ok(())
