@@ -9,11 +9,21 @@ use std::process::Command;
 fn granmpm_edges() -> BTreeMap<String, Vec<(String, Option<String>)>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("cargo metadata runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let mut edges = BTreeMap::new();
     for pkg in meta["packages"].as_array().unwrap() {
@@ -23,7 +33,12 @@ fn granmpm_edges() -> BTreeMap<String, Vec<(String, Option<String>)>> {
             .unwrap()
             .iter()
             .filter(|d| d["path"].is_string())
-            .map(|d| (d["name"].as_str().unwrap().to_string(), d["kind"].as_str().map(String::from)))
+            .map(|d| {
+                (
+                    d["name"].as_str().unwrap().to_string(),
+                    d["kind"].as_str().map(String::from),
+                )
+            })
             .collect();
         edges.insert(name, deps);
     }
@@ -37,10 +52,24 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("granmpm-grid", &["granmpm-math"]),
     ("granmpm-constitutive", &["granmpm-math"]),
     ("granmpm-connectivity", &["granmpm-math"]),
-    ("granmpm-solver", &["granmpm-math", "granmpm-grid", "granmpm-constitutive", "granmpm-connectivity"]),
+    (
+        "granmpm-solver",
+        &[
+            "granmpm-math",
+            "granmpm-grid",
+            "granmpm-constitutive",
+            "granmpm-connectivity",
+        ],
+    ),
     (
         "granmpm-tests",
-        &["granmpm-math", "granmpm-grid", "granmpm-constitutive", "granmpm-connectivity", "granmpm-solver"],
+        &[
+            "granmpm-math",
+            "granmpm-grid",
+            "granmpm-constitutive",
+            "granmpm-connectivity",
+            "granmpm-solver",
+        ],
     ),
     ("xtask", &[]),
 ];
@@ -52,7 +81,9 @@ fn no_forbidden_edge_between_workspace_crates() {
         let allowed = ALLOWED
             .iter()
             .find(|(n, _)| n == name)
-            .unwrap_or_else(|| panic!("crate {name} is not in the layering table of tests/layering.rs"))
+            .unwrap_or_else(|| {
+                panic!("crate {name} is not in the layering table of tests/layering.rs")
+            })
             .1;
         for (dep, kind) in deps {
             assert!(
@@ -64,6 +95,9 @@ fn no_forbidden_edge_between_workspace_crates() {
     }
     // The table names every crate it knows, so a renamed crate is noticed.
     for (n, _) in ALLOWED {
-        assert!(edges.contains_key(*n), "layering table names {n}, which is not in the workspace");
+        assert!(
+            edges.contains_key(*n),
+            "layering table names {n}, which is not in the workspace"
+        );
     }
 }

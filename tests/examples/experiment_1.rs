@@ -9,7 +9,10 @@ use granmpm_tests::{experiment_1, first_shared_field_step, record, EXPERIMENT_1_
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("Experiment 1: velocity of point 3 (m/s), initially 0.5, 2000 steps of 2e-5 s");
-    println!("{:<8} {:<7} {:>10} {:>10} {:>10} {:>10} {:>10}  first shared field", "variant", "fields", "step 50", "step 500", "step 1000", "step 1500", "step 2000");
+    println!(
+        "{:<8} {:<7} {:>10} {:>10} {:>10} {:>10} {:>10}  first shared field",
+        "variant", "fields", "step 50", "step 500", "step 1000", "step 1500", "step 2000"
+    );
     for shape in ShapeFunction::ALL {
         for fields in [false, true] {
             let mut sim = experiment_1(shape, fields)?;

@@ -28,7 +28,12 @@ fn with_fields_point_3_flies_free_until_its_field_merges() {
         // samples[k] is the state after k steps: up to and including the
         // merge step's start, the velocity is the initial one.
         for x in &s[..=merge as usize] {
-            assert!((x.velocity - 0.5).abs() <= 1e-12, "{shape:?} step {}: v = {}", x.step, x.velocity);
+            assert!(
+                (x.velocity - 0.5).abs() <= 1e-12,
+                "{shape:?} step {}: v = {}",
+                x.step,
+                x.velocity
+            );
         }
         // ... and the merge does change it (the test can fail).
         assert!((s.last().unwrap().velocity - 0.5).abs() > 0.1, "{shape:?}");
@@ -40,9 +45,17 @@ fn with_fields_point_3_flies_free_until_its_field_merges() {
 fn mpm_without_fields_is_pushed_while_sharing_a_node() {
     let s = run(ShapeFunction::Mpm, false);
     // Steps at which the velocity changes at all.
-    let changes: Vec<u64> = s.windows(2).filter(|w| w[1].velocity != w[0].velocity).map(|w| w[0].step).collect();
+    let changes: Vec<u64> = s
+        .windows(2)
+        .filter(|w| w[1].velocity != w[0].velocity)
+        .map(|w| w[0].step)
+        .collect();
     let early: Vec<u64> = changes.iter().copied().filter(|&k| k < 500).collect();
-    let first_late = changes.iter().copied().find(|&k| k >= 500).expect("changes again later");
+    let first_late = changes
+        .iter()
+        .copied()
+        .find(|&k| k >= 500)
+        .expect("changes again later");
     let rel = (s[60].velocity - 0.5).abs() / 0.5;
     println!(
         "MPM off: early changes at {} steps, last early change at step {:?}, relative change {:.3e}; \
@@ -53,7 +66,10 @@ fn mpm_without_fields_is_pushed_while_sharing_a_node() {
     );
     // About 0.1 % over the first ~50 steps (the issue's "about": 0.05 to 0.2 %).
     assert!((5e-4..2e-3).contains(&rel), "relative change {rel}");
-    assert!(*early.last().unwrap() <= 60, "early changes end by step ~50");
+    assert!(
+        *early.last().unwrap() <= 60,
+        "early changes end by step ~50"
+    );
     // Constant for about 1000 steps, then changing again near step 1053,
     // well before the with-fields run merges at 1352.
     assert_eq!(first_late, 1053);
@@ -64,11 +80,25 @@ fn mpm_without_fields_is_pushed_while_sharing_a_node() {
 /// (at step 0 every stress is still zero).
 #[test]
 fn gimp_and_cpdi_without_fields_never_disconnect() {
-    for shape in [ShapeFunction::Ugimp, ShapeFunction::Cpgimp, ShapeFunction::Cpdi] {
+    for shape in [
+        ShapeFunction::Ugimp,
+        ShapeFunction::Cpgimp,
+        ShapeFunction::Cpdi,
+    ] {
         let s = run(shape, false);
-        assert_eq!(s[1].velocity, s[0].velocity, "{shape:?}: step 0 moves nothing");
-        let unchanged: Vec<u64> = s[1..].windows(2).filter(|w| w[1].velocity == w[0].velocity).map(|w| w[0].step).collect();
-        assert!(unchanged.is_empty(), "{shape:?}: velocity unchanged at steps {unchanged:?}");
+        assert_eq!(
+            s[1].velocity, s[0].velocity,
+            "{shape:?}: step 0 moves nothing"
+        );
+        let unchanged: Vec<u64> = s[1..]
+            .windows(2)
+            .filter(|w| w[1].velocity == w[0].velocity)
+            .map(|w| w[0].step)
+            .collect();
+        assert!(
+            unchanged.is_empty(),
+            "{shape:?}: velocity unchanged at steps {unchanged:?}"
+        );
     }
 }
 
@@ -81,9 +111,16 @@ fn mpm_and_cpgimp_displacements_differ_less_with_fields() {
     for (fields, expected, unit) in [(false, 0.0107, 1e-4), (true, 0.0016, 1e-4)] {
         let a = run(ShapeFunction::Mpm, fields);
         let b = run(ShapeFunction::Cpgimp, fields);
-        let d = a.iter().zip(&b).map(|(x, y)| (x.displacement - y.displacement).abs()).fold(0.0, f64::max);
+        let d = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x.displacement - y.displacement).abs())
+            .fold(0.0, f64::max);
         println!("fields {fields}: max |d_mpm - d_cpgimp| = {d:.6} m (expected about {expected})");
-        assert!((d - expected).abs() <= unit, "fields {fields}: {d} vs about {expected}");
+        assert!(
+            (d - expected).abs() <= unit,
+            "fields {fields}: {d} vs about {expected}"
+        );
     }
 }
 
@@ -96,8 +133,14 @@ fn momentum_is_conserved() {
         for fields in [false, true] {
             let s = run(shape, fields);
             let p0 = s[0].momentum;
-            let drift = s.iter().map(|x| (x.momentum - p0).abs()).fold(0.0, f64::max);
-            assert!(drift <= 1e-12 * p0.abs(), "{shape:?} fields {fields}: drift {drift:e}");
+            let drift = s
+                .iter()
+                .map(|x| (x.momentum - p0).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                drift <= 1e-12 * p0.abs(),
+                "{shape:?} fields {fields}: drift {drift:e}"
+            );
         }
     }
 }
@@ -107,7 +150,11 @@ fn snapshots() {
     for shape in ShapeFunction::ALL {
         for fields in [false, true] {
             let s = run(shape, fields);
-            let name = format!("experiment_1_{}_{}", shape.name(), if fields { "fields" } else { "no_fields" });
+            let name = format!(
+                "experiment_1_{}_{}",
+                shape.name(),
+                if fields { "fields" } else { "no_fields" }
+            );
             insta::assert_snapshot!(name, snapshot_table(&s, 50));
         }
     }

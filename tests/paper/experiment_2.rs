@@ -33,13 +33,19 @@ fn velocity_fields_reduce_grid_dependency() {
         (ShapeFunction::Cpgimp, false, 0.0023),
         (ShapeFunction::Cpgimp, true, 0.0006),
     ] {
-        let runs: Vec<_> = EXPERIMENT_2_SPACINGS[..3].iter().map(|&h| run(shape, fields, h)).collect();
+        let runs: Vec<_> = EXPERIMENT_2_SPACINGS[..3]
+            .iter()
+            .map(|&h| run(shape, fields, h))
+            .collect();
         let s = spread(&runs);
         println!("{shape:?} fields {fields}: grid spread {s:.6} m (expected about {expected})");
         results.push((shape, fields, s, expected));
     }
     for (shape, fields, s, expected) in results {
-        assert!((s - expected).abs() <= 1e-4, "{shape:?} fields {fields}: spread {s} vs about {expected}");
+        assert!(
+            (s - expected).abs() <= 1e-4,
+            "{shape:?} fields {fields}: spread {s} vs about {expected}"
+        );
     }
 }
 
@@ -51,20 +57,29 @@ fn velocity_fields_reduce_grid_dependency() {
 #[test]
 fn with_fields_the_runs_agree_on_every_grid_until_the_domains_meet() {
     for shape in [ShapeFunction::Mpm, ShapeFunction::Cpgimp] {
-        let runs: Vec<_> = EXPERIMENT_2_SPACINGS.iter().map(|&h| run(shape, true, h)).collect();
+        let runs: Vec<_> = EXPERIMENT_2_SPACINGS
+            .iter()
+            .map(|&h| run(shape, true, h))
+            .collect();
         for r in &runs {
             assert_eq!(first_shared_field_step(r), Some(979), "{shape:?}");
         }
         for k in 0..=979 {
             for r in &runs[1..] {
                 let d = (r[k].displacement - runs[0][k].displacement).abs();
-                assert!(d <= 1e-14, "{shape:?} after {k} steps: grids differ by {d:e}");
+                assert!(
+                    d <= 1e-14,
+                    "{shape:?} after {k} steps: grids differ by {d:e}"
+                );
                 assert_eq!(r[k].velocity, 0.5);
             }
         }
         // Afterwards the grids do differ (the comparison can fail).
         let last = runs.iter().map(|r| r.last().unwrap().displacement);
-        assert!(last.clone().fold(f64::NEG_INFINITY, f64::max) - last.fold(f64::INFINITY, f64::min) > 1e-5);
+        assert!(
+            last.clone().fold(f64::NEG_INFINITY, f64::max) - last.fold(f64::INFINITY, f64::min)
+                > 1e-5
+        );
     }
 }
 
@@ -76,8 +91,14 @@ fn momentum_is_conserved() {
             for h in EXPERIMENT_2_SPACINGS {
                 let s = run(shape, fields, h);
                 let p0 = s[0].momentum;
-                let drift = s.iter().map(|x| (x.momentum - p0).abs()).fold(0.0, f64::max);
-                assert!(drift <= 1e-12 * p0.abs(), "{shape:?} fields {fields} h {h}: {drift:e}");
+                let drift = s
+                    .iter()
+                    .map(|x| (x.momentum - p0).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    drift <= 1e-12 * p0.abs(),
+                    "{shape:?} fields {fields} h {h}: {drift:e}"
+                );
             }
         }
     }
@@ -88,7 +109,10 @@ fn snapshots() {
     for shape in [ShapeFunction::Mpm, ShapeFunction::Cpgimp] {
         for fields in [false, true] {
             let mut table = String::from("step");
-            let runs: Vec<_> = EXPERIMENT_2_SPACINGS.iter().map(|&h| run(shape, fields, h)).collect();
+            let runs: Vec<_> = EXPERIMENT_2_SPACINGS
+                .iter()
+                .map(|&h| run(shape, fields, h))
+                .collect();
             for h in EXPERIMENT_2_SPACINGS {
                 table += &format!(" d_h{}mm", (h * 1000.0).round());
             }
@@ -100,7 +124,11 @@ fn snapshots() {
                 }
                 table.push('\n');
             }
-            let name = format!("experiment_2_{}_{}", shape.name(), if fields { "fields" } else { "no_fields" });
+            let name = format!(
+                "experiment_2_{}_{}",
+                shape.name(),
+                if fields { "fields" } else { "no_fields" }
+            );
             insta::assert_snapshot!(name, table);
         }
     }

@@ -24,7 +24,11 @@ fn same(both: &Simulation<1>, p: usize, alone: &Simulation<1>, q: usize) -> bool
 /// Steps over which A+B matched A alone and B alone bit for bit, and
 /// whether (with fields on) a step with an A-B shared field was reached.
 fn compare(shape: ShapeFunction, fields: bool) -> (u64, bool) {
-    let both_points: Vec<Point1> = EXPERIMENT_3_A.iter().chain(&EXPERIMENT_3_B).copied().collect();
+    let both_points: Vec<Point1> = EXPERIMENT_3_A
+        .iter()
+        .chain(&EXPERIMENT_3_B)
+        .copied()
+        .collect();
     let mut both = sim(shape, fields, &both_points);
     let mut a = sim(shape, fields, &EXPERIMENT_3_A);
     let mut b = sim(shape, fields, &EXPERIMENT_3_B);
@@ -52,7 +56,10 @@ fn with_fields_a_gap_means_no_interaction_at_all() {
         let (steps, merged) = compare(shape, true);
         println!("{shape:?} with fields: identical for {steps} steps (fields merged: {merged})");
         // Identical for the whole run, or until A and B first share a field.
-        assert!(merged || steps == EXPERIMENT_3_STEPS, "{shape:?}: runs differ at step {steps} before any merge");
+        assert!(
+            merged || steps == EXPERIMENT_3_STEPS,
+            "{shape:?}: runs differ at step {steps} before any merge"
+        );
     }
 }
 
@@ -61,7 +68,10 @@ fn without_fields_the_groups_feel_each_other_through_the_grid() {
     for shape in ShapeFunction::ALL {
         let (steps, _) = compare(shape, false);
         println!("{shape:?} without fields: first difference at step {steps}");
-        assert!(steps < EXPERIMENT_3_STEPS, "{shape:?}: no difference without fields");
+        assert!(
+            steps < EXPERIMENT_3_STEPS,
+            "{shape:?}: no difference without fields"
+        );
     }
 }
 
@@ -70,11 +80,18 @@ fn without_fields_the_groups_feel_each_other_through_the_grid() {
 fn momentum_is_conserved() {
     for shape in ShapeFunction::ALL {
         for fields in [false, true] {
-            let both_points: Vec<Point1> = EXPERIMENT_3_A.iter().chain(&EXPERIMENT_3_B).copied().collect();
+            let both_points: Vec<Point1> = EXPERIMENT_3_A
+                .iter()
+                .chain(&EXPERIMENT_3_B)
+                .copied()
+                .collect();
             let mut s = sim(shape, fields, &both_points);
             let samples = record(&mut s, 0, EXPERIMENT_3_STEPS).unwrap();
             let drift = samples.iter().map(|x| x.momentum.abs()).fold(0.0, f64::max);
-            assert!(drift <= 1e-12, "{shape:?} fields {fields}: |P| up to {drift:e}");
+            assert!(
+                drift <= 1e-12,
+                "{shape:?} fields {fields}: |P| up to {drift:e}"
+            );
         }
     }
 }

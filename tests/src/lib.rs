@@ -42,7 +42,12 @@ pub struct Point1 {
 }
 
 const fn pt(x: f64, length: f64, density: f64, velocity: f64) -> Point1 {
-    Point1 { x, length, density, velocity }
+    Point1 {
+        x,
+        length,
+        density,
+        velocity,
+    }
 }
 
 /// Experiment 1 (figures 3-5): points 1-2 a solid moving left, point 3 just
@@ -58,24 +63,35 @@ pub const EXPERIMENT_1: [Point1; 5] = [
 pub const EXPERIMENT_1_STEPS: u64 = 2000;
 
 /// Experiment 2 (figures 6-7): two gaseous points 2 cm apart, one moving at the other.
-pub const EXPERIMENT_2: [Point1; 2] = [pt(0.0031, 0.011, 1300.0, 0.5), pt(0.0231, 0.011, 1300.0, 0.0)];
+pub const EXPERIMENT_2: [Point1; 2] = [
+    pt(0.0031, 0.011, 1300.0, 0.5),
+    pt(0.0231, 0.011, 1300.0, 0.0),
+];
 /// Steps of experiment 2 (0.03 s).
 pub const EXPERIMENT_2_STEPS: u64 = 1500;
 /// The grid spacings of experiment 2 (m).
 pub const EXPERIMENT_2_SPACINGS: [f64; 4] = [0.02, 0.01, 0.008, 0.005];
 
 /// Experiment 3 (figure 8), group A: two solid points moving right.
-pub const EXPERIMENT_3_A: [Point1; 2] = [pt(0.005, 0.010, 1500.0, 0.05), pt(0.015, 0.010, 1500.0, 0.04)];
+pub const EXPERIMENT_3_A: [Point1; 2] = [
+    pt(0.005, 0.010, 1500.0, 0.05),
+    pt(0.015, 0.010, 1500.0, 0.04),
+];
 /// Experiment 3, group B: three solid points moving left, beyond a gap.
-pub const EXPERIMENT_3_B: [Point1; 3] =
-    [pt(0.031, 0.010, 1500.0, -0.03), pt(0.041, 0.010, 1500.0, -0.02), pt(0.051, 0.010, 1500.0, -0.04)];
+pub const EXPERIMENT_3_B: [Point1; 3] = [
+    pt(0.031, 0.010, 1500.0, -0.03),
+    pt(0.041, 0.010, 1500.0, -0.02),
+    pt(0.051, 0.010, 1500.0, -0.04),
+];
 /// Steps of experiment 3.
 pub const EXPERIMENT_3_STEPS: u64 = 2500;
 
 /// The material of table 1: a density switch at 1400 kg/m^3 around E = 100 kPa.
 pub fn table_1_material() -> MaterialModel {
     let solid = LinearElastic::new(YOUNGS_MODULUS, 0.0).expect("table 1 is valid");
-    DensitySwitch::new(CRITICAL_DENSITY, solid).expect("table 1 is valid").into()
+    DensitySwitch::new(CRITICAL_DENSITY, solid)
+        .expect("table 1 is valid")
+        .into()
 }
 
 /// The experiments' grid: nodes at -0.2 + k h covering [-0.2, 0.2].
@@ -94,14 +110,23 @@ pub fn paper_simulation(
 ) -> Result<Simulation<1>, SolverError> {
     let mut store = MaterialPoints::new();
     for p in points {
-        store.push(MaterialPoint::new([p.x], [p.length], p.density, [p.velocity], 0))?;
+        store.push(MaterialPoint::new(
+            [p.x],
+            [p.length],
+            p.density,
+            [p.velocity],
+            0,
+        ))?;
     }
     let config = SimulationConfig::new(shape, DT).with_velocity_fields(velocity_fields);
     Simulation::new(config, paper_grid(spacing), vec![table_1_material()], store)
 }
 
 /// Experiment 1 on the 1 cm grid.
-pub fn experiment_1(shape: ShapeFunction, velocity_fields: bool) -> Result<Simulation<1>, SolverError> {
+pub fn experiment_1(
+    shape: ShapeFunction,
+    velocity_fields: bool,
+) -> Result<Simulation<1>, SolverError> {
     paper_simulation(shape, velocity_fields, 0.01, &EXPERIMENT_1)
 }
 
@@ -124,7 +149,11 @@ pub struct Sample {
 
 /// Run `steps` steps and record point `watched` before the first step and
 /// after every step.
-pub fn record(sim: &mut Simulation<1>, watched: usize, steps: u64) -> Result<Vec<Sample>, SolverError> {
+pub fn record(
+    sim: &mut Simulation<1>,
+    watched: usize,
+    steps: u64,
+) -> Result<Vec<Sample>, SolverError> {
     let x0 = sim.points().position(watched)[0];
     let sample = |sim: &Simulation<1>| {
         let pts = sim.points();
@@ -151,7 +180,11 @@ pub fn record(sim: &mut Simulation<1>, watched: usize, steps: u64) -> Result<Vec
 /// velocity field holds the watched point and another one, if any.
 pub fn first_shared_field_step(samples: &[Sample]) -> Option<u64> {
     // samples[k + 1] was taken after step k: its field sizes are those of step k.
-    samples.iter().skip(1).find(|s| s.field_size > 1).map(|s| s.step - 1)
+    samples
+        .iter()
+        .skip(1)
+        .find(|s| s.field_size > 1)
+        .map(|s| s.step - 1)
 }
 
 /// A snapshot text: `step velocity displacement` every `every` samples,
@@ -159,7 +192,12 @@ pub fn first_shared_field_step(samples: &[Sample]) -> Option<u64> {
 pub fn snapshot_table(samples: &[Sample], every: usize) -> String {
     let mut s = String::from("step velocity displacement\n");
     for x in samples.iter().step_by(every) {
-        s += &format!("{} {:.9} {:.9}\n", x.step, round9(x.velocity), round9(x.displacement));
+        s += &format!(
+            "{} {:.9} {:.9}\n",
+            x.step,
+            round9(x.velocity),
+            round9(x.displacement)
+        );
     }
     s
 }

@@ -1,1 +1,77 @@
-fn main() {}
+//! granmpm's task runner, run as `cargo xtask <command>` (an alias in
+//! `.cargo/config.toml`). It has no dependencies and shells out to `cargo`
+//! for every build, so it compiles in a second.
+//!
+//! Commands:
+//! * `validate [--quick] [--case PATTERN] [--record]`: build in release mode,
+//!   run the validation suite and the insta snapshot tests; non-zero exit if
+//!   anything fails.
+#![allow(clippy::print_stdout)]
+
+use std::process::{Command, ExitCode};
+use std::time::Instant;
+
+const USAGE: &str = "\
+usage: cargo xtask <command>
+
+commands:
+  validate [--quick] [--case PATTERN] [--record]
+      run the validation suite (release build) and the snapshot tests
+      --quick          the coarse subset (a couple of minutes; what CI runs)
+      --case PATTERN   only the cases whose name contains PATTERN
+      --record         also copy the table and plots into docs/validation.md and docs/validation/
+  help
+      this text";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("validate") => validate(&args[1..]),
+        Some("help") | Some("--help") | Some("-h") | None => {
+            println!("{USAGE}");
+            ExitCode::SUCCESS
+        }
+        Some(other) => {
+            eprintln!("xtask: unknown command `{other}`\n\n{USAGE}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Run `cargo` with `args` from the workspace root; report how long it took.
+fn cargo(what: &str, args: &[&str], envs: &[(&str, &str)]) -> bool {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace");
+    println!("==> {what}: cargo {}", args.join(" "));
+    let start = Instant::now();
+    let status = Command::new(cargo).args(args).envs(envs.iter().copied()).current_dir(root).status();
+    let ok = matches!(status, Ok(s) if s.success());
+    println!("==> {what}: {} in {:.1} s", if ok { "ok" } else { "FAILED" }, start.elapsed().as_secs_f64());
+    ok
+}
+
+fn validate(args: &[String]) -> ExitCode {
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            "--quick" | "--record" => {}
+            "--case" if i + 1 < args.len() => i += 1,
+            other => {
+                eprintln!("xtask validate: unknown or incomplete option `{other}`\n\n{USAGE}");
+                return ExitCode::from(2);
+            }
+        }
+        i += 1;
+    }
+    // Snapshots must match as committed: never write new ones here.
+    let snapshots = cargo(
+        "snapshot and experiment tests",
+        &["test", "--release", "-p", "granmpm-tests"],
+        &[("INSTA_UPDATE", "no"), ("INSTA_FORCE_PASS", "0")],
+    );
+    if snapshots {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}

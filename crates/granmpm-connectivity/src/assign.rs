@@ -46,8 +46,9 @@ impl FieldAssigner {
             self.order.clear();
             self.order.extend(0..n as u32);
         }
-        self.order
-            .sort_unstable_by(|&a, &b| domains[a as usize].lower[0].total_cmp(&domains[b as usize].lower[0]));
+        self.order.sort_unstable_by(|&a, &b| {
+            domains[a as usize].lower[0].total_cmp(&domains[b as usize].lower[0])
+        });
         self.component.clear();
         self.component.resize(n, 0);
         if D == 1 {
@@ -97,7 +98,8 @@ impl FieldAssigner {
         self.active.clear();
         for &j in &self.order {
             let d = &domains[j as usize];
-            self.active.retain(|&a| domains[a as usize].upper[0] > d.lower[0]);
+            self.active
+                .retain(|&a| domains[a as usize].upper[0] > d.lower[0]);
             for &a in &self.active {
                 if domains[a as usize].overlaps(d) {
                     self.sets.union(a, j);

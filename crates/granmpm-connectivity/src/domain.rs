@@ -29,13 +29,20 @@ pub struct DomainOfInteraction<const D: usize> {
 impl<const D: usize> DomainOfInteraction<D> {
     /// The box with the given centre and half-extents.
     pub fn new(centre: Vector<D>, half_extent: Vector<D>) -> Self {
-        Self { lower: centre - half_extent, upper: centre + half_extent }
+        Self {
+            lower: centre - half_extent,
+            upper: centre + half_extent,
+        }
     }
 
     /// The particle domain with half-lengths `half_lengths` scaled uniformly
     /// about `centre` to the critical volume: every half-length times
     /// `(V_c / prod_k 2 l_k)^(1/D)`. In 1D this is the segment of length `V_c`.
-    pub fn from_particle_domain(centre: Vector<D>, half_lengths: Vector<D>, critical_volume: f64) -> Self {
+    pub fn from_particle_domain(
+        centre: Vector<D>,
+        half_lengths: Vector<D>,
+        critical_volume: f64,
+    ) -> Self {
         if D == 1 {
             return Self::new(centre, Vector::splat(0.5 * critical_volume));
         }

@@ -1,7 +1,9 @@
 //! Velocity-field assignment against a brute-force flood fill (the paper's
 //! algorithm, all pairs), on thousands of random configurations.
 
-use granmpm_connectivity::{critical_volume, ConnectivityError, DomainOfInteraction, FieldAssigner};
+use granmpm_connectivity::{
+    critical_volume, ConnectivityError, DomainOfInteraction, FieldAssigner,
+};
 use granmpm_math::Vector;
 use proptest::prelude::*;
 
@@ -51,12 +53,18 @@ fn segments() -> impl Strategy<Value = Vec<DomainOfInteraction<1>>> {
 
 /// Clustered: a few cluster centres with jittered members.
 fn clustered() -> impl Strategy<Value = Vec<DomainOfInteraction<1>>> {
-    (prop::collection::vec(-50.0..50.0f64, 1..6), prop::collection::vec((0usize..6, -1.0..1.0f64, 0.01..0.3f64), 1..200))
+    (
+        prop::collection::vec(-50.0..50.0f64, 1..6),
+        prop::collection::vec((0usize..6, -1.0..1.0f64, 0.01..0.3f64), 1..200),
+    )
         .prop_map(|(centres, members)| {
             members
                 .into_iter()
                 .map(|(k, dx, w)| {
-                    DomainOfInteraction::new(Vector::new([centres[k % centres.len()] + dx]), Vector::new([w]))
+                    DomainOfInteraction::new(
+                        Vector::new([centres[k % centres.len()] + dx]),
+                        Vector::new([w]),
+                    )
                 })
                 .collect()
         })
@@ -109,9 +117,11 @@ fn labels_follow_storage_order_whatever_the_history() {
     let d = |x: f64| DomainOfInteraction::segment(x, 1.0);
     let mut a = FieldAssigner::new();
     let mut f = Vec::new();
-    a.assign(&[d(10.0), d(0.0), d(0.5), d(20.0)], &mut f).unwrap();
+    a.assign(&[d(10.0), d(0.0), d(0.5), d(20.0)], &mut f)
+        .unwrap();
     assert_eq!(f, vec![0, 1, 1, 2]);
-    a.assign(&[d(0.0), d(20.0), d(10.0), d(10.5)], &mut f).unwrap();
+    a.assign(&[d(0.0), d(20.0), d(10.0), d(10.5)], &mut f)
+        .unwrap();
     assert_eq!(f, vec![0, 1, 2, 2]);
     assert_eq!(FieldAssigner::new().assign::<1>(&[], &mut f), Ok(0));
     assert!(f.is_empty());
@@ -121,11 +131,16 @@ fn labels_follow_storage_order_whatever_the_history() {
 fn one_dimensional_domain_of_interaction_has_the_critical_volume() {
     // The paper's point 3: length 0.011, density 1300, rho_c 1400.
     let vc = critical_volume(0.011 * 1300.0, 1400.0).unwrap();
-    let d = DomainOfInteraction::from_particle_domain(Vector::new([0.0295]), Vector::new([0.0055]), vc);
+    let d =
+        DomainOfInteraction::from_particle_domain(Vector::new([0.0295]), Vector::new([0.0055]), vc);
     assert_eq!(d, DomainOfInteraction::segment(0.0295, vc));
     assert!((d.volume() - 0.0102142857142857).abs() < 1e-15);
     // 2D: a square of side 0.01 scaled to V_c = 1.5e-4 keeps its aspect ratio.
-    let d2 = DomainOfInteraction::from_particle_domain(Vector::new([0.0, 0.0]), Vector::new([0.005, 0.01]), 1.5e-4);
+    let d2 = DomainOfInteraction::from_particle_domain(
+        Vector::new([0.0, 0.0]),
+        Vector::new([0.005, 0.01]),
+        1.5e-4,
+    );
     assert!((d2.volume() - 1.5e-4).abs() < 1e-18);
     let side = d2.upper - d2.lower;
     assert!((side[1] / side[0] - 2.0).abs() < 1e-12);
@@ -142,15 +157,26 @@ fn bad_input_names_the_point_or_quantity() {
     );
     assert_eq!(
         critical_volume(1.0, 0.0),
-        Err(ConnectivityError::NotPositive { quantity: "critical_density", value: 0.0 })
+        Err(ConnectivityError::NotPositive {
+            quantity: "critical_density",
+            value: 0.0
+        })
     );
-    assert!(matches!(critical_volume(f64::NAN, 1.0), Err(ConnectivityError::NotPositive { quantity: "mass", .. })));
+    assert!(matches!(
+        critical_volume(f64::NAN, 1.0),
+        Err(ConnectivityError::NotPositive {
+            quantity: "mass",
+            ..
+        })
+    ));
 }
 
 #[test]
 fn a_large_gas_cloud_is_one_field_per_point() {
     // 100,000 points whose domains of interaction are separated by gaps.
-    let domains: Vec<_> = (0..100_000).map(|i| DomainOfInteraction::segment(i as f64, 0.9)).collect();
+    let domains: Vec<_> = (0..100_000)
+        .map(|i| DomainOfInteraction::segment(i as f64, 0.9))
+        .collect();
     let mut f = Vec::new();
     assert_eq!(FieldAssigner::new().assign(&domains, &mut f), Ok(100_000));
     assert!(f.iter().enumerate().all(|(i, &k)| k as usize == i));

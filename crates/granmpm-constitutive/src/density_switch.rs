@@ -1,6 +1,8 @@
 //! The density switch of Dunatunga & Kamrin.
 
-use crate::{positive, ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase};
+use crate::{
+    positive, ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase,
+};
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 
@@ -17,7 +19,10 @@ use serde::{Deserialize, Serialize};
 /// until it disconnects, hence the default.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "DensitySwitchSpec<S>", into = "DensitySwitchSpec<S>")]
-#[serde(bound(serialize = "S: Serialize + Clone", deserialize = "S: Deserialize<'de>"))]
+#[serde(bound(
+    serialize = "S: Serialize + Clone",
+    deserialize = "S: Deserialize<'de>"
+))]
 pub struct DensitySwitch<S = LinearElastic> {
     critical_density: f64,
     solid: S,
@@ -43,7 +48,11 @@ impl<S> TryFrom<DensitySwitchSpec<S>> for DensitySwitch<S> {
 
 impl<S> From<DensitySwitch<S>> for DensitySwitchSpec<S> {
     fn from(m: DensitySwitch<S>) -> Self {
-        Self { critical_density: m.critical_density, solid: m.solid, no_tension: m.no_tension }
+        Self {
+            critical_density: m.critical_density,
+            solid: m.solid,
+            no_tension: m.no_tension,
+        }
     }
 }
 
@@ -51,7 +60,11 @@ impl<S> DensitySwitch<S> {
     /// A switch at `critical_density > 0` around the `solid` model, tension allowed.
     pub fn new(critical_density: f64, solid: S) -> Result<Self, ModelError> {
         positive("critical_density", critical_density)?;
-        Ok(Self { critical_density, solid, no_tension: false })
+        Ok(Self {
+            critical_density,
+            solid,
+            no_tension: false,
+        })
     }
 
     /// The same switch, with the no-tension cut-off on or off.
@@ -82,12 +95,20 @@ impl<S> DensitySwitch<S> {
 
 impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySwitch<S> {
     fn initial_state(&self, density: f64) -> MaterialState<D> {
-        MaterialState { stress: Tensor::zeros(), phase: self.phase_at(density) }
+        MaterialState {
+            stress: Tensor::zeros(),
+            phase: self.phase_at(density),
+        }
     }
 
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         match self.phase_at(k.density) {
-            Phase::Gas => *state = MaterialState { stress: Tensor::zeros(), phase: Phase::Gas },
+            Phase::Gas => {
+                *state = MaterialState {
+                    stress: Tensor::zeros(),
+                    phase: Phase::Gas,
+                }
+            }
             Phase::Solid => {
                 if state.phase == Phase::Gas {
                     state.stress = Tensor::zeros();

@@ -36,7 +36,10 @@ impl TryFrom<LinearElasticSpec> for LinearElastic {
 
 impl From<LinearElastic> for LinearElasticSpec {
     fn from(m: LinearElastic) -> Self {
-        Self { youngs_modulus: m.youngs_modulus, poisson_ratio: m.poisson_ratio }
+        Self {
+            youngs_modulus: m.youngs_modulus,
+            poisson_ratio: m.poisson_ratio,
+        }
     }
 }
 
@@ -46,12 +49,18 @@ impl LinearElastic {
     pub fn new(youngs_modulus: f64, poisson_ratio: f64) -> Result<Self, ModelError> {
         positive("youngs_modulus", youngs_modulus)?;
         if !poisson_ratio.is_finite() {
-            return Err(ModelError::NotFinite { parameter: "poisson_ratio", value: poisson_ratio });
+            return Err(ModelError::NotFinite {
+                parameter: "poisson_ratio",
+                value: poisson_ratio,
+            });
         }
         if !(poisson_ratio > -1.0 && poisson_ratio < 0.5) {
             return Err(ModelError::PoissonRatio(poisson_ratio));
         }
-        Ok(Self { youngs_modulus, poisson_ratio })
+        Ok(Self {
+            youngs_modulus,
+            poisson_ratio,
+        })
     }
 
     /// Young's modulus `E`.
@@ -67,12 +76,20 @@ impl LinearElastic {
     /// Lamé's parameters `(lambda, mu)`.
     pub fn lame(&self) -> (f64, f64) {
         let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
-        (e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu)))
+        (
+            e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
+            e / (2.0 * (1.0 + nu)),
+        )
     }
 
     /// The stress increment for a strain increment `d_eps`, with the Jaumann
     /// rotation of the current `stress` by the spin of `l` over `dt`.
-    pub fn stress_increment<const D: usize>(&self, stress: &Tensor<D>, l: &Tensor<D>, dt: f64) -> Tensor<D> {
+    pub fn stress_increment<const D: usize>(
+        &self,
+        stress: &Tensor<D>,
+        l: &Tensor<D>,
+        dt: f64,
+    ) -> Tensor<D> {
         let d_eps = l.symmetric() * dt;
         if D == 1 {
             return d_eps * self.youngs_modulus;
@@ -96,7 +113,10 @@ impl LinearElastic {
 
 impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
     fn initial_state(&self, _density: f64) -> MaterialState<D> {
-        MaterialState { stress: Tensor::zeros(), phase: Phase::Solid }
+        MaterialState {
+            stress: Tensor::zeros(),
+            phase: Phase::Solid,
+        }
     }
 
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {

@@ -1,6 +1,8 @@
 //! The built-in models in one serialisable enum.
 
-use crate::{ConstitutiveModel, DensitySwitch, Kinematics, LinearElastic, MaterialState, StressFree};
+use crate::{
+    ConstitutiveModel, DensitySwitch, Kinematics, LinearElastic, MaterialState, StressFree,
+};
 use serde::{Deserialize, Serialize};
 
 /// One of the built-in constitutive models, dispatched statically.

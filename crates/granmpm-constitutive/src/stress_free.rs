@@ -10,11 +10,17 @@ pub struct StressFree;
 
 impl<const D: usize> ConstitutiveModel<D> for StressFree {
     fn initial_state(&self, _density: f64) -> MaterialState<D> {
-        MaterialState { stress: Tensor::zeros(), phase: Phase::Gas }
+        MaterialState {
+            stress: Tensor::zeros(),
+            phase: Phase::Gas,
+        }
     }
 
     fn update(&self, _k: &Kinematics<D>, state: &mut MaterialState<D>) {
-        *state = MaterialState { stress: Tensor::zeros(), phase: Phase::Gas };
+        *state = MaterialState {
+            stress: Tensor::zeros(),
+            phase: Phase::Gas,
+        };
     }
 
     fn wave_speed(&self, _density: f64) -> f64 {

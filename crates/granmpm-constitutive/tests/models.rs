@@ -45,7 +45,12 @@ fn linear_elastic_3d_is_isotropic_hooke() {
     // A symmetric velocity gradient: no spin, so sigma = lambda tr(eps) I + 2 mu eps.
     let l = Tensor::new([[1.0, 0.5, 0.0], [0.5, -2.0, 0.25], [0.0, 0.25, 0.5]]);
     let mut s = ConstitutiveModel::<3>::initial_state(&m, 1000.0);
-    let k = Kinematics { velocity_gradient: l, deformation_gradient: Tensor::identity(), dt: 1e-3, density: 1000.0 };
+    let k = Kinematics {
+        velocity_gradient: l,
+        deformation_gradient: Tensor::identity(),
+        dt: 1e-3,
+        density: 1000.0,
+    };
     m.update(&k, &mut s);
     let eps = l * 1e-3;
     for i in 0..3 {
@@ -63,9 +68,17 @@ fn linear_elastic_3d_is_isotropic_hooke() {
 fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
     // A pure spin rotates an existing stress: its trace is unchanged to first order.
     let m = LinearElastic::new(1.0e6, 0.2).unwrap();
-    let mut s = MaterialState { stress: Tensor::new([[100.0, 0.0], [0.0, -50.0]]), phase: Phase::Solid };
+    let mut s = MaterialState {
+        stress: Tensor::new([[100.0, 0.0], [0.0, -50.0]]),
+        phase: Phase::Solid,
+    };
     let spin = Tensor::new([[0.0, -1.0], [1.0, 0.0]]);
-    let k = Kinematics { velocity_gradient: spin, deformation_gradient: Tensor::identity(), dt: 1e-4, density: 1.0 };
+    let k = Kinematics {
+        velocity_gradient: spin,
+        deformation_gradient: Tensor::identity(),
+        dt: 1e-4,
+        density: 1.0,
+    };
     m.update(&k, &mut s);
     assert!((s.stress.trace() - 50.0).abs() < 1e-12);
     // Shear appears: (W s - s W)_01 = w01 s11 - s00 w01 with w01 = -1e-4.
@@ -74,9 +87,18 @@ fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
 
 #[test]
 fn stress_free_is_always_gas_with_zero_stress() {
-    let mut s = MaterialState { stress: Tensor::new([[7.0]]), phase: Phase::Solid };
+    let mut s = MaterialState {
+        stress: Tensor::new([[7.0]]),
+        phase: Phase::Solid,
+    };
     StressFree.update(&kin1(5.0, 1e-3, 2000.0), &mut s);
-    assert_eq!(s, MaterialState { stress: Tensor::zeros(), phase: Phase::Gas });
+    assert_eq!(
+        s,
+        MaterialState {
+            stress: Tensor::zeros(),
+            phase: Phase::Gas
+        }
+    );
     assert_eq!(ConstitutiveModel::<1>::wave_speed(&StressFree, 1.0), 0.0);
     assert_eq!(ConstitutiveModel::<1>::critical_density(&StressFree), None);
 }
@@ -85,11 +107,21 @@ fn stress_free_is_always_gas_with_zero_stress() {
 fn density_switch_phases_and_restart_from_zero() {
     let m = table1();
     assert_eq!(ConstitutiveModel::<1>::critical_density(&m), Some(1400.0));
-    assert_eq!(ConstitutiveModel::<1>::initial_state(&m, 1300.0).phase, Phase::Gas);
-    assert_eq!(ConstitutiveModel::<1>::initial_state(&m, 1400.0).phase, Phase::Solid, "rho = rho_c is solid");
+    assert_eq!(
+        ConstitutiveModel::<1>::initial_state(&m, 1300.0).phase,
+        Phase::Gas
+    );
+    assert_eq!(
+        ConstitutiveModel::<1>::initial_state(&m, 1400.0).phase,
+        Phase::Solid,
+        "rho = rho_c is solid"
+    );
     let mut s = ConstitutiveModel::<1>::initial_state(&m, 1500.0);
     m.update(&kin1(10.0, 2e-5, 1450.0), &mut s);
-    assert!((s.stress[(0, 0)] - 20.0).abs() < 1e-12, "solid carries tension by default");
+    assert!(
+        (s.stress[(0, 0)] - 20.0).abs() < 1e-12,
+        "solid carries tension by default"
+    );
     m.update(&kin1(10.0, 2e-5, 1399.9), &mut s);
     assert_eq!((s.phase, s.stress[(0, 0)]), (Phase::Gas, 0.0));
     // Back above rho_c under compression: starts from zero stress.
@@ -106,27 +138,48 @@ fn no_tension_option_zeroes_tensile_trial_stress() {
     m.update(&kin1(10.0, 2e-5, 1450.0), &mut s);
     assert_eq!((s.phase, s.stress[(0, 0)]), (Phase::Solid, 0.0));
     m.update(&kin1(-10.0, 2e-5, 1460.0), &mut s);
-    assert!((s.stress[(0, 0)] + 20.0).abs() < 1e-12, "compression is kept");
+    assert!(
+        (s.stress[(0, 0)] + 20.0).abs() < 1e-12,
+        "compression is kept"
+    );
 }
 
 #[test]
 fn bad_parameters_are_typed_errors() {
     assert_eq!(
         LinearElastic::new(0.0, 0.0),
-        Err(ModelError::NotPositive { parameter: "youngs_modulus", value: 0.0 })
+        Err(ModelError::NotPositive {
+            parameter: "youngs_modulus",
+            value: 0.0
+        })
     );
     assert!(matches!(
         LinearElastic::new(f64::INFINITY, 0.0),
-        Err(ModelError::NotFinite { parameter: "youngs_modulus", .. })
+        Err(ModelError::NotFinite {
+            parameter: "youngs_modulus",
+            ..
+        })
     ));
-    assert_eq!(LinearElastic::new(1.0, 0.5), Err(ModelError::PoissonRatio(0.5)));
-    assert!(matches!(LinearElastic::new(1.0, f64::NAN), Err(ModelError::NotFinite { .. })));
+    assert_eq!(
+        LinearElastic::new(1.0, 0.5),
+        Err(ModelError::PoissonRatio(0.5))
+    );
+    assert!(matches!(
+        LinearElastic::new(1.0, f64::NAN),
+        Err(ModelError::NotFinite { .. })
+    ));
     let solid = LinearElastic::new(1.0, 0.0).unwrap();
     assert_eq!(
         DensitySwitch::new(-1.0, solid),
-        Err(ModelError::NotPositive { parameter: "critical_density", value: -1.0 })
+        Err(ModelError::NotPositive {
+            parameter: "critical_density",
+            value: -1.0
+        })
     );
-    assert!(matches!(DensitySwitch::new(f64::NAN, solid), Err(ModelError::NotFinite { .. })));
+    assert!(matches!(
+        DensitySwitch::new(f64::NAN, solid),
+        Err(ModelError::NotFinite { .. })
+    ));
 }
 
 #[test]
@@ -138,13 +191,16 @@ fn material_model_serde_checks_parameters() {
     assert_eq!(m, MaterialModel::DensitySwitch(table1()));
     let back: MaterialModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
     assert_eq!(back, m);
-    let err = serde_json::from_str::<MaterialModel>(r#"{"model":"linear-elastic","youngs_modulus":-3}"#)
-        .unwrap_err()
-        .to_string();
+    let err =
+        serde_json::from_str::<MaterialModel>(r#"{"model":"linear-elastic","youngs_modulus":-3}"#)
+            .unwrap_err()
+            .to_string();
     assert!(err.contains("youngs_modulus must be > 0"), "{err}");
-    let err = serde_json::from_str::<MaterialModel>(r#"{"model":"linear-elastic","youngs_modulus":3,"E":1}"#)
-        .unwrap_err()
-        .to_string();
+    let err = serde_json::from_str::<MaterialModel>(
+        r#"{"model":"linear-elastic","youngs_modulus":3,"E":1}"#,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("unknown field"), "{err}");
 }
 

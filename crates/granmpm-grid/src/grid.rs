@@ -31,10 +31,15 @@ struct GridSpec<const D: usize> {
 
 mod cells_serde {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};
-    pub fn serialize<S: Serializer, const D: usize>(c: &[usize; D], s: S) -> Result<S::Ok, S::Error> {
+    pub fn serialize<S: Serializer, const D: usize>(
+        c: &[usize; D],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
         c.as_slice().serialize(s)
     }
-    pub fn deserialize<'de, De: Deserializer<'de>, const D: usize>(d: De) -> Result<[usize; D], De::Error> {
+    pub fn deserialize<'de, De: Deserializer<'de>, const D: usize>(
+        d: De,
+    ) -> Result<[usize; D], De::Error> {
         let v = Vec::<usize>::deserialize(d)?;
         let n = v.len();
         v.try_into()
@@ -51,7 +56,11 @@ impl<const D: usize> TryFrom<GridSpec<D>> for Grid<D> {
 
 impl<const D: usize> From<Grid<D>> for GridSpec<D> {
     fn from(g: Grid<D>) -> Self {
-        GridSpec { origin: g.origin, spacing: g.spacing, cells: g.cells }
+        GridSpec {
+            origin: g.origin,
+            spacing: g.spacing,
+            cells: g.cells,
+        }
     }
 }
 
@@ -64,7 +73,10 @@ impl<const D: usize> Grid<D> {
         }
         for axis in 0..D {
             if !origin[axis].is_finite() {
-                return Err(GridError::BadOrigin { axis, value: origin[axis] });
+                return Err(GridError::BadOrigin {
+                    axis,
+                    value: origin[axis],
+                });
             }
             if cells[axis] == 0 {
                 return Err(GridError::NoCells { axis });
@@ -80,7 +92,14 @@ impl<const D: usize> Grid<D> {
             strides[axis] = s;
             s *= cells[axis] + 1;
         }
-        Ok(Self { origin, spacing, inv_spacing: 1.0 / spacing, cells, strides, node_count: s })
+        Ok(Self {
+            origin,
+            spacing,
+            inv_spacing: 1.0 / spacing,
+            cells,
+            strides,
+            node_count: s,
+        })
     }
 
     /// The position of the first grid node.
@@ -110,7 +129,9 @@ impl<const D: usize> Grid<D> {
 
     /// The position of the last grid node (the upper corner of the grid).
     pub fn upper(&self) -> Vector<D> {
-        Vector::new(std::array::from_fn(|a| self.origin[a] + self.spacing * self.cells[a] as f64))
+        Vector::new(std::array::from_fn(|a| {
+            self.origin[a] + self.spacing * self.cells[a] as f64
+        }))
     }
 
     /// The flat index of the grid node with per-axis indices `k`, if it exists.
@@ -139,7 +160,9 @@ impl<const D: usize> Grid<D> {
     /// The position of grid node `node`.
     pub fn node_position(&self, node: usize) -> Vector<D> {
         let k = self.node_multi_index(node);
-        Vector::new(std::array::from_fn(|a| self.origin[a] + self.spacing * k[a] as f64))
+        Vector::new(std::array::from_fn(|a| {
+            self.origin[a] + self.spacing * k[a] as f64
+        }))
     }
 
     /// Index stride of each axis in the flat numbering.

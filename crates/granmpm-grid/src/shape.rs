@@ -113,7 +113,14 @@ impl ShapeFunction {
 /// nodes with a non-zero weight or derivative, as (node index, weight,
 /// derivative per unit length), appended to `scratch`.
 #[inline]
-fn axis_weights(x: f64, origin: f64, h: f64, inv_h: f64, l: f64, scratch: &mut Vec<(i64, f64, f64)>) {
+fn axis_weights(
+    x: f64,
+    origin: f64,
+    h: f64,
+    inv_h: f64,
+    l: f64,
+    scratch: &mut Vec<(i64, f64, f64)>,
+) {
     let xi = (x - origin) * inv_h;
     let lh = l * inv_h;
     let first = floor_i64(xi - lh - 1.0);
@@ -134,7 +141,11 @@ fn axis_weights(x: f64, origin: f64, h: f64, inv_h: f64, l: f64, scratch: &mut V
 fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usize, SupportError> {
     let last = grid.cells()[axis];
     if k < 0 || k as u64 > last as u64 {
-        Err(SupportError::OutsideGrid { axis, node_index: k, last_node: last })
+        Err(SupportError::OutsideGrid {
+            axis,
+            node_index: k,
+            last_node: last,
+        })
     } else {
         Ok(k as usize)
     }
@@ -142,7 +153,11 @@ fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usi
 
 /// Original MPM: the hats of the `2^D` nodes of the point's cell, directly.
 #[inline]
-fn push_mpm<const D: usize>(grid: &Grid<D>, position: &Vector<D>, out: &mut Supports<D>) -> Result<(), SupportError> {
+fn push_mpm<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    out: &mut Supports<D>,
+) -> Result<(), SupportError> {
     let inv_h = grid.inv_spacing();
     let origin = grid.origin();
     let strides = grid.strides();
@@ -159,7 +174,11 @@ fn push_mpm<const D: usize>(grid: &Grid<D>, position: &Vector<D>, out: &mut Supp
         if e < 0 || e >= n as i64 {
             // The support needs node e (below) or e + 1 (above) of this axis.
             let node_index = if e < 0 { e } else { e + 1 };
-            return Err(SupportError::OutsideGrid { axis, node_index, last_node: n });
+            return Err(SupportError::OutsideGrid {
+                axis,
+                node_index,
+                last_node: n,
+            });
         }
         frac[axis] = xi - e as f64;
         base += e as usize * strides[axis];
@@ -170,7 +189,11 @@ fn push_mpm<const D: usize>(grid: &Grid<D>, position: &Vector<D>, out: &mut Supp
         let mut gradient = Vector::splat(1.0);
         for axis in 0..D {
             let upper = corner >> axis & 1 == 1;
-            let (s, g) = if upper { (frac[axis], inv_h) } else { (1.0 - frac[axis], -inv_h) };
+            let (s, g) = if upper {
+                (frac[axis], inv_h)
+            } else {
+                (1.0 - frac[axis], -inv_h)
+            };
             node += usize::from(upper) * strides[axis];
             weight *= s;
             for b in 0..D {
@@ -178,7 +201,11 @@ fn push_mpm<const D: usize>(grid: &Grid<D>, position: &Vector<D>, out: &mut Supp
             }
         }
         if weight != 0.0 || gradient.max_abs() != 0.0 {
-            out.push_entry(NodeWeight { node: node as u32, weight, gradient });
+            out.push_entry(NodeWeight {
+                node: node as u32,
+                weight,
+                gradient,
+            });
         }
     }
     Ok(())
@@ -235,7 +262,11 @@ fn gimp_into<const D: usize>(
             }
         }
         if weight != 0.0 || gradient.max_abs() != 0.0 {
-            out.push_entry(NodeWeight { node: node as u32, weight, gradient });
+            out.push_entry(NodeWeight {
+                node: node as u32,
+                weight,
+                gradient,
+            });
         }
         // Odometer over the per-axis lists.
         for axis in 0..D {
@@ -257,10 +288,13 @@ fn push_cpdi<const D: usize>(
     out: &mut Supports<D>,
 ) -> Result<(), SupportError> {
     let det = half_axes.determinant();
-    if !(det > 0.0) {
+    if det.is_nan() || det <= 0.0 {
         return Err(SupportError::DegenerateDomain(det));
     }
-    let inv_t = half_axes.inverse().map_err(|_| SupportError::DegenerateDomain(det))?.transpose();
+    let inv_t = half_axes
+        .inverse()
+        .map_err(|_| SupportError::DegenerateDomain(det))?
+        .transpose();
     let corners = 1usize << D;
     let inv_corners = 1.0 / corners as f64;
     let inv_h = grid.inv_spacing();
@@ -268,7 +302,13 @@ fn push_cpdi<const D: usize>(
     let strides = grid.strides();
     for c in 0..corners {
         // s_k = +1 if bit k of c is set, else -1.
-        let s: Vector<D> = Vector::new(std::array::from_fn(|k| if c >> k & 1 == 1 { 1.0 } else { -1.0 }));
+        let s: Vector<D> = Vector::new(std::array::from_fn(|k| {
+            if c >> k & 1 == 1 {
+                1.0
+            } else {
+                -1.0
+            }
+        }));
         let corner = *position + half_axes.mul_vector(&s);
         // The hat weights at the corner: cell e, fractions f.
         let mut cell = [0i64; D];
@@ -308,7 +348,11 @@ fn push_cpdi<const D: usize>(
                 e.weight += weight * inv_corners;
                 e.gradient += contribution;
             } else {
-                out.push_entry(NodeWeight { node: node as u32, weight: weight * inv_corners, gradient: contribution });
+                out.push_entry(NodeWeight {
+                    node: node as u32,
+                    weight: weight * inv_corners,
+                    gradient: contribution,
+                });
             }
         }
     }

@@ -26,7 +26,11 @@ pub struct Supports<const D: usize> {
 impl<const D: usize> Supports<D> {
     /// Empty storage.
     pub fn new() -> Self {
-        Self { offsets: vec![0], entries: Vec::new(), scratch: Vec::new() }
+        Self {
+            offsets: vec![0],
+            entries: Vec::new(),
+            scratch: Vec::new(),
+        }
     }
 
     /// Forget every support, keeping the allocations.

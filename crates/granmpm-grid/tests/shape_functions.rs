@@ -22,7 +22,10 @@ fn support1(shape: ShapeFunction, x: f64, l: f64) -> Vec<(usize, f64, f64)> {
     shape
         .push_support(&grid1(), &Vector::new([x]), &Tensor::new([[l]]), &mut s)
         .unwrap();
-    s.point(0).iter().map(|e| (e.node as usize, e.weight, e.gradient[0])).collect()
+    s.point(0)
+        .iter()
+        .map(|e| (e.node as usize, e.weight, e.gradient[0]))
+        .collect()
 }
 
 /// Points well inside the grid, half-lengths from 0.05 h to 3 h (cpGIMP under
@@ -52,7 +55,11 @@ fn gimp_by_quadrature(x: f64, l: f64, node_x: f64, h: f64) -> (f64, f64) {
         for q in [mid - g * half, mid + g * half] {
             let xi = (q - node_x) / h;
             s += 0.5 * half * hat(xi);
-            let slope = if xi.abs() < 1.0 { -xi.signum() / h } else { 0.0 };
+            let slope = if xi.abs() < 1.0 {
+                -xi.signum() / h
+            } else {
+                0.0
+            };
             d += 0.5 * half * slope;
         }
     }
@@ -162,20 +169,62 @@ fn support_leaving_the_grid_is_an_error_and_appends_nothing() {
     let grid = grid1();
     let mut s = Supports::new();
     // A uGIMP point centred 0.5 cm inside the first node needs node -1.
-    let r = ShapeFunction::Ugimp.push_support(&grid, &Vector::new([-0.197]), &Tensor::new([[0.005]]), &mut s);
-    assert_eq!(r, Err(SupportError::OutsideGrid { axis: 0, node_index: -1, last_node: 40 }));
+    let r = ShapeFunction::Ugimp.push_support(
+        &grid,
+        &Vector::new([-0.197]),
+        &Tensor::new([[0.005]]),
+        &mut s,
+    );
+    assert_eq!(
+        r,
+        Err(SupportError::OutsideGrid {
+            axis: 0,
+            node_index: -1,
+            last_node: 40
+        })
+    );
     assert_eq!(s.point_count(), 0);
     assert!(s.entries().is_empty());
     // Original MPM at the same place is inside.
-    ShapeFunction::Mpm.push_support(&grid, &Vector::new([-0.197]), &Tensor::new([[0.005]]), &mut s).unwrap();
+    ShapeFunction::Mpm
+        .push_support(
+            &grid,
+            &Vector::new([-0.197]),
+            &Tensor::new([[0.005]]),
+            &mut s,
+        )
+        .unwrap();
     assert_eq!(s.point_count(), 1);
-    let r = ShapeFunction::Cpdi.push_support(&grid, &Vector::new([0.199]), &Tensor::new([[0.005]]), &mut s);
-    assert!(matches!(r, Err(SupportError::OutsideGrid { node_index: 41, .. })));
-    let r = ShapeFunction::Mpm.push_support(&grid, &Vector::new([f64::NAN]), &Tensor::new([[0.005]]), &mut s);
+    let r = ShapeFunction::Cpdi.push_support(
+        &grid,
+        &Vector::new([0.199]),
+        &Tensor::new([[0.005]]),
+        &mut s,
+    );
+    assert!(matches!(
+        r,
+        Err(SupportError::OutsideGrid { node_index: 41, .. })
+    ));
+    let r = ShapeFunction::Mpm.push_support(
+        &grid,
+        &Vector::new([f64::NAN]),
+        &Tensor::new([[0.005]]),
+        &mut s,
+    );
     assert_eq!(r, Err(SupportError::NotFinite));
-    let r = ShapeFunction::Cpdi.push_support(&grid, &Vector::new([0.0]), &Tensor::new([[-0.005]]), &mut s);
+    let r = ShapeFunction::Cpdi.push_support(
+        &grid,
+        &Vector::new([0.0]),
+        &Tensor::new([[-0.005]]),
+        &mut s,
+    );
     assert!(matches!(r, Err(SupportError::DegenerateDomain(_))));
-    let r = ShapeFunction::Ugimp.push_support(&grid, &Vector::new([0.0]), &Tensor::new([[0.0]]), &mut s);
+    let r = ShapeFunction::Ugimp.push_support(
+        &grid,
+        &Vector::new([0.0]),
+        &Tensor::new([[0.0]]),
+        &mut s,
+    );
     assert!(matches!(r, Err(SupportError::DegenerateDomain(_))));
     assert_eq!(s.point_count(), 1);
 }
@@ -183,9 +232,18 @@ fn support_leaving_the_grid_is_an_error_and_appends_nothing() {
 #[test]
 fn bad_grids_are_errors() {
     use granmpm_grid::GridError;
-    assert_eq!(Grid::<1>::new(Vector::new([0.0]), 0.0, [4]), Err(GridError::BadSpacing(0.0)));
-    assert!(matches!(Grid::<1>::new(Vector::new([0.0]), f64::NAN, [4]), Err(GridError::BadSpacing(_))));
-    assert_eq!(Grid::<2>::new(Vector::new([0.0, 0.0]), 1.0, [4, 0]), Err(GridError::NoCells { axis: 1 }));
+    assert_eq!(
+        Grid::<1>::new(Vector::new([0.0]), 0.0, [4]),
+        Err(GridError::BadSpacing(0.0))
+    );
+    assert!(matches!(
+        Grid::<1>::new(Vector::new([0.0]), f64::NAN, [4]),
+        Err(GridError::BadSpacing(_))
+    ));
+    assert_eq!(
+        Grid::<2>::new(Vector::new([0.0, 0.0]), 1.0, [4, 0]),
+        Err(GridError::NoCells { axis: 1 })
+    );
     assert!(matches!(
         Grid::<1>::new(Vector::new([f64::INFINITY]), 1.0, [4]),
         Err(GridError::BadOrigin { axis: 0, .. })
@@ -197,7 +255,11 @@ fn bad_grids_are_errors() {
 /// for CPDI with a sheared parallelepiped too.
 fn check_multi_d<const D: usize>(grid: &Grid<D>, x: Vector<D>, half_axes: Tensor<D>) {
     for shape in ShapeFunction::ALL {
-        let r = if shape == ShapeFunction::Cpdi { half_axes } else { Tensor::from_diagonal(&half_axes.diagonal()) };
+        let r = if shape == ShapeFunction::Cpdi {
+            half_axes
+        } else {
+            Tensor::from_diagonal(&half_axes.diagonal())
+        };
         let mut s = Supports::new();
         shape.push_support(grid, &x, &r, &mut s).unwrap();
         let sup = s.point(0);
@@ -211,10 +273,16 @@ fn check_multi_d<const D: usize>(grid: &Grid<D>, x: Vector<D>, half_axes: Tensor
             grad += Tensor::outer(&xi, &e.gradient);
         }
         for a in 0..D {
-            assert!((centroid[a] - x[a]).abs() < TOL, "{shape:?} D={D}: centroid {centroid:?}");
+            assert!(
+                (centroid[a] - x[a]).abs() < TOL,
+                "{shape:?} D={D}: centroid {centroid:?}"
+            );
             for b in 0..D {
                 let expect = if a == b { 1.0 } else { 0.0 };
-                assert!((grad[(a, b)] - expect).abs() < TOL * 10.0, "{shape:?} D={D}: grad {grad:?}");
+                assert!(
+                    (grad[(a, b)] - expect).abs() < TOL * 10.0,
+                    "{shape:?} D={D}: grad {grad:?}"
+                );
             }
         }
         let mut nodes: Vec<u32> = sup.iter().map(|e| e.node).collect();
@@ -227,8 +295,16 @@ fn check_multi_d<const D: usize>(grid: &Grid<D>, x: Vector<D>, half_axes: Tensor
 #[test]
 fn two_and_three_dimensions() {
     let g2 = Grid::<2>::new(Vector::new([0.0, 0.0]), 0.1, [20, 20]).unwrap();
-    check_multi_d(&g2, Vector::new([1.013, 0.977]), Tensor::new([[0.04, 0.013], [-0.01, 0.03]]));
-    check_multi_d(&g2, Vector::new([0.5, 0.5]), Tensor::new([[0.16, 0.0], [0.0, 0.02]]));
+    check_multi_d(
+        &g2,
+        Vector::new([1.013, 0.977]),
+        Tensor::new([[0.04, 0.013], [-0.01, 0.03]]),
+    );
+    check_multi_d(
+        &g2,
+        Vector::new([0.5, 0.5]),
+        Tensor::new([[0.16, 0.0], [0.0, 0.02]]),
+    );
     let g3 = Grid::<3>::new(Vector::new([0.0, 0.0, 0.0]), 0.1, [10, 10, 10]).unwrap();
     check_multi_d(
         &g3,
@@ -245,7 +321,10 @@ fn node_numbering_round_trips() {
         assert_eq!(g.node_index(g.node_multi_index(n)), Some(n));
     }
     assert_eq!(g.node_index([4, 0, 0]), None);
-    assert_eq!(g.node_position(g.node_index([1, 2, 3]).unwrap()), Vector::new([0.5, 2.0, 3.5]));
+    assert_eq!(
+        g.node_position(g.node_index([1, 2, 3]).unwrap()),
+        Vector::new([0.5, 2.0, 3.5])
+    );
     assert!(g.contains(&Vector::new([1.5, 3.0, 4.5])));
     assert!(!g.contains(&Vector::new([1.6, 3.0, 4.5])));
 }

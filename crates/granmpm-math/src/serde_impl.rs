@@ -20,7 +20,9 @@ impl<const D: usize> Serialize for Vector<D> {
 
 struct ArrayVisitor<T, const D: usize>(PhantomData<T>);
 
-impl<'de, T: Deserialize<'de> + Copy + Default, const D: usize> Visitor<'de> for ArrayVisitor<T, D> {
+impl<'de, T: Deserialize<'de> + Copy + Default, const D: usize> Visitor<'de>
+    for ArrayVisitor<T, D>
+{
     type Value = [T; D];
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
         write!(f, "a sequence of {D} elements")

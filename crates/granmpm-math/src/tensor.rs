@@ -53,7 +53,9 @@ impl<const D: usize> Tensor<D> {
 
     /// The tensor whose `k`-th column is `columns[k]`.
     pub fn from_columns(columns: &[Vector<D>; D]) -> Self {
-        Self(std::array::from_fn(|r| std::array::from_fn(|c| columns[c].0[r])))
+        Self(std::array::from_fn(|r| {
+            std::array::from_fn(|c| columns[c].0[r])
+        }))
     }
 
     /// The `k`-th column.
@@ -69,12 +71,16 @@ impl<const D: usize> Tensor<D> {
     /// Outer product `(a (x) b)_ij = a_i b_j`.
     #[inline]
     pub fn outer(a: &Vector<D>, b: &Vector<D>) -> Self {
-        Self(std::array::from_fn(|i| std::array::from_fn(|j| a.0[i] * b.0[j])))
+        Self(std::array::from_fn(|i| {
+            std::array::from_fn(|j| a.0[i] * b.0[j])
+        }))
     }
 
     /// Transpose `t^T`.
     pub fn transpose(&self) -> Self {
-        Self(std::array::from_fn(|i| std::array::from_fn(|j| self.0[j][i])))
+        Self(std::array::from_fn(|i| {
+            std::array::from_fn(|j| self.0[j][i])
+        }))
     }
 
     /// Symmetric part `(t + t^T) / 2`.
@@ -154,7 +160,9 @@ impl<const D: usize> Tensor<D> {
             return Err(SingularTensor);
         }
         if D == 1 {
-            return Ok(Self(std::array::from_fn(|_| std::array::from_fn(|_| 1.0 / det))));
+            return Ok(Self(std::array::from_fn(|_| {
+                std::array::from_fn(|_| 1.0 / det)
+            })));
         }
         let mut a = self.0;
         let mut inv = Self::identity().0;
@@ -210,7 +218,9 @@ impl<const D: usize> Add for Tensor<D> {
     type Output = Self;
     #[inline]
     fn add(self, rhs: Self) -> Self {
-        Self(std::array::from_fn(|i| std::array::from_fn(|j| self.0[i][j] + rhs.0[i][j])))
+        Self(std::array::from_fn(|i| {
+            std::array::from_fn(|j| self.0[i][j] + rhs.0[i][j])
+        }))
     }
 }
 
@@ -229,7 +239,9 @@ impl<const D: usize> Sub for Tensor<D> {
     type Output = Self;
     #[inline]
     fn sub(self, rhs: Self) -> Self {
-        Self(std::array::from_fn(|i| std::array::from_fn(|j| self.0[i][j] - rhs.0[i][j])))
+        Self(std::array::from_fn(|i| {
+            std::array::from_fn(|j| self.0[i][j] - rhs.0[i][j])
+        }))
     }
 }
 
@@ -237,7 +249,9 @@ impl<const D: usize> Mul<f64> for Tensor<D> {
     type Output = Self;
     #[inline]
     fn mul(self, s: f64) -> Self {
-        Self(std::array::from_fn(|i| std::array::from_fn(|j| self.0[i][j] * s)))
+        Self(std::array::from_fn(|i| {
+            std::array::from_fn(|j| self.0[i][j] * s)
+        }))
     }
 }
 

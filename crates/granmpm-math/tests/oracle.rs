@@ -85,7 +85,10 @@ proptest! {
 fn singular_tensor_is_an_error() {
     let t = Tensor::new([[1.0, 2.0], [2.0, 4.0]]);
     assert_eq!(t.inverse(), Err(granmpm_math::SingularTensor));
-    assert_eq!(Tensor::<1>::zeros().inverse(), Err(granmpm_math::SingularTensor));
+    assert_eq!(
+        Tensor::<1>::zeros().inverse(),
+        Err(granmpm_math::SingularTensor)
+    );
 }
 
 #[test]

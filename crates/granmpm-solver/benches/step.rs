@@ -41,10 +41,20 @@ fn build(n: usize, layout: Layout, fields: bool, shape: ShapeFunction) -> Simula
             let v0 = 0.1 * 16.0 / cells as f64;
             for p in 0..2 * cells {
                 let x = (p as f64 + 0.5) * h / 2.0;
-                pts.push(MaterialPoint::new([x], [h / 2.0], rho, [v0 * (beta * x).sin()], 0)).unwrap();
+                pts.push(MaterialPoint::new(
+                    [x],
+                    [h / 2.0],
+                    rho,
+                    [v0 * (beta * x).sin()],
+                    0,
+                ))
+                .unwrap();
             }
             // A spare cell on each side for the GIMP supports; the fixed end is node 1 at x = 0.
-            (Grid::new(Vector::new([-h]), h, [cells + 2]).unwrap(), 0.2 * h / (e / rho as f64).sqrt())
+            (
+                Grid::new(Vector::new([-h]), h, [cells + 2]).unwrap(),
+                0.2 * h / (e / rho).sqrt(),
+            )
         }
         Layout::Cloud => {
             // One point in every other cell, at a quarter of the critical
@@ -52,14 +62,30 @@ fn build(n: usize, layout: Layout, fields: bool, shape: ShapeFunction) -> Simula
             let h = 1.0;
             for p in 0..n {
                 let x = (2 * p + 1) as f64 * h + 0.5 * h;
-                pts.push(MaterialPoint::new([x], [0.2 * h], 0.25 * rho, [if p % 2 == 0 { 0.01 } else { -0.01 }], 0))
-                    .unwrap();
+                pts.push(MaterialPoint::new(
+                    [x],
+                    [0.2 * h],
+                    0.25 * rho,
+                    [if p % 2 == 0 { 0.01 } else { -0.01 }],
+                    0,
+                ))
+                .unwrap();
             }
-            (Grid::new(Vector::new([0.0]), h, [2 * n + 2]).unwrap(), 0.2 * h / (e / rho as f64).sqrt())
+            (
+                Grid::new(Vector::new([0.0]), h, [2 * n + 2]).unwrap(),
+                0.2 * h / (e / rho).sqrt(),
+            )
         }
     };
-    let material: MaterialModel = DensitySwitch::new(0.9 * rho, LinearElastic::new(e, 0.0).unwrap()).unwrap().into();
-    let config = SimulationConfig { allow_dt_above_cfl: true, ..SimulationConfig::new(shape, dt) }.with_velocity_fields(fields);
+    let material: MaterialModel =
+        DensitySwitch::new(0.9 * rho, LinearElastic::new(e, 0.0).unwrap())
+            .unwrap()
+            .into();
+    let config = SimulationConfig {
+        allow_dt_above_cfl: true,
+        ..SimulationConfig::new(shape, dt)
+    }
+    .with_velocity_fields(fields);
     let mut sim = Simulation::new(config, grid, vec![material], pts).unwrap();
     if layout == Layout::Bar {
         sim.fix_node(1, [true]).unwrap();
@@ -91,9 +117,11 @@ fn steps_for(n: usize) -> u64 {
 
 /// Build and run the C reference loop; its median point-steps per second.
 fn c_reference(n: usize, steps: u64) -> Option<f64> {
-    let source = std::env::var_os("GRANMPM_C_REF").map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/mpm1d_ref.c")
-    });
+    let source = std::env::var_os("GRANMPM_C_REF")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/bench/mpm1d_ref.c")
+        });
     if !source.exists() {
         return None;
     }
@@ -108,7 +136,10 @@ fn c_reference(n: usize, steps: u64) -> Option<f64> {
     if !built.success() {
         return None;
     }
-    let out = Command::new(&exe).args([n.to_string(), steps.to_string(), REPS.to_string()]).output().ok()?;
+    let out = Command::new(&exe)
+        .args([n.to_string(), steps.to_string(), REPS.to_string()])
+        .output()
+        .ok()?;
     let text = String::from_utf8_lossy(&out.stdout);
     let median = text.split("\"median\":").nth(1)?;
     median.trim().trim_end_matches('}').trim().parse().ok()
@@ -116,14 +147,27 @@ fn c_reference(n: usize, steps: u64) -> Option<f64> {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
-    let sizes: &[usize] = if quick { &[1_000, 100_000] } else { &[1_000, 100_000, 1_000_000] };
-    println!("granmpm 1D step, {} logical CPUs, one thread; median of {REPS} repetitions", std::thread::available_parallelism().map_or(1, |n| n.get()));
-    println!("{:>9} {:<6} {:<7} {:<6} {:>14} {:>9} {:>13}", "points", "layout", "variant", "fields", "point-steps/s", "vs C loop", "fields share");
+    let sizes: &[usize] = if quick {
+        &[1_000, 100_000]
+    } else {
+        &[1_000, 100_000, 1_000_000]
+    };
+    println!(
+        "granmpm 1D step, {} logical CPUs, one thread; median of {REPS} repetitions",
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+    println!(
+        "{:>9} {:<6} {:<7} {:<6} {:>14} {:>9} {:>13}",
+        "points", "layout", "variant", "fields", "point-steps/s", "vs C loop", "fields share"
+    );
     for &n in sizes {
         let steps = steps_for(n);
         let c = c_reference(n, steps);
         if let Some(c) = c {
-            println!("{n:>9} {:<6} {:<7} {:<6} {:>14.3e} {:>9} {:>13}", "bar", "C loop", "-", c, "1.00", "-");
+            println!(
+                "{n:>9} {:<6} {:<7} {:<6} {:>14.3e} {:>9} {:>13}",
+                "bar", "C loop", "-", c, "1.00", "-"
+            );
         }
         for (layout, name) in [(Layout::Bar, "bar"), (Layout::Cloud, "cloud")] {
             for shape in [ShapeFunction::Mpm, ShapeFunction::Cpgimp] {

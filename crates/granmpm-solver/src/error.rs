@@ -20,7 +20,9 @@ pub enum SolverError {
         value: f64,
     },
     /// A material point refers to a material that does not exist.
-    #[error("material point {point} uses material {material}, but only {count} materials are defined")]
+    #[error(
+        "material point {point} uses material {material}, but only {count} materials are defined"
+    )]
     UnknownMaterial {
         /// Index of the point.
         point: usize,

@@ -92,7 +92,13 @@ impl<const D: usize> NodalFields<D> {
 
     /// Make the slots for `supports` (one support per point) and the field
     /// labels `fields` (`field_count` fields), and zero their values.
-    pub(crate) fn build(&mut self, node_count: usize, supports: &Supports<D>, fields: &[u32], field_count: usize) {
+    pub(crate) fn build(
+        &mut self,
+        node_count: usize,
+        supports: &Supports<D>,
+        fields: &[u32],
+        field_count: usize,
+    ) {
         let entries = supports.entries();
         self.entry_slot.clear();
         self.slot_node.clear();
@@ -106,12 +112,19 @@ impl<const D: usize> NodalFields<D> {
             self.build_fields(node_count, supports, fields, field_count);
         }
         self.values.clear();
-        self.values.resize(self.slot_node.len(), NodalValues::default());
+        self.values
+            .resize(self.slot_node.len(), NodalValues::default());
     }
 
     /// Several fields: visit the points grouped by field; a grid node gets a
     /// new slot the first time a point of the current field reaches it.
-    fn build_fields(&mut self, node_count: usize, supports: &Supports<D>, fields: &[u32], field_count: usize) {
+    fn build_fields(
+        &mut self,
+        node_count: usize,
+        supports: &Supports<D>,
+        fields: &[u32],
+        field_count: usize,
+    ) {
         let n = fields.len();
         // Counting sort of the points by field; stable, so storage order is kept within a field.
         self.field_start.clear();
@@ -125,7 +138,8 @@ impl<const D: usize> NodalFields<D> {
         self.by_field.clear();
         self.by_field.resize(n, 0);
         self.cursor.clear();
-        self.cursor.extend_from_slice(&self.field_start[..field_count]);
+        self.cursor
+            .extend_from_slice(&self.field_start[..field_count]);
         for (p, &f) in fields.iter().enumerate() {
             let c = &mut self.cursor[f as usize];
             self.by_field[*c as usize] = p as u32;
@@ -134,7 +148,9 @@ impl<const D: usize> NodalFields<D> {
         // `last_field[node]` holds `epoch + field` of the last field that
         // reached the node; the epoch grows by the field count every build,
         // so stale marks never match and the array is never cleared.
-        if self.last_field.len() != node_count || self.epoch.checked_add(2 * field_count as u64).is_none() {
+        if self.last_field.len() != node_count
+            || self.epoch.checked_add(2 * field_count as u64).is_none()
+        {
             self.last_field.clear();
             self.last_field.resize(node_count, u64::MAX);
             self.last_slot.clear();
@@ -145,7 +161,10 @@ impl<const D: usize> NodalFields<D> {
         self.entry_slot.resize(entries.len(), 0);
         for f in 0..field_count {
             let mark = self.epoch + f as u64;
-            let (lo, hi) = (self.field_start[f] as usize, self.field_start[f + 1] as usize);
+            let (lo, hi) = (
+                self.field_start[f] as usize,
+                self.field_start[f + 1] as usize,
+            );
             for k in lo..hi {
                 let p = self.by_field[k] as usize;
                 for e in supports.range(p) {

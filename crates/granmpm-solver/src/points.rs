@@ -22,7 +22,13 @@ pub struct MaterialPoint<const D: usize> {
 
 impl<const D: usize> MaterialPoint<D> {
     /// A point from plain arrays.
-    pub fn new(position: [f64; D], lengths: [f64; D], density: f64, velocity: [f64; D], material: usize) -> Self {
+    pub fn new(
+        position: [f64; D],
+        lengths: [f64; D],
+        density: f64,
+        velocity: [f64; D],
+        material: usize,
+    ) -> Self {
         Self {
             position: Vector::new(position),
             lengths: Vector::new(lengths),
@@ -50,11 +56,22 @@ pub struct MaterialPoints<const D: usize> {
     pub(crate) field: Vec<u32>,
 }
 
-fn check(point: usize, field: &'static str, requirement: &'static str, value: f64, ok: bool) -> Result<(), SolverError> {
+fn check(
+    point: usize,
+    field: &'static str,
+    requirement: &'static str,
+    value: f64,
+    ok: bool,
+) -> Result<(), SolverError> {
     if ok {
         Ok(())
     } else {
-        Err(SolverError::BadPoint { point, field, requirement, value })
+        Err(SolverError::BadPoint {
+            point,
+            field,
+            requirement,
+            value,
+        })
     }
 }
 
@@ -69,12 +86,30 @@ impl<const D: usize> MaterialPoints<D> {
     pub fn push(&mut self, p: MaterialPoint<D>) -> Result<usize, SolverError> {
         let i = self.len();
         for k in 0..D {
-            check(i, "position", "finite", p.position[k], p.position[k].is_finite())?;
-            check(i, "velocity", "finite", p.velocity[k], p.velocity[k].is_finite())?;
+            check(
+                i,
+                "position",
+                "finite",
+                p.position[k],
+                p.position[k].is_finite(),
+            )?;
+            check(
+                i,
+                "velocity",
+                "finite",
+                p.velocity[k],
+                p.velocity[k].is_finite(),
+            )?;
             let l = p.lengths[k];
             check(i, "length", "finite and > 0", l, l.is_finite() && l > 0.0)?;
         }
-        check(i, "density", "finite and > 0", p.density, p.density.is_finite() && p.density > 0.0)?;
+        check(
+            i,
+            "density",
+            "finite and > 0",
+            p.density,
+            p.density.is_finite() && p.density > 0.0,
+        )?;
         let volume = p.lengths.product();
         let half_axes = Tensor::from_diagonal(&(p.lengths * 0.5));
         self.position.push(p.position);

@@ -70,14 +70,19 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             points.state[p] = model.initial_state(density);
             c_max = c_max.max(model.wave_speed(density));
             if config.velocity_fields {
-                let rho_c = model.critical_density().ok_or(SolverError::NoCriticalDensity { material: mat })?;
+                let rho_c = model
+                    .critical_density()
+                    .ok_or(SolverError::NoCriticalDensity { material: mat })?;
                 critical_volume.push(points.mass[p] / rho_c);
             }
         }
         if c_max > 0.0 {
             let limit = grid.spacing() / c_max;
             if config.dt > limit && !config.allow_dt_above_cfl {
-                return Err(SolverError::DtAboveCfl { dt: config.dt, limit });
+                return Err(SolverError::DtAboveCfl {
+                    dt: config.dt,
+                    limit,
+                });
             }
         }
         let max_mass = points.mass.iter().fold(0.0_f64, |m, &x| m.max(x));
@@ -107,7 +112,10 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Fix the given axes of grid node `node` (`P_if = F_if = 0` along them in every field).
     pub fn fix_node(&mut self, node: usize, axes: [bool; D]) -> Result<(), SolverError> {
         let count = self.grid.node_count();
-        let mask = self.fixed.get_mut(node).ok_or(SolverError::NoSuchNode { node, count })?;
+        let mask = self
+            .fixed
+            .get_mut(node)
+            .ok_or(SolverError::NoSuchNode { node, count })?;
         for (k, &on) in axes.iter().enumerate() {
             if on {
                 *mask |= 1 << k;
@@ -122,7 +130,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// nodes were fixed.
     pub fn fix_face(&mut self, axis: usize, upper: bool) -> Result<usize, SolverError> {
         if axis >= D {
-            return Err(SolverError::Unsupported("a face normal to an axis beyond the dimension"));
+            return Err(SolverError::Unsupported(
+                "a face normal to an axis beyond the dimension",
+            ));
         }
         let k_face = if upper { self.grid.cells()[axis] } else { 0 };
         let mut count = 0;
@@ -191,7 +201,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
 
     /// Total kinetic energy `sum_p m_p |v_p|^2 / 2`.
     pub fn kinetic_energy(&self) -> f64 {
-        self.points.mass.iter().zip(&self.points.velocity).map(|(m, v)| 0.5 * m * v.dot(v)).sum()
+        self.points
+            .mass
+            .iter()
+            .zip(&self.points.velocity)
+            .map(|(m, v)| 0.5 * m * v.dot(v))
+            .sum()
     }
 
     /// Take `steps` steps; stops at the first error.

@@ -20,7 +20,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let t1 = Instant::now();
         self.assign_fields()?;
         let t2 = Instant::now();
-        self.nodal.build(self.grid.node_count(), &self.supports, &self.points.field, self.field_count);
+        self.nodal.build(
+            self.grid.node_count(),
+            &self.supports,
+            &self.points.field,
+            self.field_count,
+        );
         self.timings.supports += t1 - t0;
         self.timings.fields += t2 - t1;
         match self.config.scheme {
@@ -68,7 +73,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 self.timings.gather += t4.elapsed();
             }
         }
-        tracing::trace!(step = self.step, fields = self.field_count, slots = self.nodal.slot_count(), "step");
+        tracing::trace!(
+            step = self.step,
+            fields = self.field_count,
+            slots = self.nodal.slot_count(),
+            "step"
+        );
         self.step += 1;
         Ok(())
     }
@@ -87,13 +97,24 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pts = &self.points;
         self.domains.clear();
         self.domains.extend((0..n).map(|p| {
-            let domain = if follows { &pts.domain[p] } else { &pts.initial_domain[p] };
-            DomainOfInteraction::from_particle_domain(pts.position[p], domain.diagonal(), self.critical_volume[p])
+            let domain = if follows {
+                &pts.domain[p]
+            } else {
+                &pts.initial_domain[p]
+            };
+            DomainOfInteraction::from_particle_domain(
+                pts.position[p],
+                domain.diagonal(),
+                self.critical_volume[p],
+            )
         }));
         self.field_count = self
             .assigner
             .assign(&self.domains, &mut self.points.field)
-            .map_err(|source| SolverError::Connectivity { step: self.step, source })?;
+            .map_err(|source| SolverError::Connectivity {
+                step: self.step,
+                source,
+            })?;
         Ok(())
     }
 
@@ -104,8 +125,17 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pts = &self.points;
         for p in 0..pts.len() {
             shape
-                .push_support(&self.grid, &pts.position[p], &pts.domain[p], &mut self.supports)
-                .map_err(|source| SolverError::PointLeftGrid { point: p, step: self.step, source })?;
+                .push_support(
+                    &self.grid,
+                    &pts.position[p],
+                    &pts.domain[p],
+                    &mut self.supports,
+                )
+                .map_err(|source| SolverError::PointLeftGrid {
+                    point: p,
+                    step: self.step,
+                    source,
+                })?;
         }
         Ok(())
     }
@@ -115,7 +145,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     fn scatter(&mut self, forces: bool) {
         let pts = &self.points;
         let n = pts.len();
-        let (mass, velocity, volume, state) = (&pts.mass[..n], &pts.velocity[..n], &pts.volume[..n], &pts.state[..n]);
+        let (mass, velocity, volume, state) = (
+            &pts.mass[..n],
+            &pts.velocity[..n],
+            &pts.volume[..n],
+            &pts.state[..n],
+        );
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
         let slots = &self.nodal.entry_slot[..entries.len()];
         let values = &mut self.nodal.values;
@@ -275,7 +310,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pts = &mut self.points;
         let n = pts.len();
         let grad = &self.velocity_gradient[..n];
-        let (f_all, v0, volume_all) = (&mut pts.deformation_gradient[..n], &pts.initial_volume[..n], &mut pts.volume[..n]);
+        let (f_all, v0, volume_all) = (
+            &mut pts.deformation_gradient[..n],
+            &pts.initial_volume[..n],
+            &mut pts.volume[..n],
+        );
         let (domain, domain0) = (&mut pts.domain[..n], &pts.initial_domain[..n]);
         let (mass, material, state) = (&pts.mass[..n], &pts.material[..n], &mut pts.state[..n]);
         let (position, velocity) = (&pts.position[..n], &pts.velocity[..n]);
@@ -288,11 +327,17 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             match shape {
                 ShapeFunction::Mpm | ShapeFunction::Ugimp => {}
                 ShapeFunction::Cpgimp => {
-                    domain[p] = Tensor::from_diagonal(&f.diagonal().component_mul(&domain0[p].diagonal()))
+                    domain[p] =
+                        Tensor::from_diagonal(&f.diagonal().component_mul(&domain0[p].diagonal()))
                 }
                 ShapeFunction::Cpdi => domain[p] = f * domain0[p],
             }
-            let kinematics = Kinematics { velocity_gradient: l, deformation_gradient: f, dt, density: mass[p] / volume };
+            let kinematics = Kinematics {
+                velocity_gradient: l,
+                deformation_gradient: f,
+                dt,
+                density: mass[p] / volume,
+            };
             self.materials[material[p] as usize].update(&kinematics, &mut state[p]);
             // One test on a sum catches any NaN or infinity (they propagate
             // through it); only then find which quantity it was.
@@ -300,7 +345,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 + velocity[p].0.iter().sum::<f64>()
                 + state[p].stress.0.iter().flatten().sum::<f64>();
             if !(sum.is_finite() && volume > 0.0 && volume.is_finite()) {
-                return Err(SolverError::NonFinite { point: p, step, quantity: pts.first_non_finite(p) });
+                return Err(SolverError::NonFinite {
+                    point: p,
+                    step,
+                    quantity: pts.first_non_finite(p),
+                });
             }
         }
         Ok(())
@@ -312,7 +361,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         for p in 0..pts.len() {
             let sum = pts.position[p].0.iter().sum::<f64>() + pts.velocity[p].0.iter().sum::<f64>();
             if !sum.is_finite() {
-                return Err(SolverError::NonFinite { point: p, step: self.step, quantity: pts.first_non_finite(p) });
+                return Err(SolverError::NonFinite {
+                    point: p,
+                    step: self.step,
+                    quantity: pts.first_non_finite(p),
+                });
             }
         }
         Ok(())
