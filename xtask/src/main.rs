@@ -41,12 +41,22 @@ fn main() -> ExitCode {
 /// Run `cargo` with `args` from the workspace root; report how long it took.
 fn cargo(what: &str, args: &[&str], envs: &[(&str, &str)]) -> bool {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace");
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace");
     println!("==> {what}: cargo {}", args.join(" "));
     let start = Instant::now();
-    let status = Command::new(cargo).args(args).envs(envs.iter().copied()).current_dir(root).status();
+    let status = Command::new(cargo)
+        .args(args)
+        .envs(envs.iter().copied())
+        .current_dir(root)
+        .status();
     let ok = matches!(status, Ok(s) if s.success());
-    println!("==> {what}: {} in {:.1} s", if ok { "ok" } else { "FAILED" }, start.elapsed().as_secs_f64());
+    println!(
+        "==> {what}: {} in {:.1} s",
+        if ok { "ok" } else { "FAILED" },
+        start.elapsed().as_secs_f64()
+    );
     ok
 }
 
