@@ -45,32 +45,29 @@ fn granmpm_edges() -> BTreeMap<String, Vec<(String, Option<String>)>> {
     edges
 }
 
+const MATH: &str = "granmpm-math";
+const MIDDLE: [&str; 3] = [
+    "granmpm-grid",
+    "granmpm-constitutive",
+    "granmpm-connectivity",
+];
+const SOLVER: &str = "granmpm-solver";
+const VALIDATION: &str = "granmpm-validation";
+const BELOW_SOLVER: [&str; 4] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2]];
+const BELOW_VALIDATION: [&str; 5] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER];
+const BELOW_TESTS: [&str; 6] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, VALIDATION];
+
 /// Which workspace crates each crate may depend on (normal dependencies;
-/// dev-dependencies may reach no higher either).
+/// dev-dependencies may reach no higher either). The middle row (grid,
+/// constitutive, connectivity) sees only granmpm-math, never each other.
 const ALLOWED: &[(&str, &[&str])] = &[
-    ("granmpm-math", &[]),
-    ("granmpm-grid", &["granmpm-math"]),
-    ("granmpm-constitutive", &["granmpm-math"]),
-    ("granmpm-connectivity", &["granmpm-math"]),
-    (
-        "granmpm-solver",
-        &[
-            "granmpm-math",
-            "granmpm-grid",
-            "granmpm-constitutive",
-            "granmpm-connectivity",
-        ],
-    ),
-    (
-        "granmpm-tests",
-        &[
-            "granmpm-math",
-            "granmpm-grid",
-            "granmpm-constitutive",
-            "granmpm-connectivity",
-            "granmpm-solver",
-        ],
-    ),
+    (MATH, &[]),
+    ("granmpm-grid", &[MATH]),
+    ("granmpm-constitutive", &[MATH]),
+    ("granmpm-connectivity", &[MATH]),
+    (SOLVER, &BELOW_SOLVER),
+    (VALIDATION, &BELOW_VALIDATION),
+    ("granmpm-tests", &BELOW_TESTS),
     ("xtask", &[]),
 ];
 

@@ -61,11 +61,15 @@ fn cargo(what: &str, args: &[&str], envs: &[(&str, &str)]) -> bool {
 }
 
 fn validate(args: &[String]) -> ExitCode {
+    let mut pass_on: Vec<&str> = Vec::new();
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
-            "--quick" | "--record" => {}
-            "--case" if i + 1 < args.len() => i += 1,
+            flag @ ("--quick" | "--record") => pass_on.push(flag),
+            "--case" if i + 1 < args.len() => {
+                pass_on.extend(["--case", args[i + 1].as_str()]);
+                i += 1;
+            }
             other => {
                 eprintln!("xtask validate: unknown or incomplete option `{other}`\n\n{USAGE}");
                 return ExitCode::from(2);
@@ -73,13 +77,45 @@ fn validate(args: &[String]) -> ExitCode {
         }
         i += 1;
     }
+    let start = Instant::now();
+    let mut suite_args = vec![
+        "run",
+        "--release",
+        "--quiet",
+        "-p",
+        "granmpm-validation",
+        "--bin",
+        "granmpm-validate",
+        "--",
+    ];
+    suite_args.extend(&pass_on);
+    let suite = cargo("validation suite", &suite_args, &[]);
     // Snapshots must match as committed: never write new ones here.
     let snapshots = cargo(
-        "snapshot and experiment tests",
-        &["test", "--release", "-p", "granmpm-tests"],
+        "snapshot tests",
+        &[
+            "test",
+            "--release",
+            "-p",
+            "granmpm-tests",
+            "--test",
+            "paper",
+            "--test",
+            "validation",
+        ],
         &[("INSTA_UPDATE", "no"), ("INSTA_FORCE_PASS", "0")],
     );
-    if snapshots {
+    println!(
+        "==> validate: suite {}, snapshots {} ({:.1} s); report in target/validation/report.md",
+        if suite { "passed" } else { "FAILED" },
+        if snapshots {
+            "match"
+        } else {
+            "CHANGED or FAILED (review with `cargo insta review`)"
+        },
+        start.elapsed().as_secs_f64()
+    );
+    if suite && snapshots {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE

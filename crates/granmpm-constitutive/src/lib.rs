@@ -8,6 +8,8 @@
 //! * [`LinearElastic`]: rate form, `sigma <- sigma + E d_eps` in 1D
 //!   (`d_eps = L dt`), isotropic Hooke `sigma <- sigma + lambda tr(d_eps) I + 2 mu d_eps`
 //!   with the Jaumann spin in 2D and 3D;
+//! * [`NeoHookean`]: compressible hyperelasticity from `F`,
+//!   `sigma = (mu / J)(F F^T - I) + (lambda ln J / J) I` (1D: `lambda ln F / F + mu (F - 1/F)`);
 //! * [`StressFree`]: `sigma = 0` always (a gas);
 //! * [`DensitySwitch`] (Dunatunga & Kamrin): with `rho = m / V`, gas with zero
 //!   stress when `rho < rho_c`, otherwise the solid model. A point that turns
@@ -41,6 +43,7 @@ mod error;
 mod linear_elastic;
 mod material_model;
 mod model;
+mod neo_hookean;
 mod stress_free;
 
 pub use density_switch::DensitySwitch;
@@ -48,6 +51,7 @@ pub use error::ModelError;
 pub use linear_elastic::LinearElastic;
 pub use material_model::MaterialModel;
 pub use model::{ConstitutiveModel, Kinematics, MaterialState, Phase};
+pub use neo_hookean::NeoHookean;
 pub use stress_free::StressFree;
 
 /// Check that a model parameter is finite and strictly positive.

@@ -1,7 +1,8 @@
 //! The built-in models in one serialisable enum.
 
 use crate::{
-    ConstitutiveModel, DensitySwitch, Kinematics, LinearElastic, MaterialState, StressFree,
+    ConstitutiveModel, DensitySwitch, Kinematics, LinearElastic, MaterialState, NeoHookean,
+    StressFree,
 };
 use serde::{Deserialize, Serialize};
 
@@ -11,6 +12,8 @@ use serde::{Deserialize, Serialize};
 pub enum MaterialModel {
     /// See [`LinearElastic`].
     LinearElastic(LinearElastic),
+    /// See [`NeoHookean`].
+    NeoHookean(NeoHookean),
     /// See [`StressFree`].
     StressFree(StressFree),
     /// See [`DensitySwitch`] (around a linear elastic solid).
@@ -20,6 +23,12 @@ pub enum MaterialModel {
 impl From<LinearElastic> for MaterialModel {
     fn from(m: LinearElastic) -> Self {
         Self::LinearElastic(m)
+    }
+}
+
+impl From<NeoHookean> for MaterialModel {
+    fn from(m: NeoHookean) -> Self {
+        Self::NeoHookean(m)
     }
 }
 
@@ -39,6 +48,7 @@ macro_rules! dispatch {
     ($self:ident, $m:ident => $e:expr) => {
         match $self {
             MaterialModel::LinearElastic($m) => $e,
+            MaterialModel::NeoHookean($m) => $e,
             MaterialModel::StressFree($m) => $e,
             MaterialModel::DensitySwitch($m) => $e,
         }

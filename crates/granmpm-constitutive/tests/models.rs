@@ -228,3 +228,41 @@ fn a_downstream_model_fits_the_density_switch() {
     m.update(&kin1(3.0, 1e-3, 900.0), &mut s);
     assert_eq!(s.stress[(0, 0)], 0.0);
 }
+
+/// Neo-Hookean in 1D is lambda ln F / F + mu (F - 1/F); it agrees with
+/// linear elasticity to first order in the strain (E = lambda + 2 mu at
+/// nu = 0 in 1D) and is frame-indifferent in 2D (a rotation gives no stress).
+#[test]
+fn neo_hookean_closed_forms() {
+    let m = NeoHookean::new(1.0e7, 0.25).unwrap();
+    let (lambda, mu) = m.lame();
+    for f in [0.8, 0.95, 1.0, 1.05, 1.3] {
+        let s = m.stress(&Tensor::new([[f]]))[(0, 0)];
+        let expect = lambda * f64::ln(f) / f + mu * (f - 1.0 / f);
+        assert!((s - expect).abs() <= 1e-12 * 1.0e7, "F = {f}");
+    }
+    let nu0 = NeoHookean::new(1.0e7, 0.0).unwrap();
+    let eps = 1e-6;
+    let s = nu0.stress(&Tensor::new([[1.0 + eps]]))[(0, 0)];
+    // sigma = E eps + O(eps^2): the relative difference is of order eps.
+    assert!((s / (1.0e7 * eps) - 1.0).abs() < 1e-5);
+    let (c, s_) = (0.6f64, 0.8f64);
+    let rotation = Tensor::new([[c, -s_], [s_, c]]);
+    let sr = m.stress(&rotation);
+    assert!(sr.0.iter().flatten().all(|x| x.abs() < 1e-6), "{sr:?}");
+    let k = Kinematics {
+        velocity_gradient: Tensor::zeros(),
+        deformation_gradient: Tensor::new([[1.1]]),
+        dt: 1e-3,
+        density: 1.0,
+    };
+    let mut st = ConstitutiveModel::<1>::initial_state(&nu0, 1.0);
+    nu0.update(&k, &mut st);
+    assert_eq!(st.stress, nu0.stress(&Tensor::new([[1.1]])));
+    assert!((ConstitutiveModel::<1>::wave_speed(&nu0, 1000.0) - 100.0).abs() < 1e-12);
+    let json = serde_json::to_string(&MaterialModel::from(nu0)).unwrap();
+    assert_eq!(
+        serde_json::from_str::<MaterialModel>(&json).unwrap(),
+        MaterialModel::from(nu0)
+    );
+}

@@ -44,6 +44,10 @@ pub struct SimulationConfig<const D: usize> {
     pub gravity: Vector<D>,
     /// Accept a `dt` above the CFL limit `h / c`.
     pub allow_dt_above_cfl: bool,
+    /// Local (Cundall) damping `alpha` in [0, 1): every nodal force is reduced
+    /// by `alpha |F_if| sign(v_if)`, per axis. 0 (off) by default.
+    #[serde(default)]
+    pub local_damping: f64,
 }
 
 impl<const D: usize> SimulationConfig<D> {
@@ -56,6 +60,7 @@ impl<const D: usize> SimulationConfig<D> {
             dt,
             gravity: Vector::zeros(),
             allow_dt_above_cfl: false,
+            local_damping: 0.0,
         }
     }
 
@@ -68,6 +73,12 @@ impl<const D: usize> SimulationConfig<D> {
     /// The same with another update scheme.
     pub fn with_scheme(mut self, scheme: UpdateScheme) -> Self {
         self.scheme = scheme;
+        self
+    }
+
+    /// The same with local damping `alpha`.
+    pub fn with_local_damping(mut self, alpha: f64) -> Self {
+        self.local_damping = alpha;
         self
     }
 

@@ -54,6 +54,9 @@ pub enum SolverError {
         /// The offending axis.
         axis: usize,
     },
+    /// Local damping outside [0, 1).
+    #[error("local damping alpha must lie in [0, 1), got {0}")]
+    BadDamping(f64),
     /// A fixed node that does not exist.
     #[error("grid node {node} does not exist (the grid has {count} nodes)")]
     NoSuchNode {
@@ -72,8 +75,8 @@ pub enum SolverError {
         /// What the shape function reported.
         source: SupportError,
     },
-    /// A material point's state became non-finite during a step (or its volume not positive).
-    #[error("material point {point} at step {step}: {quantity} is not finite (or, for the volume, not > 0)")]
+    /// A material point's state became non-finite during a step.
+    #[error("material point {point} at step {step}: {quantity} is not finite")]
     NonFinite {
         /// Index of the point.
         point: usize,
@@ -81,6 +84,16 @@ pub enum SolverError {
         step: u64,
         /// Which quantity (`position`, `velocity`, `stress`, `volume`).
         quantity: &'static str,
+    },
+    /// A material point's volume became zero or negative (the point is inverted).
+    #[error("material point {point} at step {step}: volume became {volume} (not > 0), the point is inverted")]
+    InvertedVolume {
+        /// Index of the point.
+        point: usize,
+        /// The step that produced it (counted from 0).
+        step: u64,
+        /// The volume reached.
+        volume: f64,
     },
     /// Velocity fields could not be assigned.
     #[error("at step {step}: {source}")]
@@ -93,4 +106,15 @@ pub enum SolverError {
     /// A combination this version does not implement.
     #[error("not implemented: {0}")]
     Unsupported(&'static str),
+}
+
+impl SolverError {
+    /// Whether the error is a run breaking down during a step (a point left
+    /// the grid, became non-finite or inverted), as opposed to a bad set-up.
+    pub fn is_breakdown(&self) -> bool {
+        matches!(
+            self,
+            Self::PointLeftGrid { .. } | Self::NonFinite { .. } | Self::InvertedVolume { .. }
+        )
+    }
 }

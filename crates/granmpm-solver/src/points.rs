@@ -44,7 +44,9 @@ impl<const D: usize> MaterialPoint<D> {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MaterialPoints<const D: usize> {
     pub(crate) position: Vec<Vector<D>>,
+    pub(crate) initial_position: Vec<Vector<D>>,
     pub(crate) velocity: Vec<Vector<D>>,
+    pub(crate) body_acceleration: Vec<Vector<D>>,
     pub(crate) mass: Vec<f64>,
     pub(crate) initial_volume: Vec<f64>,
     pub(crate) volume: Vec<f64>,
@@ -113,7 +115,9 @@ impl<const D: usize> MaterialPoints<D> {
         let volume = p.lengths.product();
         let half_axes = Tensor::from_diagonal(&(p.lengths * 0.5));
         self.position.push(p.position);
+        self.initial_position.push(p.position);
         self.velocity.push(p.velocity);
+        self.body_acceleration.push(Vector::zeros());
         self.mass.push(p.density * volume);
         self.initial_volume.push(volume);
         self.volume.push(volume);
@@ -124,6 +128,20 @@ impl<const D: usize> MaterialPoints<D> {
         self.material.push(p.material as u32);
         self.field.push(0);
         Ok(i)
+    }
+
+    /// Set the body acceleration `b_p` (m/s^2, on top of gravity) of every
+    /// point from `f(p, X_p)`: the nodal force gets `S_ip m_p b_p`. For body
+    /// forces that vary in space and time, such as a manufactured solution's.
+    pub fn set_body_acceleration(&mut self, mut f: impl FnMut(usize, Vector<D>) -> Vector<D>) {
+        for (p, (b, x0)) in self
+            .body_acceleration
+            .iter_mut()
+            .zip(&self.initial_position)
+            .enumerate()
+        {
+            *b = f(p, *x0);
+        }
     }
 
     /// Number of points.
@@ -144,6 +162,21 @@ impl<const D: usize> MaterialPoints<D> {
     /// All positions.
     pub fn positions(&self) -> &[Vector<D>] {
         &self.position
+    }
+
+    /// Reference position `X_p` (the position given when the point was added).
+    pub fn initial_position(&self, p: usize) -> Vector<D> {
+        self.initial_position[p]
+    }
+
+    /// Displacement `u_p = x_p - X_p`.
+    pub fn displacement(&self, p: usize) -> Vector<D> {
+        self.position[p] - self.initial_position[p]
+    }
+
+    /// Body acceleration `b_p` of point `p` (m/s^2), added to gravity; zero unless set.
+    pub fn body_acceleration(&self, p: usize) -> Vector<D> {
+        self.body_acceleration[p]
     }
 
     /// Velocity `v_p`.
@@ -206,14 +239,13 @@ impl<const D: usize> MaterialPoints<D> {
         self.field[p]
     }
 
-    /// The first quantity of point `p` that is not finite (or a volume that
-    /// is not positive), for error messages.
+    /// The first quantity of point `p` that is not finite, for error messages.
     pub(crate) fn first_non_finite(&self, p: usize) -> &'static str {
         if !self.position[p].is_finite() {
             "position"
         } else if !self.velocity[p].is_finite() {
             "velocity"
-        } else if !(self.volume[p].is_finite() && self.volume[p] > 0.0) {
+        } else if !self.volume[p].is_finite() {
             "volume"
         } else {
             "stress"

@@ -51,6 +51,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if let Some(axis) = (0..D).find(|&k| !config.gravity[k].is_finite()) {
             return Err(SolverError::BadGravity { axis });
         }
+        if !(0.0..1.0).contains(&config.local_damping) {
+            return Err(SolverError::BadDamping(config.local_damping));
+        }
         if config.velocity_fields && config.shape_function == ShapeFunction::Cpdi && D > 1 {
             return Err(SolverError::Unsupported(
                 "velocity fields with CPDI in 2D/3D (parallelogram domains of interaction)",
@@ -163,6 +166,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// The material points.
     pub fn points(&self) -> &MaterialPoints<D> {
         &self.points
+    }
+
+    /// The material points, to set body accelerations
+    /// ([`MaterialPoints::set_body_acceleration`]) between steps.
+    pub fn points_mut(&mut self) -> &mut MaterialPoints<D> {
+        &mut self.points
     }
 
     /// Steps taken.

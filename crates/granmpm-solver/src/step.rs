@@ -151,6 +151,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             &pts.volume[..n],
             &pts.state[..n],
         );
+        let body = &pts.body_acceleration[..n];
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
         let slots = &self.nodal.entry_slot[..entries.len()];
         let values = &mut self.nodal.values;
@@ -160,7 +161,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             let m = mass[p];
             let mv = velocity[p] * m;
             let vs = state[p].stress * volume[p];
-            let mg = g * m;
+            let mg = (g + body[p]) * m;
             for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
                 let node = &mut values[s as usize];
                 node.mass += w.weight * m;
@@ -177,6 +178,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pts = &self.points;
         let n = pts.len();
         let (mass, volume, state) = (&pts.mass[..n], &pts.volume[..n], &pts.state[..n]);
+        let body = &pts.body_acceleration[..n];
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
         let slots = &self.nodal.entry_slot[..entries.len()];
         let values = &mut self.nodal.values;
@@ -184,7 +186,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         for p in 0..n {
             let (lo, hi) = (offsets[p], offsets[p + 1]);
             let vs = state[p].stress * volume[p];
-            let mg = g * mass[p];
+            let mg = (g + body[p]) * mass[p];
             for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
                 values[s as usize].force += mg * w.weight - vs.mul_vector(&w.gradient);
             }
@@ -209,9 +211,25 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
     }
 
-    /// Step 3: `P_if += F_if dt`, then `P_if = F_if = 0` along fixed axes.
+    /// Step 3: local damping if asked (`F_if -= alpha |F_if| sign(v_if)`, per
+    /// axis, with `v_if = P_if / m_if` before the update), `P_if += F_if dt`,
+    /// then `P_if = F_if = 0` along fixed axes.
     fn integrate_nodes(&mut self) {
         let dt = self.config.dt;
+        let alpha = self.config.local_damping;
+        if alpha > 0.0 {
+            let threshold = self.mass_threshold;
+            for v in &mut self.nodal.values {
+                if v.mass > threshold {
+                    for k in 0..D {
+                        let direction = v.momentum[k];
+                        if direction != 0.0 {
+                            v.force[k] -= alpha * v.force[k].abs() * direction.signum();
+                        }
+                    }
+                }
+            }
+        }
         for v in &mut self.nodal.values {
             v.momentum += v.force * dt;
         }
@@ -344,11 +362,18 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             let sum = position[p].0.iter().sum::<f64>()
                 + velocity[p].0.iter().sum::<f64>()
                 + state[p].stress.0.iter().flatten().sum::<f64>();
-            if !(sum.is_finite() && volume > 0.0 && volume.is_finite()) {
+            if !(sum.is_finite() && volume.is_finite()) {
                 return Err(SolverError::NonFinite {
                     point: p,
                     step,
                     quantity: pts.first_non_finite(p),
+                });
+            }
+            if volume <= 0.0 {
+                return Err(SolverError::InvertedVolume {
+                    point: p,
+                    step,
+                    volume,
                 });
             }
         }

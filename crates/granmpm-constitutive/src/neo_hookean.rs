@@ -1,0 +1,70 @@
+//! Compressible neo-Hookean hyperelasticity.
+
+use crate::{ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase};
+use granmpm_math::Tensor;
+use serde::{Deserialize, Serialize};
+
+/// Compressible neo-Hookean solid, stress from the deformation gradient:
+/// `sigma = (mu / J) (F F^T - I) + (lambda ln J / J) I`, `J = det F`;
+/// in 1D `sigma = lambda ln F / F + mu (F - 1 / F)`. Lamé's parameters come
+/// from `E` and `nu` as for [`LinearElastic`]. The small-strain wave speed is
+/// `c = sqrt((lambda + 2 mu) / rho)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LinearElastic", into = "LinearElastic")]
+pub struct NeoHookean {
+    elastic: LinearElastic,
+}
+
+impl TryFrom<LinearElastic> for NeoHookean {
+    type Error = ModelError;
+    fn try_from(elastic: LinearElastic) -> Result<Self, ModelError> {
+        Ok(Self { elastic })
+    }
+}
+
+impl From<NeoHookean> for LinearElastic {
+    fn from(m: NeoHookean) -> Self {
+        m.elastic
+    }
+}
+
+impl NeoHookean {
+    /// A neo-Hookean model with Young's modulus `E > 0` and Poisson's ratio `nu` in (-1, 0.5).
+    pub fn new(youngs_modulus: f64, poisson_ratio: f64) -> Result<Self, ModelError> {
+        Ok(Self {
+            elastic: LinearElastic::new(youngs_modulus, poisson_ratio)?,
+        })
+    }
+
+    /// Lamé's parameters `(lambda, mu)`.
+    pub fn lame(&self) -> (f64, f64) {
+        self.elastic.lame()
+    }
+
+    /// The Cauchy stress at deformation gradient `f` (any `D`).
+    pub fn stress<const D: usize>(&self, f: &Tensor<D>) -> Tensor<D> {
+        let (lambda, mu) = self.lame();
+        let j = f.determinant();
+        let b = *f * f.transpose();
+        (b - Tensor::identity()) * (mu / j) + Tensor::identity() * (lambda * j.ln() / j)
+    }
+}
+
+impl<const D: usize> ConstitutiveModel<D> for NeoHookean {
+    fn initial_state(&self, _density: f64) -> MaterialState<D> {
+        MaterialState {
+            stress: Tensor::zeros(),
+            phase: Phase::Solid,
+        }
+    }
+
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
+        state.stress = self.stress(&k.deformation_gradient);
+        state.phase = Phase::Solid;
+    }
+
+    fn wave_speed(&self, density: f64) -> f64 {
+        let (lambda, mu) = self.lame();
+        ((lambda + 2.0 * mu) / density).sqrt()
+    }
+}

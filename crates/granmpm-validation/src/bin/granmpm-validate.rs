@@ -1,0 +1,196 @@
+//! Run granmpm's validation suite: print the table, write the report and
+//! the plots, exit non-zero if any check fails.
+//!
+//!     granmpm-validate [--quick] [--case PATTERN] [--record] [--out DIR]
+//!
+//! Usually run through `cargo xtask validate`. `RUST_LOG=debug` shows the
+//! progress of every run inside a case.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+use granmpm_validation::{cases, markdown, table, CaseRun, Context};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+const USAGE: &str = "usage: granmpm-validate [--quick] [--case PATTERN] [--record] [--out DIR]
+
+  --quick          the coarse subset (fewer grids), a couple of minutes
+  --case PATTERN   only the cases whose name contains PATTERN (repeatable)
+  --record         also copy the table and plots into docs/validation.md and docs/validation/
+  --out DIR        where to write report.md and the plots (default: target/validation)";
+
+struct Options {
+    quick: bool,
+    patterns: Vec<String>,
+    record: bool,
+    out: PathBuf,
+}
+
+fn workspace_root() -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    root.canonicalize().unwrap_or(root)
+}
+
+fn parse() -> Result<Options, String> {
+    let mut o = Options {
+        quick: false,
+        patterns: Vec::new(),
+        record: false,
+        out: workspace_root().join("target/validation"),
+    };
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--quick" => o.quick = true,
+            "--record" => o.record = true,
+            "--case" => o
+                .patterns
+                .push(args.next().ok_or("--case needs a PATTERN")?),
+            "--out" => o.out = PathBuf::from(args.next().ok_or("--out needs a DIR")?),
+            "-h" | "--help" => return Err(String::new()),
+            other => return Err(format!("unknown option `{other}`")),
+        }
+    }
+    Ok(o)
+}
+
+fn write_report(runs: &[CaseRun], dir: &Path, mode: &str) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    for run in runs {
+        for plot in run.result.plots.iter().filter(|p| !p.series.is_empty()) {
+            plot.write_svg(&dir.join(format!("{}.svg", plot.name)))
+                .map_err(std::io::Error::other)?;
+        }
+    }
+    let tmp = dir.join("report.md.tmp");
+    std::fs::write(&tmp, markdown(runs, mode))?;
+    std::fs::rename(tmp, dir.join("report.md"))
+}
+
+/// Copy the report into `docs/`: `docs/validation.md` with its images under `docs/validation/`.
+fn record(dir: &Path) -> std::io::Result<()> {
+    let docs = workspace_root().join("docs");
+    let images = docs.join("validation");
+    if images.exists() {
+        for entry in std::fs::read_dir(&images)? {
+            let path = entry?.path();
+            if path.extension().is_some_and(|e| e == "svg") {
+                std::fs::remove_file(path)?;
+            }
+        }
+    }
+    std::fs::create_dir_all(&images)?;
+    for entry in std::fs::read_dir(dir)? {
+        let path = entry?.path();
+        if path.extension().is_some_and(|e| e == "svg") {
+            std::fs::copy(&path, images.join(path.file_name().expect("a file")))?;
+        }
+    }
+    let report = std::fs::read_to_string(dir.join("report.md"))?.replace("](", "](validation/");
+    std::fs::write(docs.join("validation.md"), report)
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let options = match parse() {
+        Ok(o) => o,
+        Err(e) => {
+            if !e.is_empty() {
+                eprintln!("granmpm-validate: {e}\n");
+            }
+            eprintln!("{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    let selected: Vec<_> = cases()
+        .into_iter()
+        .filter(|c| {
+            options.patterns.is_empty()
+                || options.patterns.iter().any(|p| c.name.contains(p.as_str()))
+        })
+        .collect();
+    if selected.is_empty() {
+        eprintln!(
+            "granmpm-validate: no case matches {:?}; the cases are: {}",
+            options.patterns,
+            cases()
+                .iter()
+                .map(|c| c.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        return ExitCode::from(2);
+    }
+    let mode = if options.quick { "quick" } else { "full" };
+    eprintln!("granmpm validation, {mode} suite: {} cases", selected.len());
+    let start = Instant::now();
+    let mut runs = Vec::new();
+    for (k, case) in selected.iter().enumerate() {
+        eprintln!(
+            "[{}/{}] {}: {}",
+            k + 1,
+            selected.len(),
+            case.name,
+            case.title
+        );
+        let t = Instant::now();
+        let mut ctx = Context::with_progress(options.quick, |m| tracing::info!("{m}"));
+        let result = (case.run)(&mut ctx);
+        let seconds = t.elapsed().as_secs_f64();
+        let failed = result.checks.iter().filter(|c| !c.pass).count();
+        eprintln!(
+            "      {} checks, {} in {seconds:.1} s",
+            result.checks.len(),
+            if failed == 0 {
+                "all pass".to_string()
+            } else {
+                format!("{failed} FAILED")
+            }
+        );
+        runs.push(CaseRun {
+            name: case.name,
+            title: case.title,
+            about: case.about,
+            result,
+            seconds,
+        });
+    }
+    println!("\n{}", table(&runs));
+    let failed: usize = runs
+        .iter()
+        .flat_map(|r| &r.result.checks)
+        .filter(|c| !c.pass)
+        .count();
+    let total: usize = runs.iter().map(|r| r.result.checks.len()).sum();
+    if let Err(e) = write_report(&runs, &options.out, mode) {
+        eprintln!(
+            "granmpm-validate: cannot write the report to {}: {e}",
+            options.out.display()
+        );
+        return ExitCode::FAILURE;
+    }
+    println!("report: {}", options.out.join("report.md").display());
+    if options.record {
+        if let Err(e) = record(&options.out) {
+            eprintln!("granmpm-validate: cannot record into docs/: {e}");
+            return ExitCode::FAILURE;
+        }
+        println!("recorded: docs/validation.md, docs/validation/*.svg");
+    }
+    println!(
+        "{} passed, {} failed ({:.1} s)",
+        total - failed,
+        failed,
+        start.elapsed().as_secs_f64()
+    );
+    if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}

@@ -1,0 +1,178 @@
+//! The 1D neo-Hookean manufactured solution with large deformation.
+
+use super::{fill, l2_error};
+use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use granmpm_constitutive::{MaterialModel, NeoHookean};
+use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_math::Vector;
+use granmpm_solver::{MaterialPoints, Simulation, SimulationConfig, SolverError};
+use std::f64::consts::PI;
+
+/// The case.
+pub const CASE: Case = Case {
+    name: "mms",
+    title: "manufactured solution with large deformation (1D neo-Hookean)",
+    about: "u = G sin(pi X) sin(c pi t), E = 1e7, nu = 0, rho = 1000 (c = 100), length 1, both ends fixed, the \
+neo-Hookean solid sigma = lambda ln F / F + mu (F - 1/F). The body force that makes u exact, \
+b = (pi^2 u / rho) [lambda (1 - ln F) / F^2 + mu (1 + 1/F^2) - E], is evaluated at each point's reference \
+position at the start of each step. 2 points per cell, dt = 0.2 h / c, one period (0.02 s). Error: the largest \
+over time of sqrt(sum_p V_p0 (u_p - u_exact(X_p, t))^2); order by least squares of log error on log h.
+
+An independent implementation of the reference step measures, at G = 1e-4, order 2.0 at every refinement for \
+all four variants up to 128 cells, original MPM losing it at 256 (fitted 1.76 over all six grids; the others \
+1.98). At G = 0.05, original MPM diverges (fitted -0.6, cell crossing), uGIMP degrades past 64 cells (fitted \
+0.7), cpGIMP gives 2.00 and CPDI 1.98. Asserted: at G = 1e-4 an order >= 1.9 for uGIMP, cpGIMP and CPDI over \
+all six grids (2^3 to 2^8 cells) and for original MPM over 2^3 to 2^7; at G = 0.05 >= 1.9 for cpGIMP and CPDI. \
+Every other order is recorded, and a run that breaks must stop with an error naming the point and step.",
+    run,
+};
+
+const E: f64 = 1.0e7;
+const RHO: f64 = 1000.0;
+const C: f64 = 100.0;
+
+fn exact_u(g: f64, x: f64, t: f64) -> f64 {
+    g * (PI * x).sin() * (C * PI * t).sin()
+}
+
+/// The manufactured body acceleration at reference position `x` and time `t`.
+fn body(model: &NeoHookean, g: f64, x: f64, t: f64) -> f64 {
+    let (lambda, mu) = model.lame();
+    let u = exact_u(g, x, t);
+    let f = 1.0 + g * PI * (PI * x).cos() * (C * PI * t).sin();
+    PI * PI * u / RHO * (lambda * (1.0 - f.ln()) / (f * f) + mu * (1.0 + 1.0 / (f * f)) - E)
+}
+
+/// The largest L2 error over one period on `cells` cells.
+fn simulate(shape: ShapeFunction, cells: usize, g: f64) -> Result<f64, SolverError> {
+    let h = 1.0 / cells as f64;
+    let model = NeoHookean::new(E, 0.0).expect("E = 1e7 is valid");
+    let mut pts = MaterialPoints::new();
+    fill(
+        &mut pts,
+        (0.0, 1.0),
+        h,
+        2,
+        RHO,
+        |x| g * C * PI * (PI * x).sin(),
+        0,
+    )?;
+    let config = SimulationConfig::new(shape, 0.2 * h / C).with_velocity_fields(false);
+    let grid = Grid::new(Vector::new([-h]), h, [cells + 2]).expect("a valid grid");
+    let mut sim = Simulation::new(config, grid, vec![MaterialModel::from(model)], pts)?;
+    for node in [0, 1, cells + 1, cells + 2] {
+        sim.fix_node(node, [true])?;
+    }
+    let steps = (0.02 / sim.config().dt).round() as u64;
+    let mut worst: f64 = 0.0;
+    for _ in 0..steps {
+        let t = sim.time();
+        sim.points_mut()
+            .set_body_acceleration(|_, x| Vector::new([body(&model, g, x[0], t)]));
+        sim.step()?;
+        let t = sim.time();
+        worst = worst.max(l2_error(&sim, |x| exact_u(g, x, t)));
+    }
+    Ok(worst)
+}
+
+fn run(ctx: &mut Context) -> CaseResult {
+    let mut out = CaseResult::default();
+    let grids: Vec<usize> = if ctx.quick {
+        (3..=6).map(|k| 1 << k).collect()
+    } else {
+        (3..=8).map(|k| 1 << k).collect()
+    };
+    for g in [1e-4, 0.05] {
+        let mut plot = Plot::new(
+            &format!("mms-{}", if g < 1e-3 { "small" } else { "large" }),
+            &format!("Manufactured solution, G = {g}: error against cell size"),
+            "cell size h (m)",
+            "max L2 displacement error (m^1.5)",
+        )
+        .log_log()
+        .legend(Legend::LowerRight);
+        for shape in ShapeFunction::ALL {
+            let variant = format!("{} G = {g}", shape.name());
+            let mut hs = Vec::new();
+            let mut errs = Vec::new();
+            let mut broke = None;
+            for &cells in &grids {
+                ctx.progress(&format!("mms {variant}, {cells} cells"));
+                match simulate(shape, cells, g) {
+                    Ok(e) => {
+                        hs.push(1.0 / cells as f64);
+                        errs.push(e);
+                    }
+                    Err(e) => {
+                        let clean = e.is_breakdown();
+                        out.checks.push(Check::holds(
+                            &format!("{variant}, {cells} cells"),
+                            "run",
+                            format!("stops: {e}"),
+                            "runs, or stops naming the point and step",
+                            clean,
+                        ));
+                        broke.get_or_insert(cells);
+                    }
+                }
+            }
+            let all = fit::order(&hs, &errs).unwrap_or(f64::NAN);
+            let asserted = match (shape, g < 1e-3) {
+                (ShapeFunction::Mpm, true) => {
+                    // Over 2^3 to 2^7 cells only (cell crossing spoils the finest grid).
+                    let k = hs.iter().filter(|&&h| h >= 1.0 / 128.0 - 1e-15).count();
+                    let o = fit::order(&hs[..k], &errs[..k]).unwrap_or(f64::NAN);
+                    out.checks.push(Check::at_least(
+                        &variant,
+                        "fitted order, 8 to 128 cells",
+                        o,
+                        1.9,
+                        3,
+                    ));
+                    false
+                }
+                (_, true) => true,
+                (ShapeFunction::Cpgimp | ShapeFunction::Cpdi, false) => true,
+                _ => false,
+            };
+            let range = format!(
+                "fitted order, {} to {} cells",
+                grids[0],
+                hs.last().map_or(0, |h| (1.0 / h).round() as usize)
+            );
+            if asserted && broke.is_none() {
+                out.checks
+                    .push(Check::at_least(&variant, &range, all, 1.9, 3));
+            } else if asserted {
+                out.checks.push(Check::holds(
+                    &variant,
+                    &range,
+                    format!("run broke at {} cells", broke.unwrap_or(0)),
+                    ">= 1.9 on every grid",
+                    false,
+                ));
+            } else {
+                out.checks.push(Check::record(&variant, &range, all, 3, ""));
+            }
+            plot.push(Series::markers(
+                shape.name(),
+                hs.iter().copied().zip(errs.iter().copied()).collect(),
+            ));
+        }
+        let h0 = 1.0 / grids[0] as f64;
+        let scale = if g < 1e-3 { 1e-6 } else { 5e-4 };
+        plot.push(Series::dashed(
+            "slope 2",
+            grids
+                .iter()
+                .map(|&n| {
+                    let h = 1.0 / n as f64;
+                    (h, scale * (h / h0).powi(2))
+                })
+                .collect(),
+        ));
+        out.plots.push(plot);
+    }
+    out
+}

@@ -1,0 +1,220 @@
+//! The vibrating bar in its first mode.
+
+use super::{fill, l2_error, stopped};
+use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use granmpm_constitutive::{LinearElastic, MaterialModel};
+use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_math::Vector;
+use granmpm_solver::{MaterialPoints, Simulation, SimulationConfig, SolverError};
+use std::f64::consts::PI;
+
+/// The case.
+pub const CASE: Case = Case {
+    name: "vibrating-bar",
+    title: "a bar vibrating in its first mode",
+    about: "Length 25, fixed at 0, free at 25, E = 100, rho = 1 (c = 10), v(X, 0) = v_0 sin(beta X), beta = pi / 50; \
+exact u = (v_0 / omega) sin(omega t) sin(beta X), omega = beta c, period 10 s. 2 points per cell, dt = 0.1 h / c. \
+Error: the largest over one period of sqrt(sum_p V_p0 (u_p - u_exact(X_p, t))^2); fitted order by least squares \
+of log error on log h.
+
+- v_0 = 1e-4 (linear regime), 8 to 128 cells: order >= 1.8 for every variant. An independent implementation of \
+the reference step measures 2.0 for all four, and 1.8 leaves room for the pre-asymptotic coarsest grid.
+- v_0 = 0.1, as published examples run it (1 % strain): the linear solution itself is only good to a few 1e-3 \
+there, so the errors are recorded, not bounded. The independent implementation sees uGIMP, cpGIMP and CPDI \
+level off near 4e-3, while original MPM degrades on fine grids (cell crossing) until points are thrown off the \
+grid at 64 cells. A run that breaks must stop with an error naming the point and step.
+- Plots: centre-of-mass velocity against its exact curve (2 v_0 cos(omega t) / pi) and the total energy over \
+5 periods, 32 cells, v_0 = 0.1.",
+    run,
+};
+
+const L: f64 = 25.0;
+const E: f64 = 100.0;
+const C: f64 = 10.0;
+const BETA: f64 = PI / 50.0;
+const OMEGA: f64 = BETA * C;
+const PERIOD: f64 = 2.0 * PI / OMEGA;
+
+fn build(shape: ShapeFunction, cells: usize, v0: f64) -> Result<Simulation<1>, SolverError> {
+    let h = L / cells as f64;
+    let mut pts = MaterialPoints::new();
+    fill(&mut pts, (0.0, L), h, 2, 1.0, |x| v0 * (BETA * x).sin(), 0)?;
+    let material: MaterialModel = LinearElastic::new(E, 0.0).expect("E = 100 is valid").into();
+    let config = SimulationConfig::new(shape, 0.1 * h / C).with_velocity_fields(false);
+    // One ghost cell below 0 (fixed with the node at 0) and three beyond the free end.
+    let grid = Grid::new(Vector::new([-h]), h, [cells + 4]).expect("a valid grid");
+    let mut sim = Simulation::new(config, grid, vec![material], pts)?;
+    sim.fix_node(0, [true])?;
+    sim.fix_node(1, [true])?;
+    Ok(sim)
+}
+
+/// One sample of a run: time, centre-of-mass velocity, total energy.
+type Sample = (f64, f64, f64);
+
+/// The largest L2 displacement error over `periods` periods, and the history.
+fn simulate(
+    shape: ShapeFunction,
+    cells: usize,
+    v0: f64,
+    periods: f64,
+) -> Result<(f64, Vec<Sample>), SolverError> {
+    let mut sim = build(shape, cells, v0)?;
+    let dt = sim.config().dt;
+    let steps = (periods * PERIOD / dt).round() as u64;
+    let total_mass: f64 = (0..sim.points().len()).map(|p| sim.points().mass(p)).sum();
+    let mut worst: f64 = 0.0;
+    let mut history = Vec::with_capacity(steps as usize);
+    for _ in 0..steps {
+        sim.step()?;
+        let t = sim.time();
+        worst = worst.max(l2_error(&sim, |x| {
+            v0 / OMEGA * (OMEGA * t).sin() * (BETA * x).sin()
+        }));
+        let p = sim.points();
+        let strain: f64 = (0..p.len())
+            .map(|k| 0.5 * p.volume(k) * p.stress(k)[(0, 0)].powi(2) / E)
+            .sum();
+        history.push((
+            t,
+            sim.total_momentum()[0] / total_mass,
+            sim.kinetic_energy() + strain,
+        ));
+    }
+    Ok((worst, history))
+}
+
+fn run(ctx: &mut Context) -> CaseResult {
+    let mut out = CaseResult::default();
+    let grids: &[usize] = if ctx.quick {
+        &[8, 16, 32]
+    } else {
+        &[8, 16, 32, 64, 128]
+    };
+    let mut conv = Plot::new(
+        "vibrating-bar-convergence",
+        "Vibrating bar, v0 = 1e-4: displacement error against cell size",
+        "cell size h (m)",
+        "max L2 displacement error (m^1.5)",
+    )
+    .log_log()
+    .legend(Legend::LowerRight);
+    for shape in ShapeFunction::ALL {
+        for v0 in [1e-4, 0.1] {
+            let variant = format!("{} v0 = {v0}", shape.name());
+            let mut hs = Vec::new();
+            let mut errs = Vec::new();
+            for &cells in grids {
+                ctx.progress(&format!("vibrating-bar {variant}, {cells} cells"));
+                match simulate(shape, cells, v0, 1.0) {
+                    Ok((e, _)) => {
+                        hs.push(L / cells as f64);
+                        errs.push(e);
+                        if v0 > 1e-3 {
+                            // Relative to the exact solution's norm, (v0 / omega) sqrt(L / 2).
+                            let scale = v0 / OMEGA * (L / 2.0).sqrt();
+                            out.checks.push(Check::record(
+                                &format!("{variant}, {cells} cells"),
+                                "relative L2 displacement error",
+                                e / scale,
+                                2,
+                                "",
+                            ));
+                        }
+                    }
+                    Err(e) => {
+                        let clean = e.is_breakdown();
+                        let metric = "run";
+                        if v0 > 1e-3 {
+                            out.checks.push(Check::holds(
+                                &format!("{variant}, {cells} cells"),
+                                metric,
+                                format!("stops: {e}"),
+                                "runs, or stops naming the point and step",
+                                clean,
+                            ));
+                        } else {
+                            out.checks.push(stopped(
+                                &format!("{variant}, {cells} cells"),
+                                metric,
+                                &e,
+                            ));
+                        }
+                    }
+                }
+            }
+            if v0 < 1e-3 {
+                let order = fit::order(&hs, &errs).unwrap_or(f64::NAN);
+                out.checks.push(Check::at_least(
+                    &variant,
+                    "fitted order of the displacement error",
+                    order,
+                    1.8,
+                    3,
+                ));
+                conv.push(Series::markers(
+                    shape.name(),
+                    hs.iter().copied().zip(errs.iter().copied()).collect(),
+                ));
+            }
+        }
+    }
+    let h0 = L / grids[0] as f64;
+    conv.push(Series::dashed(
+        "slope 2",
+        grids
+            .iter()
+            .map(|&n| {
+                let h = L / n as f64;
+                (h, 2e-5 * (h / h0).powi(2))
+            })
+            .collect(),
+    ));
+    let mut vcm = Plot::new(
+        "vibrating-bar-velocity",
+        "Vibrating bar, v0 = 0.1, 32 cells: centre-of-mass velocity",
+        "time t (s)",
+        "centre-of-mass velocity (m/s)",
+    );
+    let mut energy = Plot::new(
+        "vibrating-bar-energy",
+        "Vibrating bar, v0 = 0.1, 32 cells: total energy over 5 periods",
+        "time t (s)",
+        "kinetic + strain energy (J)",
+    );
+    let mut exact = Vec::new();
+    for shape in ShapeFunction::ALL {
+        ctx.progress(&format!("vibrating-bar {} 5 periods", shape.name()));
+        match simulate(shape, 32, 0.1, 5.0) {
+            Ok((_, history)) => {
+                if exact.is_empty() {
+                    exact = history
+                        .iter()
+                        .map(|h| (h.0, 0.1 * 2.0 / PI * (OMEGA * h.0).cos()))
+                        .collect();
+                }
+                vcm.push(Series::line(
+                    shape.name(),
+                    history.iter().map(|h| (h.0, h.1)).collect(),
+                ));
+                energy.push(Series::line(
+                    shape.name(),
+                    history.iter().map(|h| (h.0, h.2)).collect(),
+                ));
+            }
+            Err(e) => out.checks.push(stopped(
+                &format!("{} v0 = 0.1, 32 cells", shape.name()),
+                "5 periods",
+                &e,
+            )),
+        }
+    }
+    vcm.push(Series::dashed("exact", exact));
+    // Exact total energy: rho v0^2 L / 4.
+    energy.push(Series::dashed(
+        "exact",
+        vec![(0.0, 0.01 * L / 4.0), (5.0 * PERIOD, 0.01 * L / 4.0)],
+    ));
+    out.plots = vec![conv, vcm, energy];
+    out
+}

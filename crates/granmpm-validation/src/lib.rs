@@ -1,0 +1,94 @@
+//! granmpm's validation suite: the paper's experiments and the standard MPM
+//! verification problems, each compared with its analytic solution, its
+//! manufactured solution or the figures of an independent implementation.
+//!
+//! A [`Case`] runs its simulations and returns a [`CaseResult`]: rows of the
+//! table ([`Check`]: variant, metric, measured, expected, pass), charts
+//! ([`Plot`], written as SVG) and notes. The binary `granmpm-validate` (run
+//! by `cargo xtask validate`) runs the cases, prints the table and writes the
+//! report to `target/validation/`. The paper's set-ups live in [`paper`], so
+//! that the tests and the examples build them from one place.
+//!
+//! **Depends on:** every library crate of granmpm, plotters (SVG only),
+//! tracing. Nothing of granmpm depends on it but the tests.
+//!
+//! ```
+//! let case = granmpm_validation::cases().into_iter().find(|c| c.name == "free-flight").unwrap();
+//! let result = (case.run)(&mut granmpm_validation::Context::new(true));
+//! assert!(result.passed());
+//! ```
+
+mod cases;
+mod check;
+pub mod fit;
+pub mod paper;
+mod plot;
+mod report;
+
+pub use cases::cases;
+pub use check::{significant, Check, Measured};
+pub use plot::{Legend, Plot, Series, Style};
+pub use report::{markdown, snapshot_table, table, CaseResult, CaseRun};
+
+/// One validation case.
+#[derive(Clone, Copy, Debug)]
+pub struct Case {
+    /// Short name, used by `--case` (`paper-1`, `mms`, ...).
+    pub name: &'static str,
+    /// One-line title.
+    pub title: &'static str,
+    /// What it checks and where each bound comes from (markdown, for the report).
+    pub about: &'static str,
+    /// Run it.
+    pub run: fn(&mut Context) -> CaseResult,
+}
+
+/// What a case is told: full or quick, and where to report progress.
+pub struct Context<'a> {
+    /// The coarse subset (fewer grids) instead of the full case.
+    pub quick: bool,
+    progress: Box<dyn FnMut(&str) + 'a>,
+}
+
+impl<'a> Context<'a> {
+    /// A context that reports progress through `tracing` at debug level.
+    pub fn new(quick: bool) -> Self {
+        Self {
+            quick,
+            progress: Box::new(|m| tracing::debug!("{m}")),
+        }
+    }
+
+    /// A context that reports progress to `progress`.
+    pub fn with_progress(quick: bool, progress: impl FnMut(&str) + 'a) -> Self {
+        Self {
+            quick,
+            progress: Box::new(progress),
+        }
+    }
+
+    /// Report progress (one run of a case started or finished).
+    pub fn progress(&mut self, message: &str) {
+        (self.progress)(message);
+    }
+}
+
+/// Run the cases whose name contains `pattern` (all with `""`), quick or
+/// full, and return what each produced with its run time.
+pub fn run_cases(pattern: &str, quick: bool) -> Vec<CaseRun> {
+    cases()
+        .into_iter()
+        .filter(|c| c.name.contains(pattern))
+        .map(|case| {
+            let start = std::time::Instant::now();
+            let result = (case.run)(&mut Context::new(quick));
+            CaseRun {
+                name: case.name,
+                title: case.title,
+                about: case.about,
+                result,
+                seconds: start.elapsed().as_secs_f64(),
+            }
+        })
+        .collect()
+}

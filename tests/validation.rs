@@ -1,0 +1,25 @@
+//! The validation suite's quick subset, as `cargo test` runs it: every
+//! check must pass, and the table (rounded to the digits that carry meaning;
+//! round-off values only as within their bound) is an insta snapshot, so a
+//! real change in any measured figure fails until reviewed
+//! (`cargo insta review`). `cargo xtask validate` runs the full suite.
+#![allow(clippy::print_stdout)]
+
+#[test]
+fn quick_suite_passes_and_matches_its_snapshot() {
+    let runs = granmpm_validation::run_cases("", true);
+    let table = granmpm_validation::snapshot_table(&runs);
+    let failed: Vec<String> = runs
+        .iter()
+        .flat_map(|r| r.result.checks.iter().map(move |c| (r.name, c)))
+        .filter(|(_, c)| !c.pass)
+        .map(|(case, c)| {
+            format!(
+                "{case} | {} | {} | {} | expected {}",
+                c.variant, c.metric, c.measured, c.expected
+            )
+        })
+        .collect();
+    assert!(failed.is_empty(), "failed checks:\n{}", failed.join("\n"));
+    insta::assert_snapshot!("validation_quick_table", table);
+}
