@@ -8,7 +8,9 @@ use granmpm_math::Vector;
 use granmpm_solver::{
     MaterialPoint, MaterialPoints, Simulation, SimulationConfig, SolverError, UpdateScheme,
 };
-use granmpm_validation::paper::{paper_grid, paper_simulation, table_1_material, DT, EXPERIMENT_1};
+use granmpm_validation::paper::{
+    paper_grid, paper_points, paper_simulation, table_1_material, DT, EXPERIMENT_1,
+};
 
 const SCHEMES: [UpdateScheme; 3] = [UpdateScheme::Usl, UpdateScheme::Usf, UpdateScheme::Musl];
 
@@ -28,17 +30,7 @@ fn every_scheme_conserves_momentum_and_free_flight() {
     for shape in ShapeFunction::ALL {
         for scheme in SCHEMES {
             for fields in [false, true] {
-                let mut pts = MaterialPoints::new();
-                for p in &EXPERIMENT_1 {
-                    pts.push(MaterialPoint::new(
-                        [p.x],
-                        [p.length],
-                        p.density,
-                        [p.velocity],
-                        0,
-                    ))
-                    .unwrap();
-                }
+                let pts = paper_points(&EXPERIMENT_1).unwrap();
                 let config = SimulationConfig::new(shape, DT)
                     .with_scheme(scheme)
                     .with_velocity_fields(fields);
@@ -71,17 +63,7 @@ fn every_scheme_conserves_momentum_and_free_flight() {
 #[test]
 fn schemes_converge_to_each_other_at_first_order() {
     let run = |scheme, refine: u32| {
-        let mut pts = MaterialPoints::new();
-        for p in &EXPERIMENT_1 {
-            pts.push(MaterialPoint::new(
-                [p.x],
-                [p.length],
-                p.density,
-                [p.velocity],
-                0,
-            ))
-            .unwrap();
-        }
+        let pts = paper_points(&EXPERIMENT_1).unwrap();
         let dt = DT / refine as f64;
         let config = SimulationConfig::new(ShapeFunction::Cpgimp, dt)
             .with_scheme(scheme)

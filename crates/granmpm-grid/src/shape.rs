@@ -151,6 +151,39 @@ fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usi
     }
 }
 
+/// The weight `prod_a s_a` and gradient `(g_b prod_{a != b} s_a)_b` of a
+/// tensor-product node whose axis `a` contributes `factor(a) = (s_a, g_a)`.
+#[inline(always)]
+fn tensor_product<const D: usize>(factor: impl Fn(usize) -> (f64, f64)) -> (f64, Vector<D>) {
+    let mut weight = 1.0;
+    let mut gradient = Vector::splat(1.0);
+    for axis in 0..D {
+        let (s, g) = factor(axis);
+        weight *= s;
+        for b in 0..D {
+            gradient[b] *= if b == axis { g } else { s };
+        }
+    }
+    (weight, gradient)
+}
+
+/// Append the entry unless both its weight and its gradient are zero.
+#[inline(always)]
+fn push_nonzero<const D: usize>(
+    out: &mut Supports<D>,
+    node: usize,
+    weight: f64,
+    gradient: Vector<D>,
+) {
+    if weight != 0.0 || gradient.max_abs() != 0.0 {
+        out.push_entry(NodeWeight {
+            node: node as u32,
+            weight,
+            gradient,
+        });
+    }
+}
+
 /// Original MPM: the hats of the `2^D` nodes of the point's cell, directly.
 #[inline]
 fn push_mpm<const D: usize>(
@@ -184,29 +217,19 @@ fn push_mpm<const D: usize>(
         base += e as usize * strides[axis];
     }
     for corner in 0..1usize << D {
-        let mut node = base;
-        let mut weight = 1.0;
-        let mut gradient = Vector::splat(1.0);
-        for axis in 0..D {
-            let upper = corner >> axis & 1 == 1;
-            let (s, g) = if upper {
+        let upper = |axis: usize| corner >> axis & 1 == 1;
+        let node = base
+            + (0..D)
+                .map(|a| usize::from(upper(a)) * strides[a])
+                .sum::<usize>();
+        let (weight, gradient) = tensor_product(|axis| {
+            if upper(axis) {
                 (frac[axis], inv_h)
             } else {
                 (1.0 - frac[axis], -inv_h)
-            };
-            node += usize::from(upper) * strides[axis];
-            weight *= s;
-            for b in 0..D {
-                gradient[b] *= if b == axis { g } else { s };
             }
-        }
-        if weight != 0.0 || gradient.max_abs() != 0.0 {
-            out.push_entry(NodeWeight {
-                node: node as u32,
-                weight,
-                gradient,
-            });
-        }
+        });
+        push_nonzero(out, node, weight, gradient);
     }
     Ok(())
 }
@@ -250,24 +273,14 @@ fn gimp_into<const D: usize>(
     let strides = grid.strides();
     let mut idx = [0usize; D];
     'outer: loop {
-        let mut node = 0usize;
-        let mut weight = 1.0;
-        let mut gradient = Vector::splat(1.0);
-        for axis in 0..D {
-            let (k, s, g) = scratch[start[axis] + idx[axis]];
-            node += k as usize * strides[axis];
-            weight *= s;
-            for b in 0..D {
-                gradient[b] *= if b == axis { g } else { s };
-            }
-        }
-        if weight != 0.0 || gradient.max_abs() != 0.0 {
-            out.push_entry(NodeWeight {
-                node: node as u32,
-                weight,
-                gradient,
-            });
-        }
+        let node = (0..D)
+            .map(|a| scratch[start[a] + idx[a]].0 as usize * strides[a])
+            .sum::<usize>();
+        let (weight, gradient) = tensor_product(|a| {
+            let (_, s, g) = scratch[start[a] + idx[a]];
+            (s, g)
+        });
+        push_nonzero(out, node, weight, gradient);
         // Odometer over the per-axis lists.
         for axis in 0..D {
             idx[axis] += 1;

@@ -30,7 +30,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.timings.fields += t2 - t1;
         match self.config.scheme {
             UpdateScheme::Usl => {
-                self.scatter(true);
+                self.scatter::<true, true, true>();
                 let t3 = Instant::now();
                 self.integrate_nodes();
                 let t4 = Instant::now();
@@ -41,13 +41,13 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 self.timings.gather += t4.elapsed();
             }
             UpdateScheme::Usf => {
-                self.scatter(false);
+                self.scatter::<true, true, false>();
                 self.fix_momentum();
                 let t3 = Instant::now();
                 self.gather_gradient();
                 self.update_stress()?;
                 let t4 = Instant::now();
-                self.scatter_forces();
+                self.scatter::<false, false, true>();
                 let t5 = Instant::now();
                 self.integrate_nodes();
                 let t6 = Instant::now();
@@ -58,7 +58,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 self.timings.gather += (t4 - t3) + t6.elapsed();
             }
             UpdateScheme::Musl => {
-                self.scatter(true);
+                self.scatter::<true, true, true>();
                 let t3 = Instant::now();
                 self.integrate_nodes();
                 let t4 = Instant::now();
@@ -140,9 +140,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         Ok(())
     }
 
-    /// Step 2: `m_if += S m_p`, `P_if += S m_p v_p`, and with `forces`
-    /// `F_if += -V_p sigma_p G + S m_p g`.
-    fn scatter(&mut self, forces: bool) {
+    /// Step 2, the scatter to the slots of each point's support, with what
+    /// the flags ask for: `m_if += S m_p` (`MASS`), `P_if += S m_p v_p`
+    /// (`MOMENTUM`), `F_if += -V_p sigma_p G + S m_p (g + b_p)` (`FORCE`).
+    /// USL scatters all three; USF the mass and momentum, then the forces
+    /// after the stress update; MUSL re-projects the momentum alone.
+    fn scatter<const MASS: bool, const MOMENTUM: bool, const FORCE: bool>(&mut self) {
         let pts = &self.points;
         let n = pts.len();
         let (mass, velocity, volume, state) = (
@@ -164,51 +167,26 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             let mg = (g + body[p]) * m;
             for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
                 let node = &mut values[s as usize];
-                node.mass += w.weight * m;
-                node.momentum += mv * w.weight;
-                if forces {
+                if MASS {
+                    node.mass += w.weight * m;
+                }
+                if MOMENTUM {
+                    node.momentum += mv * w.weight;
+                }
+                if FORCE {
                     node.force += mg * w.weight - vs.mul_vector(&w.gradient);
                 }
             }
         }
     }
 
-    /// USF: the forces, with the stresses and volumes just updated.
-    fn scatter_forces(&mut self) {
-        let pts = &self.points;
-        let n = pts.len();
-        let (mass, volume, state) = (&pts.mass[..n], &pts.volume[..n], &pts.state[..n]);
-        let body = &pts.body_acceleration[..n];
-        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
-        let slots = &self.nodal.entry_slot[..entries.len()];
-        let values = &mut self.nodal.values;
-        let g = self.config.gravity;
-        for p in 0..n {
-            let (lo, hi) = (offsets[p], offsets[p + 1]);
-            let vs = state[p].stress * volume[p];
-            let mg = (g + body[p]) * mass[p];
-            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                values[s as usize].force += mg * w.weight - vs.mul_vector(&w.gradient);
-            }
-        }
-    }
-
     /// MUSL: `P_if = sum S m_p v_p` from the updated point velocities.
     fn rescatter_momentum(&mut self) {
-        let pts = &self.points;
-        let n = pts.len();
-        let (mass, velocity) = (&pts.mass[..n], &pts.velocity[..n]);
-        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
-        let slots = &self.nodal.entry_slot[..entries.len()];
-        let values = &mut self.nodal.values;
-        values.iter_mut().for_each(|v| v.momentum = Vector::zeros());
-        for p in 0..n {
-            let (lo, hi) = (offsets[p], offsets[p + 1]);
-            let mv = velocity[p] * mass[p];
-            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                values[s as usize].momentum += mv * w.weight;
-            }
-        }
+        self.nodal
+            .values
+            .iter_mut()
+            .for_each(|v| v.momentum = Vector::zeros());
+        self.scatter::<false, true, false>();
     }
 
     /// Step 3: local damping if asked (`F_if -= alpha |F_if| sign(v_if)`, per

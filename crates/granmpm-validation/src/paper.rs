@@ -106,6 +106,17 @@ pub fn paper_simulation(
     spacing: f64,
     points: &[Point1],
 ) -> Result<Simulation<1>, SolverError> {
+    let config = SimulationConfig::new(shape, DT).with_velocity_fields(velocity_fields);
+    Simulation::new(
+        config,
+        paper_grid(spacing),
+        vec![table_1_material()],
+        paper_points(points)?,
+    )
+}
+
+/// The material points of a set-up, all of material 0.
+pub fn paper_points(points: &[Point1]) -> Result<MaterialPoints<1>, SolverError> {
     let mut store = MaterialPoints::new();
     for p in points {
         store.push(MaterialPoint::new(
@@ -116,8 +127,7 @@ pub fn paper_simulation(
             0,
         ))?;
     }
-    let config = SimulationConfig::new(shape, DT).with_velocity_fields(velocity_fields);
-    Simulation::new(config, paper_grid(spacing), vec![table_1_material()], store)
+    Ok(store)
 }
 
 /// Experiment 1 on the 1 cm grid.
