@@ -52,21 +52,29 @@ const MIDDLE: [&str; 3] = [
     "granmpm-connectivity",
 ];
 const SOLVER: &str = "granmpm-solver";
+const IO: &str = "granmpm-io";
 const VALIDATION: &str = "granmpm-validation";
 const BELOW_SOLVER: [&str; 4] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2]];
-const BELOW_VALIDATION: [&str; 5] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER];
-const BELOW_TESTS: [&str; 6] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, VALIDATION];
+const BELOW_IO: [&str; 5] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER];
+const BELOW_TOP: [&str; 6] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, IO];
+const BELOW_TESTS: [&str; 7] = [
+    MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, IO, VALIDATION,
+];
 
 /// Which workspace crates each crate may depend on (normal dependencies;
 /// dev-dependencies may reach no higher either). The middle row (grid,
-/// constitutive, connectivity) sees only granmpm-math, never each other.
+/// constitutive, connectivity) sees only granmpm-math, never each other;
+/// the I/O crate sees the solver and below; the CLI and the validation suite
+/// see the I/O crate and below, never each other.
 const ALLOWED: &[(&str, &[&str])] = &[
     (MATH, &[]),
     ("granmpm-grid", &[MATH]),
     ("granmpm-constitutive", &[MATH]),
     ("granmpm-connectivity", &[MATH]),
     (SOLVER, &BELOW_SOLVER),
-    (VALIDATION, &BELOW_VALIDATION),
+    (IO, &BELOW_IO),
+    ("granmpm-cli", &BELOW_TOP),
+    (VALIDATION, &BELOW_TOP),
     ("granmpm-tests", &BELOW_TESTS),
     ("xtask", &[]),
 ];

@@ -126,6 +126,14 @@ impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySw
         self.solid.wave_speed(density)
     }
 
+    /// The solid's strain energy; zero for a gas.
+    fn strain_energy(&self, state: &MaterialState<D>, f: &Tensor<D>, v: f64, v0: f64) -> f64 {
+        match state.phase {
+            Phase::Gas => 0.0,
+            Phase::Solid => self.solid.strain_energy(state, f, v, v0),
+        }
+    }
+
     fn critical_density(&self) -> Option<f64> {
         Some(self.critical_density)
     }

@@ -127,4 +127,23 @@ impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
     fn wave_speed(&self, density: f64) -> f64 {
         (self.p_wave_modulus(D) / density).sqrt()
     }
+
+    /// `V sigma : C^-1 : sigma / 2`; in 1D `V sigma^2 / 2E`.
+    fn strain_energy(
+        &self,
+        state: &MaterialState<D>,
+        _f: &Tensor<D>,
+        volume: f64,
+        _v0: f64,
+    ) -> f64 {
+        let s = &state.stress;
+        let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
+        if D == 1 {
+            return 0.5 * volume * s[(0, 0)] * s[(0, 0)] / e;
+        }
+        // eps = ((1 + nu) sigma - nu tr(sigma) I) / E
+        let tr = s.trace();
+        let eps = (*s * (1.0 + nu) - Tensor::identity() * (nu * tr)) * (1.0 / e);
+        0.5 * volume * s.double_dot(&eps)
+    }
 }

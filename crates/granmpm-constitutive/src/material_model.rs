@@ -4,11 +4,15 @@ use crate::{
     ConstitutiveModel, DensitySwitch, Kinematics, LinearElastic, MaterialState, NeoHookean,
     StressFree,
 };
+use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 
 /// One of the built-in constitutive models, dispatched statically.
+///
+/// Serialised externally tagged (`{"density-switch": {...}}`), which
+/// non-self-describing formats such as bincode can read back.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "kebab-case")]
+#[serde(rename_all = "kebab-case")]
 pub enum MaterialModel {
     /// See [`LinearElastic`].
     LinearElastic(LinearElastic),
@@ -71,5 +75,9 @@ impl<const D: usize> ConstitutiveModel<D> for MaterialModel {
 
     fn critical_density(&self) -> Option<f64> {
         dispatch!(self, m => <_ as ConstitutiveModel<D>>::critical_density(m))
+    }
+
+    fn strain_energy(&self, state: &MaterialState<D>, f: &Tensor<D>, v: f64, v0: f64) -> f64 {
+        dispatch!(self, m => m.strain_energy(state, f, v, v0))
     }
 }

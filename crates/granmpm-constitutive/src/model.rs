@@ -60,6 +60,19 @@ pub trait ConstitutiveModel<const D: usize> {
     /// The fastest wave speed at `density` (for the CFL limit `h / c`); zero for a gas.
     fn wave_speed(&self, density: f64) -> f64;
 
+    /// The strain energy stored in a material point of current volume
+    /// `volume` and initial volume `initial_volume` (J); zero unless the
+    /// model defines one.
+    fn strain_energy(
+        &self,
+        _state: &MaterialState<D>,
+        _deformation_gradient: &Tensor<D>,
+        _volume: f64,
+        _initial_volume: f64,
+    ) -> f64 {
+        0.0
+    }
+
     /// The critical density `rho_c` below which the material is a gas, if the model has one.
     fn critical_density(&self) -> Option<f64> {
         None

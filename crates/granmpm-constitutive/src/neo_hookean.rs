@@ -67,4 +67,18 @@ impl<const D: usize> ConstitutiveModel<D> for NeoHookean {
         let (lambda, mu) = self.lame();
         ((lambda + 2.0 * mu) / density).sqrt()
     }
+
+    /// `V_0 [mu/2 (tr(F F^T) - D) - mu ln J + lambda/2 (ln J)^2]`.
+    fn strain_energy(
+        &self,
+        _state: &MaterialState<D>,
+        f: &Tensor<D>,
+        _v: f64,
+        initial_volume: f64,
+    ) -> f64 {
+        let (lambda, mu) = self.lame();
+        let ln_j = f.determinant().ln();
+        let tr_b = f.double_dot(f);
+        initial_volume * (0.5 * mu * (tr_b - D as f64) - mu * ln_j + 0.5 * lambda * ln_j * ln_j)
+    }
 }

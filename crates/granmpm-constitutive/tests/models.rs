@@ -185,22 +185,20 @@ fn bad_parameters_are_typed_errors() {
 #[test]
 fn material_model_serde_checks_parameters() {
     let m: MaterialModel = serde_json::from_str(
-        r#"{"model":"density-switch","critical_density":1400.0,"solid":{"youngs_modulus":1e5}}"#,
+        r#"{"density-switch":{"critical_density":1400.0,"solid":{"youngs_modulus":1e5}}}"#,
     )
     .unwrap();
     assert_eq!(m, MaterialModel::DensitySwitch(table1()));
     let back: MaterialModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
     assert_eq!(back, m);
+    let err = serde_json::from_str::<MaterialModel>(r#"{"linear-elastic":{"youngs_modulus":-3}}"#)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("youngs_modulus must be > 0"), "{err}");
     let err =
-        serde_json::from_str::<MaterialModel>(r#"{"model":"linear-elastic","youngs_modulus":-3}"#)
+        serde_json::from_str::<MaterialModel>(r#"{"linear-elastic":{"youngs_modulus":3,"E":1}}"#)
             .unwrap_err()
             .to_string();
-    assert!(err.contains("youngs_modulus must be > 0"), "{err}");
-    let err = serde_json::from_str::<MaterialModel>(
-        r#"{"model":"linear-elastic","youngs_modulus":3,"E":1}"#,
-    )
-    .unwrap_err()
-    .to_string();
     assert!(err.contains("unknown field"), "{err}");
 }
 

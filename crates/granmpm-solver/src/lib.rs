@@ -54,5 +54,5 @@ pub use config::{SimulationConfig, UpdateScheme};
 pub use error::SolverError;
 pub use nodal::NodalFields;
 pub use points::{MaterialPoint, MaterialPoints};
-pub use simulation::Simulation;
+pub use simulation::{Simulation, SimulationState};
 pub use timings::StepTimings;

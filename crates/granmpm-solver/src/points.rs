@@ -3,6 +3,7 @@
 use crate::SolverError;
 use granmpm_constitutive::{MaterialState, Phase};
 use granmpm_math::{Tensor, Vector};
+use serde::{Deserialize, Serialize};
 
 /// One material point as a user describes it: the centre and side lengths of
 /// its particle domain (an axis-aligned box), density, velocity and material.
@@ -41,7 +42,7 @@ impl<const D: usize> MaterialPoint<D> {
 
 /// Every material point's state, one array per quantity; a point's index is
 /// the order in which it was pushed, stable for the whole run.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MaterialPoints<const D: usize> {
     pub(crate) position: Vec<Vector<D>>,
     pub(crate) initial_position: Vec<Vector<D>>,
@@ -234,7 +235,8 @@ impl<const D: usize> MaterialPoints<D> {
         self.material[p] as usize
     }
 
-    /// The velocity field the point was in during the last step (0 before any step).
+    /// The velocity field the point was in during the last step (before any
+    /// step: the one the first step will use).
     pub fn field(&self, p: usize) -> u32 {
         self.field[p]
     }

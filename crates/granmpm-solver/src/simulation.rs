@@ -5,6 +5,26 @@ use granmpm_connectivity::{DomainOfInteraction, FieldAssigner};
 use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
 use granmpm_grid::{Grid, ShapeFunction, Supports};
 use granmpm_math::{Tensor, Vector};
+use serde::{Deserialize, Serialize};
+
+/// Everything a run needs to go on: settings, grid, materials, material
+/// points, steps taken and fixed grid nodes. Scratch memory is not part of it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(bound(serialize = "M: Serialize", deserialize = "M: Deserialize<'de>"))]
+pub struct SimulationState<const D: usize, M = MaterialModel> {
+    /// The settings.
+    pub config: SimulationConfig<D>,
+    /// The grid.
+    pub grid: Grid<D>,
+    /// The materials.
+    pub materials: Vec<M>,
+    /// The material points.
+    pub points: MaterialPoints<D>,
+    /// Steps taken.
+    pub step: u64,
+    /// Bit mask of fixed axes per grid node (bit k: axis k fixed).
+    pub fixed: Vec<u8>,
+}
 
 /// An explicit MPM simulation with velocity fields.
 ///
@@ -35,16 +55,51 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
 }
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
-    /// Check the set-up and make the simulation. Every point's material must
-    /// exist; with velocity fields every material in use needs a critical
-    /// density; `dt` must be at most the CFL limit `h / c_max` unless
-    /// `allow_dt_above_cfl`; every point's support must lie in the grid.
+    /// Check the set-up and make the simulation, every point starting from
+    /// its material's initial state. Every point's material must exist; with
+    /// velocity fields every material in use needs a critical density; `dt`
+    /// must be at most the CFL limit `h / c_max` (at the initial densities)
+    /// unless `allow_dt_above_cfl`; every point's support must lie in the grid.
     pub fn new(
         config: SimulationConfig<D>,
         grid: Grid<D>,
         materials: Vec<M>,
         mut points: MaterialPoints<D>,
     ) -> Result<Self, SolverError> {
+        for p in 0..points.len() {
+            let material = points.material[p] as usize;
+            let model = materials
+                .get(material)
+                .ok_or(SolverError::UnknownMaterial {
+                    point: p,
+                    material,
+                    count: materials.len(),
+                })?;
+            points.state[p] = model.initial_state(points.density(p));
+        }
+        let fixed = vec![0; grid.node_count()];
+        Self::from_state(SimulationState {
+            config,
+            grid,
+            materials,
+            points,
+            step: 0,
+            fixed,
+        })
+    }
+
+    /// Rebuild a simulation from a saved [`SimulationState`] (a checkpoint),
+    /// with the checks of [`Simulation::new`]; the points keep their state.
+    /// Stepping it on gives the same bits as the run that saved it.
+    pub fn from_state(state: SimulationState<D, M>) -> Result<Self, SolverError> {
+        let SimulationState {
+            config,
+            grid,
+            materials,
+            points,
+            step,
+            fixed,
+        } = state;
         if !(config.dt.is_finite() && config.dt > 0.0) {
             return Err(SolverError::BadTimeStep(config.dt));
         }
@@ -59,23 +114,28 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 "velocity fields with CPDI in 2D/3D (parallelogram domains of interaction)",
             ));
         }
+        if fixed.len() != grid.node_count() {
+            return Err(SolverError::Unsupported(
+                "a fixed-node mask whose length is not the grid's node count",
+            ));
+        }
         let n = points.len();
         let mut critical_volume = Vec::new();
         let mut c_max: f64 = 0.0;
         for p in 0..n {
-            let mat = points.material[p] as usize;
-            let model = materials.get(mat).ok_or(SolverError::UnknownMaterial {
-                point: p,
-                material: mat,
-                count: materials.len(),
-            })?;
-            let density = points.density(p);
-            points.state[p] = model.initial_state(density);
-            c_max = c_max.max(model.wave_speed(density));
+            let material = points.material[p] as usize;
+            let model = materials
+                .get(material)
+                .ok_or(SolverError::UnknownMaterial {
+                    point: p,
+                    material,
+                    count: materials.len(),
+                })?;
+            c_max = c_max.max(model.wave_speed(points.mass[p] / points.initial_volume[p]));
             if config.velocity_fields {
                 let rho_c = model
                     .critical_density()
-                    .ok_or(SolverError::NoCriticalDensity { material: mat })?;
+                    .ok_or(SolverError::NoCriticalDensity { material })?;
                 critical_volume.push(points.mass[p] / rho_c);
             }
         }
@@ -90,8 +150,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         let max_mass = points.mass.iter().fold(0.0_f64, |m, &x| m.max(x));
         let mut sim = Self {
-            fixed: vec![0; grid.node_count()],
-            has_fixed: false,
+            has_fixed: fixed.iter().any(|&m| m != 0),
+            fixed,
             critical_volume,
             mass_threshold: 1e-12 * max_mass,
             field_count: usize::from(n > 0),
@@ -105,11 +165,29 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             grid,
             materials,
             points,
-            step: 0,
+            step,
         };
-        // Every point must start inside the grid.
+        // Every point must start inside the grid; the field labels are those
+        // the next step will use.
         sim.compute_supports()?;
+        sim.assign_fields()?;
         Ok(sim)
+    }
+
+    /// The complete state of the run, to save (a checkpoint) and rebuild with
+    /// [`Simulation::from_state`].
+    pub fn state(&self) -> SimulationState<D, M>
+    where
+        M: Clone,
+    {
+        SimulationState {
+            config: self.config.clone(),
+            grid: self.grid.clone(),
+            materials: self.materials.clone(),
+            points: self.points.clone(),
+            step: self.step,
+            fixed: self.fixed.clone(),
+        }
     }
 
     /// Fix the given axes of grid node `node` (`P_if = F_if = 0` along them in every field).
@@ -206,6 +284,22 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             s += *v * *m;
         }
         s
+    }
+
+    /// Total strain energy, as the materials define it
+    /// ([`ConstitutiveModel::strain_energy`]).
+    pub fn strain_energy(&self) -> f64 {
+        let p = &self.points;
+        (0..p.len())
+            .map(|k| {
+                self.materials[p.material[k] as usize].strain_energy(
+                    &p.state[k],
+                    &p.deformation_gradient[k],
+                    p.volume[k],
+                    p.initial_volume[k],
+                )
+            })
+            .sum()
     }
 
     /// Total kinetic energy `sum_p m_p |v_p|^2 / 2`.

@@ -85,7 +85,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
 
     /// Step 1: velocity fields from the domains of interaction, or one field.
     /// Called after the supports succeeded, so positions are finite.
-    fn assign_fields(&mut self) -> Result<(), SolverError> {
+    pub(crate) fn assign_fields(&mut self) -> Result<(), SolverError> {
         let n = self.points.len();
         if !self.config.velocity_fields {
             self.points.field.clear();

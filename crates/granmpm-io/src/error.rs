@@ -1,0 +1,104 @@
+//! Errors of the I/O crate: one enum per operation.
+
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// A scenario that cannot be read or is not valid. Every message names the
+/// file and the key, the material or the material point at fault.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// The file cannot be read.
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        /// The scenario file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// Not valid TOML, or not of the scenario's shape: an unknown key, a
+    /// wrong type, a missing field. The message has the line and column.
+    #[error("{}: {message}", path.display())]
+    Parse {
+        /// The scenario file.
+        path: PathBuf,
+        /// The TOML parser's message, with line and column.
+        message: String,
+    },
+    /// A value that is not valid, named by its key.
+    #[error("{}: {key}: {message}", path.display())]
+    Key {
+        /// The scenario file.
+        path: PathBuf,
+        /// The key, as a TOML path (`grid.spacing`, `materials[1].youngs_modulus`).
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A material point that is not valid.
+    #[error("{}: material point {point} ({origin}): {message}", path.display())]
+    Point {
+        /// The scenario file.
+        path: PathBuf,
+        /// The point's id (its index in the order the scenario defines points, from 0).
+        point: usize,
+        /// Where the scenario defines it (`points[3]`, `blocks[0] point 12`, `p.csv line 5`).
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// An output file that cannot be written.
+#[derive(Debug, Error)]
+#[error("{}: cannot write: {source}", path.display())]
+pub struct OutputError {
+    /// The file.
+    pub path: PathBuf,
+    /// What the system said.
+    pub source: std::io::Error,
+}
+
+/// A checkpoint that cannot be written or read.
+#[derive(Debug, Error)]
+pub enum CheckpointError {
+    /// The file cannot be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The file does not start with granmpm's checkpoint signature.
+    #[error("{}: not a granmpm checkpoint", path.display())]
+    Foreign {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The file was written by a newer granmpm.
+    #[error("{}: checkpoint format {found} is newer than this granmpm reads (format {supported})", path.display())]
+    Newer {
+        /// The file.
+        path: PathBuf,
+        /// Its format version.
+        found: u32,
+        /// The newest this build reads.
+        supported: u32,
+    },
+    /// The file is truncated or corrupt.
+    #[error("{}: truncated or corrupt checkpoint: {message}", path.display())]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What the decoder said.
+        message: String,
+    },
+    /// The state in the file does not make a valid simulation.
+    #[error("{}: {message}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}

@@ -1,0 +1,54 @@
+//! granmpm's files: scenarios in TOML, outputs a user can open, checkpoints.
+//!
+//! * [`Scenario`]: the TOML scenario format (documented key by key in
+//!   `docs/scenarios.md`). [`Scenario::load`] parses it, denying unknown keys,
+//!   with line and column in every parse error. [`Scenario::build`] checks
+//!   every value and makes the [`Simulation`](granmpm_solver::Simulation);
+//!   each error names the key or the material point at fault.
+//! * [`Outputs`]: `points.csv` (one row per point per output step),
+//!   `summary.csv` (one row per output step) and a ParaView time series
+//!   (`points_<step>.vtp` and `points.pvd`). Numbers round-trip bit-exact.
+//! * [`checkpoint`]: the complete state in bincode with a format version;
+//!   resuming from any checkpoint is bit-identical to the uninterrupted run.
+//!   One-shot files are written to a temporary name, then renamed.
+//!
+//! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
+//! `granmpm-solver`, serde, toml, bincode 1.3.3. Never on the CLI.
+//!
+//! ```
+//! use granmpm_io::Scenario;
+//! let text = r#"
+//!     dimension = 1
+//!     variant = "cpgimp"
+//!     dt = 2e-5
+//!     steps = 10
+//!     grid = { origin = [-0.2], spacing = 0.01, cells = [40] }
+//!     [[materials]]
+//!     name = "sand"
+//!     model = "density-switch"
+//!     youngs_modulus = 1e5
+//!     critical_density = 1400
+//!     [[points]]
+//!     material = "sand"
+//!     centre = [0.0295]
+//!     size = [0.011]
+//!     density = 1300
+//!     velocity = [0.5]
+//! "#;
+//! let path = std::path::Path::new("example.toml");
+//! let mut setup = Scenario::from_toml(text, path)?.build::<1>(path)?;
+//! setup.simulation.run(setup.steps)?;
+//! assert_eq!(setup.simulation.points().velocity(0)[0], 0.5);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod atomic;
+pub mod checkpoint;
+mod error;
+mod output;
+mod scenario;
+
+pub use atomic::write_atomically;
+pub use error::{CheckpointError, OutputError, ScenarioError};
+pub use output::{OutputLengths, Outputs};
+pub use scenario::*;

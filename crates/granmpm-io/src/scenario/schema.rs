@@ -1,0 +1,233 @@
+//! The scenario file as written: TOML, every key documented in `docs/scenarios.md`.
+
+use granmpm_grid::ShapeFunction;
+use granmpm_solver::UpdateScheme;
+use serde::{Deserialize, Serialize};
+
+fn yes() -> bool {
+    true
+}
+
+/// A scenario as read from its TOML file, before any check beyond types.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// 1, 2 or 3.
+    pub dimension: usize,
+    /// `mpm`, `ugimp`, `cpgimp` or `cpdi`.
+    pub variant: ShapeFunction,
+    /// Velocity fields from the domains of interaction (default true).
+    #[serde(default = "yes")]
+    pub velocity_fields: bool,
+    /// `usl` (default), `usf` or `musl`.
+    #[serde(default)]
+    pub scheme: UpdateScheme,
+    /// Time step (s).
+    pub dt: f64,
+    /// Number of steps (give this or `end_time`).
+    #[serde(default)]
+    pub steps: Option<u64>,
+    /// End time (s); the run takes `round(end_time / dt)` steps.
+    #[serde(default)]
+    pub end_time: Option<f64>,
+    /// Gravity (m/s^2), one component per axis; zero when absent.
+    #[serde(default)]
+    pub gravity: Option<Vec<f64>>,
+    /// Local (Cundall) damping alpha in [0, 1); 0 when absent.
+    #[serde(default)]
+    pub local_damping: f64,
+    /// Accept a dt above the CFL limit.
+    #[serde(default)]
+    pub allow_dt_above_cfl: bool,
+    /// The background grid.
+    pub grid: GridSpec,
+    /// The materials, referred to by name.
+    pub materials: Vec<MaterialSpec>,
+    /// Material points one by one.
+    #[serde(default)]
+    pub points: Vec<PointSpec>,
+    /// Blocks filled with points.
+    #[serde(default)]
+    pub blocks: Vec<BlockSpec>,
+    /// Points read from CSV files.
+    #[serde(default)]
+    pub points_csv: Vec<CsvSpec>,
+    /// Fixed grid nodes.
+    #[serde(default)]
+    pub fixed: Vec<FixedSpec>,
+    /// What to write, and how often.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+/// `[grid]`: nodes at `origin + spacing * k`, `k_a = 0..=cells[a]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Position of the first node (m), one component per axis.
+    pub origin: Vec<f64>,
+    /// Cell size (m).
+    pub spacing: f64,
+    /// Cells per axis.
+    pub cells: Vec<usize>,
+}
+
+/// The constitutive models a scenario can name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// Linear elasticity (rate form).
+    LinearElastic,
+    /// Compressible neo-Hookean.
+    NeoHookean,
+    /// Zero stress always.
+    StressFree,
+    /// Gas below the critical density, linear elastic above.
+    DensitySwitch,
+}
+
+impl ModelKind {
+    /// The name a scenario file uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::LinearElastic => "linear-elastic",
+            Self::NeoHookean => "neo-hookean",
+            Self::StressFree => "stress-free",
+            Self::DensitySwitch => "density-switch",
+        }
+    }
+}
+
+/// `[[materials]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// The name points refer to.
+    pub name: String,
+    /// `linear-elastic`, `neo-hookean`, `stress-free` or `density-switch`.
+    pub model: ModelKind,
+    /// Young's modulus E (Pa).
+    #[serde(default)]
+    pub youngs_modulus: Option<f64>,
+    /// Poisson's ratio (needed in 2D and 3D; 0 in 1D when absent).
+    #[serde(default)]
+    pub poisson_ratio: Option<f64>,
+    /// Critical density rho_c (kg/m^3), for `density-switch`.
+    #[serde(default)]
+    pub critical_density: Option<f64>,
+    /// `density-switch` only: zero the stress under tension.
+    #[serde(default)]
+    pub no_tension: Option<bool>,
+}
+
+/// `[[points]]`: one material point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSpec {
+    /// Material name.
+    pub material: String,
+    /// Centre (m).
+    pub centre: Vec<f64>,
+    /// Side lengths of the particle domain (m).
+    pub size: Vec<f64>,
+    /// Density (kg/m^3).
+    pub density: f64,
+    /// Velocity (m/s); zero when absent.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+/// `[[blocks]]`: the box from `lower` to `upper` filled with
+/// `points_per_cell` points per grid cell per axis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlockSpec {
+    /// Material name.
+    pub material: String,
+    /// Lower corner (m).
+    pub lower: Vec<f64>,
+    /// Upper corner (m).
+    pub upper: Vec<f64>,
+    /// Points per cell along each axis.
+    pub points_per_cell: Vec<usize>,
+    /// Density (kg/m^3).
+    pub density: f64,
+    /// Velocity (m/s); zero when absent.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+/// `[[points_csv]]`: points from a CSV file with a header
+/// `x[,y,z],size_x[,size_y,size_z],density[,vx,vy,vz]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsvSpec {
+    /// Path, relative to the scenario file.
+    pub file: String,
+    /// Material name for every point of the file.
+    pub material: String,
+}
+
+/// `[[fixed]]`: grid nodes whose momentum and force are held at zero, on a
+/// face of the grid or in a coordinate box.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FixedSpec {
+    /// A face of the grid: `x-`, `x+`, `y-`, `y+`, `z-`, `z+`.
+    #[serde(default)]
+    pub face: Option<String>,
+    /// Lower corner of a box of nodes (m), with `upper`.
+    #[serde(default)]
+    pub lower: Option<Vec<f64>>,
+    /// Upper corner of a box of nodes (m), with `lower`.
+    #[serde(default)]
+    pub upper: Option<Vec<f64>>,
+    /// Which axes are fixed (`x`, `y`, `z`); all when absent.
+    #[serde(default)]
+    pub axes: Option<Vec<String>>,
+}
+
+/// The output files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OutputFile {
+    /// `points.csv`.
+    Points,
+    /// `summary.csv`.
+    Summary,
+    /// ParaView: `points_<step>.vtp` and `points.pvd`.
+    Vtk,
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Write outputs every this many steps (and at step 0 and the last step).
+    #[serde(default = "default_every")]
+    pub every: u64,
+    /// Which files.
+    #[serde(default = "default_files")]
+    pub files: Vec<OutputFile>,
+    /// Write a checkpoint every this many steps (and at the end); 0: only at the end.
+    #[serde(default)]
+    pub checkpoint_every: u64,
+}
+
+fn default_every() -> u64 {
+    100
+}
+
+fn default_files() -> Vec<OutputFile> {
+    vec![OutputFile::Points, OutputFile::Summary, OutputFile::Vtk]
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            every: default_every(),
+            files: default_files(),
+            checkpoint_every: 0,
+        }
+    }
+}
