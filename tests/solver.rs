@@ -140,16 +140,11 @@ fn a_point_leaving_the_grid_is_an_error_naming_it_and_the_step() {
         )
         .unwrap();
         let err = sim.run(10_000).unwrap_err();
-        let SolverError::PointLeftGrid {
-            point,
-            step,
-            source,
-        } = &err
-        else {
+        let SolverError::PointLeftGrid { point, step, cause } = &err else {
             panic!("{err}")
         };
         assert_eq!(*point, 1);
-        assert!(matches!(source, SupportError::OutsideGrid { axis: 0, .. }));
+        assert!(matches!(cause, SupportError::OutsideGrid { axis: 0, .. }));
         // Nothing of the failed step was applied: the state is the one after
         // the step that carried the point's support beyond the grid's end, 0.2 m.
         assert_eq!(sim.step_count(), *step);

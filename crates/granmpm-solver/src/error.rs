@@ -4,7 +4,9 @@ use granmpm_connectivity::ConnectivityError;
 use granmpm_grid::SupportError;
 use thiserror::Error;
 
-/// Why a simulation cannot be made or cannot go on.
+/// Why a simulation cannot be made or cannot go on. Every message is
+/// complete on its own (the underlying cause is part of it, not a separate
+/// `source`), so it reads once in an error chain.
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum SolverError {
     /// A material point given with a bad value.
@@ -66,14 +68,14 @@ pub enum SolverError {
         count: usize,
     },
     /// The support of a material point left the grid (or its position is no longer finite).
-    #[error("material point {point} at step {step}: {source}")]
+    #[error("material point {point} at step {step}: {cause}")]
     PointLeftGrid {
         /// Index of the point.
         point: usize,
         /// The step that could not be taken (counted from 0).
         step: u64,
         /// What the shape function reported.
-        source: SupportError,
+        cause: SupportError,
     },
     /// A material point's state became non-finite during a step.
     #[error("material point {point} at step {step}: {quantity} is not finite")]
@@ -96,12 +98,12 @@ pub enum SolverError {
         volume: f64,
     },
     /// Velocity fields could not be assigned.
-    #[error("at step {step}: {source}")]
+    #[error("at step {step}: {cause}")]
     Connectivity {
         /// The step (counted from 0).
         step: u64,
         /// What the connectivity crate reported.
-        source: ConnectivityError,
+        cause: ConnectivityError,
     },
     /// A combination this version does not implement.
     #[error("not implemented: {0}")]

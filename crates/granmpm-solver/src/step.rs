@@ -111,9 +111,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.field_count = self
             .assigner
             .assign(&self.domains, &mut self.points.field)
-            .map_err(|source| SolverError::Connectivity {
+            .map_err(|cause| SolverError::Connectivity {
                 step: self.step,
-                source,
+                cause,
             })?;
         Ok(())
     }
@@ -131,10 +131,10 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                     &pts.domain[p],
                     &mut self.supports,
                 )
-                .map_err(|source| SolverError::PointLeftGrid {
+                .map_err(|cause| SolverError::PointLeftGrid {
                     point: p,
                     step: self.step,
-                    source,
+                    cause,
                 })?;
         }
         Ok(())

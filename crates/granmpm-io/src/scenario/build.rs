@@ -452,7 +452,7 @@ impl Scenario {
     fn solver_error(&self, ctx: &Ctx, origins: &[String], e: SolverError) -> ScenarioError {
         let origin = |p: usize| origins.get(p).cloned().unwrap_or_default();
         match e {
-            SolverError::PointLeftGrid { point, source, .. } => ctx.point(point, &origin(point), format!("outside the grid: {source}")),
+            SolverError::PointLeftGrid { point, cause, .. } => ctx.point(point, &origin(point), format!("outside the grid: {cause}")),
             SolverError::DtAboveCfl { dt, limit } => ctx.key(
                 "dt",
                 format!("{dt} exceeds the CFL limit h / c = {limit:.6e} s (set allow_dt_above_cfl = true to override)"),
