@@ -205,7 +205,7 @@ fn interruption_writes_a_checkpoint_and_resume_finishes_identically() {
         .assert()
         .success();
     let cut = dir.path().join("cut");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granmpm"))
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_granmpm"))
         .args([
             "run",
             scenario.to_str().unwrap(),
