@@ -1,7 +1,8 @@
 //! Insta snapshots of the paper's experiments 1 and 2: point 3's velocity
 //! and displacement every 50 steps (experiment 1), point 1's displacement on
 //! the four grids every 50 steps (experiment 2), rounded to 1e-9 (m/s, m), one
-//! snapshot per variant and setting. The claims of the experiments are the
+//! snapshot per variant and setting. The set-ups are the scenario files
+//! `tests/scenarios/paper/experiment-1.toml` and `experiment-2.toml`. The claims of the experiments are the
 //! validation cases `paper-1` to `paper-3`, asserted by `tests/validation.rs`.
 //!
 //! Review a changed snapshot with `cargo insta review`.
@@ -10,13 +11,11 @@ use granmpm_grid::ShapeFunction;
 use granmpm_validation::paper::*;
 
 fn run_1(shape: ShapeFunction, fields: bool) -> Vec<Sample> {
-    let mut sim = experiment_1(shape, fields).unwrap();
-    record(&mut sim, 2, EXPERIMENT_1_STEPS).unwrap()
+    recorded(EXPERIMENT_1, shape, fields, None, 2).unwrap()
 }
 
 fn run_2(shape: ShapeFunction, fields: bool, h: f64) -> Vec<Sample> {
-    let mut sim = paper_simulation(shape, fields, h, &EXPERIMENT_2).unwrap();
-    record(&mut sim, 0, EXPERIMENT_2_STEPS).unwrap()
+    recorded(EXPERIMENT_2, shape, fields, Some(h), 0).unwrap()
 }
 
 #[test]

@@ -8,9 +8,16 @@ use granmpm_math::Vector;
 use granmpm_solver::{
     MaterialPoint, MaterialPoints, Simulation, SimulationConfig, SolverError, UpdateScheme,
 };
-use granmpm_validation::paper::{
-    paper_grid, paper_points, paper_simulation, table_1_material, DT, EXPERIMENT_1,
-};
+use granmpm_validation::paper::{experiment, paper_grid, table_1_material, DT, EXPERIMENT_1};
+
+/// The material points of the paper's experiment 1 (from its scenario file).
+fn experiment_1_points() -> MaterialPoints<1> {
+    experiment(EXPERIMENT_1, ShapeFunction::Mpm, false, None, None)
+        .unwrap()
+        .simulation
+        .points()
+        .clone()
+}
 
 const SCHEMES: [UpdateScheme; 3] = [UpdateScheme::Usl, UpdateScheme::Usf, UpdateScheme::Musl];
 
@@ -30,7 +37,7 @@ fn every_scheme_conserves_momentum_and_free_flight() {
     for shape in ShapeFunction::ALL {
         for scheme in SCHEMES {
             for fields in [false, true] {
-                let pts = paper_points(&EXPERIMENT_1).unwrap();
+                let pts = experiment_1_points();
                 let config = SimulationConfig::new(shape, DT)
                     .with_scheme(scheme)
                     .with_velocity_fields(fields);
@@ -63,7 +70,7 @@ fn every_scheme_conserves_momentum_and_free_flight() {
 #[test]
 fn schemes_converge_to_each_other_at_first_order() {
     let run = |scheme, refine: u32| {
-        let pts = paper_points(&EXPERIMENT_1).unwrap();
+        let pts = experiment_1_points();
         let dt = DT / refine as f64;
         let config = SimulationConfig::new(ShapeFunction::Cpgimp, dt)
             .with_scheme(scheme)
@@ -374,7 +381,9 @@ fn a_cloud_of_100k_disconnected_points_runs_with_memory_per_pair() {
 #[test]
 fn same_input_same_bits() {
     let run = || {
-        let mut sim = paper_simulation(ShapeFunction::Cpdi, false, 0.008, &EXPERIMENT_1).unwrap();
+        let mut sim = experiment(EXPERIMENT_1, ShapeFunction::Cpdi, false, Some(0.008), None)
+            .unwrap()
+            .simulation;
         sim.run(1500).unwrap();
         (0..5)
             .map(|p| {

@@ -5,9 +5,7 @@
 #![allow(clippy::print_stdout)]
 
 use granmpm_grid::ShapeFunction;
-use granmpm_validation::paper::{
-    experiment_1, first_shared_field_step, record, EXPERIMENT_1_STEPS,
-};
+use granmpm_validation::paper::{first_shared_field_step, recorded, EXPERIMENT_1};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("Experiment 1: velocity of point 3 (m/s), initially 0.5, 2000 steps of 2e-5 s");
@@ -17,8 +15,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for shape in ShapeFunction::ALL {
         for fields in [false, true] {
-            let mut sim = experiment_1(shape, fields)?;
-            let s = record(&mut sim, 2, EXPERIMENT_1_STEPS)?;
+            let s = recorded(EXPERIMENT_1, shape, fields, None, 2)?;
             let shared = match (fields, first_shared_field_step(&s)) {
                 (false, _) => "-".to_string(),
                 (true, Some(k)) => format!("step {k}"),

@@ -1,5 +1,7 @@
-//! The paper's three 1D experiments, as set-ups shared by the tests, the
-//! examples and the validation suite.
+//! The paper's three 1D experiments, loaded from their scenario files in
+//! `tests/scenarios/paper/` (so that the tests, the examples, the validation
+//! suite and `granmpm run` share one written set-up), and the recording
+//! helpers of the tests.
 //!
 //! Units: m, s, kg, Pa; 1D with unit cross-section, so a point's volume is its
 //! length and its mass is density times length. Material for all: the
@@ -9,80 +11,92 @@
 //!
 //! ```
 //! use granmpm_grid::ShapeFunction;
-//! let mut sim = granmpm_validation::paper::experiment_1(ShapeFunction::Mpm, true).unwrap();
-//! sim.run(10).unwrap();
-//! assert_eq!(sim.points().velocity(2)[0], 0.5);
+//! use granmpm_validation::paper::{experiment, EXPERIMENT_1};
+//! let mut setup = experiment(EXPERIMENT_1, ShapeFunction::Mpm, true, None, None).unwrap();
+//! setup.simulation.run(10).unwrap();
+//! assert_eq!(setup.simulation.points().velocity(2)[0], 0.5);
 //! ```
 
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
 use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_io::{Scenario, ScenarioError, Setup};
 use granmpm_math::Vector;
-use granmpm_solver::{MaterialPoint, MaterialPoints, Simulation, SimulationConfig, SolverError};
+use granmpm_solver::{Simulation, SolverError};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
 
-/// The paper's time step (s).
+/// The paper's time step (s), table 1.
 pub const DT: f64 = 2e-5;
 /// Young's modulus of table 1 (Pa).
 pub const YOUNGS_MODULUS: f64 = 1.0e5;
 /// Critical density of table 1 (kg/m^3).
 pub const CRITICAL_DENSITY: f64 = 1400.0;
 
-/// A 1D material point of the experiments: centre, length, density, velocity.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Point1 {
-    /// Centre (m).
-    pub x: f64,
-    /// Length (m).
-    pub length: f64,
-    /// Density (kg/m^3).
-    pub density: f64,
-    /// Velocity (m/s).
-    pub velocity: f64,
-}
-
-const fn pt(x: f64, length: f64, density: f64, velocity: f64) -> Point1 {
-    Point1 {
-        x,
-        length,
-        density,
-        velocity,
-    }
-}
-
-/// Experiment 1 (figures 3-5): points 1-2 a solid moving left, point 3 just
-/// disconnected moving right, points 4-5 a solid moving left.
-pub const EXPERIMENT_1: [Point1; 5] = [
-    pt(0.0045, 0.010, 1500.0, -0.20),
-    pt(0.0145, 0.010, 1500.0, -0.22),
-    pt(0.0295, 0.011, 1300.0, 0.50),
-    pt(0.0605, 0.010, 1500.0, -0.25),
-    pt(0.0705, 0.010, 1500.0, -0.27),
-];
-/// Steps of experiment 1 (0.04 s).
-pub const EXPERIMENT_1_STEPS: u64 = 2000;
-
-/// Experiment 2 (figures 6-7): two gaseous points 2 cm apart, one moving at the other.
-pub const EXPERIMENT_2: [Point1; 2] = [
-    pt(0.0031, 0.011, 1300.0, 0.5),
-    pt(0.0231, 0.011, 1300.0, 0.0),
-];
-/// Steps of experiment 2 (0.03 s).
-pub const EXPERIMENT_2_STEPS: u64 = 1500;
+/// Experiment 1 (figures 3-5): `tests/scenarios/paper/experiment-1.toml`.
+pub const EXPERIMENT_1: &str = "experiment-1";
+/// Experiment 2 (figures 6-7): `tests/scenarios/paper/experiment-2.toml`.
+pub const EXPERIMENT_2: &str = "experiment-2";
+/// Experiment 3 (figure 8): `tests/scenarios/paper/experiment-3.toml`.
+pub const EXPERIMENT_3: &str = "experiment-3";
 /// The grid spacings of experiment 2 (m).
 pub const EXPERIMENT_2_SPACINGS: [f64; 4] = [0.02, 0.01, 0.008, 0.005];
+/// Experiment 3's group A: the first two points of its scenario file.
+pub const EXPERIMENT_3_A: Range<usize> = 0..2;
+/// Experiment 3's group B: the last three points.
+pub const EXPERIMENT_3_B: Range<usize> = 2..5;
 
-/// Experiment 3 (figure 8), group A: two solid points moving right.
-pub const EXPERIMENT_3_A: [Point1; 2] = [
-    pt(0.005, 0.010, 1500.0, 0.05),
-    pt(0.015, 0.010, 1500.0, 0.04),
-];
-/// Experiment 3, group B: three solid points moving left, beyond a gap.
-pub const EXPERIMENT_3_B: [Point1; 3] = [
-    pt(0.031, 0.010, 1500.0, -0.03),
-    pt(0.041, 0.010, 1500.0, -0.02),
-    pt(0.051, 0.010, 1500.0, -0.04),
-];
-/// Steps of experiment 3.
-pub const EXPERIMENT_3_STEPS: u64 = 2500;
+/// The folder of the project's scenario files.
+pub fn scenario_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/scenarios")
+}
+
+/// The paper's experiment `name` in variant `shape`, with velocity fields
+/// on or off; on a grid of spacing `spacing` over [-0.2, 0.2] if given; with
+/// only the points of `points` (by their order in the file) if given.
+pub fn experiment(
+    name: &str,
+    shape: ShapeFunction,
+    velocity_fields: bool,
+    spacing: Option<f64>,
+    points: Option<Range<usize>>,
+) -> Result<Setup<1>, ScenarioError> {
+    let path = scenario_dir().join("paper").join(format!("{name}.toml"));
+    let mut scenario = Scenario::load(&path)?;
+    scenario.variant = shape;
+    scenario.velocity_fields = velocity_fields;
+    if let Some(h) = spacing {
+        scenario.grid.spacing = h;
+        scenario.grid.cells = vec![(0.4 / h).round() as usize];
+    }
+    if let Some(range) = points {
+        scenario.points = scenario.points[range].to_vec();
+    }
+    scenario.build::<1>(&path)
+}
+
+/// A paper experiment that could not be set up or run.
+#[derive(Debug, thiserror::Error)]
+pub enum PaperError {
+    /// The scenario file is missing or not valid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The run stopped.
+    #[error(transparent)]
+    Solver(#[from] SolverError),
+}
+
+/// Run [`experiment`] for its scenario's steps, recording point `watched`
+/// (see [`record`]).
+pub fn recorded(
+    name: &str,
+    shape: ShapeFunction,
+    velocity_fields: bool,
+    spacing: Option<f64>,
+    watched: usize,
+) -> Result<Vec<Sample>, PaperError> {
+    let mut setup = experiment(name, shape, velocity_fields, spacing, None)?;
+    Ok(record(&mut setup.simulation, watched, setup.steps)?)
+}
 
 /// The material of table 1: a density switch at 1400 kg/m^3 around E = 100 kPa.
 pub fn table_1_material() -> MaterialModel {
@@ -96,46 +110,6 @@ pub fn table_1_material() -> MaterialModel {
 pub fn paper_grid(spacing: f64) -> Grid<1> {
     let cells = (0.4 / spacing).round() as usize;
     Grid::new(Vector::new([-0.2]), spacing, [cells]).expect("a valid spacing")
-}
-
-/// A simulation of `points` with the table 1 material on the paper grid of
-/// spacing `h`, in variant `shape`, with velocity fields on or off.
-pub fn paper_simulation(
-    shape: ShapeFunction,
-    velocity_fields: bool,
-    spacing: f64,
-    points: &[Point1],
-) -> Result<Simulation<1>, SolverError> {
-    let config = SimulationConfig::new(shape, DT).with_velocity_fields(velocity_fields);
-    Simulation::new(
-        config,
-        paper_grid(spacing),
-        vec![table_1_material()],
-        paper_points(points)?,
-    )
-}
-
-/// The material points of a set-up, all of material 0.
-pub fn paper_points(points: &[Point1]) -> Result<MaterialPoints<1>, SolverError> {
-    let mut store = MaterialPoints::new();
-    for p in points {
-        store.push(MaterialPoint::new(
-            [p.x],
-            [p.length],
-            p.density,
-            [p.velocity],
-            0,
-        ))?;
-    }
-    Ok(store)
-}
-
-/// Experiment 1 on the 1 cm grid.
-pub fn experiment_1(
-    shape: ShapeFunction,
-    velocity_fields: bool,
-) -> Result<Simulation<1>, SolverError> {
-    paper_simulation(shape, velocity_fields, 0.01, &EXPERIMENT_1)
 }
 
 /// One recorded step of a run.

@@ -64,8 +64,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
     for shape in ShapeFunction::ALL {
         for fields in [false, true] {
             ctx.progress(&format!("paper-1 {}", label(shape, fields)));
-            let samples = experiment_1(shape, fields)
-                .and_then(|mut sim| record(&mut sim, 2, EXPERIMENT_1_STEPS));
+            let samples = recorded(EXPERIMENT_1, shape, fields, None, 2);
             match samples {
                 Ok(s) => runs.push((shape, fields, s)),
                 Err(e) => out.checks.push(stopped(&label(shape, fields), "run", &e)),
@@ -282,9 +281,7 @@ fn experiment_2_case(ctx: &mut Context) -> CaseResult {
             ctx.progress(&format!("paper-2 {variant}"));
             let mut runs = Vec::new();
             for h in EXPERIMENT_2_SPACINGS {
-                match paper_simulation(shape, fields, h, &EXPERIMENT_2)
-                    .and_then(|mut sim| record(&mut sim, 0, EXPERIMENT_2_STEPS))
-                {
+                match recorded(EXPERIMENT_2, shape, fields, Some(h), 0) {
                     Ok(s) => runs.push((h, s)),
                     Err(e) => out
                         .checks
@@ -371,30 +368,28 @@ fn same(both: &Simulation<1>, p: usize, alone: &Simulation<1>, q: usize) -> bool
 
 fn experiment_3_case(ctx: &mut Context) -> CaseResult {
     let mut out = CaseResult::default();
-    let both_points: Vec<Point1> = EXPERIMENT_3_A
-        .iter()
-        .chain(&EXPERIMENT_3_B)
-        .copied()
-        .collect();
     let na = EXPERIMENT_3_A.len();
     for shape in ShapeFunction::ALL {
         for fields in [true, false] {
             let variant = label(shape, fields);
             ctx.progress(&format!("paper-3 {variant}"));
-            let sims = (
-                paper_simulation(shape, fields, 0.01, &both_points),
-                paper_simulation(shape, fields, 0.01, &EXPERIMENT_3_A),
-                paper_simulation(shape, fields, 0.01, &EXPERIMENT_3_B),
+            let setups = (
+                experiment(EXPERIMENT_3, shape, fields, None, None),
+                experiment(EXPERIMENT_3, shape, fields, None, Some(EXPERIMENT_3_A)),
+                experiment(EXPERIMENT_3, shape, fields, None, Some(EXPERIMENT_3_B)),
             );
-            let (Ok(mut both), Ok(mut a), Ok(mut b)) = sims else {
+            let (Ok(both), Ok(a), Ok(b)) = setups else {
                 out.checks
                     .push(Check::holds(&variant, "set-up", "failed", "ok", false));
                 continue;
             };
-            let mut identical = EXPERIMENT_3_STEPS;
+            let steps = both.steps;
+            let (mut both, mut a, mut b) = (both.simulation, a.simulation, b.simulation);
+            let n = both.points().len();
+            let mut identical = steps;
             let mut merged = None;
-            let mut paths: Vec<Vec<(f64, f64)>> = vec![Vec::new(); both_points.len()];
-            for step in 0..EXPERIMENT_3_STEPS {
+            let mut paths: Vec<Vec<(f64, f64)>> = vec![Vec::new(); n];
+            for step in 0..steps {
                 if let Err(e) = both.step().and_then(|_| a.step()).and_then(|_| b.step()) {
                     out.checks.push(stopped(&variant, "run", &e));
                     break;
@@ -407,13 +402,13 @@ fn experiment_3_case(ctx: &mut Context) -> CaseResult {
                     merged = Some(step);
                 }
                 let equal = (0..na).all(|p| same(&both, p, &a, p))
-                    && (0..both_points.len() - na).all(|q| same(&both, na + q, &b, q));
-                if !equal && identical == EXPERIMENT_3_STEPS {
+                    && (0..n - na).all(|q| same(&both, na + q, &b, q));
+                if !equal && identical == steps {
                     identical = step;
                 }
             }
             if fields {
-                let limit = merged.unwrap_or(EXPERIMENT_3_STEPS);
+                let limit = merged.unwrap_or(steps);
                 out.checks.push(Check::holds(
                     &variant,
                     "A+B equals A and B alone, bit for bit",
@@ -448,13 +443,13 @@ fn experiment_3_case(ctx: &mut Context) -> CaseResult {
                 out.checks.push(Check::holds(
                     &variant,
                     "A+B differs from A and B alone",
-                    if identical < EXPERIMENT_3_STEPS {
+                    if identical < steps {
                         format!("first difference at step {identical}")
                     } else {
                         "never".into()
                     },
                     "differs within the run",
-                    identical < EXPERIMENT_3_STEPS,
+                    identical < steps,
                 ));
             }
         }
