@@ -1,19 +1,76 @@
 //! Files written whole or not at all.
 
-use std::io::Write;
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 
-/// Write `bytes` to `path` through a temporary file in the same folder,
-/// synced, then renamed over `path`: a crash or an interruption never leaves
-/// a truncated `path` behind.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+fn temporary(path: &Path) -> PathBuf {
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
+    PathBuf::from(tmp)
+}
+
+/// Write `bytes` to `path` through a temporary file in the same folder,
+/// synced to disk, then renamed over `path`: neither a crash nor an
+/// interruption (nor, thanks to the sync, a power loss) leaves a truncated
+/// `path` behind. For checkpoints.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut file = AtomicFile::create(path)?;
+    file.write_all(bytes)?;
+    file.commit(true)
+}
+
+/// A file written through a buffered temporary file and renamed over its
+/// path by [`AtomicFile::commit`]; dropped uncommitted, it leaves the path
+/// untouched and removes the temporary file.
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    writer: Option<BufWriter<File>>,
+}
+
+impl AtomicFile {
+    /// Start writing `path`.
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        let tmp = temporary(path);
+        let writer = BufWriter::with_capacity(1 << 20, File::create(&tmp)?);
+        Ok(Self {
+            path: path.to_path_buf(),
+            tmp,
+            writer: Some(writer),
+        })
     }
-    std::fs::rename(&tmp, path)
+
+    /// Finish: flush (and with `sync`, sync to disk), then rename over the path.
+    pub fn commit(mut self, sync: bool) -> std::io::Result<()> {
+        let writer = self.writer.take().expect("committed once");
+        let file = writer.into_inner().map_err(|e| e.into_error())?;
+        if sync {
+            file.sync_all()?;
+        }
+        drop(file);
+        std::fs::rename(&self.tmp, &self.path)
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.writer.as_mut().expect("not committed").write(buf)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.writer.as_mut().expect("not committed").write_all(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.writer.as_mut().expect("not committed").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }

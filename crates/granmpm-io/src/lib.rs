@@ -48,7 +48,7 @@ mod error;
 mod output;
 mod scenario;
 
-pub use atomic::write_atomically;
+pub use atomic::{write_atomically, AtomicFile};
 pub use error::{CheckpointError, OutputError, ScenarioError};
 pub use output::{OutputLengths, Outputs};
 pub use scenario::*;

@@ -1,12 +1,11 @@
 //! Output files: `points.csv`, `summary.csv`, and a ParaView time series.
 
 use crate::scenario::OutputFile;
-use crate::{write_atomically, OutputError};
-use base64::Engine;
+use crate::{AtomicFile, OutputError};
+use base64::Engine as _;
 use granmpm_constitutive::Phase;
 use granmpm_solver::Simulation;
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -45,9 +44,8 @@ impl CsvFile {
                 (f, header.len() as u64)
             }
             Some(length) => {
-                let f = OpenOptions::new().write(true).open(&path).map_err(err)?;
+                let mut f = OpenOptions::new().write(true).open(&path).map_err(err)?;
                 f.set_len(length).map_err(err)?;
-                let mut f = f;
                 std::io::Seek::seek(&mut f, std::io::SeekFrom::End(0)).map_err(err)?;
                 (f, length)
             }
@@ -59,15 +57,13 @@ impl CsvFile {
         })
     }
 
-    /// Append a whole block of rows.
-    fn append(&mut self, block: &str) -> Result<(), OutputError> {
-        self.writer
-            .write_all(block.as_bytes())
-            .map_err(|source| OutputError {
-                path: self.path.clone(),
-                source,
-            })?;
-        self.length += block.len() as u64;
+    /// Append bytes (whole rows, a block per output step).
+    fn append(&mut self, bytes: &[u8]) -> Result<(), OutputError> {
+        self.writer.write_all(bytes).map_err(|source| OutputError {
+            path: self.path.clone(),
+            source,
+        })?;
+        self.length += bytes.len() as u64;
         Ok(())
     }
 
@@ -85,7 +81,7 @@ pub struct Outputs<const D: usize> {
     points: Option<CsvFile>,
     summary: Option<CsvFile>,
     vtk: Option<Vec<(u64, f64)>>,
-    block: String,
+    row: String,
 }
 
 /// Append `x` in the shortest form that reads back to the same bits.
@@ -169,7 +165,7 @@ impl<const D: usize> Outputs<D> {
             points,
             summary,
             vtk,
-            block: String::new(),
+            row: String::new(),
         })
     }
 
@@ -177,70 +173,87 @@ impl<const D: usize> Outputs<D> {
     pub fn write(&mut self, sim: &Simulation<D>) -> Result<(), OutputError> {
         let (step, time) = (sim.step_count(), sim.time());
         let pts = sim.points();
+        let mut int = itoa::Buffer::new();
         if let Some(file) = &mut self.points {
-            let block = &mut self.block;
-            block.clear();
-            let prefix = {
-                let mut p = String::new();
-                let _ = write!(p, "{step},");
-                num(&mut p, time);
-                p
-            };
+            let mut prefix = String::new();
+            prefix.push_str(int.format(step));
+            prefix.push(',');
+            num(&mut prefix, time);
+            prefix.push(',');
             for k in 0..pts.len() {
-                block.push_str(&prefix);
-                let _ = write!(block, ",{k},{},{},", pts.field(k), pts.phase(k).name());
-                num(block, pts.mass(k));
-                block.push(',');
-                num(block, pts.volume(k));
-                block.push(',');
-                num(block, pts.density(k));
-                for a in 0..D {
-                    block.push(',');
-                    num(block, pts.position(k)[a]);
+                let row = &mut self.row;
+                row.clear();
+                row.push_str(&prefix);
+                row.push_str(int.format(k));
+                row.push(',');
+                row.push_str(int.format(pts.field(k)));
+                row.push(',');
+                row.push_str(pts.phase(k).name());
+                for x in [pts.mass(k), pts.volume(k), pts.density(k)] {
+                    row.push(',');
+                    num(row, x);
                 }
                 for a in 0..D {
-                    block.push(',');
-                    num(block, pts.velocity(k)[a]);
+                    row.push(',');
+                    num(row, pts.position(k)[a]);
+                }
+                for a in 0..D {
+                    row.push(',');
+                    num(row, pts.velocity(k)[a]);
                 }
                 let s = pts.stress(k);
                 for &(i, j) in stress_components(D) {
-                    block.push(',');
-                    num(block, s[(i, j)]);
+                    row.push(',');
+                    num(row, s[(i, j)]);
                 }
-                block.push('\n');
+                row.push('\n');
+                file.append(row.as_bytes())?;
             }
-            file.append(block)?;
         }
         if let Some(file) = &mut self.summary {
-            let block = &mut self.block;
-            block.clear();
+            let row = &mut self.row;
+            row.clear();
             let gas = (0..pts.len())
                 .filter(|&k| pts.phase(k) == Phase::Gas)
                 .count();
-            let _ = write!(block, "{step},");
-            num(block, time);
-            let _ = write!(block, ",{},{gas},", sim.field_count());
-            num(block, sim.kinetic_energy());
-            block.push(',');
-            num(block, sim.strain_energy());
+            row.push_str(int.format(step));
+            row.push(',');
+            num(row, time);
+            row.push(',');
+            row.push_str(int.format(sim.field_count()));
+            row.push(',');
+            row.push_str(int.format(gas));
+            for x in [sim.kinetic_energy(), sim.strain_energy()] {
+                row.push(',');
+                num(row, x);
+            }
             let p = sim.total_momentum();
             for a in 0..D {
-                block.push(',');
-                num(block, p[a]);
+                row.push(',');
+                num(row, p[a]);
             }
-            block.push('\n');
-            file.append(block)?;
+            row.push('\n');
+            file.append(row.as_bytes())?;
         }
         if let Some(list) = &mut self.vtk {
-            let name = format!("points_{step:08}.vtp");
-            let path = self.dir.join(&name);
-            write_atomically(&path, vtp(sim).as_bytes())
-                .map_err(|source| OutputError { path, source })?;
+            let path = self.dir.join(format!("points_{step:08}.vtp"));
+            let io = |source| OutputError {
+                path: path.clone(),
+                source,
+            };
+            let mut file = AtomicFile::create(&path).map_err(io)?;
+            write_vtp(&mut file, sim).map_err(io)?;
+            file.commit(false).map_err(io)?;
             list.retain(|&(s, _)| s < step);
             list.push((step, time));
             let path = self.dir.join("points.pvd");
-            write_atomically(&path, pvd(list).as_bytes())
-                .map_err(|source| OutputError { path, source })?;
+            let io = |source| OutputError {
+                path: path.clone(),
+                source,
+            };
+            let mut file = AtomicFile::create(&path).map_err(io)?;
+            file.write_all(pvd(list).as_bytes()).map_err(io)?;
+            file.commit(false).map_err(io)?;
         }
         Ok(())
     }
@@ -258,65 +271,149 @@ impl<const D: usize> Outputs<D> {
     }
 }
 
-/// Inline binary data of a VTK XML array: the byte count (UInt64) and the
-/// data, each base64-encoded, one after the other.
-fn binary(bytes: &[u8]) -> String {
-    let engine = base64::engine::general_purpose::STANDARD;
-    let mut s = engine.encode((bytes.len() as u64).to_le_bytes());
-    s += &engine.encode(bytes);
-    s
+/// One inline binary VTK XML array of `N`-byte values: the byte count
+/// (UInt64) and the data, each base64-encoded, one after the other;
+/// streamed, never held whole.
+fn array<W: Write, const N: usize>(
+    out: &mut W,
+    kind: &str,
+    name: &str,
+    components: usize,
+    count: usize,
+    values: impl Iterator<Item = [u8; N]>,
+) -> std::io::Result<()> {
+    use base64::engine::general_purpose::STANDARD;
+    write!(out, "        <DataArray type=\"{kind}\" Name=\"{name}\" NumberOfComponents=\"{components}\" format=\"binary\">")?;
+    let header = (N * count * components) as u64;
+    out.write_all(STANDARD.encode(header.to_le_bytes()).as_bytes())?;
+    {
+        let mut encoder = base64::write::EncoderWriter::new(&mut *out, &STANDARD);
+        for v in values {
+            encoder.write_all(&v)?;
+        }
+        encoder.finish()?;
+    }
+    out.write_all(b"</DataArray>\n")
 }
 
-fn f64_array(name: &str, components: usize, values: impl Iterator<Item = f64>) -> String {
-    let bytes: Vec<u8> = values.flat_map(f64::to_le_bytes).collect();
-    format!(
-        "        <DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"{components}\" format=\"binary\">{}</DataArray>\n",
-        binary(&bytes)
-    )
-}
-
-fn i64_array(name: &str, values: impl Iterator<Item = i64>) -> String {
-    let bytes: Vec<u8> = values.flat_map(i64::to_le_bytes).collect();
-    format!(
-        "        <DataArray type=\"Int64\" Name=\"{name}\" format=\"binary\">{}</DataArray>\n",
-        binary(&bytes)
-    )
-}
-
-/// One step as VTK XML PolyData: points as vertices, with their data.
-fn vtp<const D: usize>(sim: &Simulation<D>) -> String {
+/// One step as VTK XML PolyData: points as vertices, with their data. Each
+/// array is as wide as its content: the stress components of the dimension
+/// (as `sxx`, `syy`, ... scalars), `gas` as a byte, `field` and the vertex
+/// arrays as 32-bit integers when the point count allows.
+fn write_vtp<const D: usize, W: Write>(out: &mut W, sim: &Simulation<D>) -> std::io::Result<()> {
     let pts = sim.points();
     let n = pts.len();
     let pad = |v: granmpm_math::Vector<D>| (0..3).map(move |a| if a < D { v[a] } else { 0.0 });
-    let stress = (0..n).flat_map(|k| {
-        let s = pts.stress(k);
-        (0..9).map(move |c| {
-            if c / 3 < D && c % 3 < D {
-                s[(c / 3, c % 3)]
-            } else {
-                0.0
-            }
-        })
-    });
-    let mut s = String::new();
-    s += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PolyData>\n";
-    s += &format!("    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n");
-    s += "      <PointData Scalars=\"density\" Vectors=\"velocity\">\n";
-    s += &i64_array("id", 0..n as i64);
-    s += &i64_array("field", (0..n).map(|k| pts.field(k) as i64));
-    s += &i64_array("gas", (0..n).map(|k| i64::from(pts.phase(k) == Phase::Gas)));
-    s += &f64_array("mass", 1, (0..n).map(|k| pts.mass(k)));
-    s += &f64_array("volume", 1, (0..n).map(|k| pts.volume(k)));
-    s += &f64_array("density", 1, (0..n).map(|k| pts.density(k)));
-    s += &f64_array("velocity", 3, (0..n).flat_map(|k| pad(pts.velocity(k))));
-    s += &f64_array("stress", 9, stress);
-    s += "      </PointData>\n      <Points>\n";
-    s += &f64_array("position", 3, (0..n).flat_map(|k| pad(pts.position(k))));
-    s += "      </Points>\n      <Verts>\n";
-    s += &i64_array("connectivity", 0..n as i64);
-    s += &i64_array("offsets", 1..=n as i64);
-    s += "      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
-    s
+    let f = |x: f64| x.to_le_bytes();
+    out.write_all(b"<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PolyData>\n")?;
+    writeln!(out, "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">")?;
+    out.write_all(b"      <PointData Scalars=\"density\" Vectors=\"velocity\">\n")?;
+    array(
+        out,
+        "Int64",
+        "id",
+        1,
+        n,
+        (0..n as i64).map(i64::to_le_bytes),
+    )?;
+    array(
+        out,
+        "UInt32",
+        "field",
+        1,
+        n,
+        (0..n).map(|k| pts.field(k).to_le_bytes()),
+    )?;
+    array(
+        out,
+        "UInt8",
+        "gas",
+        1,
+        n,
+        (0..n).map(|k| [u8::from(pts.phase(k) == Phase::Gas)]),
+    )?;
+    array(out, "Float64", "mass", 1, n, (0..n).map(|k| f(pts.mass(k))))?;
+    array(
+        out,
+        "Float64",
+        "volume",
+        1,
+        n,
+        (0..n).map(|k| f(pts.volume(k))),
+    )?;
+    array(
+        out,
+        "Float64",
+        "density",
+        1,
+        n,
+        (0..n).map(|k| f(pts.density(k))),
+    )?;
+    array(
+        out,
+        "Float64",
+        "velocity",
+        3,
+        n,
+        (0..n).flat_map(|k| pad(pts.velocity(k))).map(f),
+    )?;
+    for &(i, j) in stress_components(D) {
+        let name = format!("s{}{}", AXES[i], AXES[j]);
+        array(
+            out,
+            "Float64",
+            &name,
+            1,
+            n,
+            (0..n).map(|k| f(pts.stress(k)[(i, j)])),
+        )?;
+    }
+    out.write_all(b"      </PointData>\n      <Points>\n")?;
+    array(
+        out,
+        "Float64",
+        "position",
+        3,
+        n,
+        (0..n).flat_map(|k| pad(pts.position(k))).map(f),
+    )?;
+    out.write_all(b"      </Points>\n      <Verts>\n")?;
+    if n <= i32::MAX as usize {
+        array(
+            out,
+            "Int32",
+            "connectivity",
+            1,
+            n,
+            (0..n as i32).map(i32::to_le_bytes),
+        )?;
+        array(
+            out,
+            "Int32",
+            "offsets",
+            1,
+            n,
+            (1..=n as i32).map(i32::to_le_bytes),
+        )?;
+    } else {
+        array(
+            out,
+            "Int64",
+            "connectivity",
+            1,
+            n,
+            (0..n as i64).map(i64::to_le_bytes),
+        )?;
+        array(
+            out,
+            "Int64",
+            "offsets",
+            1,
+            n,
+            (1..=n as i64).map(i64::to_le_bytes),
+        )?;
+    }
+    out.write_all(b"      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n")
 }
 
 /// The ParaView collection of the steps written so far.
