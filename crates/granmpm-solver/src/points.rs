@@ -145,6 +145,19 @@ impl<const D: usize> MaterialPoints<D> {
         }
     }
 
+    /// Set every point's velocity from `f(p, X_p)`, for initial conditions
+    /// given by a formula (a vibration mode, a manufactured solution).
+    pub fn set_velocities(&mut self, mut f: impl FnMut(usize, Vector<D>) -> Vector<D>) {
+        for (p, (v, x0)) in self
+            .velocity
+            .iter_mut()
+            .zip(&self.initial_position)
+            .enumerate()
+        {
+            *v = f(p, *x0);
+        }
+    }
+
     /// Number of points.
     pub fn len(&self) -> usize {
         self.position.len()

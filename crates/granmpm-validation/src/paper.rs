@@ -74,15 +74,22 @@ pub fn experiment(
     scenario.build::<1>(&path)
 }
 
-/// A paper experiment that could not be set up or run.
+/// A set-up that could not be made from its scenario file, or a run that stopped.
 #[derive(Debug, thiserror::Error)]
-pub enum PaperError {
+pub enum RunError {
     /// The scenario file is missing or not valid.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     /// The run stopped.
     #[error(transparent)]
     Solver(#[from] SolverError),
+}
+
+impl RunError {
+    /// Whether the run broke down during a step ([`SolverError::is_breakdown`]).
+    pub fn is_breakdown(&self) -> bool {
+        matches!(self, RunError::Solver(e) if e.is_breakdown())
+    }
 }
 
 /// Run [`experiment`] for its scenario's steps, recording point `watched`
@@ -93,7 +100,7 @@ pub fn recorded(
     velocity_fields: bool,
     spacing: Option<f64>,
     watched: usize,
-) -> Result<Vec<Sample>, PaperError> {
+) -> Result<Vec<Sample>, RunError> {
     let mut setup = experiment(name, shape, velocity_fields, spacing, None)?;
     Ok(record(&mut setup.simulation, watched, setup.steps)?)
 }

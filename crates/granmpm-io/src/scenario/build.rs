@@ -302,6 +302,26 @@ impl Scenario {
                 Some(v) => ctx.vector::<D>(&key("velocity"), v)?,
                 None => Vector::zeros(),
             };
+            let gradient = match &b.velocity_gradient {
+                None => granmpm_math::Tensor::<D>::zeros(),
+                Some(rows) => {
+                    if rows.len() != D {
+                        return Err(ctx.key(
+                            key("velocity_gradient"),
+                            format!("has {} rows; the scenario's dimension is {D}", rows.len()),
+                        ));
+                    }
+                    let mut t = granmpm_math::Tensor::<D>::zeros();
+                    for (r, row) in rows.iter().enumerate() {
+                        let v =
+                            ctx.vector::<D>(&format!("{}[{r}]", key("velocity_gradient")), row)?;
+                        for c in 0..D {
+                            t[(r, c)] = v[c];
+                        }
+                    }
+                    t
+                }
+            };
             if b.points_per_cell.len() != D {
                 return Err(ctx.key(
                     key("points_per_cell"),
@@ -353,7 +373,7 @@ impl Scenario {
                     position,
                     lengths: sub,
                     density: b.density,
-                    velocity,
+                    velocity: velocity + gradient.mul_vector(&position),
                     material,
                 };
                 push(&mut points, point, format!("blocks[{i}] point {k}"))?;

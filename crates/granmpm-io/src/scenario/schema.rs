@@ -155,6 +155,10 @@ pub struct BlockSpec {
     /// Velocity (m/s); zero when absent.
     #[serde(default)]
     pub velocity: Option<Vec<f64>>,
+    /// A velocity varying linearly in space: each point gets
+    /// `velocity + velocity_gradient x` (rows of the gradient, 1/s).
+    #[serde(default)]
+    pub velocity_gradient: Option<Vec<Vec<f64>>>,
 }
 
 /// `[[points_csv]]`: points from a CSV file with a header

@@ -1,11 +1,9 @@
 //! A column under its own weight.
 
-use super::{fill, stopped};
+use super::{build, regrid, scenario, stopped};
+use crate::paper::RunError;
 use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
-use granmpm_constitutive::{LinearElastic, MaterialModel};
-use granmpm_grid::{Grid, ShapeFunction};
-use granmpm_math::Vector;
-use granmpm_solver::{MaterialPoints, Simulation, SimulationConfig, SolverError};
+use granmpm_grid::ShapeFunction;
 
 /// The case.
 pub const CASE: Case = Case {
@@ -13,7 +11,7 @@ pub const CASE: Case = Case {
     title: "a column under self-weight, with local damping",
     about: "Height H = 0.1 m, rho = 1800, E = 1 MPa, nu = 0, g = 9.81, base fixed, 5 points per cell, cells of \
 0.01, 0.005, 0.0025 m with dt = 1e-5, 5e-6, 2.5e-6 s, 0.2 s. Analytic stress -rho g (H - Y) at each point's \
-reference height Y (-1765.8 Pa at the base). Gravity switched on at t = 0 makes the column ring (first \
+reference height Y (-1765.8 Pa at the base); `tests/scenarios/validation/column.toml`. Gravity switched on at t = 0 makes the column ring (first \
 period 4 H / c = 17 ms), so the case uses local (Cundall) damping: every nodal force is reduced by \
 alpha |f| sign(v), alpha = 0.05.
 
@@ -25,9 +23,6 @@ still swings by hundreds of Pa. The lowest-point stress stands beside the exact 
     run,
 };
 
-const H: f64 = 0.1;
-const RHO: f64 = 1800.0;
-const G: f64 = 9.81;
 const PUBLISHED: [f64; 3] = [-1680.2, -1724.6, -1746.8];
 const BOUNDS: [f64; 3] = [4.0, 3.0, 3.0];
 
@@ -36,24 +31,22 @@ struct Outcome {
     profile: Vec<(f64, f64, f64)>,
     /// (t, stress of the lowest point).
     lowest: Vec<(f64, f64)>,
+    /// rho g H, the scale of the profile error.
+    rho_g_h: f64,
 }
 
-fn simulate(shape: ShapeFunction, h: f64, dt: f64, alpha: f64) -> Result<Outcome, SolverError> {
-    let mut pts = MaterialPoints::new();
-    fill(&mut pts, (0.0, H), h, 5, RHO, |_| 0.0, 0)?;
-    let material: MaterialModel = LinearElastic::new(1.0e6, 0.0)
-        .expect("E = 1 MPa is valid")
-        .into();
-    let config = SimulationConfig::new(shape, dt)
-        .with_velocity_fields(false)
-        .with_gravity(Vector::new([-G]))
-        .with_local_damping(alpha);
-    let cells = (H / h).round() as usize + 3;
-    let grid = Grid::new(Vector::new([-h]), h, [cells]).expect("a valid grid");
-    let mut sim = Simulation::new(config, grid, vec![material], pts)?;
-    sim.fix_node(0, [true])?;
-    sim.fix_node(1, [true])?;
-    let steps = (0.2 / dt).round() as u64;
+/// `column.toml` on cells of `h` with time step `dt` and local damping `alpha`.
+fn simulate(shape: ShapeFunction, h: f64, dt: f64, alpha: f64) -> Result<Outcome, RunError> {
+    let (mut scenario, path) = scenario("column")?;
+    let height = scenario.blocks[0].upper[0];
+    let rho = scenario.blocks[0].density;
+    let g = -scenario.gravity.as_ref().map_or(0.0, |g| g[0]);
+    scenario.variant = shape;
+    scenario.dt = dt;
+    scenario.local_damping = alpha;
+    regrid(&mut scenario, h, (0.0, height), (1, 2));
+    let setup = build(&scenario, &path)?;
+    let (mut sim, steps) = (setup.simulation, setup.steps);
     let every = (steps / 2000).max(1);
     let mut lowest = Vec::new();
     for k in 0..steps {
@@ -66,20 +59,25 @@ fn simulate(shape: ShapeFunction, h: f64, dt: f64, alpha: f64) -> Result<Outcome
     let profile = (0..p.len())
         .map(|k| {
             let y = p.initial_position(k)[0];
-            (y, p.stress(k)[(0, 0)], -RHO * G * (H - y))
+            (y, p.stress(k)[(0, 0)], -rho * g * (height - y))
         })
         .collect();
-    Ok(Outcome { profile, lowest })
+    Ok(Outcome {
+        profile,
+        lowest,
+        rho_g_h: rho * g * height,
+    })
 }
 
-fn rms_percent(profile: &[(f64, f64, f64)]) -> f64 {
-    let n = profile.len() as f64;
-    let ms = profile
+fn rms_percent(o: &Outcome) -> f64 {
+    let n = o.profile.len() as f64;
+    let ms = o
+        .profile
         .iter()
         .map(|(_, s, e)| (s - e) * (s - e))
         .sum::<f64>()
         / n;
-    100.0 * ms.sqrt() / (RHO * G * H)
+    100.0 * ms.sqrt() / o.rho_g_h
 }
 
 fn run(ctx: &mut Context) -> CaseResult {
@@ -102,6 +100,7 @@ fn run(ctx: &mut Context) -> CaseResult {
         "time t (s)",
         "stress (Pa)",
     );
+    let mut exact_lowest = Vec::new();
     for shape in ShapeFunction::ALL {
         for (i, &(h, dt)) in grids.iter().enumerate() {
             for alpha in [0.05, 0.0] {
@@ -118,7 +117,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                         continue;
                     }
                 };
-                let err = rms_percent(&o.profile);
+                let err = rms_percent(&o);
                 let (_, low, exact) = o.profile[0];
                 if alpha > 0.0 {
                     if shape == ShapeFunction::Mpm {
@@ -178,14 +177,13 @@ fn run(ctx: &mut Context) -> CaseResult {
                         format!("cpgimp {}", if alpha > 0.0 { "damped" } else { "undamped" }),
                         o.lowest.clone(),
                     ));
+                    let end = o.lowest.last().map_or(0.0, |l| l.0);
+                    exact_lowest = vec![(0.0, exact), (end, exact)];
                 }
             }
         }
     }
-    history.push(Series::dashed(
-        "exact at the lowest point",
-        vec![(0.0, -RHO * G * (H - 0.001)), (0.2, -RHO * G * (H - 0.001))],
-    ));
+    history.push(Series::dashed("exact at the lowest point", exact_lowest));
     out.plots = vec![profile_plot, history];
     out
 }

@@ -1,11 +1,9 @@
 //! Impact of two elastic bars.
 
-use super::{fill, label, stopped};
+use super::{build, label, scenario, stopped};
+use crate::paper::RunError;
 use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
-use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
-use granmpm_grid::{Grid, ShapeFunction};
-use granmpm_math::Vector;
-use granmpm_solver::{MaterialPoints, Simulation, SimulationConfig, SolverError};
+use granmpm_grid::ShapeFunction;
 
 /// The case.
 pub const CASE: Case = Case {
@@ -14,7 +12,7 @@ pub const CASE: Case = Case {
     about: "E = 1000, rho = 1000 (c = 1), bars filling [0, 0.25] and [0.75, 1] moving at +0.1 and -0.1, cells of \
 0.05 (the grid two cells beyond), 3 points per cell, dt = 1e-3, 3.6 s, density switch at rho_c = 990. The exact \
 elastic answer: contact at 2.5 s, stress -rho c v = -100 Pa in contact, separation at 3.0 s with the velocities \
-reversed.
+reversed (`tests/scenarios/validation/impact.toml`).
 
 An independent implementation of the reference step gives, with fields, a merge of the bars' fields at contact \
 and a split at 3.03 s (uGIMP, cpGIMP, CPDI; 3.15 s for original MPM), a rebound speed of about 0.090-0.092 \
@@ -25,9 +23,6 @@ split within 2 % of 3.0 s for uGIMP, cpGIMP and CPDI; the with-fields peak stres
 without-fields one.",
     run,
 };
-
-const DT: f64 = 1e-3;
-const STEPS: u64 = 3600;
 
 struct Outcome {
     merge: Option<f64>,
@@ -40,19 +35,18 @@ struct Outcome {
     history: Vec<(f64, f64, f64, f64)>,
 }
 
-fn simulate(shape: ShapeFunction, fields: bool) -> Result<Outcome, SolverError> {
-    let h = 0.05;
-    let mut pts = MaterialPoints::new();
-    fill(&mut pts, (0.0, 0.25), h, 3, 1000.0, |_| 0.1, 0)?;
-    let n1 = pts.len();
-    fill(&mut pts, (0.75, 1.0), h, 3, 1000.0, |_| -0.1, 0)?;
-    let solid = LinearElastic::new(1000.0, 0.0).expect("E = 1000 is valid");
-    let material: MaterialModel = DensitySwitch::new(990.0, solid)
-        .expect("rho_c = 990 is valid")
-        .into();
-    let config = SimulationConfig::new(shape, DT).with_velocity_fields(fields);
-    let grid = Grid::new(Vector::new([-0.1]), h, [24]).expect("a valid grid");
-    let mut sim = Simulation::new(config, grid, vec![material], pts)?;
+fn simulate(shape: ShapeFunction, fields: bool) -> Result<Outcome, RunError> {
+    let (mut scenario, path) = scenario("impact")?;
+    scenario.variant = shape;
+    scenario.velocity_fields = fields;
+    let setup = build(&scenario, &path)?;
+    let (mut sim, steps) = (setup.simulation, setup.steps);
+    // Bar 1 is the first block: its points come first.
+    let n1 = setup
+        .origins
+        .iter()
+        .filter(|o| o.starts_with("blocks[0]"))
+        .count();
     let n = sim.points().len();
     let mass: f64 = (0..n).map(|p| sim.points().mass(p)).sum::<f64>() / 2.0;
     let scale: f64 = (0..n)
@@ -67,7 +61,7 @@ fn simulate(shape: ShapeFunction, fields: bool) -> Result<Outcome, SolverError> 
         scale,
         history: Vec::new(),
     };
-    for _ in 0..STEPS {
+    for _ in 0..steps {
         let t = sim.time();
         sim.step()?;
         let p = sim.points();

@@ -1,12 +1,14 @@
 //! The 1D neo-Hookean manufactured solution with large deformation.
 
-use super::{fill, l2_error};
+use super::{build, l2_error, regrid, scenario};
+use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
-use granmpm_constitutive::{MaterialModel, NeoHookean};
-use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_constitutive::NeoHookean;
+use granmpm_grid::ShapeFunction;
+use granmpm_io::Scenario;
 use granmpm_math::Vector;
-use granmpm_solver::{MaterialPoints, Simulation, SimulationConfig, SolverError};
 use std::f64::consts::PI;
+use std::path::PathBuf;
 
 /// The case.
 pub const CASE: Case = Case {
@@ -15,7 +17,7 @@ pub const CASE: Case = Case {
     about: "u = G sin(pi X) sin(c pi t), E = 1e7, nu = 0, rho = 1000 (c = 100), length 1, both ends fixed, the \
 neo-Hookean solid sigma = lambda ln F / F + mu (F - 1/F). The body force that makes u exact, \
 b = (pi^2 u / rho) [lambda (1 - ln F) / F^2 + mu (1 + 1/F^2) - E], is evaluated at each point's reference \
-position at the start of each step. 2 points per cell, dt = 0.2 h / c, one period (0.02 s). Error: the largest \
+position at the start of each step (`tests/scenarios/validation/mms.toml`). 2 points per cell, dt = 0.2 h / c, one period (0.02 s). Error: the largest \
 over time of sqrt(sum_p V_p0 (u_p - u_exact(X_p, t))^2); order by least squares of log error on log h.
 
 An independent implementation of the reference step measures, at G = 1e-4, order 2.0 at every refinement for \
@@ -27,57 +29,87 @@ Every other order is recorded, and a run that breaks must stop with an error nam
     run,
 };
 
-const E: f64 = 1.0e7;
-const RHO: f64 = 1000.0;
-const C: f64 = 100.0;
-
-fn exact_u(g: f64, x: f64, t: f64) -> f64 {
-    g * (PI * x).sin() * (C * PI * t).sin()
+/// The problem as `mms.toml` sets it up: the solid, its density and wave speed.
+struct Mms {
+    scenario: Scenario,
+    path: PathBuf,
+    model: NeoHookean,
+    e: f64,
+    rho: f64,
+    c: f64,
 }
 
-/// The manufactured body acceleration at reference position `x` and time `t`.
-fn body(model: &NeoHookean, g: f64, x: f64, t: f64) -> f64 {
-    let (lambda, mu) = model.lame();
-    let u = exact_u(g, x, t);
-    let f = 1.0 + g * PI * (PI * x).cos() * (C * PI * t).sin();
-    PI * PI * u / RHO * (lambda * (1.0 - f.ln()) / (f * f) + mu * (1.0 + 1.0 / (f * f)) - E)
-}
-
-/// The largest L2 error over one period on `cells` cells.
-fn simulate(shape: ShapeFunction, cells: usize, g: f64) -> Result<f64, SolverError> {
-    let h = 1.0 / cells as f64;
-    let model = NeoHookean::new(E, 0.0).expect("E = 1e7 is valid");
-    let mut pts = MaterialPoints::new();
-    fill(
-        &mut pts,
-        (0.0, 1.0),
-        h,
-        2,
-        RHO,
-        |x| g * C * PI * (PI * x).sin(),
-        0,
-    )?;
-    let config = SimulationConfig::new(shape, 0.2 * h / C).with_velocity_fields(false);
-    let grid = Grid::new(Vector::new([-h]), h, [cells + 2]).expect("a valid grid");
-    let mut sim = Simulation::new(config, grid, vec![MaterialModel::from(model)], pts)?;
-    for node in [0, 1, cells + 1, cells + 2] {
-        sim.fix_node(node, [true])?;
+impl Mms {
+    fn load() -> Result<Self, RunError> {
+        let (scenario, path) = scenario("mms")?;
+        let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
+        let nu = scenario.materials[0].poisson_ratio.unwrap_or(0.0);
+        let model = NeoHookean::new(e, nu).map_err(|err| {
+            RunError::Scenario(granmpm_io::ScenarioError::Key {
+                path: path.clone(),
+                key: "materials[0]".into(),
+                message: err.to_string(),
+            })
+        })?;
+        let rho = scenario.blocks[0].density;
+        Ok(Self {
+            scenario,
+            path,
+            model,
+            e,
+            rho,
+            c: (e / rho).sqrt(),
+        })
     }
-    let steps = (0.02 / sim.config().dt).round() as u64;
-    let mut worst: f64 = 0.0;
-    for _ in 0..steps {
-        let t = sim.time();
+
+    fn exact_u(&self, g: f64, x: f64, t: f64) -> f64 {
+        g * (PI * x).sin() * (self.c * PI * t).sin()
+    }
+
+    /// The manufactured body acceleration at reference position `x` and time `t`.
+    fn body(&self, g: f64, x: f64, t: f64) -> f64 {
+        let (lambda, mu) = self.model.lame();
+        let u = self.exact_u(g, x, t);
+        let f = 1.0 + g * PI * (PI * x).cos() * (self.c * PI * t).sin();
+        PI * PI * u / self.rho
+            * (lambda * (1.0 - f.ln()) / (f * f) + mu * (1.0 + 1.0 / (f * f)) - self.e)
+    }
+
+    /// The largest L2 error over the scenario's period on `cells` cells
+    /// (one ghost cell each side, dt = 0.2 h / c).
+    fn simulate(&self, shape: ShapeFunction, cells: usize, g: f64) -> Result<f64, RunError> {
+        let mut scenario = self.scenario.clone();
+        scenario.variant = shape;
+        let h = 1.0 / cells as f64;
+        regrid(&mut scenario, h, (0.0, 1.0), (1, 1));
+        scenario.dt = 0.2 * h / self.c;
+        let setup = build(&scenario, &self.path)?;
+        let (mut sim, steps) = (setup.simulation, setup.steps);
+        let speed = g * self.c * PI;
         sim.points_mut()
-            .set_body_acceleration(|_, x| Vector::new([body(&model, g, x[0], t)]));
-        sim.step()?;
-        let t = sim.time();
-        worst = worst.max(l2_error(&sim, |x| exact_u(g, x, t)));
+            .set_velocities(|_, x| Vector::new([speed * (PI * x[0]).sin()]));
+        let mut worst: f64 = 0.0;
+        for _ in 0..steps {
+            let t = sim.time();
+            sim.points_mut()
+                .set_body_acceleration(|_, x| Vector::new([self.body(g, x[0], t)]));
+            sim.step()?;
+            let t = sim.time();
+            worst = worst.max(l2_error(&sim, |x| self.exact_u(g, x, t)));
+        }
+        Ok(worst)
     }
-    Ok(worst)
 }
 
 fn run(ctx: &mut Context) -> CaseResult {
     let mut out = CaseResult::default();
+    let mms = match Mms::load() {
+        Ok(m) => m,
+        Err(e) => {
+            out.checks.push(super::stopped("all", "set-up", &e));
+            return out;
+        }
+    };
     let grids: Vec<usize> = if ctx.quick {
         (3..=6).map(|k| 1 << k).collect()
     } else {
@@ -99,7 +131,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             let mut broke = None;
             for &cells in &grids {
                 ctx.progress(&format!("mms {variant}, {cells} cells"));
-                match simulate(shape, cells, g) {
+                match mms.simulate(shape, cells, g) {
                     Ok(e) => {
                         hs.push(1.0 / cells as f64);
                         errs.push(e);

@@ -1,8 +1,10 @@
 //! The validation cases, in the order of the report.
 
+use crate::paper::{scenario_dir, RunError};
 use crate::{Case, Check};
 use granmpm_grid::ShapeFunction;
-use granmpm_solver::{MaterialPoint, MaterialPoints, SolverError};
+use granmpm_io::{Scenario, Setup};
+use std::path::PathBuf;
 
 mod column;
 mod free_flight;
@@ -57,24 +59,31 @@ pub(crate) fn drift(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
     (d, first.abs())
 }
 
-/// Fill `[a, b]` with `per_cell` points per cell of size `h` (centred in
-/// equal sub-cells), density `rho`, velocity `v(X)` and material `material`.
-pub(crate) fn fill(
-    points: &mut MaterialPoints<1>,
-    (a, b): (f64, f64),
+/// A validation scenario, `tests/scenarios/validation/<name>.toml`, and its path.
+pub(crate) fn scenario(name: &str) -> Result<(Scenario, PathBuf), RunError> {
+    let path = scenario_dir()
+        .join("validation")
+        .join(format!("{name}.toml"));
+    Ok((Scenario::load(&path)?, path))
+}
+
+/// Build a 1D validation scenario.
+pub(crate) fn build(scenario: &Scenario, path: &std::path::Path) -> Result<Setup<1>, RunError> {
+    Ok(scenario.build::<1>(path)?)
+}
+
+/// Put a 1D scenario on a grid of spacing `h` from `lower - ghosts_below h`
+/// to `upper + ghosts_above h`.
+pub(crate) fn regrid(
+    scenario: &mut Scenario,
     h: f64,
-    per_cell: usize,
-    rho: f64,
-    v: impl Fn(f64) -> f64,
-    material: usize,
-) -> Result<(), SolverError> {
-    let l = h / per_cell as f64;
-    let n = ((b - a) / l).round() as usize;
-    for k in 0..n {
-        let x = a + (k as f64 + 0.5) * l;
-        points.push(MaterialPoint::new([x], [l], rho, [v(x)], material))?;
-    }
-    Ok(())
+    (lower, upper): (f64, f64),
+    (ghosts_below, ghosts_above): (usize, usize),
+) {
+    scenario.grid.spacing = h;
+    scenario.grid.origin = vec![lower - ghosts_below as f64 * h];
+    scenario.grid.cells =
+        vec![((upper - lower) / h).round() as usize + ghosts_below + ghosts_above];
 }
 
 /// `sqrt(sum_p V_p0 (u_p - u_exact(X_p))^2)`: the L2 norm of the displacement error.

@@ -1,19 +1,15 @@
 //! Single point vibration (Buzzi, Pedroso & Giacomini 2008).
 
-use super::stopped;
+use super::{build, scenario, stopped};
+use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
-use granmpm_constitutive::{LinearElastic, MaterialModel};
-use granmpm_grid::{Grid, ShapeFunction};
-use granmpm_math::Vector;
-use granmpm_solver::{MaterialPoint, MaterialPoints, Simulation, SimulationConfig};
-use std::f64::consts::PI;
 
 /// The case.
 pub const CASE: Case = Case {
     name: "single-point",
     title: "single point vibration in one element (original MPM)",
     about: "One element of length 1, left node fixed, E = 4 pi^2, rho = 1, one point at 0.5 with mass 1 and \
-volume 1, v_0 = 0.1, 2 s (Buzzi, Pedroso & Giacomini 2008). The closed form v = v_0 cos(2 pi t), \
+volume 1, v_0 = 0.1, 2 s (Buzzi, Pedroso & Giacomini 2008; `tests/scenarios/validation/single-point.toml`). The closed form v = v_0 cos(2 pi t), \
 x = 0.5 exp((v_0 / 2 pi) sin(2 pi t)), total energy 0.005, is the small-strain solution of one linear \
 element.
 
@@ -27,15 +23,27 @@ The errors against the closed form at the specified dt = 0.001 are reported.",
     run,
 };
 
-const E: f64 = 4.0 * PI * PI;
-const V0: f64 = 0.1;
-const T_END: f64 = 2.0;
+/// The problem's parameters, read from `single-point.toml`: E, v_0 and the end time.
+struct Problem {
+    e: f64,
+    v0: f64,
+    t_end: f64,
+}
+
+fn problem() -> Result<(Problem, granmpm_io::Scenario, std::path::PathBuf), RunError> {
+    let (scenario, path) = scenario("single-point")?;
+    let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
+    let v0 = scenario.points[0].velocity.as_ref().map_or(0.0, |v| v[0]);
+    let t_end = scenario.end_time.unwrap_or(f64::NAN);
+    Ok((Problem { e, v0, t_end }, scenario, path))
+}
 
 /// The element's equations, integrated by RK4 with step `h`: `(t, x, v)` samples every `every` steps.
-fn reference(h: f64, every: usize) -> Vec<(f64, f64, f64)> {
-    let rhs = |y: [f64; 4]| [y[0] * y[1], -y[3] * y[2], E * y[1], y[1] * y[3]];
-    let mut y = [0.5, V0, 0.0, 1.0];
-    let steps = (T_END / h).round() as usize;
+fn reference(pb: &Problem, h: f64, every: usize) -> Vec<(f64, f64, f64)> {
+    let e = pb.e;
+    let rhs = |y: [f64; 4]| [y[0] * y[1], -y[3] * y[2], e * y[1], y[1] * y[3]];
+    let mut y = [0.5, pb.v0, 0.0, 1.0];
+    let steps = (pb.t_end / h).round() as usize;
     let mut out = vec![(0.0, y[0], y[1])];
     for k in 1..=steps {
         let add = |a: [f64; 4], b: [f64; 4], s: f64| std::array::from_fn(|i| a[i] + s * b[i]);
@@ -60,23 +68,12 @@ struct Errors {
     history: Vec<(f64, f64, f64, f64)>,
 }
 
-fn simulate(
-    dt: f64,
-    reference: &[(f64, f64, f64)],
-    every: usize,
-) -> Result<Errors, Box<dyn std::error::Error>> {
-    let material: MaterialModel = LinearElastic::new(E, 0.0)?.into();
-    let mut pts = MaterialPoints::new();
-    pts.push(MaterialPoint::new([0.5], [1.0], 1.0, [V0], 0))?;
-    let config = SimulationConfig::new(ShapeFunction::Mpm, dt).with_velocity_fields(false);
-    let mut sim = Simulation::new(
-        config,
-        Grid::new(Vector::new([0.0]), 1.0, [1])?,
-        vec![material],
-        pts,
-    )?;
-    sim.fix_node(0, [true])?;
-    let steps = (T_END / dt).round() as usize;
+fn simulate(dt: f64, reference: &[(f64, f64, f64)], every: usize) -> Result<Errors, RunError> {
+    let (pb, mut scenario, path) = problem()?;
+    scenario.dt = dt;
+    let setup = build(&scenario, &path)?;
+    let (mut sim, steps) = (setup.simulation, setup.steps as usize);
+    let (v0, omega) = (pb.v0, pb.e.sqrt());
     let mut e = Errors {
         v_closed: 0.0,
         x_closed: 0.0,
@@ -95,16 +92,17 @@ fn simulate(
             p.deformation_gradient(0)[(0, 0)],
         );
         let (vc, xc) = (
-            V0 * (2.0 * PI * t).cos(),
-            0.5 * ((V0 / (2.0 * PI)) * (2.0 * PI * t).sin()).exp(),
+            v0 * (omega * t).cos(),
+            0.5 * ((v0 / omega) * (omega * t).sin()).exp(),
         );
         let (_, xr, vr) = reference[k * every];
         e.v_closed = e.v_closed.max((v - vc).abs());
         e.x_closed = e.x_closed.max((x - xc).abs());
         e.v_ref = e.v_ref.max((v - vr).abs());
         e.x_ref = e.x_ref.max((x - xr).abs());
-        let energy = 0.5 * v * v + E * (f * f.ln() - f + 1.0);
-        e.energy = e.energy.max((energy - 0.005).abs() / 0.005);
+        let energy = 0.5 * v * v + pb.e * (f * f.ln() - f + 1.0);
+        let exact = 0.5 * v0 * v0;
+        e.energy = e.energy.max((energy - exact).abs() / exact);
         e.history.push((t, v, vc, energy));
     }
     Ok(e)
@@ -119,7 +117,14 @@ fn run(ctx: &mut Context) -> CaseResult {
     };
     let h = dts[dts.len() - 1] / 16.0;
     ctx.progress("single-point reference solution");
-    let reference = reference(h, 1);
+    let pb = match problem() {
+        Ok((pb, _, _)) => pb,
+        Err(e) => {
+            out.checks.push(stopped("mpm", "set-up", &e));
+            return out;
+        }
+    };
+    let reference = reference(&pb, h, 1);
     let mut errors = Vec::new();
     for &dt in dts {
         ctx.progress(&format!("single-point dt = {dt}"));
@@ -235,9 +240,10 @@ fn run(ctx: &mut Context) -> CaseResult {
         "MPM",
         main.history.iter().map(|h| (h.0, h.3)).collect(),
     ));
+    let exact = 0.5 * pb.v0 * pb.v0;
     energy.push(Series::dashed(
-        "exact 0.005",
-        vec![(0.0, 0.005), (T_END, 0.005)],
+        format!("exact {exact}"),
+        vec![(0.0, exact), (pb.t_end, exact)],
     ));
     out.plots = vec![vel, energy, conv];
     out

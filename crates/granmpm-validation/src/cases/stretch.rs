@@ -1,18 +1,17 @@
 //! Uniform stretch of a bar until it disconnects.
 
-use super::stopped;
+use super::{build, regrid, scenario, stopped};
+use crate::paper::RunError;
 use crate::{Case, CaseResult, Check, Context, Plot, Series};
-use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel, Phase};
-use granmpm_grid::{Grid, ShapeFunction};
-use granmpm_math::Vector;
-use granmpm_solver::{MaterialPoint, MaterialPoints, Simulation, SimulationConfig};
+use granmpm_constitutive::Phase;
+use granmpm_grid::ShapeFunction;
 
 /// The case.
 pub const CASE: Case = Case {
     name: "stretch",
     title: "uniform stretch: a bar disconnects at the critical density",
     about: "A bar of length 1 m centred on 0 (rho_0 = 1500, rho_c = 1400 kg/m3, E = 100 kPa, 2 points per \
-cell, dt = 2e-5 s) given v = 10 x (1/s). The unloading waves from its free ends (c = 8.2 m/s) have not \
+cell, dt = 2e-5 s) given v = 10 x (1/s): `tests/scenarios/validation/stretch.toml`. The unloading waves from its free ends (c = 8.2 m/s) have not \
 reached its middle half when it disconnects, near t = 7.1 ms.
 
 - cpGIMP keeps the stretch uniform: every point of the middle half must turn gas at the same step on the \
@@ -26,10 +25,9 @@ breaks.",
     run,
 };
 
-const STEPS: u64 = 420;
-const RATIO: f64 = 1500.0 / 1400.0;
-
 struct Outcome {
+    /// Steps run.
+    steps: u64,
     /// Per point: the step it first turned gas, and the first step its V/V_0 exceeded the ratio.
     first_gas: Vec<Option<u64>>,
     first_over: Vec<Option<u64>>,
@@ -40,31 +38,27 @@ struct Outcome {
     x0: Vec<f64>,
 }
 
-fn simulate(shape: ShapeFunction, h: f64) -> Result<Outcome, Box<dyn std::error::Error>> {
-    let material: MaterialModel = DensitySwitch::new(1400.0, LinearElastic::new(1e5, 0.0)?)?.into();
-    let mut pts = MaterialPoints::new();
-    let n = (1.0 / (h / 2.0)).round() as usize;
-    for k in 0..n {
-        let x = -0.5 + (k as f64 + 0.5) * h / 2.0;
-        pts.push(MaterialPoint::new([x], [h / 2.0], 1500.0, [10.0 * x], 0))?;
-    }
-    let cells = (1.4 / h).round() as usize;
-    let grid = Grid::new(Vector::new([-0.7]), h, [cells])?;
-    let mut sim = Simulation::new(
-        SimulationConfig::new(shape, 2e-5),
-        grid,
-        vec![material],
-        pts,
-    )?;
+fn simulate(shape: ShapeFunction, h: f64) -> Result<Outcome, RunError> {
+    let (mut scenario, path) = scenario("stretch")?;
+    scenario.variant = shape;
+    let origin = scenario.grid.origin[0];
+    regrid(&mut scenario, h, (origin, -origin), (0, 0));
+    let setup = build(&scenario, &path)?;
+    let (mut sim, steps) = (setup.simulation, setup.steps);
+    let n = sim.points().len();
+    // rho_0 / rho_c: V / V_0 beyond it means below the critical density.
+    let ratio =
+        scenario.blocks[0].density / scenario.materials[0].critical_density.unwrap_or(f64::NAN);
     let x0: Vec<f64> = (0..n).map(|p| sim.points().position(p)[0]).collect();
     let mut o = Outcome {
+        steps,
         first_gas: vec![None; n],
         first_over: vec![None; n],
         ratio_at_gas: vec![0.0; n],
         alone_next: vec![false; n],
         x0,
     };
-    for step in 0..STEPS {
+    for step in 0..steps {
         sim.step()?;
         let pts = sim.points();
         // Field sizes of this step are those assigned at its start; a point
@@ -78,7 +72,7 @@ fn simulate(shape: ShapeFunction, h: f64) -> Result<Outcome, Box<dyn std::error:
                 o.alone_next[p] = size[pts.field(p) as usize] == 1;
             }
             let r = pts.volume(p) / pts.initial_volume(p);
-            if o.first_over[p].is_none() && r > RATIO {
+            if o.first_over[p].is_none() && r > ratio {
                 o.first_over[p] = Some(step);
             }
             if o.first_gas[p].is_none() && pts.phase(p) == Phase::Gas {
@@ -179,10 +173,11 @@ fn run(ctx: &mut Context) -> CaseResult {
                     .map(|&p| format!("{:.4}", o.x0[p]))
                     .collect();
                 out.notes.push(format!(
-                    "{variant}: first break at step {first}, at X = {} m; {} of {} middle points turn gas within {STEPS} steps.",
+                    "{variant}: first break at step {first}, at X = {} m; {} of {} middle points turn gas within {} steps.",
                     at.join(", "),
                     middle.iter().filter(|&&p| o.first_gas[p].is_some()).count(),
-                    middle.len()
+                    middle.len(),
+                    o.steps
                 ));
                 out.checks.push(Check::record(
                     &variant,

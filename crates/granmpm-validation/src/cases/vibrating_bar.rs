@@ -1,19 +1,21 @@
 //! The vibrating bar in its first mode.
 
-use super::{fill, l2_error, stopped};
+use super::{build, l2_error, regrid, scenario, stopped};
+use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
-use granmpm_constitutive::{LinearElastic, MaterialModel};
-use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_grid::ShapeFunction;
+use granmpm_io::Scenario;
 use granmpm_math::Vector;
-use granmpm_solver::{MaterialPoints, Simulation, SimulationConfig, SolverError};
+use granmpm_solver::Simulation;
 use std::f64::consts::PI;
+use std::path::PathBuf;
 
 /// The case.
 pub const CASE: Case = Case {
     name: "vibrating-bar",
     title: "a bar vibrating in its first mode",
     about: "Length 25, fixed at 0, free at 25, E = 100, rho = 1 (c = 10), v(X, 0) = v_0 sin(beta X), beta = pi / 50; \
-exact u = (v_0 / omega) sin(omega t) sin(beta X), omega = beta c, period 10 s. 2 points per cell, dt = 0.1 h / c. \
+exact u = (v_0 / omega) sin(omega t) sin(beta X), omega = beta c, period 10 s (`tests/scenarios/validation/vibrating-bar.toml`). 2 points per cell, dt = 0.1 h / c. \
 Error: the largest over one period of sqrt(sum_p V_p0 (u_p - u_exact(X_p, t))^2); fitted order by least squares \
 of log error on log h.
 
@@ -28,25 +30,61 @@ grid at 64 cells. A run that breaks must stop with an error naming the point and
     run,
 };
 
-const L: f64 = 25.0;
-const E: f64 = 100.0;
-const C: f64 = 10.0;
-const BETA: f64 = PI / 50.0;
-const OMEGA: f64 = BETA * C;
-const PERIOD: f64 = 2.0 * PI / OMEGA;
+/// The bar, as `vibrating-bar.toml` sets it up: length, modulus, density,
+/// and the first mode's wave number, frequency and period.
+struct Bar {
+    scenario: Scenario,
+    path: PathBuf,
+    l: f64,
+    e: f64,
+    rho: f64,
+    c: f64,
+    beta: f64,
+    omega: f64,
+    period: f64,
+}
 
-fn build(shape: ShapeFunction, cells: usize, v0: f64) -> Result<Simulation<1>, SolverError> {
-    let h = L / cells as f64;
-    let mut pts = MaterialPoints::new();
-    fill(&mut pts, (0.0, L), h, 2, 1.0, |x| v0 * (BETA * x).sin(), 0)?;
-    let material: MaterialModel = LinearElastic::new(E, 0.0).expect("E = 100 is valid").into();
-    let config = SimulationConfig::new(shape, 0.1 * h / C).with_velocity_fields(false);
-    // One ghost cell below 0 (fixed with the node at 0) and three beyond the free end.
-    let grid = Grid::new(Vector::new([-h]), h, [cells + 4]).expect("a valid grid");
-    let mut sim = Simulation::new(config, grid, vec![material], pts)?;
-    sim.fix_node(0, [true])?;
-    sim.fix_node(1, [true])?;
-    Ok(sim)
+impl Bar {
+    fn load() -> Result<Self, RunError> {
+        let (scenario, path) = scenario("vibrating-bar")?;
+        let l = scenario.blocks[0].upper[0];
+        let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
+        let rho = scenario.blocks[0].density;
+        let c = (e / rho).sqrt();
+        let beta = PI / (2.0 * l);
+        let omega = beta * c;
+        Ok(Self {
+            scenario,
+            path,
+            l,
+            e,
+            rho,
+            c,
+            beta,
+            omega,
+            period: 2.0 * PI / omega,
+        })
+    }
+
+    /// The bar on `cells` cells (one ghost cell below 0, three beyond the
+    /// free end, dt = 0.1 h / c) in the first mode of amplitude `v0`.
+    fn simulation(
+        &self,
+        shape: ShapeFunction,
+        cells: usize,
+        v0: f64,
+    ) -> Result<Simulation<1>, RunError> {
+        let mut scenario = self.scenario.clone();
+        scenario.variant = shape;
+        let h = self.l / cells as f64;
+        regrid(&mut scenario, h, (0.0, self.l), (1, 3));
+        scenario.dt = 0.1 * h / self.c;
+        let mut sim = build(&scenario, &self.path)?.simulation;
+        let beta = self.beta;
+        sim.points_mut()
+            .set_velocities(|_, x| Vector::new([v0 * (beta * x[0]).sin()]));
+        Ok(sim)
+    }
 }
 
 /// One sample of a run: time, centre-of-mass velocity, total energy.
@@ -54,14 +92,16 @@ type Sample = (f64, f64, f64);
 
 /// The largest L2 displacement error over `periods` periods, and the history.
 fn simulate(
+    bar: &Bar,
     shape: ShapeFunction,
     cells: usize,
     v0: f64,
     periods: f64,
-) -> Result<(f64, Vec<Sample>), SolverError> {
-    let mut sim = build(shape, cells, v0)?;
+) -> Result<(f64, Vec<Sample>), RunError> {
+    let mut sim = bar.simulation(shape, cells, v0)?;
     let dt = sim.config().dt;
-    let steps = (periods * PERIOD / dt).round() as u64;
+    let steps = (periods * bar.period / dt).round() as u64;
+    let (omega, beta) = (bar.omega, bar.beta);
     let total_mass: f64 = (0..sim.points().len()).map(|p| sim.points().mass(p)).sum();
     let mut worst: f64 = 0.0;
     let mut history = Vec::with_capacity(steps as usize);
@@ -69,11 +109,11 @@ fn simulate(
         sim.step()?;
         let t = sim.time();
         worst = worst.max(l2_error(&sim, |x| {
-            v0 / OMEGA * (OMEGA * t).sin() * (BETA * x).sin()
+            v0 / omega * (omega * t).sin() * (beta * x).sin()
         }));
         let p = sim.points();
         let strain: f64 = (0..p.len())
-            .map(|k| 0.5 * p.volume(k) * p.stress(k)[(0, 0)].powi(2) / E)
+            .map(|k| 0.5 * p.volume(k) * p.stress(k)[(0, 0)].powi(2) / bar.e)
             .sum();
         history.push((
             t,
@@ -86,6 +126,13 @@ fn simulate(
 
 fn run(ctx: &mut Context) -> CaseResult {
     let mut out = CaseResult::default();
+    let bar = match Bar::load() {
+        Ok(b) => b,
+        Err(e) => {
+            out.checks.push(stopped("all", "set-up", &e));
+            return out;
+        }
+    };
     let grids: &[usize] = if ctx.quick {
         &[8, 16, 32]
     } else {
@@ -106,13 +153,13 @@ fn run(ctx: &mut Context) -> CaseResult {
             let mut errs = Vec::new();
             for &cells in grids {
                 ctx.progress(&format!("vibrating-bar {variant}, {cells} cells"));
-                match simulate(shape, cells, v0, 1.0) {
+                match simulate(&bar, shape, cells, v0, 1.0) {
                     Ok((e, _)) => {
-                        hs.push(L / cells as f64);
+                        hs.push(bar.l / cells as f64);
                         errs.push(e);
                         if v0 > 1e-3 {
                             // Relative to the exact solution's norm, (v0 / omega) sqrt(L / 2).
-                            let scale = v0 / OMEGA * (L / 2.0).sqrt();
+                            let scale = v0 / bar.omega * (bar.l / 2.0).sqrt();
                             out.checks.push(Check::record(
                                 &format!("{variant}, {cells} cells"),
                                 "relative L2 displacement error",
@@ -159,13 +206,13 @@ fn run(ctx: &mut Context) -> CaseResult {
             }
         }
     }
-    let h0 = L / grids[0] as f64;
+    let h0 = bar.l / grids[0] as f64;
     conv.push(Series::dashed(
         "slope 2",
         grids
             .iter()
             .map(|&n| {
-                let h = L / n as f64;
+                let h = bar.l / n as f64;
                 (h, 2e-5 * (h / h0).powi(2))
             })
             .collect(),
@@ -185,12 +232,12 @@ fn run(ctx: &mut Context) -> CaseResult {
     let mut exact = Vec::new();
     for shape in ShapeFunction::ALL {
         ctx.progress(&format!("vibrating-bar {} 5 periods", shape.name()));
-        match simulate(shape, 32, 0.1, 5.0) {
+        match simulate(&bar, shape, 32, 0.1, 5.0) {
             Ok((_, history)) => {
                 if exact.is_empty() {
                     exact = history
                         .iter()
-                        .map(|h| (h.0, 0.1 * 2.0 / PI * (OMEGA * h.0).cos()))
+                        .map(|h| (h.0, 0.1 * 2.0 / PI * (bar.omega * h.0).cos()))
                         .collect();
                 }
                 vcm.push(Series::line(
@@ -211,9 +258,10 @@ fn run(ctx: &mut Context) -> CaseResult {
     }
     vcm.push(Series::dashed("exact", exact));
     // Exact total energy: rho v0^2 L / 4.
+    let exact_energy = bar.rho * 0.1 * 0.1 * bar.l / 4.0;
     energy.push(Series::dashed(
         "exact",
-        vec![(0.0, 0.01 * L / 4.0), (5.0 * PERIOD, 0.01 * L / 4.0)],
+        vec![(0.0, exact_energy), (5.0 * bar.period, exact_energy)],
     ));
     out.plots = vec![conv, vcm, energy];
     out
