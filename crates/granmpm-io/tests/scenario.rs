@@ -1,0 +1,156 @@
+//! Scenario features: blocks, CSV points, linear velocity fields, fixed
+//! boxes, end times, and checkpoints written and read back.
+
+use granmpm_io::checkpoint::{self, Checkpoint};
+use granmpm_io::{OutputLengths, Scenario};
+use std::path::Path;
+
+const HEAD_2D: &str = r#"
+dimension = 2
+variant = "ugimp"
+dt = 1e-5
+steps = 10
+grid = { origin = [0.0, 0.0], spacing = 0.01, cells = [10, 10] }
+[[materials]]
+name = "sand"
+model = "density-switch"
+youngs_modulus = 1e5
+poisson_ratio = 0.3
+critical_density = 1400
+"#;
+
+fn parse(text: &str) -> Scenario {
+    Scenario::from_toml(text, Path::new("test.toml")).unwrap()
+}
+
+#[test]
+fn a_2d_block_with_a_rotation() {
+    let s = parse(&format!(
+        "{HEAD_2D}\n[[blocks]]\nmaterial = \"sand\"\nlower = [0.03, 0.04]\nupper = [0.05, 0.05]\npoints_per_cell = [2, 2]\ndensity = 1500\nvelocity = [0.1, 0.0]\nvelocity_gradient = [[0.0, -1.0], [1.0, 0.0]]\n"
+    ));
+    let setup = s.build::<2>(Path::new("test.toml")).unwrap();
+    let p = setup.simulation.points();
+    // 0.02 / 0.005 = 4 sub-cells along x, 0.01 / 0.005 = 2 along y, first axis fastest.
+    assert_eq!(p.len(), 8);
+    assert_eq!(setup.origins[5], "blocks[0] point 5");
+    let x = p.position(5);
+    // Point 5 is sub-cell (1, 1): 0.03 + 1.5 h/2 and 0.04 + 1.5 h/2.
+    assert!(
+        (x[0] - 0.0375).abs() < 1e-15 && (x[1] - 0.0475).abs() < 1e-15,
+        "{x:?}"
+    );
+    assert!((p.volume(5) - 0.005 * 0.005).abs() < 1e-18);
+    // v = (0.1, 0) + L x with L a unit rotation: (0.1 - y, x).
+    let v = p.velocity(5);
+    assert!(
+        (v[0] - (0.1 - x[1])).abs() < 1e-15 && (v[1] - x[0]).abs() < 1e-15,
+        "{v:?}"
+    );
+}
+
+#[test]
+fn points_from_csv_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("s.toml");
+    std::fs::write(dir.path().join("pts.csv"), "x,y,size_x,size_y,density,vx,vy\n0.05,0.05,0.01,0.01,1500,0.1,-0.2\n\n0.07,0.05,0.01,0.01,1300,0,0\n").unwrap();
+    let text = format!("{HEAD_2D}\n[[points_csv]]\nfile = \"pts.csv\"\nmaterial = \"sand\"\n");
+    let setup = parse(&text).build::<2>(&scenario).unwrap();
+    let p = setup.simulation.points();
+    assert_eq!(p.len(), 2);
+    assert_eq!(p.velocity(0).0, [0.1, -0.2]);
+    assert_eq!(p.density(1), 1300.0);
+    assert_eq!(setup.origins[1], "pts.csv line 4");
+    // Without velocities.
+    std::fs::write(
+        dir.path().join("pts.csv"),
+        "x,y,size_x,size_y,density\n0.05,0.05,0.01,0.01,1500\n",
+    )
+    .unwrap();
+    assert_eq!(
+        parse(&text)
+            .build::<2>(&scenario)
+            .unwrap()
+            .simulation
+            .points()
+            .velocity(0)
+            .0,
+        [0.0, 0.0]
+    );
+    // A bad header and a bad value name the file and the line.
+    std::fs::write(
+        dir.path().join("pts.csv"),
+        "x,size_x,density\n0.05,0.01,1500\n",
+    )
+    .unwrap();
+    let e = parse(&text).build::<2>(&scenario).unwrap_err().to_string();
+    assert!(
+        e.contains("the header must be `x,y,size_x,size_y,density,vx,vy`"),
+        "{e}"
+    );
+    std::fs::write(
+        dir.path().join("pts.csv"),
+        "x,y,size_x,size_y,density\n0.05,0.05,0.01,oops,1500\n",
+    )
+    .unwrap();
+    let e = parse(&text).build::<2>(&scenario).unwrap_err().to_string();
+    assert!(e.contains("pts.csv line 2"), "{e}");
+}
+
+#[test]
+fn fixed_boxes_fix_the_axes_asked_for() {
+    let text = format!(
+        "{HEAD_2D}\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\n[[fixed]]\nlower = [-1.0, 0.0]\nupper = [1.0, 0.0]\naxes = [\"y\"]\n[[fixed]]\nface = \"x+\"\n"
+    );
+    let setup = parse(&text).build::<2>(Path::new("test.toml")).unwrap();
+    let state = setup.simulation.state();
+    let grid = &state.grid;
+    for node in 0..grid.node_count() {
+        let k = grid.node_multi_index(node);
+        let expect = if k[0] == 10 {
+            0b11
+        } else if k[1] == 0 {
+            0b10
+        } else {
+            0
+        };
+        assert_eq!(state.fixed[node], expect, "node {k:?}");
+    }
+}
+
+#[test]
+fn end_time_gives_the_number_of_steps() {
+    let text = HEAD_2D.replace("steps = 10", "end_time = 0.0002")
+        + "\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\n";
+    assert_eq!(
+        parse(&text).build::<2>(Path::new("t.toml")).unwrap().steps,
+        20
+    );
+}
+
+/// A checkpoint read back holds the same state, and a simulation rebuilt
+/// from it steps on to the same bits.
+#[test]
+fn checkpoints_round_trip_bit_for_bit() {
+    let text = format!("{HEAD_2D}\n[[blocks]]\nmaterial = \"sand\"\nlower = [0.03, 0.03]\nupper = [0.07, 0.07]\npoints_per_cell = [2, 2]\ndensity = 1500\nvelocity_gradient = [[1.0, 0.0], [0.0, -1.0]]\n");
+    let scenario = parse(&text);
+    let mut setup = scenario.build::<2>(Path::new("t.toml")).unwrap();
+    setup.simulation.run(5).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("c.bin");
+    let cp = Checkpoint {
+        scenario: scenario.clone(),
+        scenario_path: "t.toml".into(),
+        total_steps: 10,
+        state: setup.simulation.state(),
+        outputs: OutputLengths::default(),
+    };
+    checkpoint::write(&path, &cp).unwrap();
+    assert_eq!(checkpoint::dimension(&path).unwrap(), 2);
+    let back = checkpoint::read::<2>(&path).unwrap();
+    assert_eq!(back, cp);
+    assert!(checkpoint::read::<1>(&path).is_err());
+    let mut resumed = granmpm_solver::Simulation::from_state(back.state).unwrap();
+    setup.simulation.run(5).unwrap();
+    resumed.run(5).unwrap();
+    assert_eq!(resumed.state(), setup.simulation.state());
+}
