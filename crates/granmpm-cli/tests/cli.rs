@@ -12,6 +12,19 @@ fn granmpm() -> Command {
     Command::cargo_bin("granmpm").expect("the binary is built")
 }
 
+/// `granmpm run SCENARIO --out OUT`, which must succeed.
+fn run_to(scenario: &Path, out: &Path) {
+    granmpm()
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .assert()
+        .success();
+}
+
 fn read(path: &Path) -> String {
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
@@ -51,15 +64,7 @@ fn run_writes_the_outputs_of_experiment_1() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("e1");
     let scenario = scenarios().join("paper/experiment-1.toml");
-    granmpm()
-        .args([
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .assert()
-        .success();
+    run_to(&scenario, &out);
     let csv = read(&out.join("points.csv"));
     let rows = rows(&csv);
     assert_eq!(
@@ -195,15 +200,7 @@ fn interruption_writes_a_checkpoint_and_resume_finishes_identically() {
     let scenario = dir.path().join("long.toml");
     std::fs::write(&scenario, text).unwrap();
     let full = dir.path().join("full");
-    granmpm()
-        .args([
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            full.to_str().unwrap(),
-        ])
-        .assert()
-        .success();
+    run_to(&scenario, &full);
     let cut = dir.path().join("cut");
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_granmpm"))
         .args([
@@ -326,15 +323,7 @@ fn bad_checkpoints_are_clear_errors() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let scenario = scenarios().join("paper/experiment-3.toml");
-    granmpm()
-        .args([
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .assert()
-        .success();
+    run_to(&scenario, &out);
     let good = std::fs::read(out.join("checkpoint_00002500.bin")).unwrap();
     let cases: [(&str, Vec<u8>, &str); 4] = [
         (

@@ -67,14 +67,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         mut points: MaterialPoints<D>,
     ) -> Result<Self, SolverError> {
         for p in 0..points.len() {
-            let material = points.material[p] as usize;
-            let model = materials
-                .get(material)
-                .ok_or(SolverError::UnknownMaterial {
-                    point: p,
-                    material,
-                    count: materials.len(),
-                })?;
+            let model = material_of(&materials, &points, p)?;
             points.state[p] = model.initial_state(points.density(p));
         }
         let fixed = vec![0; grid.node_count()];
@@ -124,13 +117,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let mut c_max: f64 = 0.0;
         for p in 0..n {
             let material = points.material[p] as usize;
-            let model = materials
-                .get(material)
-                .ok_or(SolverError::UnknownMaterial {
-                    point: p,
-                    material,
-                    count: materials.len(),
-                })?;
+            let model = material_of(&materials, &points, p)?;
             c_max = c_max.max(model.wave_speed(points.mass[p] / points.initial_volume[p]));
             if config.velocity_fields {
                 let rho_c = model
@@ -319,4 +306,18 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         Ok(())
     }
+}
+
+/// The material of point `p`, or an error naming the point.
+fn material_of<'a, const D: usize, M>(
+    materials: &'a [M],
+    points: &MaterialPoints<D>,
+    p: usize,
+) -> Result<&'a M, SolverError> {
+    let material = points.material[p] as usize;
+    materials.get(material).ok_or(SolverError::UnknownMaterial {
+        point: p,
+        material,
+        count: materials.len(),
+    })
 }
