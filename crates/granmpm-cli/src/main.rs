@@ -188,17 +188,20 @@ fn start<const D: usize>(
     out: PathBuf,
     interrupted: &AtomicBool,
 ) -> Result<Ended, Failure> {
-    let setup = scenario
+    // The points' origins only serve set-up errors: drop them before the run.
+    let granmpm_io::Setup {
+        simulation, steps, ..
+    } = scenario
         .build::<D>(path)
         .map_err(|e| Failure::Input(e.into()))?;
     let job = Job {
-        total_steps: setup.steps,
+        total_steps: steps,
         scenario,
         scenario_path: path.to_path_buf(),
         out,
         resume: None,
     };
-    execute(setup.simulation, &job, interrupted)
+    execute(simulation, &job, interrupted)
 }
 
 fn resume(path: &Path, out: Option<PathBuf>, interrupted: &AtomicBool) -> Result<Ended, Failure> {
@@ -255,12 +258,7 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
     let sim = &setup.simulation;
     let grid = sim.grid();
     let n = sim.points().len();
-    // Per point: the store (positions, velocities, tensors, scalars) and the
-    // step's scratch (support entries of (2 + 1)^D nodes, velocity gradient).
-    let per_point = std::mem::size_of::<f64>() * (4 * D + 4 * D * D + 5)
-        + (3usize.pow(D as u32)) * (16 + 8 * D + 4);
-    let per_node = 8 + 8 + 8 + 16 * D;
-    let bytes = n * per_point + grid.node_count() * per_node;
+    let bytes = sim.allocated_bytes();
     println!("{}: valid {D}D scenario", path.display());
     println!(
         "  variant {}, velocity fields {}, scheme {}",
@@ -295,6 +293,6 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
         sim.config().dt,
         setup.steps as f64 * sim.config().dt
     );
-    println!("  estimated memory: {:.1} MB", bytes as f64 / 1e6);
+    println!("  memory of the simulation: {:.1} MB (points, grid masks and the step's scratch, as built)", bytes as f64 / 1e6);
     Ok(())
 }

@@ -125,7 +125,7 @@ fn check_prints_a_summary() {
     assert!(text.contains("valid 1D scenario"), "{text}");
     assert!(text.contains("5 material points"), "{text}");
     assert!(text.contains("2000 steps"), "{text}");
-    assert!(text.contains("estimated memory"), "{text}");
+    assert!(text.contains("memory of the simulation"), "{text}");
 }
 
 /// Resuming from any checkpoint gives the uninterrupted run's files, byte for byte.

@@ -23,6 +23,15 @@ impl FieldAssigner {
         Self::default()
     }
 
+    /// Heap memory held as scratch (bytes).
+    pub fn allocated_bytes(&self) -> usize {
+        4 * (self.order.capacity()
+            + self.active.capacity()
+            + self.component.capacity()
+            + self.label.capacity())
+            + self.sets.allocated_bytes()
+    }
+
     /// Write into `fields[p]` the velocity field of material point `p` and
     /// return the number of fields. Fields are numbered in order of their
     /// first point in storage order (the paper's flood fill), so the result

@@ -16,6 +16,11 @@ impl UnionFind {
         self.size.resize(n, 1);
     }
 
+    /// Heap memory held (bytes).
+    pub(crate) fn allocated_bytes(&self) -> usize {
+        4 * (self.parent.capacity() + self.size.capacity())
+    }
+
     /// The representative of `x`'s set.
     #[inline]
     pub(crate) fn find(&mut self, mut x: u32) -> u32 {

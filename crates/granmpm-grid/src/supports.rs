@@ -40,6 +40,14 @@ impl<const D: usize> Supports<D> {
         self.entries.clear();
     }
 
+    /// Heap memory held (bytes).
+    pub fn allocated_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.offsets.capacity() * size_of::<usize>()
+            + self.entries.capacity() * size_of::<NodeWeight<D>>()
+            + self.scratch.capacity() * size_of::<(i64, f64, f64)>()
+    }
+
     /// Number of points stored.
     pub fn point_count(&self) -> usize {
         self.offsets.len() - 1

@@ -105,6 +105,14 @@ pub enum SolverError {
         /// What the connectivity crate reported.
         cause: ConnectivityError,
     },
+    /// A saved state whose fixed-node mask does not match its grid.
+    #[error("the fixed-node mask has {len} entries, the grid has {nodes} nodes")]
+    FixedMask {
+        /// Entries in the mask.
+        len: usize,
+        /// Nodes of the grid.
+        nodes: usize,
+    },
     /// A combination this version does not implement.
     #[error("not implemented: {0}")]
     Unsupported(&'static str),

@@ -158,6 +158,26 @@ impl<const D: usize> MaterialPoints<D> {
         }
     }
 
+    /// Heap memory held by the store (bytes).
+    pub fn allocated_bytes(&self) -> usize {
+        fn bytes<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        bytes(&self.position)
+            + bytes(&self.initial_position)
+            + bytes(&self.velocity)
+            + bytes(&self.body_acceleration)
+            + bytes(&self.mass)
+            + bytes(&self.initial_volume)
+            + bytes(&self.volume)
+            + bytes(&self.deformation_gradient)
+            + bytes(&self.initial_domain)
+            + bytes(&self.domain)
+            + bytes(&self.state)
+            + bytes(&self.material)
+            + bytes(&self.field)
+    }
+
     /// Number of points.
     pub fn len(&self) -> usize {
         self.position.len()

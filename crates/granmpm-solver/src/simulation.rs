@@ -108,9 +108,10 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             ));
         }
         if fixed.len() != grid.node_count() {
-            return Err(SolverError::Unsupported(
-                "a fixed-node mask whose length is not the grid's node count",
-            ));
+            return Err(SolverError::FixedMask {
+                len: fixed.len(),
+                nodes: grid.node_count(),
+            });
         }
         let n = points.len();
         let mut critical_volume = Vec::new();
@@ -257,6 +258,21 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// The nodal store of the last step.
     pub fn nodal(&self) -> &NodalFields<D> {
         &self.nodal
+    }
+
+    /// Heap memory held by the simulation: the material points, the grid's
+    /// masks and the scratch of the step (supports, nodal store, field
+    /// assignment), as allocated now (bytes).
+    pub fn allocated_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.points.allocated_bytes()
+            + self.supports.allocated_bytes()
+            + self.nodal.allocated_bytes()
+            + self.assigner.allocated_bytes()
+            + self.fixed.capacity()
+            + self.critical_volume.capacity() * size_of::<f64>()
+            + self.domains.capacity() * size_of::<DomainOfInteraction<D>>()
+            + self.velocity_gradient.capacity() * size_of::<Tensor<D>>()
     }
 
     /// Where the time of the steps went.
