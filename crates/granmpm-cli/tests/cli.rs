@@ -166,6 +166,37 @@ fn resume_is_bit_identical_from_every_checkpoint() {
             );
         }
     }
+    // Resumed into a new folder, the outputs continue there from the checkpoint on.
+    let elsewhere = dir.path().join("elsewhere");
+    let cp = full.join("checkpoint_00001500.bin");
+    granmpm()
+        .args([
+            "resume",
+            cp.to_str().unwrap(),
+            "--out",
+            elsewhere.to_str().unwrap(),
+        ])
+        .assert()
+        .success();
+    let rows = rows(&read(&elsewhere.join("points.csv")));
+    assert_eq!(
+        rows.first().map(|r| r.0),
+        Some(1550),
+        "the first rows after the checkpoint"
+    );
+    // The state at the end is the same (the checkpoints differ only in the
+    // output lengths they record).
+    let last = |path: &Path| {
+        read(path)
+            .lines()
+            .filter(|l| l.starts_with("2000,"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert_eq!(
+        last(&full.join("points.csv")),
+        last(&elsewhere.join("points.csv"))
+    );
 }
 
 /// A long run stopped by SIGINT writes a checkpoint and stops cleanly

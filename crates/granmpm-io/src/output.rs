@@ -31,23 +31,24 @@ struct CsvFile {
 }
 
 impl CsvFile {
-    /// A new file with `header`, or (resuming) the existing one cut back to `length`.
+    /// A new file with `header`; or, resuming, the existing one cut back to
+    /// `length` (a folder without the file starts it anew, from the resumed step).
     fn open(path: PathBuf, header: &str, resume: Option<u64>) -> Result<Self, OutputError> {
         let err = |source| OutputError {
             path: path.clone(),
             source,
         };
         let (file, length) = match resume {
-            None => {
-                let mut f = File::create(&path).map_err(err)?;
-                f.write_all(header.as_bytes()).map_err(err)?;
-                (f, header.len() as u64)
-            }
-            Some(length) => {
+            Some(length) if path.exists() => {
                 let mut f = OpenOptions::new().write(true).open(&path).map_err(err)?;
                 f.set_len(length).map_err(err)?;
                 std::io::Seek::seek(&mut f, std::io::SeekFrom::End(0)).map_err(err)?;
                 (f, length)
+            }
+            _ => {
+                let mut f = File::create(&path).map_err(err)?;
+                f.write_all(header.as_bytes()).map_err(err)?;
+                (f, header.len() as u64)
             }
         };
         Ok(Self {
@@ -111,7 +112,8 @@ fn stress_components(d: usize) -> &'static [(usize, usize)] {
 
 impl<const D: usize> Outputs<D> {
     /// Open the files of `files` in `dir` (made if missing). With `resume`,
-    /// the existing files are cut back to the lengths a checkpoint recorded.
+    /// the existing files are cut back to the lengths a checkpoint recorded;
+    /// in a folder without them, the outputs start anew from the resumed step.
     pub fn create(
         dir: &Path,
         files: &[OutputFile],
