@@ -4,8 +4,8 @@
 //!
 //! Commands:
 //! * `validate [--quick] [--case PATTERN] [--record]`: build in release mode,
-//!   run the validation suite and the insta snapshot tests; non-zero exit if
-//!   anything fails.
+//!   run the validation suite, then every insta snapshot test; non-zero exit
+//!   if anything fails.
 #![allow(clippy::print_stdout)]
 
 use std::process::{Command, ExitCode};
@@ -90,18 +90,21 @@ fn validate(args: &[String]) -> ExitCode {
     ];
     suite_args.extend(&pass_on);
     let suite = cargo("validation suite", &suite_args, &[]);
-    // Snapshots must match as committed: never write new ones here.
+    // Every insta snapshot, which must match as committed (never written
+    // here). The test profile is optimised (opt-level 3) and shared with
+    // `cargo test`, so this reuses its build.
     let snapshots = cargo(
         "snapshot tests",
         &[
             "test",
-            "--release",
             "-p",
             "granmpm-tests",
             "--test",
             "paper",
             "--test",
             "validation",
+            "--test",
+            "scenarios",
         ],
         &[("INSTA_UPDATE", "no"), ("INSTA_FORCE_PASS", "0")],
     );
