@@ -250,7 +250,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.step as f64 * self.config.dt
     }
 
-    /// Number of velocity fields in the last step (1 before any step, 0 without points).
+    /// Number of velocity fields in the last step (before any step: those
+    /// the first step will use; 0 without points).
     pub fn field_count(&self) -> usize {
         self.field_count
     }
