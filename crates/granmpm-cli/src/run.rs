@@ -85,13 +85,13 @@ pub fn execute<const D: usize>(
         }
         let step = sim.step_count();
         let last = step == job.total_steps;
-        if step % spec.every == 0 || last {
+        if step.is_multiple_of(spec.every) || last {
             let t = Instant::now();
             outputs.write(&sim).map_err(|e| Failure::Run(e.into()))?;
             writing += t.elapsed();
         }
         let stop = interrupted.load(Ordering::SeqCst);
-        if (spec.checkpoint_every > 0 && step % spec.checkpoint_every == 0) || last || stop {
+        if (spec.checkpoint_every > 0 && step.is_multiple_of(spec.checkpoint_every)) || last || stop {
             let t = Instant::now();
             let path = save(job, &sim, &mut outputs)?;
             writing += t.elapsed();

@@ -241,10 +241,57 @@ fn push_gimp<const D: usize>(
     half_lengths: &Vector<D>,
     out: &mut Supports<D>,
 ) -> Result<(), SupportError> {
+    if D == 1 {
+        return gimp_1d(grid, position[0], half_lengths[0], out);
+    }
     let mut scratch = std::mem::take(&mut out.scratch);
     let r = gimp_into(grid, position, half_lengths, &mut scratch, out);
     out.scratch = scratch;
     r
+}
+
+/// GIMP in 1D: the entries straight from the 1D weights, without the
+/// per-axis lists and the product over axes that `D > 1` needs.
+#[inline]
+fn gimp_1d<const D: usize>(
+    grid: &Grid<D>,
+    x: f64,
+    l: f64,
+    out: &mut Supports<D>,
+) -> Result<(), SupportError> {
+    if l <= 0.0 {
+        return Err(SupportError::DegenerateDomain(l));
+    }
+    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[0]);
+    let last_node = grid.cells()[0] as i64;
+    let xi = (x - origin) * inv_h;
+    let lh = l * inv_h;
+    let first = floor_i64(xi - lh - 1.0);
+    let last = -floor_i64(-(xi + lh + 1.0));
+    let inv_2l = 0.5 / l;
+    let scale = h * inv_2l;
+    for k in first..=last {
+        let xk = origin + h * k as f64;
+        let a = (x - l - xk) * inv_h;
+        let b = (x + l - xk) * inv_h;
+        let weight = scale * (hat_antiderivative(b) - hat_antiderivative(a));
+        let g = (hat(b) - hat(a)) * inv_2l;
+        if weight != 0.0 || g != 0.0 {
+            if k < 0 || k > last_node {
+                return Err(SupportError::OutsideGrid {
+                    axis: 0,
+                    node_index: k,
+                    last_node: last_node as usize,
+                });
+            }
+            out.push_entry(NodeWeight {
+                node: k as u32,
+                weight,
+                gradient: Vector::splat(g),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn gimp_into<const D: usize>(

@@ -27,7 +27,12 @@ fn main() {
     let m: MaterialModel = DensitySwitch::new(0.9, LinearElastic::new(100.0, 0.0).unwrap())
         .unwrap()
         .into();
-    let cfg = SimulationConfig::new(ShapeFunction::Mpm, 0.02 * h).with_velocity_fields(fields);
+    let shape = if std::env::args().nth(4).is_some_and(|a| a == "cpgimp") {
+        ShapeFunction::Cpgimp
+    } else {
+        ShapeFunction::Mpm
+    };
+    let cfg = SimulationConfig::new(shape, 0.02 * h).with_velocity_fields(fields);
     let mut sim = Simulation::new(
         cfg,
         Grid::new(Vector::new([-h]), h, [cells + 2]).unwrap(),
