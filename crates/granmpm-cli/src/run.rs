@@ -61,6 +61,8 @@ pub fn execute<const D: usize>(
         .map_err(|e| Failure::Run(e.into()))?;
     let first = sim.step_count();
     let mut writing = Duration::ZERO;
+    // The run's wall time includes every output it writes, the first too.
+    let start = Instant::now();
     if job.resume.is_none() {
         let t = Instant::now();
         outputs.write(&sim).map_err(|e| Failure::Run(e.into()))?;
@@ -71,7 +73,6 @@ pub fn execute<const D: usize>(
         .map(|p| sim.points().mass(p) * sim.points().velocity(p).norm())
         .sum();
     let mut progress = Progress::new(first, job.total_steps);
-    let start = Instant::now();
     while sim.step_count() < job.total_steps {
         if let Err(e) = sim.step() {
             progress.finish();
@@ -91,7 +92,8 @@ pub fn execute<const D: usize>(
             writing += t.elapsed();
         }
         let stop = interrupted.load(Ordering::SeqCst);
-        if (spec.checkpoint_every > 0 && step.is_multiple_of(spec.checkpoint_every)) || last || stop {
+        if (spec.checkpoint_every > 0 && step.is_multiple_of(spec.checkpoint_every)) || last || stop
+        {
             let t = Instant::now();
             let path = save(job, &sim, &mut outputs)?;
             writing += t.elapsed();
