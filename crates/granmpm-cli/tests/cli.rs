@@ -12,17 +12,19 @@ fn granmpm() -> Command {
     Command::cargo_bin("granmpm").expect("the binary is built")
 }
 
+/// `granmpm ARGS`, which must succeed.
+fn ok(args: &[&str]) {
+    granmpm().args(args).assert().success();
+}
+
 /// `granmpm run SCENARIO --out OUT`, which must succeed.
 fn run_to(scenario: &Path, out: &Path) {
-    granmpm()
-        .args([
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .assert()
-        .success();
+    ok(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
 }
 
 fn read(path: &Path) -> String {
@@ -134,17 +136,14 @@ fn resume_is_bit_identical_from_every_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
     let full = dir.path().join("full");
     let scenario = scenarios().join("paper/experiment-1.toml");
-    granmpm()
-        .args([
-            "run",
-            scenario.to_str().unwrap(),
-            "--out",
-            full.to_str().unwrap(),
-            "--variant",
-            "cpdi",
-        ])
-        .assert()
-        .success();
+    ok(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        full.to_str().unwrap(),
+        "--variant",
+        "cpdi",
+    ]);
     for step in [500, 1000, 1500] {
         let again = dir.path().join(format!("from-{step}"));
         copy_dir(&full, &again);
@@ -169,15 +168,12 @@ fn resume_is_bit_identical_from_every_checkpoint() {
     // Resumed into a new folder, the outputs continue there from the checkpoint on.
     let elsewhere = dir.path().join("elsewhere");
     let cp = full.join("checkpoint_00001500.bin");
-    granmpm()
-        .args([
-            "resume",
-            cp.to_str().unwrap(),
-            "--out",
-            elsewhere.to_str().unwrap(),
-        ])
-        .assert()
-        .success();
+    ok(&[
+        "resume",
+        cp.to_str().unwrap(),
+        "--out",
+        elsewhere.to_str().unwrap(),
+    ]);
     let rows = rows(&read(&elsewhere.join("points.csv")));
     assert_eq!(
         rows.first().map(|r| r.0),
