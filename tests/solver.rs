@@ -107,7 +107,7 @@ fn fixed_nodes_hold_in_every_field() {
     ]);
     let config = SimulationConfig::new(ShapeFunction::Mpm, DT);
     let mut sim = Simulation::new(config, grid, vec![table_1_material()], pts).unwrap();
-    sim.fix_face(0, false).unwrap();
+    assert_eq!(sim.fix_face(0, false, [true]).unwrap(), 1);
     assert_eq!(
         sim.fix_node(11, [true]),
         Err(SolverError::NoSuchNode {

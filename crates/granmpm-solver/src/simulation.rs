@@ -190,14 +190,20 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 *mask |= 1 << k;
             }
         }
-        self.has_fixed = self.fixed.iter().any(|&m| m != 0);
+        // Bits are only ever added, so this is the same as scanning every node.
+        self.has_fixed |= *mask != 0;
         Ok(())
     }
 
-    /// Fix every axis of every grid node on a face of the grid: the lower
-    /// (`upper = false`) or upper face normal to `axis`. Returns how many
-    /// nodes were fixed.
-    pub fn fix_face(&mut self, axis: usize, upper: bool) -> Result<usize, SolverError> {
+    /// Fix the given axes of every grid node on a face of the grid: the
+    /// lower (`upper = false`) or upper face normal to `axis`. Returns how
+    /// many nodes were fixed.
+    pub fn fix_face(
+        &mut self,
+        axis: usize,
+        upper: bool,
+        axes: [bool; D],
+    ) -> Result<usize, SolverError> {
         if axis >= D {
             return Err(SolverError::Unsupported(
                 "a face normal to an axis beyond the dimension",
@@ -207,7 +213,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let mut count = 0;
         for node in 0..self.grid.node_count() {
             if self.grid.node_multi_index(node)[axis] == k_face {
-                self.fix_node(node, [true; D])?;
+                self.fix_node(node, axes)?;
                 count += 1;
             }
         }

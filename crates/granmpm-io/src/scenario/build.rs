@@ -421,7 +421,8 @@ impl Scenario {
                     axes[a] = true;
                 }
             }
-            let nodes: Vec<usize> = match (&f.face, &f.lower, &f.upper) {
+            let at_fault = |e: SolverError| ctx.key(format!("fixed[{i}]"), e.to_string());
+            match (&f.face, &f.lower, &f.upper) {
                 (Some(face), None, None) => {
                     let (a, upper) = parse_face(face, D).ok_or_else(|| {
                         ctx.key(
@@ -432,10 +433,7 @@ impl Scenario {
                             ),
                         )
                     })?;
-                    let k = if upper { grid.cells()[a] } else { 0 };
-                    (0..grid.node_count())
-                        .filter(|&n| grid.node_multi_index(n)[a] == k)
-                        .collect()
+                    sim.fix_face(a, upper, axes).map_err(at_fault)?;
                 }
                 (None, Some(lo), Some(hi)) => {
                     let (lo, hi) = (
@@ -443,12 +441,18 @@ impl Scenario {
                         ctx.vector::<D>(&key("upper"), hi)?,
                     );
                     let tol = 1e-9 * grid.spacing();
-                    (0..grid.node_count())
+                    let nodes: Vec<usize> = (0..grid.node_count())
                         .filter(|&n| {
                             let x = grid.node_position(n);
                             (0..D).all(|a| x[a] >= lo[a] - tol && x[a] <= hi[a] + tol)
                         })
-                        .collect()
+                        .collect();
+                    if nodes.is_empty() {
+                        return Err(ctx.key(format!("fixed[{i}]"), "selects no grid node"));
+                    }
+                    for n in nodes {
+                        sim.fix_node(n, axes).map_err(at_fault)?;
+                    }
                 }
                 _ => {
                     return Err(ctx.key(
@@ -456,13 +460,6 @@ impl Scenario {
                         "give either face, or lower and upper",
                     ))
                 }
-            };
-            if nodes.is_empty() {
-                return Err(ctx.key(format!("fixed[{i}]"), "selects no grid node"));
-            }
-            for n in nodes {
-                sim.fix_node(n, axes)
-                    .map_err(|e| ctx.key(format!("fixed[{i}]"), e.to_string()))?;
             }
         }
         Ok(())
