@@ -79,16 +79,21 @@ pub fn run_cases(pattern: &str, quick: bool) -> Vec<CaseRun> {
     cases()
         .into_iter()
         .filter(|c| c.name.contains(pattern))
-        .map(|case| {
-            let start = std::time::Instant::now();
-            let result = (case.run)(&mut Context::new(quick));
-            CaseRun {
-                name: case.name,
-                title: case.title,
-                about: case.about,
-                result,
-                seconds: start.elapsed().as_secs_f64(),
-            }
-        })
+        .map(|case| case.execute(&mut Context::new(quick)))
         .collect()
+}
+
+impl Case {
+    /// Run the case in `ctx` and time it.
+    pub fn execute(&self, ctx: &mut Context) -> CaseRun {
+        let start = std::time::Instant::now();
+        let result = (self.run)(ctx);
+        CaseRun {
+            name: self.name,
+            title: self.title,
+            about: self.about,
+            result,
+            seconds: start.elapsed().as_secs_f64(),
+        }
+    }
 }

@@ -138,27 +138,20 @@ fn main() -> ExitCode {
             case.name,
             case.title
         );
-        let t = Instant::now();
         let mut ctx = Context::with_progress(options.quick, |m| tracing::info!("{m}"));
-        let result = (case.run)(&mut ctx);
-        let seconds = t.elapsed().as_secs_f64();
-        let failed = result.checks.iter().filter(|c| !c.pass).count();
+        let run = case.execute(&mut ctx);
+        let failed = run.result.checks.iter().filter(|c| !c.pass).count();
         eprintln!(
-            "      {} checks, {} in {seconds:.1} s",
-            result.checks.len(),
+            "      {} checks, {} in {:.1} s",
+            run.result.checks.len(),
             if failed == 0 {
                 "all pass".to_string()
             } else {
                 format!("{failed} FAILED")
-            }
+            },
+            run.seconds
         );
-        runs.push(CaseRun {
-            name: case.name,
-            title: case.title,
-            about: case.about,
-            result,
-            seconds,
-        });
+        runs.push(run);
     }
     println!("\n{}", table(&runs));
     let failed: usize = runs
