@@ -1,14 +1,29 @@
 //! Velocity fields as connected components of overlapping domains of interaction.
 
 use crate::union_find::UnionFind;
-use crate::{ConnectivityError, DomainOfInteraction};
+use crate::{Bounds, BroadPhase, ConnectivityError, DomainOfInteraction};
+
+/// How [`FieldAssigner`] finds the pairs of overlapping domains.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum PairSearch {
+    /// The fastest method for the dimension: in 1D a sort and sweep, whose
+    /// components are the runs of the sorted segments; otherwise binning.
+    #[default]
+    Fastest,
+    /// Uniform binning ([`BroadPhase`]) and a union-find, in every dimension:
+    /// the generic path that 2D and 3D always take. The 1D sweep is tested
+    /// to give the same fields.
+    Binning,
+}
 
 /// Assigns velocity fields; keeps its scratch memory between calls, so that
 /// assigning every time step allocates nothing once the sizes have settled.
 #[derive(Clone, Debug, Default)]
-pub struct FieldAssigner {
+pub struct FieldAssigner<const D: usize> {
+    search: PairSearch,
     order: Vec<u32>,
-    active: Vec<u32>,
+    bounds: Vec<Bounds<D>>,
+    broad: BroadPhase<D>,
     sets: UnionFind,
     /// A component id (< n) per point, before labelling.
     component: Vec<u32>,
@@ -17,18 +32,30 @@ pub struct FieldAssigner {
 
 const UNLABELLED: u32 = u32::MAX;
 
-impl FieldAssigner {
-    /// A fresh assigner.
+impl<const D: usize> FieldAssigner<D> {
+    /// A fresh assigner, with [`PairSearch::Fastest`].
     pub fn new() -> Self {
         Self::default()
     }
 
+    /// A fresh assigner that finds pairs with `search`.
+    pub fn with_search(search: PairSearch) -> Self {
+        Self {
+            search,
+            ..Self::default()
+        }
+    }
+
+    /// How pairs are found.
+    pub fn search(&self) -> PairSearch {
+        self.search
+    }
+
     /// Heap memory held as scratch (bytes).
     pub fn allocated_bytes(&self) -> usize {
-        4 * (self.order.capacity()
-            + self.active.capacity()
-            + self.component.capacity()
-            + self.label.capacity())
+        4 * (self.order.capacity() + self.component.capacity() + self.label.capacity())
+            + self.bounds.capacity() * std::mem::size_of::<Bounds<D>>()
+            + self.broad.allocated_bytes()
             + self.sets.allocated_bytes()
     }
 
@@ -36,7 +63,7 @@ impl FieldAssigner {
     /// return the number of fields. Fields are numbered in order of their
     /// first point in storage order (the paper's flood fill), so the result
     /// depends only on the domains, never on the order of previous calls.
-    pub fn assign<const D: usize>(
+    pub fn assign(
         &mut self,
         domains: &[DomainOfInteraction<D>],
         fields: &mut Vec<u32>,
@@ -48,22 +75,14 @@ impl FieldAssigner {
         if let Some(point) = domains.iter().position(|d| !d.is_finite()) {
             return Err(ConnectivityError::NotFinite { point });
         }
-        // Sort by lower bound along axis 0. The previous order is kept as the
-        // starting permutation: between steps points barely move, and the
-        // sort is then close to linear.
-        if self.order.len() != n {
-            self.order.clear();
-            self.order.extend(0..n as u32);
-        }
-        self.order.sort_unstable_by(|&a, &b| {
-            domains[a as usize].lower[0].total_cmp(&domains[b as usize].lower[0])
-        });
+        self.bounds.clear();
+        self.bounds.extend(domains.iter().map(|d| d.bounds()));
         self.component.clear();
         self.component.resize(n, 0);
-        if D == 1 {
-            self.sweep_1d(domains);
+        if D == 1 && self.search == PairSearch::Fastest {
+            self.sweep_1d();
         } else {
-            self.sweep(domains);
+            self.binning(domains);
         }
         // Label the components in storage order.
         self.label.clear();
@@ -82,41 +101,61 @@ impl FieldAssigner {
         Ok(count as usize)
     }
 
-    /// 1D: in the order of lower bounds, the components are contiguous runs.
-    /// A segment whose lower bound lies strictly below the furthest upper
+    /// 1D: sorted by lower bound, the components are contiguous runs. A
+    /// segment whose lower bound lies strictly below the furthest upper
     /// bound so far overlaps (with positive length) the segment holding that
     /// bound; one that does not overlaps no segment before it, and no later
-    /// segment (their lower bounds are no smaller) reaches back past it.
-    fn sweep_1d<const D: usize>(&mut self, domains: &[DomainOfInteraction<D>]) {
+    /// segment (their lower bounds are no smaller) reaches back past it. The
+    /// previous order seeds the sort: between steps points barely move.
+    fn sweep_1d(&mut self) {
+        let n = self.bounds.len();
+        if self.order.len() != n {
+            self.order.clear();
+            self.order.extend(0..n as u32);
+        }
+        let bounds = &self.bounds;
+        self.order.sort_unstable_by(|&a, &b| {
+            bounds[a as usize].lower[0].total_cmp(&bounds[b as usize].lower[0])
+        });
         let mut reach = f64::NEG_INFINITY;
         let mut run = 0u32;
         for (k, &j) in self.order.iter().enumerate() {
-            let d = &domains[j as usize];
-            if k > 0 && d.lower[0] >= reach {
+            let b = &bounds[j as usize];
+            if k > 0 && b.lower[0] >= reach {
                 run += 1;
             }
-            reach = reach.max(d.upper[0]);
+            reach = reach.max(b.upper[0]);
             self.component[j as usize] = run;
         }
     }
 
-    /// Any dimension: sweep along axis 0 with the list of boxes still open
-    /// there; test the other axes for each candidate pair; union-find.
-    fn sweep<const D: usize>(&mut self, domains: &[DomainOfInteraction<D>]) {
-        self.sets.reset(domains.len());
-        self.active.clear();
-        for &j in &self.order {
-            let d = &domains[j as usize];
-            self.active
-                .retain(|&a| domains[a as usize].upper[0] > d.lower[0]);
-            for &a in &self.active {
-                if domains[a as usize].overlaps(d) {
-                    self.sets.union(a, j);
-                }
+    /// Any dimension: the pairs whose bounds overlap from the broad phase,
+    /// the exact test for each ([`DomainOfInteraction::overlaps`]; for two
+    /// boxes the bounds are the boxes), and a union-find.
+    fn binning(&mut self, domains: &[DomainOfInteraction<D>]) {
+        let n = domains.len();
+        self.sets.reset(n);
+        let sets = &mut self.sets;
+        self.broad.for_each_pair(&self.bounds, |a, b| {
+            let boxes = matches!(
+                (&domains[a], &domains[b]),
+                (
+                    DomainOfInteraction::AlignedBox { .. },
+                    DomainOfInteraction::AlignedBox { .. }
+                )
+            );
+            // For two boxes the bounds are the boxes: the broad phase has
+            // tested them. A parallelepiped needs the exact test, skipped
+            // when the pair is already connected.
+            let (a, b) = (a as u32, b as u32);
+            if boxes
+                || (sets.find(a) != sets.find(b)
+                    && domains[a as usize].overlaps(&domains[b as usize]))
+            {
+                sets.union(a, b);
             }
-            self.active.push(j);
-        }
-        for p in 0..domains.len() as u32 {
+        });
+        for p in 0..n as u32 {
             self.component[p as usize] = self.sets.find(p);
         }
     }

@@ -2,26 +2,30 @@
 //!
 //! Each material point `p` of mass `m_p` has a critical volume
 //! `V_c = m_p / rho_c` (the largest volume at which it is still solid) and a
-//! [`DomainOfInteraction`]: its particle domain scaled to `V_c` about the same
-//! centre (in 1D, a segment of length `V_c` centred on `x_p`). Two points
-//! *interact* when their domains of interaction overlap with positive measure
-//! (touching is not overlapping).
+//! [`DomainOfInteraction`]: its particle domain scaled uniformly about its
+//! centre to `V_c`. In 1D it is the segment of length `V_c` centred on `x_p`;
+//! in 2D and 3D an axis-aligned box (original MPM, uGIMP, cpGIMP) or a
+//! parallelogram / parallelepiped (CPDI). Two points *interact* when their
+//! domains of interaction overlap with positive measure (touching is not
+//! overlapping); for parallelepipeds this is decided by the separating-axis
+//! test (4 candidate axes in 2D, 15 in 3D).
 //!
 //! Velocity fields are the connected components of "interacts", labelled as
 //! the paper's flood fill labels them: the component of the first point is
 //! field 0, the component of the first point not yet labelled is field 1, and
-//! so on, in storage order. [`FieldAssigner`] finds them with a sort-and-sweep
-//! along the first axis, never by testing all pairs: in 1D the components are
-//! the runs of the sorted segments, `O(N log N)`; in 2D and 3D a union-find
-//! over the candidate pairs, `O(N log N + K)` with `K` the pairs whose extents
-//! overlap along the first axis.
+//! so on, in storage order. [`FieldAssigner`] finds them without testing all
+//! pairs: a [`BroadPhase`] bins the domains' bounds on a uniform lattice
+//! (cost `O(N + K)` for `K` candidate pairs, linear for domain sizes within a
+//! bounded spread), and a union-find joins the pairs that overlap. In 1D a
+//! sort and sweep is faster still: its components are the runs of the sorted
+//! segments ([`PairSearch`] picks the method).
 //!
 //! **Depends on:** `granmpm-math`, `serde`, `thiserror`; no other granmpm crate
 //! (a downstream crate may use this one alone).
 //!
 //! ```
 //! use granmpm_connectivity::{critical_volume, DomainOfInteraction, FieldAssigner};
-//! use granmpm_math::Vector;
+//! use granmpm_math::{Tensor, Vector};
 //! // Two solid points 1 cm apart (mass 15, rho_c 1400: V_c = 1.07 cm) and a
 //! // disconnected one further on.
 //! let vc = critical_volume(15.0, 1400.0).unwrap();
@@ -32,13 +36,26 @@
 //! let mut fields = Vec::new();
 //! let count = FieldAssigner::new().assign(&domains, &mut fields).unwrap();
 //! assert_eq!((count, fields), (2, vec![0, 0, 1]));
+//!
+//! // In 2D, a sheared CPDI domain (a parallelogram) and a square: their
+//! // bounding boxes overlap, the domains do not.
+//! let sheared = DomainOfInteraction::parallelepiped(
+//!     Vector::new([0.0, 0.0]),
+//!     Tensor::new([[1.0, 1.0], [0.0, 0.2]]), // half-axes (1, 0) and (1, 0.2)
+//! );
+//! let square = DomainOfInteraction::aligned_box(Vector::new([-1.4, 0.6]), Vector::splat(0.5));
+//! assert!(sheared.bounds().overlaps(&square.bounds()));
+//! assert!(!sheared.overlaps(&square));
 //! ```
 
 mod assign;
+mod broad_phase;
 mod domain;
 mod error;
+mod separating_axes;
 mod union_find;
 
-pub use assign::FieldAssigner;
+pub use assign::{FieldAssigner, PairSearch};
+pub use broad_phase::{Bounds, BroadPhase};
 pub use domain::{critical_volume, DomainOfInteraction};
 pub use error::ConnectivityError;

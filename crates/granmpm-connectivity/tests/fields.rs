@@ -1,44 +1,122 @@
 //! Velocity-field assignment against a brute-force flood fill (the paper's
-//! algorithm, all pairs), on thousands of random configurations.
+//! algorithm, all pairs), on thousands of random configurations of boxes and
+//! parallelepipeds in 1D, 2D and 3D, with both pair searches.
+
+mod oracle;
 
 use granmpm_connectivity::{
-    critical_volume, ConnectivityError, DomainOfInteraction, FieldAssigner,
+    critical_volume, ConnectivityError, DomainOfInteraction, FieldAssigner, PairSearch,
 };
-use granmpm_math::Vector;
+use granmpm_math::{Tensor, Vector};
+use oracle::flood_fill;
 use proptest::prelude::*;
 
-/// The paper's flood fill: point 0 starts field 0, every point reached
-/// through overlaps joins it; the first point left starts the next field.
-fn flood_fill<const D: usize>(domains: &[DomainOfInteraction<D>]) -> (usize, Vec<u32>) {
-    let n = domains.len();
-    let mut field = vec![u32::MAX; n];
-    let mut count = 0;
-    for start in 0..n {
-        if field[start] != u32::MAX {
-            continue;
-        }
-        field[start] = count;
-        let mut stack = vec![start];
-        while let Some(p) = stack.pop() {
-            for q in 0..n {
-                if field[q] == u32::MAX && domains[p].overlaps(&domains[q]) {
-                    field[q] = count;
-                    stack.push(q);
-                }
-            }
-        }
-        count += 1;
+fn check<const D: usize>(domains: &[DomainOfInteraction<D>]) -> Result<(), TestCaseError> {
+    let (bcount, bfields) = flood_fill(domains);
+    for search in [PairSearch::Fastest, PairSearch::Binning] {
+        let mut fields = Vec::new();
+        let count = FieldAssigner::with_search(search)
+            .assign(domains, &mut fields)
+            .unwrap();
+        prop_assert_eq!(count, bcount, "{:?}", search);
+        prop_assert_eq!(&fields, &bfields, "{:?}", search);
     }
-    (count as usize, field)
+    Ok(())
 }
 
-fn check<const D: usize>(domains: &[DomainOfInteraction<D>]) -> Result<(), TestCaseError> {
-    let mut fields = Vec::new();
-    let count = FieldAssigner::new().assign(domains, &mut fields).unwrap();
-    let (bcount, bfields) = flood_fill(domains);
-    prop_assert_eq!(count, bcount);
-    prop_assert_eq!(fields, bfields);
-    Ok(())
+/// An axis-aligned box on a lattice of 1/8 (exact in binary), offset by
+/// `far` so that coordinates far from the origin are tried too.
+fn lattice_box<const D: usize>(far: f64) -> impl Strategy<Value = DomainOfInteraction<D>> {
+    (
+        prop::array::uniform::<_, D>(0i32..48),
+        prop::array::uniform::<_, D>(1i32..8),
+    )
+        .prop_map(move |(c, w)| {
+            DomainOfInteraction::aligned_box(
+                Vector::new(std::array::from_fn(|k| far + c[k] as f64 / 8.0)),
+                Vector::new(std::array::from_fn(|k| w[k] as f64 / 16.0)),
+            )
+        })
+}
+
+/// Lattice boxes, with a few repeated (identical domains) and a few much
+/// larger or much longer than the rest (nested, elongated).
+fn boxes<const D: usize>(far: f64) -> impl Strategy<Value = Vec<DomainOfInteraction<D>>> {
+    (
+        prop::collection::vec(lattice_box::<D>(far), 0..150),
+        prop::collection::vec((0usize..150, 0usize..3, 1i32..40), 0..6),
+    )
+        .prop_map(|(mut v, edits)| {
+            for (i, kind, size) in edits {
+                if v.is_empty() {
+                    break;
+                }
+                let i = i % v.len();
+                let d = v[i];
+                match kind {
+                    0 => v.push(d), // identical domain
+                    1 => {
+                        // much larger: others nested inside it
+                        v.push(DomainOfInteraction::aligned_box(
+                            d.centre(),
+                            Vector::splat(size as f64 / 4.0),
+                        ))
+                    }
+                    _ => {
+                        // elongated along axis 0
+                        let mut l = d.half_axes().diagonal();
+                        l[0] *= size as f64;
+                        v.push(DomainOfInteraction::aligned_box(d.centre(), l));
+                    }
+                }
+            }
+            v
+        })
+}
+
+/// A CPDI-like parallelepiped: `R = Q S`, a rotation (2D) or a shear of
+/// every pair of axes (3D) of a stretched box, aspect ratios up to 50.
+fn parallelepiped<const D: usize>() -> impl Strategy<Value = DomainOfInteraction<D>> {
+    (
+        prop::array::uniform::<_, D>(0.0..6.0f64),
+        prop::array::uniform::<_, D>(0.02..1.0f64),
+        prop::array::uniform::<_, 3>(-3.0..3.0f64),
+        0.0..std::f64::consts::PI,
+    )
+        .prop_map(|(c, l, shear, angle)| {
+            let mut r = Tensor::<D>::from_diagonal(&Vector::new(l));
+            // Shear: add multiples of earlier columns to later ones.
+            let mut s = 0;
+            for j in 1..D {
+                for i in 0..j {
+                    for row in 0..D {
+                        r[(row, j)] += shear[s % 3] * r[(row, i)];
+                    }
+                    s += 1;
+                }
+            }
+            if D >= 2 {
+                let (sin, cos) = angle.sin_cos();
+                let mut q = Tensor::<D>::identity();
+                q[(0, 0)] = cos;
+                q[(0, 1)] = -sin;
+                q[(1, 0)] = sin;
+                q[(1, 1)] = cos;
+                r = q * r;
+            }
+            DomainOfInteraction::parallelepiped(Vector::new(c), r)
+        })
+}
+
+fn mixed<const D: usize>() -> impl Strategy<Value = Vec<DomainOfInteraction<D>>> {
+    prop::collection::vec(
+        prop_oneof![
+            3 => parallelepiped::<D>(),
+            1 => (prop::array::uniform::<_, D>(0.0..6.0f64), prop::array::uniform::<_, D>(0.05..0.8f64))
+                .prop_map(|(c, l)| DomainOfInteraction::aligned_box(Vector::new(c), Vector::new(l))),
+        ],
+        0..80,
+    )
 }
 
 /// 1D segments on a lattice of 1/64 (exact in binary), so that touching
@@ -46,7 +124,7 @@ fn check<const D: usize>(domains: &[DomainOfInteraction<D>]) -> Result<(), TestC
 fn segments() -> impl Strategy<Value = Vec<DomainOfInteraction<1>>> {
     let seg = (0i32..400, 1i32..24).prop_map(|(c, w)| {
         let (c, w) = (c as f64 / 64.0, w as f64 / 64.0);
-        DomainOfInteraction::new(Vector::new([c]), Vector::new([w]))
+        DomainOfInteraction::aligned_box(Vector::new([c]), Vector::new([w]))
     });
     prop::collection::vec(seg, 0..120)
 }
@@ -61,7 +139,7 @@ fn clustered() -> impl Strategy<Value = Vec<DomainOfInteraction<1>>> {
             members
                 .into_iter()
                 .map(|(k, dx, w)| {
-                    DomainOfInteraction::new(
+                    DomainOfInteraction::aligned_box(
                         Vector::new([centres[k % centres.len()] + dx]),
                         Vector::new([w]),
                     )
@@ -70,18 +148,41 @@ fn clustered() -> impl Strategy<Value = Vec<DomainOfInteraction<1>>> {
         })
 }
 
-fn boxes2() -> impl Strategy<Value = Vec<DomainOfInteraction<2>>> {
-    let b = ((0i32..64, 0i32..64), (1i32..8, 1i32..8)).prop_map(|((x, y), (w, h))| {
-        DomainOfInteraction::new(
-            Vector::new([x as f64 / 8.0, y as f64 / 8.0]),
-            Vector::new([w as f64 / 16.0, h as f64 / 16.0]),
-        )
-    });
-    prop::collection::vec(b, 0..150)
+/// Boxes of two sizes 100 apart, a fifth of them large: too many large
+/// boxes to test one by one, so the cells are sized for the largest.
+fn bimodal<const D: usize>() -> impl Strategy<Value = Vec<DomainOfInteraction<D>>> {
+    prop::collection::vec(
+        (prop::array::uniform::<_, D>(0i32..400), 0u8..5).prop_map(|(c, kind)| {
+            let half = if kind == 0 { 0.5 } else { 0.005 };
+            DomainOfInteraction::aligned_box(
+                Vector::new(std::array::from_fn(|k| c[k] as f64 / 64.0)),
+                Vector::splat(half),
+            )
+        }),
+        0..200,
+    )
+}
+
+/// Lattice boxes and one box 1e18 away: more cells than the lattice can
+/// count exactly, so the search falls back to a sweep.
+fn spread<const D: usize>() -> impl Strategy<Value = Vec<DomainOfInteraction<D>>> {
+    boxes::<D>(0.0).prop_map(|mut v| {
+        v.push(DomainOfInteraction::aligned_box(
+            Vector::splat(1e18),
+            Vector::splat(0.25),
+        ));
+        v
+    })
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(3000))]
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    #[test]
+    fn matches_flood_fill_on_two_sizes(d in bimodal::<2>()) { check(&d)?; }
+
+    #[test]
+    fn matches_flood_fill_when_spread_beyond_the_cells(d in spread::<2>()) { check(&d)?; }
 
     #[test]
     fn matches_flood_fill_on_lattice_segments(d in segments()) { check(&d)?; }
@@ -90,24 +191,113 @@ proptest! {
     fn matches_flood_fill_on_clusters(d in clustered()) { check(&d)?; }
 
     #[test]
-    fn matches_flood_fill_on_2d_boxes(d in boxes2()) { check(&d)?; }
+    fn matches_flood_fill_on_2d_boxes(d in boxes::<2>(0.0)) { check(&d)?; }
+
+    #[test]
+    fn matches_flood_fill_on_3d_boxes(d in boxes::<3>(0.0)) { check(&d)?; }
+
+    /// 100 km from the origin on a 1/8 lattice (still exact in binary).
+    #[test]
+    fn matches_flood_fill_far_from_the_origin(d in boxes::<2>(1.0e5)) { check(&d)?; }
+
+    #[test]
+    fn matches_flood_fill_on_2d_parallelograms(d in mixed::<2>()) { check(&d)?; }
+
+    #[test]
+    fn matches_flood_fill_on_3d_parallelepipeds(d in mixed::<3>()) { check(&d)?; }
 }
 
+/// Touching faces, edges and corners are not overlaps, in every shape; the
+/// smallest real overlap is.
 #[test]
 fn touching_is_not_overlapping() {
-    let a = DomainOfInteraction::new(Vector::new([0.0]), Vector::new([0.5]));
-    let b = DomainOfInteraction::new(Vector::new([1.0]), Vector::new([0.5]));
+    let a = DomainOfInteraction::aligned_box(Vector::new([0.0]), Vector::new([0.5]));
+    let b = DomainOfInteraction::aligned_box(Vector::new([1.0]), Vector::new([0.5]));
     assert!(!a.overlaps(&b));
     let mut f = Vec::new();
     assert_eq!(FieldAssigner::new().assign(&[a, b], &mut f), Ok(2));
     // Nested: one inside another overlaps.
-    let c = DomainOfInteraction::new(Vector::new([0.1]), Vector::new([0.1]));
+    let c = DomainOfInteraction::aligned_box(Vector::new([0.1]), Vector::new([0.1]));
     assert_eq!(FieldAssigner::new().assign(&[a, b, c], &mut f), Ok(2));
     assert_eq!(f, vec![0, 1, 0]);
     // Corner contact in 2D is not an overlap either.
-    let p = DomainOfInteraction::new(Vector::new([0.0, 0.0]), Vector::new([0.5, 0.5]));
-    let q = DomainOfInteraction::new(Vector::new([1.0, 1.0]), Vector::new([0.5, 0.5]));
+    let p = DomainOfInteraction::aligned_box(Vector::new([0.0, 0.0]), Vector::new([0.5, 0.5]));
+    let q = DomainOfInteraction::aligned_box(Vector::new([1.0, 1.0]), Vector::new([0.5, 0.5]));
     assert!(!p.overlaps(&q));
+    // Parallelograms with half-axes a1 = (1, 0) and a2 = (0.5, 0.5), shifted
+    // by 2 a1, 2 a2, -2 a2 (sharing an edge) and 2 (a1 + a2) (a vertex).
+    let r = Tensor::new([[1.0, 0.5], [0.0, 0.5]]);
+    let s = DomainOfInteraction::parallelepiped(Vector::new([0.0, 0.0]), r);
+    for shift in [[2.0, 0.0], [1.0, 1.0], [-1.0, -1.0], [3.0, 1.0]] {
+        let t = DomainOfInteraction::parallelepiped(Vector::new(shift), r);
+        assert!(!s.overlaps(&t), "{shift:?}");
+        assert!(!t.overlaps(&s), "{shift:?}");
+    }
+    // Overlapping by 1/1024 of a side along the shared edge.
+    let t = DomainOfInteraction::parallelepiped(Vector::new([2.0 - 1.0 / 512.0, 0.0]), r);
+    assert!(s.overlaps(&t));
+    // A box whose corner is the parallelogram's vertex (1.5, 0.5).
+    let corner = DomainOfInteraction::aligned_box(Vector::new([2.0, 1.0]), Vector::splat(0.5));
+    assert!(!s.overlaps(&corner) && !corner.overlaps(&s));
+    // 3D: cubes sharing a face, an edge, a corner; a sheared brick beside a cube.
+    let cube = |c: [f64; 3]| DomainOfInteraction::aligned_box(Vector::new(c), Vector::splat(0.5));
+    let unit = cube([0.0; 3]);
+    for c in [
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [1.0, 1.0, 1.0],
+        [0.0, 0.0, -1.0],
+    ] {
+        let other = cube(c);
+        assert!(!unit.overlaps(&other));
+        let as_parallelepiped = DomainOfInteraction::parallelepiped(
+            Vector::new(c),
+            Tensor::from_diagonal(&Vector::splat(0.5)),
+        );
+        assert!(!unit.overlaps(&as_parallelepiped) && !as_parallelepiped.overlaps(&unit));
+    }
+    let brick = DomainOfInteraction::parallelepiped(
+        Vector::new([1.0, 0.0, 0.0]),
+        Tensor::new([[0.5, 0.25, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5]]),
+    );
+    // Its lower-x face leans: at s = (-1, -1, *) it reaches x = 0.25, inside the cube.
+    assert!(unit.overlaps(&brick));
+    let brick_apart = DomainOfInteraction::parallelepiped(
+        Vector::new([1.75, 0.0, 0.0]),
+        Tensor::new([[0.5, 0.25, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5]]),
+    );
+    assert!(!unit.overlaps(&brick_apart) && !brick_apart.overlaps(&unit));
+}
+
+/// The separating-axis test against an independent oracle: the radius of
+/// the largest ball inside both domains, by linear programming. Positive
+/// means a common interior; it must agree wherever the radius is not
+/// within round-off of zero.
+#[test]
+fn separating_axes_agree_with_the_inscribed_ball() {
+    use proptest::test_runner::{Config, TestRunner};
+    let mut runner = TestRunner::new(Config::with_cases(4000));
+    runner
+        .run(&(parallelepiped::<2>(), parallelepiped::<2>()), |(a, b)| {
+            let radius = oracle::inscribed_radius(&a, &b);
+            if radius.abs() > 1e-9 {
+                prop_assert_eq!(a.overlaps(&b), radius > 0.0, "radius {}", radius);
+                prop_assert_eq!(b.overlaps(&a), radius > 0.0);
+            }
+            Ok(())
+        })
+        .unwrap();
+    let mut runner = TestRunner::new(Config::with_cases(1500));
+    runner
+        .run(&(parallelepiped::<3>(), parallelepiped::<3>()), |(a, b)| {
+            let radius = oracle::inscribed_radius(&a, &b);
+            if radius.abs() > 1e-9 {
+                prop_assert_eq!(a.overlaps(&b), radius > 0.0, "radius {}", radius);
+                prop_assert_eq!(b.overlaps(&a), radius > 0.0);
+            }
+            Ok(())
+        })
+        .unwrap();
 }
 
 #[test]
@@ -115,35 +305,56 @@ fn labels_follow_storage_order_whatever_the_history() {
     // Fields are numbered by their first point: the result of a call does
     // not depend on previous calls (the assigner keeps a sorted order).
     let d = |x: f64| DomainOfInteraction::segment(x, 1.0);
-    let mut a = FieldAssigner::new();
-    let mut f = Vec::new();
-    a.assign(&[d(10.0), d(0.0), d(0.5), d(20.0)], &mut f)
-        .unwrap();
-    assert_eq!(f, vec![0, 1, 1, 2]);
-    a.assign(&[d(0.0), d(20.0), d(10.0), d(10.5)], &mut f)
-        .unwrap();
-    assert_eq!(f, vec![0, 1, 2, 2]);
-    assert_eq!(FieldAssigner::new().assign::<1>(&[], &mut f), Ok(0));
-    assert!(f.is_empty());
+    for search in [PairSearch::Fastest, PairSearch::Binning] {
+        let mut a = FieldAssigner::with_search(search);
+        let mut f = Vec::new();
+        a.assign(&[d(10.0), d(0.0), d(0.5), d(20.0)], &mut f)
+            .unwrap();
+        assert_eq!(f, vec![0, 1, 1, 2]);
+        a.assign(&[d(0.0), d(20.0), d(10.0), d(10.5)], &mut f)
+            .unwrap();
+        assert_eq!(f, vec![0, 1, 2, 2]);
+        assert_eq!(
+            FieldAssigner::<1>::with_search(search).assign(&[], &mut f),
+            Ok(0)
+        );
+        assert!(f.is_empty());
+    }
 }
 
 #[test]
-fn one_dimensional_domain_of_interaction_has_the_critical_volume() {
-    // The paper's point 3: length 0.011, density 1300, rho_c 1400.
+fn a_domain_of_interaction_has_the_critical_volume() {
+    // The paper's point 3: length 0.011, density 1300, rho_c 1400. The
+    // scaled particle domain is the segment of length V_c, to the bit.
     let vc = critical_volume(0.011 * 1300.0, 1400.0).unwrap();
-    let d =
-        DomainOfInteraction::from_particle_domain(Vector::new([0.0295]), Vector::new([0.0055]), vc);
+    let d = DomainOfInteraction::scaled_box(Vector::new([0.0295]), Vector::new([0.0055]), vc);
     assert_eq!(d, DomainOfInteraction::segment(0.0295, vc));
+    let e = DomainOfInteraction::scaled_parallelepiped(
+        Vector::new([0.0295]),
+        Tensor::new([[0.0055]]),
+        vc,
+    );
+    assert_eq!(e, d);
     assert!((d.volume() - 0.0102142857142857).abs() < 1e-15);
-    // 2D: a square of side 0.01 scaled to V_c = 1.5e-4 keeps its aspect ratio.
-    let d2 = DomainOfInteraction::from_particle_domain(
+    // 2D: a box of 0.01 x 0.02 scaled to V_c = 1.5e-4 keeps its aspect ratio.
+    let d2 = DomainOfInteraction::scaled_box(
         Vector::new([0.0, 0.0]),
         Vector::new([0.005, 0.01]),
         1.5e-4,
     );
     assert!((d2.volume() - 1.5e-4).abs() < 1e-18);
-    let side = d2.upper - d2.lower;
+    let side = d2.half_axes().diagonal();
     assert!((side[1] / side[0] - 2.0).abs() < 1e-12);
+    // 3D CPDI: a sheared parallelepiped scaled to V_c keeps its shape.
+    let r = Tensor::new([[0.01, 0.004, 0.0], [0.0, 0.01, 0.002], [0.001, 0.0, 0.02]]);
+    let d3 = DomainOfInteraction::scaled_parallelepiped(Vector::zeros(), r, 3e-5);
+    assert!((d3.volume() / 3e-5 - 1.0).abs() < 1e-13);
+    let k = d3.half_axes()[(0, 1)] / r[(0, 1)];
+    for i in 0..3 {
+        for j in 0..3 {
+            assert!((d3.half_axes()[(i, j)] - k * r[(i, j)]).abs() < 1e-15);
+        }
+    }
 }
 
 #[test]
@@ -154,6 +365,15 @@ fn bad_input_names_the_point_or_quantity() {
     assert_eq!(
         FieldAssigner::new().assign(&[good, good, bad], &mut f),
         Err(ConnectivityError::NotFinite { point: 2 })
+    );
+    let bad2 = DomainOfInteraction::parallelepiped(
+        Vector::new([0.0, 0.0]),
+        Tensor::new([[1.0, f64::INFINITY], [0.0, 1.0]]),
+    );
+    let good2 = DomainOfInteraction::aligned_box(Vector::zeros(), Vector::splat(1.0));
+    assert_eq!(
+        FieldAssigner::new().assign(&[good2, bad2], &mut f),
+        Err(ConnectivityError::NotFinite { point: 1 })
     );
     assert_eq!(
         critical_volume(1.0, 0.0),
@@ -177,7 +397,26 @@ fn a_large_gas_cloud_is_one_field_per_point() {
     let domains: Vec<_> = (0..100_000)
         .map(|i| DomainOfInteraction::segment(i as f64, 0.9))
         .collect();
-    let mut f = Vec::new();
-    assert_eq!(FieldAssigner::new().assign(&domains, &mut f), Ok(100_000));
-    assert!(f.iter().enumerate().all(|(i, &k)| k as usize == i));
+    for search in [PairSearch::Fastest, PairSearch::Binning] {
+        let mut f = Vec::new();
+        assert_eq!(
+            FieldAssigner::with_search(search).assign(&domains, &mut f),
+            Ok(100_000)
+        );
+        assert!(f.iter().enumerate().all(|(i, &k)| k as usize == i));
+    }
+    // 2D: a 300 x 300 lattice of squares 0.9 apart of side 1 is one field;
+    // of side 0.8, one field per point.
+    for (side, fields) in [(1.0, 1), (0.8, 90_000)] {
+        let domains: Vec<_> = (0..90_000)
+            .map(|i| {
+                DomainOfInteraction::aligned_box(
+                    Vector::new([(i % 300) as f64 * 0.9, (i / 300) as f64 * 0.9]),
+                    Vector::splat(side / 2.0),
+                )
+            })
+            .collect();
+        let mut f = Vec::new();
+        assert_eq!(FieldAssigner::new().assign(&domains, &mut f), Ok(fields));
+    }
 }

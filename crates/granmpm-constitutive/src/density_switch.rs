@@ -14,8 +14,9 @@ use serde::{Deserialize, Serialize};
 ///   was gas had zero stress, so a point that turns solid starts from zero.
 ///
 /// With `no_tension` (off by default; Dunatunga & Kamrin's own code does it),
-/// a solid whose trial pressure `p = -tr(sigma) / D` is not positive has its
-/// stress set to zero (it stays solid). The paper's solid carries tension
+/// a solid whose trial pressure `p = -(sigma_xx + sigma_yy + sigma_zz) / 3`
+/// ([`MaterialState::pressure`]) is not positive has its stress set to zero
+/// (it stays solid). The paper's solid carries tension
 /// until it disconnects, hence the default.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "DensitySwitchSpec<S>", into = "DensitySwitchSpec<S>")]
@@ -95,28 +96,20 @@ impl<S> DensitySwitch<S> {
 
 impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySwitch<S> {
     fn initial_state(&self, density: f64) -> MaterialState<D> {
-        MaterialState {
-            stress: Tensor::zeros(),
-            phase: self.phase_at(density),
-        }
+        MaterialState::unstressed(self.phase_at(density))
     }
 
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         match self.phase_at(k.density) {
-            Phase::Gas => {
-                *state = MaterialState {
-                    stress: Tensor::zeros(),
-                    phase: Phase::Gas,
-                }
-            }
+            Phase::Gas => *state = MaterialState::unstressed(Phase::Gas),
             Phase::Solid => {
                 if state.phase == Phase::Gas {
-                    state.stress = Tensor::zeros();
+                    *state = MaterialState::unstressed(Phase::Solid);
                 }
                 self.solid.update(k, state);
                 state.phase = Phase::Solid;
-                if self.no_tension && -state.stress.trace() / D as f64 <= 0.0 {
-                    state.stress = Tensor::zeros();
+                if self.no_tension && state.pressure() <= 0.0 {
+                    *state = MaterialState::unstressed(Phase::Solid);
                 }
             }
         }

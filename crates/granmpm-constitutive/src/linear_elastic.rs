@@ -10,7 +10,9 @@ use serde::{Deserialize, Serialize};
 /// * 1D (uniaxial stress): `sigma <- sigma + E d_eps`, `c = sqrt(E / rho)`;
 /// * 2D (plane strain) and 3D: `sigma <- sigma + (W sigma - sigma W) dt + lambda tr(d_eps) I + 2 mu d_eps`
 ///   with `W = skew(L)` (Jaumann), `lambda = E nu / ((1 + nu)(1 - 2 nu))`,
-///   `mu = E / (2 (1 + nu))`, `c = sqrt((lambda + 2 mu) / rho)`.
+///   `mu = E / (2 (1 + nu))`, `c = sqrt((lambda + 2 mu) / rho)`. In plane
+///   strain `d_eps_zz = 0` and the in-plane spin leaves `sigma_zz` alone:
+///   `sigma_zz <- sigma_zz + lambda tr(d_eps)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "LinearElasticSpec", into = "LinearElasticSpec")]
 pub struct LinearElastic {
@@ -113,14 +115,15 @@ impl LinearElastic {
 
 impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
     fn initial_state(&self, _density: f64) -> MaterialState<D> {
-        MaterialState {
-            stress: Tensor::zeros(),
-            phase: Phase::Solid,
-        }
+        MaterialState::unstressed(Phase::Solid)
     }
 
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         state.stress += self.stress_increment(&state.stress, &k.velocity_gradient, k.dt);
+        if D == 2 {
+            let (lambda, _) = self.lame();
+            state.stress_zz += lambda * (k.velocity_gradient.symmetric() * k.dt).trace();
+        }
         state.phase = Phase::Solid;
     }
 
@@ -128,7 +131,8 @@ impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
         (self.p_wave_modulus(D) / density).sqrt()
     }
 
-    /// `V sigma : C^-1 : sigma / 2`; in 1D `V sigma^2 / 2E`.
+    /// `V sigma : C^-1 : sigma / 2`; in 1D `V sigma^2 / 2E`; in plane
+    /// strain with `sigma_zz` in the trace (`eps_zz = 0`).
     fn strain_energy(
         &self,
         state: &MaterialState<D>,
@@ -141,8 +145,8 @@ impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
         if D == 1 {
             return 0.5 * volume * s[(0, 0)] * s[(0, 0)] / e;
         }
-        // eps = ((1 + nu) sigma - nu tr(sigma) I) / E
-        let tr = s.trace();
+        // eps = ((1 + nu) sigma - nu tr(sigma) I) / E, the trace of the full stress.
+        let tr = s.trace() + state.stress_zz;
         let eps = (*s * (1.0 + nu) - Tensor::identity() * (nu * tr)) * (1.0 / e);
         0.5 * volume * s.double_dot(&eps)
     }

@@ -39,12 +39,39 @@ pub struct Kinematics<const D: usize> {
 }
 
 /// The state a model keeps per material point.
+///
+/// The stress is the full Cauchy stress of the dimension's idealisation: in
+/// 1D uniaxial stress (`sigma_xx`, the lateral stresses zero); in 2D plane
+/// strain, the in-plane components in `stress` and the out-of-plane normal
+/// stress `sigma_zz` in `stress_zz` (the shear stresses out of the plane are
+/// zero); in 3D all of `stress`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MaterialState<const D: usize> {
-    /// Cauchy stress (tension positive).
+    /// Cauchy stress (tension positive); in 2D its in-plane components.
     pub stress: Tensor<D>,
+    /// The out-of-plane normal stress `sigma_zz` of plane strain (2D); zero
+    /// in 1D and 3D.
+    pub stress_zz: f64,
     /// Solid or gas.
     pub phase: Phase,
+}
+
+impl<const D: usize> MaterialState<D> {
+    /// A point in `phase` carrying no stress.
+    pub fn unstressed(phase: Phase) -> Self {
+        Self {
+            stress: Tensor::zeros(),
+            stress_zz: 0.0,
+            phase,
+        }
+    }
+
+    /// The pressure `p = -(sigma_xx + sigma_yy + sigma_zz) / 3` of the full
+    /// stress (compression positive): `-sigma_xx / 3` in 1D, with `sigma_zz`
+    /// in 2D.
+    pub fn pressure(&self) -> f64 {
+        -(self.stress.trace() + self.stress_zz) / 3.0
+    }
 }
 
 /// A constitutive model: updates a material point's state over one step.

@@ -6,7 +6,8 @@ use serde::{Deserialize, Serialize};
 
 /// Compressible neo-Hookean solid, stress from the deformation gradient:
 /// `sigma = (mu / J) (F F^T - I) + (lambda ln J / J) I`, `J = det F`;
-/// in 1D `sigma = lambda ln F / F + mu (F - 1 / F)`. Lamé's parameters come
+/// in 1D `sigma = lambda ln F / F + mu (F - 1 / F)`; in 2D (plane strain,
+/// `F_zz = 1`) also `sigma_zz = lambda ln J / J`. Lamé's parameters come
 /// from `E` and `nu` as for [`LinearElastic`]. The small-strain wave speed is
 /// `c = sqrt((lambda + 2 mu) / rho)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -41,7 +42,16 @@ impl NeoHookean {
         self.elastic.lame()
     }
 
-    /// The Cauchy stress at deformation gradient `f` (any `D`).
+    /// The out-of-plane stress of plane strain (2D) at deformation gradient
+    /// `f`: with `F_zz = 1`, `sigma_zz = lambda ln J / J`.
+    pub fn stress_zz<const D: usize>(&self, f: &Tensor<D>) -> f64 {
+        let (lambda, _) = self.lame();
+        let j = f.determinant();
+        lambda * j.ln() / j
+    }
+
+    /// The Cauchy stress at deformation gradient `f` (any `D`; in 2D the
+    /// in-plane components of plane strain).
     pub fn stress<const D: usize>(&self, f: &Tensor<D>) -> Tensor<D> {
         let (lambda, mu) = self.lame();
         let j = f.determinant();
@@ -52,14 +62,14 @@ impl NeoHookean {
 
 impl<const D: usize> ConstitutiveModel<D> for NeoHookean {
     fn initial_state(&self, _density: f64) -> MaterialState<D> {
-        MaterialState {
-            stress: Tensor::zeros(),
-            phase: Phase::Solid,
-        }
+        MaterialState::unstressed(Phase::Solid)
     }
 
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         state.stress = self.stress(&k.deformation_gradient);
+        if D == 2 {
+            state.stress_zz = self.stress_zz(&k.deformation_gradient);
+        }
         state.phase = Phase::Solid;
     }
 

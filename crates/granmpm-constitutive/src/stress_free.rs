@@ -1,7 +1,6 @@
 //! The stress-free gas.
 
 use crate::{ConstitutiveModel, Kinematics, MaterialState, Phase};
-use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 
 /// A gas that carries no stress at any density: `sigma = 0`.
@@ -10,17 +9,11 @@ pub struct StressFree;
 
 impl<const D: usize> ConstitutiveModel<D> for StressFree {
     fn initial_state(&self, _density: f64) -> MaterialState<D> {
-        MaterialState {
-            stress: Tensor::zeros(),
-            phase: Phase::Gas,
-        }
+        MaterialState::unstressed(Phase::Gas)
     }
 
     fn update(&self, _k: &Kinematics<D>, state: &mut MaterialState<D>) {
-        *state = MaterialState {
-            stress: Tensor::zeros(),
-            phase: Phase::Gas,
-        };
+        *state = MaterialState::unstressed(Phase::Gas);
     }
 
     fn wave_speed(&self, _density: f64) -> f64 {

@@ -70,6 +70,7 @@ fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
     let m = LinearElastic::new(1.0e6, 0.2).unwrap();
     let mut s = MaterialState {
         stress: Tensor::new([[100.0, 0.0], [0.0, -50.0]]),
+        stress_zz: 30.0,
         phase: Phase::Solid,
     };
     let spin = Tensor::new([[0.0, -1.0], [1.0, 0.0]]);
@@ -81,6 +82,8 @@ fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
     };
     m.update(&k, &mut s);
     assert!((s.stress.trace() - 50.0).abs() < 1e-12);
+    // The in-plane spin leaves the out-of-plane stress alone.
+    assert_eq!(s.stress_zz, 30.0);
     // Shear appears: (W s - s W)_01 = w01 s11 - s00 w01 with w01 = -1e-4.
     assert!((s.stress[(0, 1)] - (-1e-4 * -50.0 - 100.0 * -1e-4)).abs() < 1e-12);
 }
@@ -89,16 +92,11 @@ fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
 fn stress_free_is_always_gas_with_zero_stress() {
     let mut s = MaterialState {
         stress: Tensor::new([[7.0]]),
+        stress_zz: 0.0,
         phase: Phase::Solid,
     };
     StressFree.update(&kin1(5.0, 1e-3, 2000.0), &mut s);
-    assert_eq!(
-        s,
-        MaterialState {
-            stress: Tensor::zeros(),
-            phase: Phase::Gas
-        }
-    );
+    assert_eq!(s, MaterialState::unstressed(Phase::Gas));
     assert_eq!(ConstitutiveModel::<1>::wave_speed(&StressFree, 1.0), 0.0);
     assert_eq!(ConstitutiveModel::<1>::critical_density(&StressFree), None);
 }
@@ -263,4 +261,111 @@ fn neo_hookean_closed_forms() {
         serde_json::from_str::<MaterialModel>(&json).unwrap(),
         MaterialModel::from(nu0)
     );
+}
+
+/// Embed a 2D tensor in 3D with `t_zz = zz` (plane strain: no out-of-plane shear).
+fn embed(t: &Tensor<2>, zz: f64) -> Tensor<3> {
+    let mut e = Tensor::<3>::zeros();
+    for i in 0..2 {
+        for j in 0..2 {
+            e[(i, j)] = t[(i, j)];
+        }
+    }
+    e[(2, 2)] = zz;
+    e
+}
+
+/// Plane strain is 3D with no out-of-plane motion: the 2D models, given the
+/// in-plane kinematics, carry the same stress as the 3D models given the
+/// embedded kinematics (`L_zz = 0`, `F_zz = 1`), out-of-plane component
+/// included. Tolerance 1e-12 of the stress scale: the 2D and 3D updates
+/// differ only in the order of a few roundings.
+#[test]
+fn plane_strain_is_3d_without_out_of_plane_motion() {
+    let l2 = Tensor::new([[0.3, -0.7], [0.4, -0.2]]);
+    let f2 = Tensor::new([[1.1, 0.05], [-0.2, 0.95]]);
+    let linear = LinearElastic::new(2.0e6, 0.3).unwrap();
+    let neo = NeoHookean::new(2.0e6, 0.3).unwrap();
+    let models: [MaterialModel; 3] = [
+        linear.into(),
+        neo.into(),
+        DensitySwitch::new(900.0, linear).unwrap().into(),
+    ];
+    for model in models {
+        let mut s2: MaterialState<2> = model.initial_state(1000.0);
+        let mut s3: MaterialState<3> = model.initial_state(1000.0);
+        for step in 0..50 {
+            let k2 = Kinematics {
+                velocity_gradient: l2,
+                deformation_gradient: f2,
+                dt: 1e-3,
+                density: 1000.0,
+            };
+            let k3 = Kinematics {
+                velocity_gradient: embed(&l2, 0.0),
+                deformation_gradient: embed(&f2, 1.0),
+                dt: k2.dt,
+                density: k2.density,
+            };
+            model.update(&k2, &mut s2);
+            model.update(&k3, &mut s3);
+            let want = embed(&s2.stress, s2.stress_zz);
+            let scale = s3
+                .stress
+                .0
+                .iter()
+                .flatten()
+                .fold(1.0_f64, |m, x| m.max(x.abs()));
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!(
+                        (s3.stress[(i, j)] - want[(i, j)]).abs() <= 1e-12 * scale,
+                        "{model:?} step {step} ({i},{j}): 3D {} 2D {}",
+                        s3.stress[(i, j)],
+                        want[(i, j)]
+                    );
+                }
+            }
+            assert!((s2.pressure() - s3.pressure()).abs() <= 1e-12 * scale);
+        }
+        assert_ne!(
+            s2.stress_zz, 0.0,
+            "{model:?}: nu > 0 loads the out-of-plane axis"
+        );
+    }
+}
+
+/// In plane strain under uniaxial compression `L = diag(-r, 0)` the
+/// lateral and the out-of-plane stresses are both `lambda tr(d_eps)`, and
+/// the pressure counts `sigma_zz`; the no-tension cut-off uses that pressure.
+#[test]
+fn plane_strain_uniaxial_compression_loads_sigma_zz() {
+    let m = LinearElastic::new(1.0e6, 0.25).unwrap();
+    let (lambda, mu) = m.lame();
+    let mut s: MaterialState<2> = m.initial_state(1000.0);
+    let k = Kinematics {
+        velocity_gradient: Tensor::new([[-1.0, 0.0], [0.0, 0.0]]),
+        deformation_gradient: Tensor::identity(),
+        dt: 1e-3,
+        density: 1000.0,
+    };
+    m.update(&k, &mut s);
+    assert!((s.stress[(0, 0)] + (lambda + 2.0 * mu) * 1e-3).abs() < 1e-9);
+    assert!((s.stress[(1, 1)] + lambda * 1e-3).abs() < 1e-9);
+    assert_eq!(s.stress_zz, s.stress[(1, 1)]);
+    let p = (lambda + 2.0 * mu + 2.0 * lambda) * 1e-3 / 3.0;
+    assert!((s.pressure() - p).abs() < 1e-9);
+    // With the no-tension cut-off, the compressed point keeps its stress; a
+    // stretch that turns the pressure negative zeroes it, sigma_zz included.
+    let cut = DensitySwitch::new(900.0, m).unwrap().with_no_tension(true);
+    let mut t: MaterialState<2> = cut.initial_state(1000.0);
+    cut.update(&k, &mut t);
+    assert_eq!(t.stress, s.stress);
+    assert_eq!(t.stress_zz, s.stress_zz);
+    let stretch = Kinematics {
+        velocity_gradient: Tensor::new([[2.0, 0.0], [0.0, 0.0]]),
+        ..k
+    };
+    cut.update(&stretch, &mut t);
+    assert_eq!(t, MaterialState::unstressed(Phase::Solid));
 }

@@ -80,7 +80,8 @@ impl ShapeFunction {
     /// domain `half_axes`: every grid node with a non-zero weight or gradient,
     /// each once.
     ///
-    /// On error nothing is appended.
+    /// On error nothing is appended. In 1D, GIMP takes a direct path; it
+    /// gives the same bits as [`ShapeFunction::push_support_generic`].
     pub fn push_support<const D: usize>(
         self,
         grid: &Grid<D>,
@@ -88,11 +89,39 @@ impl ShapeFunction {
         half_axes: &Tensor<D>,
         out: &mut Supports<D>,
     ) -> Result<(), SupportError> {
+        self.push(grid, position, half_axes, out, Path::Direct1d)
+    }
+
+    /// [`ShapeFunction::push_support`] by the code every dimension shares
+    /// (the one 2D and 3D always take), without the 1D direct path: for the
+    /// tests that show both give the same bits.
+    pub fn push_support_generic<const D: usize>(
+        self,
+        grid: &Grid<D>,
+        position: &Vector<D>,
+        half_axes: &Tensor<D>,
+        out: &mut Supports<D>,
+    ) -> Result<(), SupportError> {
+        self.push(grid, position, half_axes, out, Path::Generic)
+    }
+
+    #[inline]
+    fn push<const D: usize>(
+        self,
+        grid: &Grid<D>,
+        position: &Vector<D>,
+        half_axes: &Tensor<D>,
+        out: &mut Supports<D>,
+        path: Path,
+    ) -> Result<(), SupportError> {
         if !position.is_finite() || !half_axes.is_finite() {
             return Err(SupportError::NotFinite);
         }
         let r = match self {
             Self::Mpm => push_mpm(grid, position, out),
+            Self::Ugimp | Self::Cpgimp if D == 1 && path == Path::Direct1d => {
+                gimp_1d(grid, position[0], half_axes[(0, 0)], out)
+            }
             Self::Ugimp | Self::Cpgimp => push_gimp(grid, position, &half_axes.diagonal(), out),
             Self::Cpdi => push_cpdi(grid, position, half_axes, out),
         };
@@ -107,6 +136,13 @@ impl ShapeFunction {
             }
         }
     }
+}
+
+/// Whether 1D GIMP may take its direct path.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Path {
+    Direct1d,
+    Generic,
 }
 
 /// The 1D GIMP weights along one axis, for a domain of half-length `l`: the
@@ -241,9 +277,6 @@ fn push_gimp<const D: usize>(
     half_lengths: &Vector<D>,
     out: &mut Supports<D>,
 ) -> Result<(), SupportError> {
-    if D == 1 {
-        return gimp_1d(grid, position[0], half_lengths[0], out);
-    }
     let mut scratch = std::mem::take(&mut out.scratch);
     let r = gimp_into(grid, position, half_lengths, &mut scratch, out);
     out.scratch = scratch;

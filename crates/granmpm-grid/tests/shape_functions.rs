@@ -116,6 +116,21 @@ proptest! {
         }
     }
 
+    /// The 1D direct path gives the generic path's bits, entries and errors,
+    /// for every variant, also for supports that leave the grid.
+    #[test]
+    fn the_1d_direct_path_is_the_generic_path((x, l) in (-0.25..0.25f64, 0.0005..0.03f64)) {
+        for shape in ShapeFunction::ALL {
+            let (mut fast, mut generic) = (Supports::new(), Supports::new());
+            let (x, r) = (Vector::new([x]), Tensor::new([[l]]));
+            let a = shape.push_support(&grid1(), &x, &r, &mut fast);
+            let b = shape.push_support_generic(&grid1(), &x, &r, &mut generic);
+            prop_assert_eq!(&a, &b);
+            prop_assert_eq!(fast.entries(), generic.entries());
+            prop_assert_eq!(fast.offsets(), generic.offsets());
+        }
+    }
+
     #[test]
     fn mpm_and_cpdi_supports_are_exact((x, l) in point1()) {
         let grid = grid1();

@@ -42,6 +42,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod code_path;
 mod config;
 mod error;
 mod nodal;
@@ -50,6 +51,7 @@ mod simulation;
 mod step;
 mod timings;
 
+pub use code_path::CodePath;
 pub use config::{SimulationConfig, UpdateScheme};
 pub use error::SolverError;
 pub use nodal::NodalFields;

@@ -258,6 +258,17 @@ impl<const D: usize> MaterialPoints<D> {
         self.state[p].stress
     }
 
+    /// The out-of-plane stress `sigma_zz` of plane strain (2D); zero in 1D and 3D.
+    pub fn stress_zz(&self, p: usize) -> f64 {
+        self.state[p].stress_zz
+    }
+
+    /// Pressure `p = -(sigma_xx + sigma_yy + sigma_zz) / 3` (compression
+    /// positive; see [`MaterialState::pressure`]).
+    pub fn pressure(&self, p: usize) -> f64 {
+        self.state[p].pressure()
+    }
+
     /// Solid or gas.
     pub fn phase(&self, p: usize) -> Phase {
         self.state[p].phase

@@ -1,9 +1,9 @@
 //! The simulation: grid, materials, material points and the scratch of the step.
 
-use crate::{MaterialPoints, NodalFields, SimulationConfig, SolverError, StepTimings};
+use crate::{CodePath, MaterialPoints, NodalFields, SimulationConfig, SolverError, StepTimings};
 use granmpm_connectivity::{DomainOfInteraction, FieldAssigner};
 use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
-use granmpm_grid::{Grid, ShapeFunction, Supports};
+use granmpm_grid::{Grid, Supports};
 use granmpm_math::{Tensor, Vector};
 use serde::{Deserialize, Serialize};
 
@@ -48,7 +48,9 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     // Scratch reused by every step.
     pub(crate) supports: Supports<D>,
     pub(crate) nodal: NodalFields<D>,
-    pub(crate) assigner: FieldAssigner,
+    pub(crate) assigner: FieldAssigner<D>,
+    /// The kernels, where 1D has a direct path of its own.
+    pub(crate) code_path: CodePath,
     pub(crate) domains: Vec<DomainOfInteraction<D>>,
     pub(crate) velocity_gradient: Vec<Tensor<D>>,
     pub(crate) timings: StepTimings,
@@ -102,11 +104,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if !(0.0..1.0).contains(&config.local_damping) {
             return Err(SolverError::BadDamping(config.local_damping));
         }
-        if config.velocity_fields && config.shape_function == ShapeFunction::Cpdi && D > 1 {
-            return Err(SolverError::Unsupported(
-                "velocity fields with CPDI in 2D/3D (parallelogram domains of interaction)",
-            ));
-        }
         if fixed.len() != grid.node_count() {
             return Err(SolverError::FixedMask {
                 len: fixed.len(),
@@ -137,6 +134,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             }
         }
         let max_mass = points.mass.iter().fold(0.0_f64, |m, &x| m.max(x));
+        let code_path = CodePath::current();
         let mut sim = Self {
             has_fixed: fixed.iter().any(|&m| m != 0),
             fixed,
@@ -145,7 +143,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             field_count: usize::from(n > 0),
             supports: Supports::new(),
             nodal: NodalFields::new(),
-            assigner: FieldAssigner::new(),
+            assigner: FieldAssigner::with_search(code_path.pair_search()),
+            code_path,
             domains: Vec::new(),
             velocity_gradient: vec![Tensor::zeros(); n],
             timings: StepTimings::default(),
@@ -280,6 +279,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             + self.critical_volume.capacity() * size_of::<f64>()
             + self.domains.capacity() * size_of::<DomainOfInteraction<D>>()
             + self.velocity_gradient.capacity() * size_of::<Tensor<D>>()
+    }
+
+    /// The kernels this simulation runs ([`CodePath::scope`] when it was made).
+    pub fn code_path(&self) -> CodePath {
+        self.code_path
     }
 
     /// Where the time of the steps went.

@@ -1,6 +1,6 @@
 //! The explicit step: USL (the reference), USF and MUSL.
 
-use crate::{Simulation, SolverError, UpdateScheme};
+use crate::{CodePath, Simulation, SolverError, UpdateScheme};
 use granmpm_connectivity::DomainOfInteraction;
 use granmpm_constitutive::{ConstitutiveModel, Kinematics};
 use granmpm_grid::ShapeFunction;
@@ -93,20 +93,25 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             self.field_count = usize::from(n > 0);
             return Ok(());
         }
-        let follows = self.config.shape_function.domain_follows_deformation();
         let pts = &self.points;
+        let critical_volume = &self.critical_volume;
         self.domains.clear();
         self.domains.extend((0..n).map(|p| {
-            let domain = if follows {
-                &pts.domain[p]
-            } else {
-                &pts.initial_domain[p]
-            };
-            DomainOfInteraction::from_particle_domain(
-                pts.position[p],
-                domain.diagonal(),
-                self.critical_volume[p],
-            )
+            let (x, vc) = (pts.position[p], critical_volume[p]);
+            match self.config.shape_function {
+                // The initial particle domain: the domain of interaction keeps its size.
+                ShapeFunction::Mpm | ShapeFunction::Ugimp => {
+                    DomainOfInteraction::scaled_box(x, pts.initial_domain[p].diagonal(), vc)
+                }
+                // The current box, half-lengths r0_i F_ii.
+                ShapeFunction::Cpgimp => {
+                    DomainOfInteraction::scaled_box(x, pts.domain[p].diagonal(), vc)
+                }
+                // The current parallelepiped, half-axes F R0.
+                ShapeFunction::Cpdi => {
+                    DomainOfInteraction::scaled_parallelepiped(x, pts.domain[p], vc)
+                }
+            }
         }));
         self.field_count = self
             .assigner
@@ -123,19 +128,23 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.supports.clear();
         let shape = self.config.shape_function;
         let pts = &self.points;
+        let push = match self.code_path {
+            CodePath::Fastest => ShapeFunction::push_support::<D>,
+            CodePath::Generic => ShapeFunction::push_support_generic::<D>,
+        };
         for p in 0..pts.len() {
-            shape
-                .push_support(
-                    &self.grid,
-                    &pts.position[p],
-                    &pts.domain[p],
-                    &mut self.supports,
-                )
-                .map_err(|cause| SolverError::PointLeftGrid {
-                    point: p,
-                    step: self.step,
-                    cause,
-                })?;
+            push(
+                shape,
+                &self.grid,
+                &pts.position[p],
+                &pts.domain[p],
+                &mut self.supports,
+            )
+            .map_err(|cause| SolverError::PointLeftGrid {
+                point: p,
+                step: self.step,
+                cause,
+            })?;
         }
         Ok(())
     }
@@ -339,7 +348,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             // through it); only then find which quantity it was.
             let sum = position[p].0.iter().sum::<f64>()
                 + velocity[p].0.iter().sum::<f64>()
-                + state[p].stress.0.iter().flatten().sum::<f64>();
+                + state[p].stress.0.iter().flatten().sum::<f64>()
+                + state[p].stress_zz;
             if !(sum.is_finite() && volume.is_finite()) {
                 return Err(SolverError::NonFinite {
                     point: p,
