@@ -13,7 +13,8 @@
 //!   One-shot files are written to a temporary name, then renamed.
 //!
 //! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
-//! `granmpm-solver`, serde, toml, bincode 1.3.3. Never on the CLI.
+//! `granmpm-connectivity` (its broad phase checks that particle domains do
+//! not overlap), `granmpm-solver`, serde, toml, bincode 1.3.3. Never on the CLI.
 //!
 //! ```
 //! use granmpm_io::Scenario;

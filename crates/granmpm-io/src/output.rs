@@ -100,13 +100,47 @@ fn num(out: &mut String, x: f64) {
     });
 }
 
-/// The stress components written for dimension `D`: `xx` (1D); `xx, yy, xy`
-/// (2D); `xx, yy, zz, xy, xz, yz` (3D).
-fn stress_components(d: usize) -> &'static [(usize, usize)] {
+/// A stress component: `(i, j)` of the stress tensor, or the out-of-plane
+/// `sigma_zz` of plane strain.
+#[derive(Clone, Copy)]
+enum Component {
+    Tensor(usize, usize),
+    OutOfPlane,
+}
+
+/// The stress columns written for dimension `D`, by name: `sxx` (1D); `sxx,
+/// syy, sxy, szz` (2D, `szz` the out-of-plane stress of plane strain); `sxx,
+/// syy, szz, sxy, sxz, syz` (3D).
+fn stress_columns(d: usize) -> &'static [(&'static str, Component)] {
+    use Component::{OutOfPlane, Tensor as T};
     match d {
-        1 => &[(0, 0)],
-        2 => &[(0, 0), (1, 1), (0, 1)],
-        _ => &[(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)],
+        1 => &[("sxx", T(0, 0))],
+        2 => &[
+            ("sxx", T(0, 0)),
+            ("syy", T(1, 1)),
+            ("sxy", T(0, 1)),
+            ("szz", OutOfPlane),
+        ],
+        _ => &[
+            ("sxx", T(0, 0)),
+            ("syy", T(1, 1)),
+            ("szz", T(2, 2)),
+            ("sxy", T(0, 1)),
+            ("sxz", T(0, 2)),
+            ("syz", T(1, 2)),
+        ],
+    }
+}
+
+/// Component `c` of point `k`'s stress.
+fn stress_of<const D: usize>(
+    pts: &granmpm_solver::MaterialPoints<D>,
+    k: usize,
+    c: Component,
+) -> f64 {
+    match c {
+        Component::Tensor(i, j) => pts.stress(k)[(i, j)],
+        Component::OutOfPlane => pts.stress_zz(k),
     }
 }
 
@@ -131,8 +165,8 @@ impl<const D: usize> Outputs<D> {
         for a in axes {
             points_header += &format!(",v{a}");
         }
-        for &(i, j) in stress_components(D) {
-            points_header += &format!(",s{}{}", AXES[i], AXES[j]);
+        for (name, _) in stress_columns(D) {
+            points_header += &format!(",{name}");
         }
         points_header.push('\n');
         let mut summary_header =
@@ -203,10 +237,9 @@ impl<const D: usize> Outputs<D> {
                     row.push(',');
                     num(row, pts.velocity(k)[a]);
                 }
-                let s = pts.stress(k);
-                for &(i, j) in stress_components(D) {
+                for &(_, c) in stress_columns(D) {
                     row.push(',');
-                    num(row, s[(i, j)]);
+                    num(row, stress_of(pts, k, c));
                 }
                 row.push('\n');
                 file.append(row.as_bytes())?;
@@ -299,8 +332,8 @@ fn array<W: Write, const N: usize>(
 }
 
 /// One step as VTK XML PolyData: points as vertices, with their data. Each
-/// array is as wide as its content: the stress components of the dimension
-/// (as `sxx`, `syy`, ... scalars), `gas` as a byte, `field` and the vertex
+/// array is as wide as its content: every stress component of the dimension
+/// (as `sxx`, `syy`, ... scalars; `szz` in 2D too), `gas` as a byte, `field` and the vertex
 /// arrays as 32-bit integers when the point count allows.
 fn write_vtp<const D: usize, W: Write>(out: &mut W, sim: &Simulation<D>) -> std::io::Result<()> {
     let pts = sim.points();
@@ -359,15 +392,14 @@ fn write_vtp<const D: usize, W: Write>(out: &mut W, sim: &Simulation<D>) -> std:
         n,
         (0..n).flat_map(|k| pad(pts.velocity(k))).map(f),
     )?;
-    for &(i, j) in stress_components(D) {
-        let name = format!("s{}{}", AXES[i], AXES[j]);
+    for &(name, c) in stress_columns(D) {
         array(
             out,
             "Float64",
-            &name,
+            name,
             1,
             n,
-            (0..n).map(|k| f(pts.stress(k)[(i, j)])),
+            (0..n).map(|k| f(stress_of(pts, k, c))),
         )?;
     }
     out.write_all(b"      </PointData>\n      <Points>\n")?;

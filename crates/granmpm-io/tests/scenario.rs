@@ -154,3 +154,100 @@ fn checkpoints_round_trip_bit_for_bit() {
     resumed.run(5).unwrap();
     assert_eq!(resumed.state(), setup.simulation.state());
 }
+
+/// A disk of radius 0.02 centred on a grid node, 2 x 2 points per 1 cm
+/// cell: the sub-cell centres (0.0025 + 0.005 j) inside the circle. They
+/// are symmetric about the centre, and a spin gives `v0 + omega x (x - c)`.
+#[test]
+fn a_spinning_disk_on_the_grid_lattice() {
+    let s = parse(&format!(
+        "{HEAD_2D}\n[[disks]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nradius = 0.02\npoints_per_cell = [2, 2]\ndensity = 1500\nvelocity = [0.1, 0.0]\nangular_velocity = 2.0\n"
+    ));
+    let setup = s.build::<2>(Path::new("test.toml")).unwrap();
+    let p = setup.simulation.points();
+    // Sub-cell centres at 0.05 +- 0.0025 (a, b), a and b odd: inside when
+    // a^2 + b^2 < 64, i.e. 4 + 4 + 3 + 2 = 13 per quadrant (a = 1, 3, 5, 7).
+    assert_eq!(p.len(), 52);
+    let (mut sx, mut sy) = (0.0, 0.0);
+    for k in 0..p.len() {
+        let x = p.position(k);
+        let d = x - granmpm_math::Vector::new([0.05, 0.05]);
+        assert!(d.norm() < 0.02);
+        sx += d[0];
+        sy += d[1];
+        let v = p.velocity(k);
+        assert!((v[0] - (0.1 - 2.0 * d[1])).abs() < 1e-15 && (v[1] - 2.0 * d[0]).abs() < 1e-15);
+        assert!((p.volume(k) - 0.005 * 0.005).abs() < 1e-18);
+    }
+    assert!(sx.abs() < 1e-15 && sy.abs() < 1e-15);
+    assert_eq!(setup.origins[51], "disks[0] point 51");
+}
+
+/// A sphere in 3D with a spin vector about a given centre, and a
+/// triangle in 2D.
+#[test]
+fn spheres_and_polygons() {
+    let head_3d = r#"
+dimension = 3
+variant = "cpdi"
+dt = 1e-5
+steps = 10
+grid = { origin = [0.0, 0.0, 0.0], spacing = 0.01, cells = [6, 6, 6] }
+[[materials]]
+name = "sand"
+model = "density-switch"
+youngs_modulus = 1e5
+poisson_ratio = 0.3
+critical_density = 1400
+"#;
+    let s = parse(&format!(
+        "{head_3d}\n[[spheres]]\nmaterial = \"sand\"\ncentre = [0.03, 0.03, 0.03]\nradius = 0.015\npoints_per_cell = [2, 2, 2]\ndensity = 1500\nangular_velocity = [0.0, 0.0, 1.0]\nrotation_centre = [0.0, 0.0, 0.0]\n"
+    ));
+    let setup = s.build::<3>(Path::new("t.toml")).unwrap();
+    let p = setup.simulation.points();
+    // Centres 0.0025 (a, b, c) from the centre, odd a, b, c > 0 with
+    // a^2 + b^2 + c^2 < 36: (1,1,1), (3,3,3), three each of (1,1,3), (1,3,3),
+    // (1,1,5) and six of (1,3,5): 17 per octant.
+    assert_eq!(p.len(), 136);
+    for k in 0..p.len() {
+        let (x, v) = (p.position(k), p.velocity(k));
+        assert!((v[0] + x[1]).abs() < 1e-15 && (v[1] - x[0]).abs() < 1e-15 && v[2] == 0.0);
+    }
+    // The right triangle (0,0), (0.04,0), (0,0.04): centres with x + y < 0.04.
+    let t = parse(&format!(
+        "{HEAD_2D}\n[[polygons]]\nmaterial = \"sand\"\nvertices = [[0.0, 0.0], [0.04, 0.0], [0.0, 0.04]]\npoints_per_cell = [1, 1]\ndensity = 1500\n"
+    ));
+    let setup = t.build::<2>(Path::new("t.toml")).unwrap();
+    let p = setup.simulation.points();
+    // Cell centres (0.005 + 0.01 i, 0.005 + 0.01 j), i + j <= 2: 6 points.
+    assert_eq!(p.len(), 6);
+    assert!((0..6).all(|k| p.position(k)[0] + p.position(k)[1] < 0.04));
+}
+
+/// The 2D output carries the out-of-plane stress of plane strain.
+#[test]
+fn plane_strain_outputs_carry_sigma_zz() {
+    let text = format!("{HEAD_2D}\n[[blocks]]\nmaterial = \"sand\"\nlower = [0.03, 0.03]\nupper = [0.07, 0.07]\npoints_per_cell = [2, 2]\ndensity = 1500\nvelocity_gradient = [[-1.0, 0.0], [0.0, 0.0]]\n");
+    let mut setup = parse(&text).build::<2>(Path::new("t.toml")).unwrap();
+    setup.simulation.run(3).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut out =
+        granmpm_io::Outputs::<2>::create(dir.path(), &[granmpm_io::OutputFile::Points], None)
+            .unwrap();
+    out.write(&setup.simulation).unwrap();
+    out.lengths().unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[header.len() - 4..], ["sxx", "syy", "sxy", "szz"]);
+    let row: Vec<f64> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .skip(5)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let szz = *row.last().unwrap();
+    assert_eq!(szz, setup.simulation.points().stress_zz(0));
+    assert!(szz < 0.0, "compressed along x with nu = 0.3: {szz}");
+}

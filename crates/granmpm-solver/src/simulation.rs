@@ -261,6 +261,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.field_count
     }
 
+    /// The velocity gradient `L_p = sum_i v_i (x) G_ip` of point `p` in the
+    /// last step (zero before any step).
+    pub fn velocity_gradient(&self, p: usize) -> Tensor<D> {
+        self.velocity_gradient[p]
+    }
+
     /// The nodal store of the last step.
     pub fn nodal(&self) -> &NodalFields<D> {
         &self.nodal

@@ -180,6 +180,18 @@ impl Check {
         Self::number(variant, metric, value, digits, expected, true)
     }
 
+    /// A count or step number recorded for the report, with no bound (always passes).
+    pub fn record_count(variant: &str, metric: &str, value: i64) -> Self {
+        Self {
+            variant: variant.into(),
+            metric: metric.into(),
+            measured: Measured::Integer(value),
+            expected: "recorded".into(),
+            pass: true,
+            roundoff: false,
+        }
+    }
+
     /// Passes when the integer equals `expected`.
     pub fn equal(variant: &str, metric: &str, value: i64, expected: i64) -> Self {
         Self {

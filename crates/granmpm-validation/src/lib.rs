@@ -39,6 +39,8 @@ pub struct Case {
     pub title: &'static str,
     /// What it checks and where each bound comes from (markdown, for the report).
     pub about: &'static str,
+    /// The dimensions its simulations run in.
+    pub dimensions: &'static [usize],
     /// Run it.
     pub run: fn(&mut Context) -> CaseResult,
 }

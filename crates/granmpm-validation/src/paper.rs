@@ -126,25 +126,20 @@ pub struct Sample {
     pub step: u64,
     /// Time (s).
     pub time: f64,
-    /// Velocity of the watched point (m/s).
+    /// Velocity of the watched point (m/s; its x component).
     pub velocity: f64,
-    /// Displacement of the watched point from its start (m).
+    /// Displacement of the watched point from its start (m; its x component).
     pub displacement: f64,
     /// Number of points in the watched point's field during the last step.
     pub field_size: usize,
-    /// Total momentum (kg m/s, per unit cross-section).
+    /// Total momentum (kg m/s, per unit cross-section in 1D; its x component).
     pub momentum: f64,
 }
 
-/// Run `steps` steps and record point `watched` before the first step and
-/// after every step.
-pub fn record(
-    sim: &mut Simulation<1>,
-    watched: usize,
-    steps: u64,
-) -> Result<Vec<Sample>, SolverError> {
-    let x0 = sim.points().position(watched)[0];
-    let sample = |sim: &Simulation<1>| {
+impl Sample {
+    /// The watched point of `sim` now, its displacement from `x0` (the x
+    /// components in 2D and 3D).
+    pub fn of<const D: usize>(sim: &Simulation<D>, watched: usize, x0: f64) -> Self {
         let pts = sim.points();
         let f = pts.field(watched);
         Sample {
@@ -155,12 +150,22 @@ pub fn record(
             field_size: pts.fields().iter().filter(|&&g| g == f).count(),
             momentum: sim.total_momentum()[0],
         }
-    };
+    }
+}
+
+/// Run `steps` steps and record point `watched` before the first step and
+/// after every step (in 2D and 3D, the x components).
+pub fn record<const D: usize>(
+    sim: &mut Simulation<D>,
+    watched: usize,
+    steps: u64,
+) -> Result<Vec<Sample>, SolverError> {
+    let x0 = sim.points().position(watched)[0];
     let mut out = Vec::with_capacity(steps as usize + 1);
-    out.push(sample(sim));
+    out.push(Sample::of(sim, watched, x0));
     for _ in 0..steps {
         sim.step()?;
-        out.push(sample(sim));
+        out.push(Sample::of(sim, watched, x0));
     }
     Ok(out)
 }

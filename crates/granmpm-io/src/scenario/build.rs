@@ -7,8 +7,8 @@ use granmpm_constitutive::{
 };
 use granmpm_grid::{Grid, GridError};
 use granmpm_math::Vector;
-use granmpm_solver::{MaterialPoint, MaterialPoints, Simulation, SimulationConfig, SolverError};
-use std::path::{Path, PathBuf};
+use granmpm_solver::{Simulation, SimulationConfig, SolverError};
+use std::path::Path;
 
 /// A scenario made into a simulation, ready to run.
 #[derive(Debug)]
@@ -22,12 +22,12 @@ pub struct Setup<const D: usize> {
 }
 
 /// Errors made while checking one scenario file.
-struct Ctx<'a> {
-    path: &'a Path,
+pub(super) struct Ctx<'a> {
+    pub(super) path: &'a Path,
 }
 
 impl Ctx<'_> {
-    fn key(&self, key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
+    pub(super) fn key(&self, key: impl Into<String>, message: impl Into<String>) -> ScenarioError {
         ScenarioError::Key {
             path: self.path.to_path_buf(),
             key: key.into(),
@@ -35,7 +35,12 @@ impl Ctx<'_> {
         }
     }
 
-    fn point(&self, point: usize, origin: &str, message: impl Into<String>) -> ScenarioError {
+    pub(super) fn point(
+        &self,
+        point: usize,
+        origin: &str,
+        message: impl Into<String>,
+    ) -> ScenarioError {
         ScenarioError::Point {
             path: self.path.to_path_buf(),
             point,
@@ -45,7 +50,11 @@ impl Ctx<'_> {
     }
 
     /// A `D`-vector from a list, checked for length and finiteness.
-    fn vector<const D: usize>(&self, key: &str, v: &[f64]) -> Result<Vector<D>, ScenarioError> {
+    pub(super) fn vector<const D: usize>(
+        &self,
+        key: &str,
+        v: &[f64],
+    ) -> Result<Vector<D>, ScenarioError> {
         if v.len() != D {
             return Err(self.key(
                 key,
@@ -64,7 +73,7 @@ impl Ctx<'_> {
         Ok(Vector::new(std::array::from_fn(|k| v[k])))
     }
 
-    fn positive(&self, key: &str, value: f64) -> Result<f64, ScenarioError> {
+    pub(super) fn positive(&self, key: &str, value: f64) -> Result<f64, ScenarioError> {
         if !value.is_finite() {
             Err(self.key(key, format!("must be finite, got {value}")))
         } else if value <= 0.0 {
@@ -75,7 +84,7 @@ impl Ctx<'_> {
     }
 }
 
-const AXES: [&str; 3] = ["x", "y", "z"];
+pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
 
 impl Scenario {
     /// Check the scenario and make its simulation in dimension `D` (which
@@ -118,7 +127,6 @@ impl Scenario {
         let grid = self.grid::<D>(&ctx)?;
         let materials = self.materials::<D>(&ctx)?;
         let (points, origins) = self.points::<D>(&ctx, &grid)?;
-        check_overlaps(&ctx, &points, &origins)?;
         let config = SimulationConfig {
             shape_function: self.variant,
             velocity_fields: self.velocity_fields,
@@ -234,7 +242,12 @@ impl Scenario {
         Ok(out)
     }
 
-    fn material_index(&self, ctx: &Ctx, key: &str, name: &str) -> Result<usize, ScenarioError> {
+    pub(super) fn material_index(
+        &self,
+        ctx: &Ctx,
+        key: &str,
+        name: &str,
+    ) -> Result<usize, ScenarioError> {
         self.materials
             .iter()
             .position(|m| m.name == name)
@@ -248,153 +261,6 @@ impl Scenario {
                     ),
                 )
             })
-    }
-
-    fn points<const D: usize>(
-        &self,
-        ctx: &Ctx,
-        grid: &Grid<D>,
-    ) -> Result<(MaterialPoints<D>, Vec<String>), ScenarioError> {
-        let mut points = MaterialPoints::new();
-        let mut origins = Vec::new();
-        let mut push = |points: &mut MaterialPoints<D>, p: MaterialPoint<D>, origin: String| {
-            let id = points.len();
-            points.push(p).map_err(|e| match e {
-                SolverError::BadPoint {
-                    field,
-                    requirement,
-                    value,
-                    ..
-                } => {
-                    let field = if field == "length" { "size" } else { field };
-                    ctx.point(
-                        id,
-                        &origin,
-                        format!("{field} must be {requirement}, got {value}"),
-                    )
-                }
-                other => ctx.point(id, &origin, other.to_string()),
-            })?;
-            origins.push(origin);
-            Ok::<(), ScenarioError>(())
-        };
-        for (i, p) in self.points.iter().enumerate() {
-            let key = |k: &str| format!("points[{i}].{k}");
-            let material = self.material_index(ctx, &key("material"), &p.material)?;
-            let point = MaterialPoint {
-                position: ctx.vector::<D>(&key("centre"), &p.centre)?,
-                lengths: ctx.vector::<D>(&key("size"), &p.size)?,
-                density: p.density,
-                velocity: match &p.velocity {
-                    Some(v) => ctx.vector::<D>(&key("velocity"), v)?,
-                    None => Vector::zeros(),
-                },
-                material,
-            };
-            push(&mut points, point, format!("points[{i}]"))?;
-        }
-        for (i, b) in self.blocks.iter().enumerate() {
-            let key = |k: &str| format!("blocks[{i}].{k}");
-            let material = self.material_index(ctx, &key("material"), &b.material)?;
-            let lower = ctx.vector::<D>(&key("lower"), &b.lower)?;
-            let upper = ctx.vector::<D>(&key("upper"), &b.upper)?;
-            let velocity = match &b.velocity {
-                Some(v) => ctx.vector::<D>(&key("velocity"), v)?,
-                None => Vector::zeros(),
-            };
-            let gradient = match &b.velocity_gradient {
-                None => granmpm_math::Tensor::<D>::zeros(),
-                Some(rows) => {
-                    if rows.len() != D {
-                        return Err(ctx.key(
-                            key("velocity_gradient"),
-                            format!("has {} rows; the scenario's dimension is {D}", rows.len()),
-                        ));
-                    }
-                    let mut t = granmpm_math::Tensor::<D>::zeros();
-                    for (r, row) in rows.iter().enumerate() {
-                        let v =
-                            ctx.vector::<D>(&format!("{}[{r}]", key("velocity_gradient")), row)?;
-                        for c in 0..D {
-                            t[(r, c)] = v[c];
-                        }
-                    }
-                    t
-                }
-            };
-            if b.points_per_cell.len() != D {
-                return Err(ctx.key(
-                    key("points_per_cell"),
-                    format!(
-                        "has {} entries; the scenario's dimension is {D}",
-                        b.points_per_cell.len()
-                    ),
-                ));
-            }
-            let mut count = [0usize; D];
-            let mut sub = Vector::<D>::zeros();
-            for a in 0..D {
-                if b.points_per_cell[a] == 0 {
-                    return Err(ctx.key(format!("{}[{a}]", key("points_per_cell")), "must be >= 1"));
-                }
-                if upper[a] <= lower[a] {
-                    return Err(ctx.key(
-                        key("upper"),
-                        format!(
-                            "must lie above lower along {} ({} <= {})",
-                            AXES[a], upper[a], lower[a]
-                        ),
-                    ));
-                }
-                sub[a] = grid.spacing() / b.points_per_cell[a] as f64;
-                let n = (upper[a] - lower[a]) / sub[a];
-                if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
-                    return Err(ctx.key(
-                        key("upper"),
-                        format!(
-                            "the extent {} along {} is not a whole number of sub-cells of {} (grid spacing / points per cell)",
-                            upper[a] - lower[a],
-                            AXES[a],
-                            sub[a]
-                        ),
-                    ));
-                }
-                count[a] = n.round() as usize;
-            }
-            let total: usize = count.iter().product();
-            for k in 0..total {
-                let mut r = k;
-                let position = Vector::new(std::array::from_fn(|a| {
-                    let j = r % count[a];
-                    r /= count[a];
-                    lower[a] + (j as f64 + 0.5) * sub[a]
-                }));
-                let point = MaterialPoint {
-                    position,
-                    lengths: sub,
-                    density: b.density,
-                    velocity: velocity + gradient.mul_vector(&position),
-                    material,
-                };
-                push(&mut points, point, format!("blocks[{i}] point {k}"))?;
-            }
-        }
-        for (i, c) in self.points_csv.iter().enumerate() {
-            let key = |k: &str| format!("points_csv[{i}].{k}");
-            let material = self.material_index(ctx, &key("material"), &c.material)?;
-            let file = ctx.path.parent().unwrap_or(Path::new(".")).join(&c.file);
-            for (line, p) in read_points_csv::<D>(ctx, &key("file"), &file)? {
-                let point = MaterialPoint { material, ..p };
-                push(&mut points, point, format!("{} line {line}", c.file))?;
-            }
-        }
-        if points.is_empty() {
-            return Err(ctx.key(
-                "points",
-                "the scenario defines no material point (give points, blocks or points_csv)",
-            ));
-        }
-        Ok((points, origins))
     }
 
     fn fix_nodes<const D: usize>(
@@ -502,119 +368,4 @@ fn parse_face(face: &str, d: usize) -> Option<(usize, bool)> {
         "+" => Some((a, true)),
         _ => None,
     }
-}
-
-/// Read `x[,y,z],size_x[..],density[,vx..]` rows; the line number of each.
-fn read_points_csv<const D: usize>(
-    ctx: &Ctx,
-    key: &str,
-    file: &PathBuf,
-) -> Result<Vec<(usize, MaterialPoint<D>)>, ScenarioError> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| ctx.key(key, format!("cannot read {}: {e}", file.display())))?;
-    let mut lines = text.lines().enumerate();
-    let names: Vec<String> = AXES[..D]
-        .iter()
-        .map(|a| a.to_string())
-        .chain(AXES[..D].iter().map(|a| format!("size_{a}")))
-        .chain(["density".to_string()])
-        .chain(AXES[..D].iter().map(|a| format!("v{a}")))
-        .collect();
-    let header: Vec<&str> = match lines.next() {
-        Some((_, h)) => h.split(',').map(str::trim).collect(),
-        None => return Err(ctx.key(key, format!("{} is empty", file.display()))),
-    };
-    let with_velocity = header.len() == names.len();
-    let expected = if with_velocity {
-        &names[..]
-    } else {
-        &names[..2 * D + 1]
-    };
-    if header != expected {
-        return Err(ctx.key(
-            key,
-            format!(
-                "{}: the header must be `{}` (velocities optional), got `{}`",
-                file.display(),
-                names.join(","),
-                header.join(",")
-            ),
-        ));
-    }
-    let mut out = Vec::new();
-    for (i, line) in lines {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let line_no = i + 1;
-        let values: Result<Vec<f64>, _> =
-            line.split(',').map(|v| v.trim().parse::<f64>()).collect();
-        let values =
-            values.map_err(|e| ctx.key(key, format!("{} line {line_no}: {e}", file.display())))?;
-        if values.len() != expected.len() {
-            return Err(ctx.key(
-                key,
-                format!(
-                    "{} line {line_no}: {} values, the header has {}",
-                    file.display(),
-                    values.len(),
-                    expected.len()
-                ),
-            ));
-        }
-        let v = |k: usize| Vector::<D>::new(std::array::from_fn(|a| values[k + a]));
-        out.push((
-            line_no,
-            MaterialPoint {
-                position: v(0),
-                lengths: v(D),
-                density: values[2 * D],
-                velocity: if with_velocity {
-                    v(2 * D + 1)
-                } else {
-                    Vector::zeros()
-                },
-                material: 0,
-            },
-        ));
-    }
-    Ok(out)
-}
-
-/// Particle domains that overlap with positive measure (beyond round-off of
-/// the block fill) cannot be meant: an error naming both points.
-fn check_overlaps<const D: usize>(
-    ctx: &Ctx,
-    points: &MaterialPoints<D>,
-    origins: &[String],
-) -> Result<(), ScenarioError> {
-    let n = points.len();
-    let half = |p: usize| points.domain(p).diagonal();
-    let lo = |p: usize, a: usize| points.position(p)[a] - half(p)[a];
-    let hi = |p: usize, a: usize| points.position(p)[a] + half(p)[a];
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| lo(a, 0).total_cmp(&lo(b, 0)));
-    let mut active: Vec<usize> = Vec::new();
-    for &j in &order {
-        active.retain(|&a| hi(a, 0) > lo(j, 0));
-        for &a in &active {
-            let overlap = (0..D).all(|k| {
-                let tol = 1e-9 * (half(a)[k].min(half(j)[k]));
-                hi(a, k).min(hi(j, k)) - lo(a, k).max(lo(j, k)) > tol
-            });
-            if overlap {
-                let (p, q) = (a.min(j), a.max(j));
-                return Err(ctx.point(
-                    q,
-                    &origins[q],
-                    format!(
-                        "its particle domain overlaps that of material point {p} ({})",
-                        origins[p]
-                    ),
-                ));
-            }
-        }
-        active.push(j);
-    }
-    Ok(())
 }

@@ -1,5 +1,6 @@
 //! Scenario files: TOML in, a checked [`Setup`] out.
 
+mod bodies;
 mod build;
 mod schema;
 

@@ -49,6 +49,15 @@ pub struct Scenario {
     /// Blocks filled with points.
     #[serde(default)]
     pub blocks: Vec<BlockSpec>,
+    /// Disks filled with points (2D).
+    #[serde(default)]
+    pub disks: Vec<BallSpec>,
+    /// Spheres filled with points (3D).
+    #[serde(default)]
+    pub spheres: Vec<BallSpec>,
+    /// Polygons filled with points (2D).
+    #[serde(default)]
+    pub polygons: Vec<PolygonSpec>,
     /// Points read from CSV files.
     #[serde(default)]
     pub points_csv: Vec<CsvSpec>,
@@ -159,6 +168,80 @@ pub struct BlockSpec {
     /// `velocity + velocity_gradient x` (rows of the gradient, 1/s).
     #[serde(default)]
     pub velocity_gradient: Option<Vec<Vec<f64>>>,
+    /// A rigid-body spin (rad/s) added to the velocity, `omega x (x - c)`:
+    /// a number in 2D (about z), three components in 3D.
+    #[serde(default)]
+    pub angular_velocity: Option<AngularVelocity>,
+    /// The centre `c` of the spin (m); the block's centre when absent.
+    #[serde(default)]
+    pub rotation_centre: Option<Vec<f64>>,
+}
+
+/// `angular_velocity`: a number about z (2D), or a vector (3D).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AngularVelocity {
+    /// About the z axis (2D).
+    AboutZ(f64),
+    /// Components `[wx, wy, wz]` (3D).
+    Vector(Vec<f64>),
+}
+
+/// `[[disks]]` (2D) and `[[spheres]]` (3D): the sub-cells of the grid's
+/// lattice (`points_per_cell` points per cell per axis, centred in their
+/// sub-cells) whose centres lie inside `|x - centre| < radius`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BallSpec {
+    /// Material name.
+    pub material: String,
+    /// Centre (m).
+    pub centre: Vec<f64>,
+    /// Radius (m).
+    pub radius: f64,
+    /// Points per cell along each axis.
+    pub points_per_cell: Vec<usize>,
+    /// Density (kg/m^3).
+    pub density: f64,
+    /// Velocity (m/s); zero when absent.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// As for blocks: `velocity + velocity_gradient x`.
+    #[serde(default)]
+    pub velocity_gradient: Option<Vec<Vec<f64>>>,
+    /// As for blocks: a rigid-body spin `omega x (x - c)`.
+    #[serde(default)]
+    pub angular_velocity: Option<AngularVelocity>,
+    /// The centre of the spin (m); the ball's centre when absent.
+    #[serde(default)]
+    pub rotation_centre: Option<Vec<f64>>,
+}
+
+/// `[[polygons]]` (2D): the sub-cells of the grid's lattice whose centres
+/// lie inside a simple polygon (by the even-odd rule).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolygonSpec {
+    /// Material name.
+    pub material: String,
+    /// The corners `[x, y]` (m), in order around the polygon; at least 3.
+    pub vertices: Vec<Vec<f64>>,
+    /// Points per cell along each axis.
+    pub points_per_cell: Vec<usize>,
+    /// Density (kg/m^3).
+    pub density: f64,
+    /// Velocity (m/s); zero when absent.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// As for blocks: `velocity + velocity_gradient x`.
+    #[serde(default)]
+    pub velocity_gradient: Option<Vec<Vec<f64>>>,
+    /// As for blocks: a rigid-body spin `omega x (x - c)`.
+    #[serde(default)]
+    pub angular_velocity: Option<AngularVelocity>,
+    /// The centre of the spin (m); the polygon's centroid when absent.
+    #[serde(default)]
+    pub rotation_centre: Option<Vec<f64>>,
 }
 
 /// `[[points_csv]]`: points from a CSV file with a header

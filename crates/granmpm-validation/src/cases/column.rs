@@ -20,6 +20,7 @@ and 2.2 % of rho g H on the three grids (uGIMP/cpGIMP). Asserted: the damped pro
 3 % on the three grids for uGIMP, cpGIMP and CPDI. Original MPM is reported, as is the undamped run, which \
 still swings by hundreds of Pa. The lowest-point stress stands beside the exact value at that point \
 (-1748, -1757, -1761 Pa) and beside one published MPM code (-1680.2, -1724.6, -1746.8 Pa).",
+    dimensions: &[1],
     run,
 };
 
@@ -45,7 +46,7 @@ fn simulate(shape: ShapeFunction, h: f64, dt: f64, alpha: f64) -> Result<Outcome
     scenario.dt = dt;
     scenario.local_damping = alpha;
     regrid(&mut scenario, h, (0.0, height), (1, 2));
-    let setup = build(&scenario, &path)?;
+    let setup = build::<1>(&scenario, &path)?;
     let (mut sim, steps) = (setup.simulation, setup.steps);
     let every = (steps / 2000).max(1);
     let mut lowest = Vec::new();

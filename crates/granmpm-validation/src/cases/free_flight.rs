@@ -5,6 +5,7 @@ use crate::paper::RunError;
 use crate::{Case, CaseResult, Check, Context, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Setup;
+use granmpm_math::Vector;
 
 /// The case.
 pub const CASE: Case = Case {
@@ -15,7 +16,14 @@ pub const CASE: Case = Case {
 and the new v dt to x, so x_n = x_0 + v_0 t_n + g dt^2 n (n + 1) / 2 exactly; the bound, 1e-12 relative to \
 x_n, leaves room for 1000 roundings. A point of a gas cloud whose domains of interaction do not overlap \
 (`free-flight-cloud.toml`: 19 points 2 cm apart, every point its own field) must fly the same path, bit \
-for bit.",
+for bit.
+
+In 2D and 3D (`free-flight-2d.toml`, `free-flight-3d.toml`): a block of gas at 1000 kg/m3 (200 and 768 \
+points, 2 points per cell per axis) thrown with a spin (v = v0 + omega x (x - c)) under an oblique gravity, \
+every variant, fields on. The domains of interaction are (1000 / 1400)^(1/D) of the particle domains, so \
+every point is its own field (asserted at every step), and every point must follow the same discrete \
+path, |x_n - exact| / |exact| <= 1e-12 (Euclidean norms), although neighbours share grid nodes.",
+    dimensions: &[1, 2, 3],
     run,
 };
 
@@ -95,6 +103,67 @@ fn run(ctx: &mut Context) -> CaseResult {
         ));
         plot.push(Series::line(shape.name(), errors));
     }
+    cloud::<2>(ctx, "free-flight-2d", &mut out, &mut plot);
+    cloud::<3>(ctx, "free-flight-3d", &mut out, &mut plot);
     out.plots.push(plot);
     out
+}
+
+/// A block of gas in `D` dimensions, every variant: every point on its
+/// discrete ballistic path, and every point its own field at every step.
+fn cloud<const D: usize>(ctx: &mut Context, name: &str, out: &mut CaseResult, plot: &mut Plot) {
+    for shape in ShapeFunction::ALL {
+        let variant = format!("{} {D}D", shape.name());
+        ctx.progress(&format!("{name} {}", shape.name()));
+        let setup = scenario(name).and_then(|(mut s, path)| {
+            s.variant = shape;
+            build::<D>(&s, &path)
+        });
+        let setup = match setup {
+            Ok(s) => s,
+            Err(e) => {
+                out.checks.push(stopped(&variant, "set-up", &e));
+                continue;
+            }
+        };
+        let (steps, mut sim) = (setup.steps, setup.simulation);
+        let n = sim.points().len();
+        let x0: Vec<Vector<D>> = sim.points().positions().to_vec();
+        let v0: Vec<Vector<D>> = sim.points().velocities().to_vec();
+        let (g, dt) = (sim.config().gravity, sim.config().dt);
+        let mut worst: f64 = 0.0;
+        let mut fewest = usize::MAX;
+        let mut errors = Vec::new();
+        for k in 1..=steps {
+            if let Err(e) = sim.step() {
+                out.checks.push(stopped(&variant, "run", &e));
+                break;
+            }
+            let kf = k as f64;
+            let mut step_worst: f64 = 0.0;
+            for p in 0..n {
+                let exact = x0[p] + v0[p] * (kf * dt) + g * (dt * dt * kf * (kf + 1.0) / 2.0);
+                let err = (sim.points().position(p) - exact).norm() / exact.norm();
+                step_worst = step_worst.max(err);
+            }
+            worst = worst.max(step_worst);
+            fewest = fewest.min(sim.field_count());
+            errors.push((kf, step_worst.max(1e-18)));
+        }
+        out.checks.push(Check::roundoff(
+            &variant,
+            "max relative error of x_n, every point",
+            worst,
+            1e-12,
+        ));
+        out.checks.push(Check::equal(
+            &variant,
+            "fewest velocity fields in a step",
+            fewest as i64,
+            n as i64,
+        ));
+        if shape == ShapeFunction::Cpdi {
+            plot.push(Series::line(format!("cpdi {D}D (worst point)"), errors));
+        }
+    }
 }

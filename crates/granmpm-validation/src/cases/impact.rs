@@ -21,6 +21,7 @@ rebound of about 0.097-0.099 but a peak stress of about -330 Pa, because the bar
 shared nodes before they touch. Asserted: momentum zero to round-off (1e-12 of sum m |v|); with fields, the \
 split within 2 % of 3.0 s for uGIMP, cpGIMP and CPDI; the with-fields peak stress closer to -100 Pa than the \
 without-fields one.",
+    dimensions: &[1],
     run,
 };
 
@@ -39,7 +40,7 @@ fn simulate(shape: ShapeFunction, fields: bool) -> Result<Outcome, RunError> {
     let (mut scenario, path) = scenario("impact")?;
     scenario.variant = shape;
     scenario.velocity_fields = fields;
-    let setup = build(&scenario, &path)?;
+    let setup = build::<1>(&scenario, &path)?;
     let (mut sim, steps) = (setup.simulation, setup.steps);
     // Bar 1 is the first block: its points come first.
     let n1 = setup

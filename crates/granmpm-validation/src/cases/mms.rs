@@ -26,6 +26,7 @@ all four variants up to 128 cells, original MPM losing it at 256 (fitted 1.76 ov
 0.7), cpGIMP gives 2.00 and CPDI 1.98. Asserted: at G = 1e-4 an order >= 1.9 for uGIMP, cpGIMP and CPDI over \
 all six grids (2^3 to 2^8 cells) and for original MPM over 2^3 to 2^7; at G = 0.05 >= 1.9 for cpGIMP and CPDI. \
 Every other order is recorded, and a run that breaks must stop with an error naming the point and step.",
+    dimensions: &[1],
     run,
 };
 
@@ -83,7 +84,7 @@ impl Mms {
         let h = 1.0 / cells as f64;
         regrid(&mut scenario, h, (0.0, 1.0), (1, 1));
         scenario.dt = 0.2 * h / self.c;
-        let setup = build(&scenario, &self.path)?;
+        let setup = build::<1>(&scenario, &self.path)?;
         let (mut sim, steps) = (setup.simulation, setup.steps);
         let speed = g * self.c * PI;
         sim.points_mut()

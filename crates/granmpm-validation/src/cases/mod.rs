@@ -7,9 +7,12 @@ use granmpm_io::{Scenario, Setup};
 use std::path::PathBuf;
 
 mod column;
+mod disks;
+mod extrusion;
 mod free_flight;
 mod impact;
 mod mms;
+mod paper_2d;
 mod paper_cases;
 mod single_point;
 mod stretch;
@@ -28,6 +31,9 @@ pub fn cases() -> Vec<Case> {
         mms::CASE,
         column::CASE,
         impact::CASE,
+        extrusion::CASE,
+        paper_2d::CASE,
+        disks::CASE,
     ]
 }
 
@@ -67,9 +73,12 @@ pub(crate) fn scenario(name: &str) -> Result<(Scenario, PathBuf), RunError> {
     Ok((Scenario::load(&path)?, path))
 }
 
-/// Build a 1D validation scenario.
-pub(crate) fn build(scenario: &Scenario, path: &std::path::Path) -> Result<Setup<1>, RunError> {
-    Ok(scenario.build::<1>(path)?)
+/// Build a validation scenario in dimension `D`.
+pub(crate) fn build<const D: usize>(
+    scenario: &Scenario,
+    path: &std::path::Path,
+) -> Result<Setup<D>, RunError> {
+    Ok(scenario.build::<D>(path)?)
 }
 
 /// Put a 1D scenario on a grid of spacing `h` from `lower - ghosts_below h`

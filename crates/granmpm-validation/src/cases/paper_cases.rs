@@ -26,6 +26,7 @@ step after step 0 (at step 0 every stress is zero).
 fields and about 0.0016 m with them (the independent implementation). The bound is one unit of the \
 last quoted digit.
 - Momentum, with no gravity and no fixed nodes: conserved to 1e-12 relative (round-off of sums of order one).",
+    dimensions: &[1],
     run: experiment_1_case,
 };
 
@@ -42,6 +43,7 @@ displacement. The independent implementation gives about 0.0043 m (MPM, no field
 - With fields, both points fly free until their domains of interaction first overlap, at step 979, \
 so all four grids agree to round-off. A path of ~1000 increments of a few ulps of |x| < 0.02 m gives \
 the bound 1e-14 m.",
+    dimensions: &[1],
     run: experiment_2_case,
 };
 
@@ -55,6 +57,7 @@ domains of interaction. 2500 steps on a 1 cm grid, all four variants.
 - With fields, the run of A and B together equals, bit for bit, the runs of A alone and of B alone, for \
 as long as no domain of interaction of A overlaps one of B. A gap means no interaction at all.
 - Without fields, they differ: the groups feel each other through shared grid nodes.",
+    dimensions: &[1],
     run: experiment_3_case,
 };
 

@@ -20,6 +20,7 @@ therefore asserted: the errors against an RK4 solution of those equations (step 
 fall at a fitted order >= 0.9 (the update is first order; the measured order is 0.97-0.99), and the \
 energy E = m v^2 / 2 + V_0 E (F ln F - F + 1), which those equations conserve, drifts by O(dt). \
 The errors against the closed form at the specified dt = 0.001 are reported.",
+    dimensions: &[1],
     run,
 };
 
@@ -71,7 +72,7 @@ struct Errors {
 fn simulate(dt: f64, reference: &[(f64, f64, f64)], every: usize) -> Result<Errors, RunError> {
     let (pb, mut scenario, path) = problem()?;
     scenario.dt = dt;
-    let setup = build(&scenario, &path)?;
+    let setup = build::<1>(&scenario, &path)?;
     let (mut sim, steps) = (setup.simulation, setup.steps as usize);
     let (v0, omega) = (pb.v0, pb.e.sqrt());
     let mut e = Errors {

@@ -22,6 +22,7 @@ every middle point alone in its field.
 that turns gas must do so at the first step its own V/V_0 exceeds rho_0/rho_c (after localisation one \
 step can overshoot by much more than the nominal 2e-4 increment). The report gives where and when it \
 breaks.",
+    dimensions: &[1],
     run,
 };
 
@@ -43,7 +44,7 @@ fn simulate(shape: ShapeFunction, h: f64) -> Result<Outcome, RunError> {
     scenario.variant = shape;
     let origin = scenario.grid.origin[0];
     regrid(&mut scenario, h, (origin, -origin), (0, 0));
-    let setup = build(&scenario, &path)?;
+    let setup = build::<1>(&scenario, &path)?;
     let (mut sim, steps) = (setup.simulation, setup.steps);
     let n = sim.points().len();
     // rho_0 / rho_c: V / V_0 beyond it means below the critical density.

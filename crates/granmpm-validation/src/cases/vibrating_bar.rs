@@ -27,6 +27,7 @@ level off near 4e-3, while original MPM degrades on fine grids (cell crossing) u
 grid at 64 cells. A run that breaks must stop with an error naming the point and step.
 - Plots: centre-of-mass velocity against its exact curve (2 v_0 cos(omega t) / pi) and the total energy over \
 5 periods, 32 cells, v_0 = 0.1.",
+    dimensions: &[1],
     run,
 };
 
@@ -79,7 +80,7 @@ impl Bar {
         let h = self.l / cells as f64;
         regrid(&mut scenario, h, (0.0, self.l), (1, 3));
         scenario.dt = 0.1 * h / self.c;
-        let mut sim = build(&scenario, &self.path)?.simulation;
+        let mut sim = build::<1>(&scenario, &self.path)?.simulation;
         let beta = self.beta;
         sim.points_mut()
             .set_velocities(|_, x| Vector::new([v0 * (beta * x[0]).sin()]));
