@@ -398,9 +398,9 @@ fn same_input_same_bits() {
 }
 
 /// The same code in 2D: a block of solid and a disconnected point, velocity
-/// fields on (CPDI: off, as its parallelogram domains of interaction are the
-/// 2D issue's work). Momentum is conserved to round-off (1e-12 relative) and
-/// the disconnected point flies free.
+/// fields on in every variant (CPDI with parallelogram domains of
+/// interaction). Momentum is conserved to round-off (1e-12 relative) and the
+/// disconnected point flies free.
 #[test]
 fn two_dimensions_run_with_the_same_code() {
     let grid = Grid::<2>::new(Vector::new([0.0, 0.0]), 0.01, [20, 20]).unwrap();
@@ -428,7 +428,7 @@ fn two_dimensions_run_with_the_same_code() {
             0,
         ))
         .unwrap();
-        let fields = shape != ShapeFunction::Cpdi;
+        let fields = true;
         let config = SimulationConfig::new(shape, DT).with_velocity_fields(fields);
         let mut sim =
             Simulation::new(config, grid.clone(), vec![MaterialModel::from(solid)], pts).unwrap();
@@ -449,5 +449,47 @@ fn two_dimensions_run_with_the_same_code() {
             );
             assert_eq!(sim.field_count(), 2);
         }
+    }
+}
+
+/// An initial deformation sets the position, the deformation gradient, the
+/// volume, the particle domain as the variant evolves it, and a
+/// hyperelastic stress; it is refused once the run has started.
+#[test]
+fn an_initial_deformation_sets_the_kinematics_and_the_stress() {
+    use granmpm_constitutive::NeoHookean;
+    use granmpm_math::Tensor;
+    let grid = Grid::<2>::new(Vector::new([0.0, 0.0]), 0.01, [20, 20]).unwrap();
+    let model = NeoHookean::new(1e5, 0.3).unwrap();
+    let f = Tensor::new([[1.05, 0.02], [-0.01, 0.97]]);
+    for shape in ShapeFunction::ALL {
+        let mut pts = MaterialPoints::<2>::new();
+        pts.push(MaterialPoint::new(
+            [0.1, 0.1],
+            [0.005, 0.005],
+            1000.0,
+            [0.0, 0.0],
+            0,
+        ))
+        .unwrap();
+        let config = SimulationConfig::new(shape, 1e-5).with_velocity_fields(false);
+        let mut sim =
+            Simulation::new(config, grid.clone(), vec![MaterialModel::from(model)], pts).unwrap();
+        sim.set_initial_deformation(|_, x| (x + Vector::new([0.001, -0.002]), f))
+            .unwrap();
+        let p = sim.points();
+        assert_eq!(p.position(0), Vector::new([0.101, 0.098]));
+        assert_eq!(p.initial_position(0), Vector::new([0.1, 0.1]));
+        assert_eq!(p.deformation_gradient(0), f);
+        assert!((p.volume(0) - 0.005 * 0.005 * f.determinant()).abs() < 1e-20);
+        assert_eq!(p.stress(0), model.stress(&f));
+        assert_eq!(p.stress_zz(0), model.stress_zz(&f));
+        let r0 = Tensor::from_diagonal(&Vector::splat(0.0025));
+        assert_eq!(p.domain(0), shape.deformed_domain(&r0, &f));
+        sim.step().unwrap();
+        assert_eq!(
+            sim.set_initial_deformation(|_, x| (x, f)),
+            Err(SolverError::AlreadyStarted { step: 1 })
+        );
     }
 }

@@ -76,6 +76,19 @@ impl ShapeFunction {
         matches!(self, Self::Cpgimp | Self::Cpdi)
     }
 
+    /// The particle domain (half-axes as columns) of a point whose initial
+    /// domain is `initial` at deformation gradient `f`: the initial one in
+    /// original MPM and uGIMP, the box `diag(F_ii r0_i)` in cpGIMP, `F R0`
+    /// in CPDI.
+    #[inline]
+    pub fn deformed_domain<const D: usize>(self, initial: &Tensor<D>, f: &Tensor<D>) -> Tensor<D> {
+        match self {
+            Self::Mpm | Self::Ugimp => *initial,
+            Self::Cpgimp => Tensor::from_diagonal(&f.diagonal().component_mul(&initial.diagonal())),
+            Self::Cpdi => *f * *initial,
+        }
+    }
+
     /// Append to `out` the support of the point at `position` with particle
     /// domain `half_axes`: every grid node with a non-zero weight or gradient,
     /// each once.

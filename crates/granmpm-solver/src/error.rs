@@ -113,6 +113,12 @@ pub enum SolverError {
         /// Nodes of the grid.
         nodes: usize,
     },
+    /// An initial condition set after the run has started.
+    #[error("initial conditions are set before the first step; the run is at step {step}")]
+    AlreadyStarted {
+        /// The steps taken.
+        step: u64,
+    },
     /// A combination this version does not implement.
     #[error("not implemented: {0}")]
     Unsupported(&'static str),

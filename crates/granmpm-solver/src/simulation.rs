@@ -2,7 +2,7 @@
 
 use crate::{CodePath, MaterialPoints, NodalFields, SimulationConfig, SolverError, StepTimings};
 use granmpm_connectivity::{DomainOfInteraction, FieldAssigner};
-use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
+use granmpm_constitutive::{ConstitutiveModel, Kinematics, MaterialModel};
 use granmpm_grid::{Grid, Supports};
 use granmpm_math::{Tensor, Vector};
 use serde::{Deserialize, Serialize};
@@ -217,6 +217,57 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             }
         }
         Ok(count)
+    }
+
+    /// Give every point an initial deformation, `f(p, X_p) = (x_p, F_p)`:
+    /// its position and deformation gradient, and from them its volume
+    /// `V_p0 det F_p`, its particle domain (as the variant evolves it) and
+    /// its state (the material's update over a step of zero length at
+    /// `F_p`: a hyperelastic model's stress at `F_p`, a rate model's stays
+    /// zero). Points keep their reference positions `X_p`. For initial
+    /// conditions given by a formula, such as a manufactured solution's;
+    /// before the first step only. The supports and velocity fields are
+    /// made anew; an error leaves the points' positions and deformations set.
+    pub fn set_initial_deformation(
+        &mut self,
+        mut f: impl FnMut(usize, Vector<D>) -> (Vector<D>, Tensor<D>),
+    ) -> Result<(), SolverError> {
+        if self.step != 0 {
+            return Err(SolverError::AlreadyStarted { step: self.step });
+        }
+        let shape = self.config.shape_function;
+        let pts = &mut self.points;
+        for p in 0..pts.len() {
+            let (x, def) = f(p, pts.initial_position[p]);
+            let volume = pts.initial_volume[p] * def.determinant();
+            if !(x.is_finite() && def.is_finite() && volume.is_finite()) {
+                return Err(SolverError::NonFinite {
+                    point: p,
+                    step: 0,
+                    quantity: "initial deformation",
+                });
+            }
+            if volume <= 0.0 {
+                return Err(SolverError::InvertedVolume {
+                    point: p,
+                    step: 0,
+                    volume,
+                });
+            }
+            pts.position[p] = x;
+            pts.deformation_gradient[p] = def;
+            pts.volume[p] = volume;
+            pts.domain[p] = shape.deformed_domain(&pts.initial_domain[p], &def);
+            let kinematics = Kinematics {
+                velocity_gradient: Tensor::zeros(),
+                deformation_gradient: def,
+                dt: 0.0,
+                density: pts.mass[p] / volume,
+            };
+            self.materials[pts.material[p] as usize].update(&kinematics, &mut pts.state[p]);
+        }
+        self.compute_supports()?;
+        self.assign_fields()
     }
 
     /// The settings.

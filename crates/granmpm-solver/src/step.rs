@@ -319,6 +319,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     fn update_stress(&mut self) -> Result<(), SolverError> {
         let dt = self.config.dt;
         let shape = self.config.shape_function;
+        let follows = shape.domain_follows_deformation();
         let step = self.step;
         let pts = &mut self.points;
         let n = pts.len();
@@ -337,13 +338,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             f_all[p] = f;
             let volume = v0[p] * f.determinant();
             volume_all[p] = volume;
-            match shape {
-                ShapeFunction::Mpm | ShapeFunction::Ugimp => {}
-                ShapeFunction::Cpgimp => {
-                    domain[p] =
-                        Tensor::from_diagonal(&f.diagonal().component_mul(&domain0[p].diagonal()))
-                }
-                ShapeFunction::Cpdi => domain[p] = f * domain0[p],
+            if follows {
+                domain[p] = shape.deformed_domain(&domain0[p], &f);
             }
             let kinematics = Kinematics {
                 velocity_gradient: l,

@@ -92,9 +92,10 @@ impl Check {
         }
     }
 
-    /// Passes when `value <= bound`.
+    /// Passes when `value <= bound` (the bound shown to at least 2 and at
+    /// most `digits` significant digits, as many as the value).
     pub fn at_most(variant: &str, metric: &str, value: f64, bound: f64, digits: usize) -> Self {
-        let expected = format!("<= {}", significant(bound, 2));
+        let expected = format!("<= {}", significant(bound, digits.max(2)));
         Self::number(variant, metric, value, digits, expected, value <= bound)
     }
 

@@ -12,9 +12,11 @@ mod extrusion;
 mod free_flight;
 mod impact;
 mod mms;
+mod mms_nd;
 mod paper_2d;
 mod paper_cases;
 mod single_point;
+mod spinning_disk;
 mod stretch;
 mod vibrating_bar;
 
@@ -34,6 +36,8 @@ pub fn cases() -> Vec<Case> {
         extrusion::CASE,
         paper_2d::CASE,
         disks::CASE,
+        spinning_disk::CASE,
+        mms_nd::CASE,
     ]
 }
 

@@ -1,0 +1,232 @@
+//! The axis-aligned manufactured solution of Wallstedt & Guilkey (2008) in 2D and 3D.
+
+use super::{build, scenario};
+use crate::paper::RunError;
+use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use granmpm_constitutive::NeoHookean;
+use granmpm_grid::ShapeFunction;
+use granmpm_io::Scenario;
+use granmpm_math::{Tensor, Vector};
+use granmpm_solver::Simulation;
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+/// The case.
+pub const CASE: Case = Case {
+    name: "mms-nd",
+    title: "manufactured solution in 2D and 3D (Wallstedt & Guilkey 2008, axis-aligned, neo-Hookean)",
+    about: "U_k = A sin(pi X_k) sin(pi (c t + phi_k)), phi = (0, 2/3, 4/3): each displacement component depends on \
+its own coordinate, so F = diag(1 + A pi cos(pi X_k) sin(pi (c t + phi_k))) and the neo-Hookean first Piola stress \
+is diagonal, P_kk = mu (F_k - 1/F_k) + lambda ln J / F_k. The body force that makes U exact is \
+b_k = (pi^2 U_k / rho) [mu (1 + 1/F_k^2) + lambda (1 - ln J) / F_k^2 - E] (c^2 = E / rho), evaluated at each \
+point's reference position at the start of each step. `mms-2d.toml` and `mms-3d.toml`: the unit square and cube, \
+E = 1e7, nu = 0.3, rho = 1000 (c = 100), each face fixed in its normal direction, 2 points per cell per axis, \
+dt = 0.2 h / c, one period (0.02 s), the points set at the initial deformation (V and W are not zero at t = 0) with \
+the exact initial velocity. Error: the largest over time of sqrt(sum_p V_p0 |u_p - u_exact(X_p, t)|^2); order by \
+least squares of log error on log h, over 4 to 64 cells in 2D and 4 to 16 in 3D (4 to 32 and 4 to 8 in the quick \
+subset), at A = 1e-4 and A = 0.05. Asserted: order >= 1.8 for cpGIMP and CPDI at A = 1e-4 in 2D (the 1D case \
+measures 2.0 for them); every other order recorded. A run that breaks must stop with an error naming the point \
+and step.",
+    dimensions: &[2, 3],
+    run,
+};
+
+/// The problem as the scenario file sets it up.
+struct Mms {
+    scenario: Scenario,
+    path: PathBuf,
+    model: NeoHookean,
+    e: f64,
+    rho: f64,
+    c: f64,
+}
+
+const PHASE: [f64; 3] = [0.0, 2.0 / 3.0, 4.0 / 3.0];
+
+impl Mms {
+    fn load(name: &str) -> Result<Self, RunError> {
+        let (scenario, path) = scenario(name)?;
+        let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
+        let nu = scenario.materials[0].poisson_ratio.unwrap_or(0.0);
+        let model = NeoHookean::new(e, nu).map_err(|err| {
+            RunError::Scenario(granmpm_io::ScenarioError::Key {
+                path: path.clone(),
+                key: "materials[0]".into(),
+                message: err.to_string(),
+            })
+        })?;
+        let rho = scenario.blocks[0].density;
+        Ok(Self {
+            scenario,
+            path,
+            model,
+            e,
+            rho,
+            c: (e / rho).sqrt(),
+        })
+    }
+
+    /// `sin(pi (c t + phi_k))`.
+    fn phase(&self, k: usize, t: f64) -> f64 {
+        (PI * (self.c * t + PHASE[k])).sin()
+    }
+
+    fn u<const D: usize>(&self, a: f64, x: &Vector<D>, t: f64) -> Vector<D> {
+        Vector::new(std::array::from_fn(|k| {
+            a * (PI * x[k]).sin() * self.phase(k, t)
+        }))
+    }
+
+    fn velocity<const D: usize>(&self, a: f64, x: &Vector<D>, t: f64) -> Vector<D> {
+        Vector::new(std::array::from_fn(|k| {
+            a * PI * self.c * (PI * x[k]).sin() * (PI * (self.c * t + PHASE[k])).cos()
+        }))
+    }
+
+    fn deformation<const D: usize>(&self, a: f64, x: &Vector<D>, t: f64) -> Tensor<D> {
+        Tensor::from_diagonal(&Vector::new(std::array::from_fn(|k| {
+            1.0 + a * PI * (PI * x[k]).cos() * self.phase(k, t)
+        })))
+    }
+
+    fn body<const D: usize>(&self, a: f64, x: &Vector<D>, t: f64) -> Vector<D> {
+        let (lambda, mu) = self.model.lame();
+        let u = self.u(a, x, t);
+        let f = self.deformation(a, x, t).diagonal();
+        let ln_j = f.product().ln();
+        Vector::new(std::array::from_fn(|k| {
+            let fk2 = f[k] * f[k];
+            PI * PI * u[k] / self.rho
+                * (mu * (1.0 + 1.0 / fk2) + lambda * (1.0 - ln_j) / fk2 - self.e)
+        }))
+    }
+
+    /// The largest L2 error over the period on `cells` cells per axis.
+    fn simulate<const D: usize>(
+        &self,
+        shape: ShapeFunction,
+        cells: usize,
+        a: f64,
+    ) -> Result<f64, RunError> {
+        let mut s = self.scenario.clone();
+        s.variant = shape;
+        let h = 1.0 / cells as f64;
+        s.grid.spacing = h;
+        s.grid.origin = vec![-h; D];
+        s.grid.cells = vec![cells + 2; D];
+        s.dt = 0.2 * h / self.c;
+        let setup = build::<D>(&s, &self.path)?;
+        let (mut sim, steps): (Simulation<D>, u64) = (setup.simulation, setup.steps);
+        sim.set_initial_deformation(|_, x| (x + self.u(a, &x, 0.0), self.deformation(a, &x, 0.0)))?;
+        sim.points_mut()
+            .set_velocities(|_, x| self.velocity(a, &x, 0.0));
+        let mut worst: f64 = 0.0;
+        for _ in 0..steps {
+            let t = sim.time();
+            sim.points_mut()
+                .set_body_acceleration(|_, x| self.body(a, &x, t));
+            sim.step()?;
+            let t = sim.time();
+            let p = sim.points();
+            let e2: f64 = (0..p.len())
+                .map(|k| {
+                    let x0 = p.initial_position(k);
+                    let d = p.displacement(k) - self.u(a, &x0, t);
+                    p.initial_volume(k) * d.dot(&d)
+                })
+                .sum();
+            worst = worst.max(e2.sqrt());
+        }
+        Ok(worst)
+    }
+}
+
+fn convergence<const D: usize>(ctx: &mut Context, out: &mut CaseResult) {
+    let name = format!("mms-{D}d");
+    let mms = match Mms::load(&name) {
+        Ok(m) => m,
+        Err(e) => {
+            out.checks
+                .push(super::stopped(&format!("{D}D"), "set-up", &e));
+            return;
+        }
+    };
+    let largest = match (D, ctx.quick) {
+        (2, false) => 64,
+        (2, true) => 32,
+        (_, false) => 16,
+        (_, true) => 8,
+    };
+    let grids: Vec<usize> =
+        std::iter::successors(Some(4usize), |&n| (n < largest).then_some(2 * n)).collect();
+    for a in [1e-4, 0.05] {
+        let mut plot = Plot::new(
+            &format!("mms-{D}d-{}", if a < 1e-3 { "small" } else { "large" }),
+            &format!("Manufactured solution in {D}D, A = {a}: error against cell size"),
+            "cell size h (m)",
+            "max L2 displacement error",
+        )
+        .log_log()
+        .legend(Legend::LowerRight);
+        for shape in ShapeFunction::ALL {
+            let variant = format!("{} {D}D A = {a}", shape.name());
+            let (mut hs, mut errs) = (Vec::new(), Vec::new());
+            let mut broke = None;
+            for &cells in &grids {
+                ctx.progress(&format!("mms-nd {variant}, {cells} cells"));
+                match mms.simulate::<D>(shape, cells, a) {
+                    Ok(e) => {
+                        hs.push(1.0 / cells as f64);
+                        errs.push(e);
+                    }
+                    Err(e) => {
+                        out.checks.push(Check::holds(
+                            &format!("{variant}, {cells} cells"),
+                            "run",
+                            format!("stops: {e}"),
+                            "runs, or stops naming the point and step",
+                            e.is_breakdown(),
+                        ));
+                        broke.get_or_insert(cells);
+                        break;
+                    }
+                }
+            }
+            let order = fit::order(&hs, &errs).unwrap_or(f64::NAN);
+            let range = format!(
+                "fitted order, {} to {} cells",
+                grids[0],
+                hs.last().map_or(0, |h| (1.0 / h).round() as usize)
+            );
+            let asserted =
+                D == 2 && a < 1e-3 && matches!(shape, ShapeFunction::Cpgimp | ShapeFunction::Cpdi);
+            match (asserted, broke) {
+                (true, None) => out
+                    .checks
+                    .push(Check::at_least(&variant, &range, order, 1.8, 3)),
+                (true, Some(at)) => out.checks.push(Check::holds(
+                    &variant,
+                    &range,
+                    format!("run broke at {at} cells"),
+                    ">= 1.8 on every grid",
+                    false,
+                )),
+                (false, _) => out
+                    .checks
+                    .push(Check::record(&variant, &range, order, 3, "")),
+            }
+            plot.push(Series::markers(
+                shape.name(),
+                hs.iter().copied().zip(errs.iter().copied()).collect(),
+            ));
+        }
+        out.plots.push(plot);
+    }
+}
+
+fn run(ctx: &mut Context) -> CaseResult {
+    let mut out = CaseResult::default();
+    convergence::<2>(ctx, &mut out);
+    convergence::<3>(ctx, &mut out);
+    out
+}
