@@ -1,7 +1,7 @@
 //! Velocity fields as connected components of overlapping domains of interaction.
 
 use crate::union_find::UnionFind;
-use crate::{Bounds, BroadPhase, ConnectivityError, DomainOfInteraction};
+use crate::{Bounds, BroadPhase, ConnectivityError, DomainOfInteraction, PairVisitor};
 
 /// How [`FieldAssigner`] finds the pairs of overlapping domains.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -25,7 +25,7 @@ pub struct FieldAssigner<const D: usize> {
     bounds: Vec<Bounds<D>>,
     broad: BroadPhase<D>,
     sets: UnionFind,
-    /// A component id (< n) per point, before labelling.
+    /// 1D: the run of each point, before labelling.
     component: Vec<u32>,
     label: Vec<u32>,
 }
@@ -75,30 +75,49 @@ impl<const D: usize> FieldAssigner<D> {
         if let Some(point) = domains.iter().position(|d| !d.is_finite()) {
             return Err(ConnectivityError::NotFinite { point });
         }
-        self.bounds.clear();
-        self.bounds.extend(domains.iter().map(|d| d.bounds()));
-        self.component.clear();
-        self.component.resize(n, 0);
+        let mut bounds = std::mem::take(&mut self.bounds);
+        bounds.clear();
+        bounds.extend(domains.iter().map(|d| d.bounds()));
+        let boxes = domains
+            .iter()
+            .all(|d| matches!(d, DomainOfInteraction::AlignedBox { .. }));
+        let count = self.components(&bounds, if boxes { None } else { Some(domains) }, fields);
+        self.bounds = bounds;
+        Ok(count)
+    }
+
+    /// [`FieldAssigner::assign`] for domains that are all axis-aligned boxes,
+    /// given as their [`Bounds`] (the box itself): the path of original MPM,
+    /// uGIMP and cpGIMP, which never makes the [`DomainOfInteraction`]s.
+    pub fn assign_boxes(
+        &mut self,
+        boxes: &[Bounds<D>],
+        fields: &mut Vec<u32>,
+    ) -> Result<usize, ConnectivityError> {
+        let n = boxes.len();
+        if n >= u32::MAX as usize {
+            return Err(ConnectivityError::TooManyPoints(n));
+        }
+        if let Some(point) = boxes.iter().position(|b| !b.is_finite()) {
+            return Err(ConnectivityError::NotFinite { point });
+        }
+        Ok(self.components(boxes, None, fields))
+    }
+
+    /// The components of the overlapping `bounds` (with the exact test of
+    /// `domains` when they are not all boxes), labelled in storage order.
+    fn components(
+        &mut self,
+        bounds: &[Bounds<D>],
+        domains: Option<&[DomainOfInteraction<D>]>,
+        fields: &mut Vec<u32>,
+    ) -> usize {
         if D == 1 && self.search == PairSearch::Fastest {
-            self.sweep_1d();
+            self.sweep_1d(bounds, fields)
         } else {
-            self.binning(domains);
+            self.binning(bounds, domains);
+            self.sets.label(fields)
         }
-        // Label the components in storage order.
-        self.label.clear();
-        self.label.resize(n, UNLABELLED);
-        fields.clear();
-        fields.reserve(n);
-        let mut count = 0u32;
-        for &c in &self.component {
-            let label = &mut self.label[c as usize];
-            if *label == UNLABELLED {
-                *label = count;
-                count += 1;
-            }
-            fields.push(*label);
-        }
-        Ok(count as usize)
     }
 
     /// 1D: sorted by lower bound, the components are contiguous runs. A
@@ -107,13 +126,14 @@ impl<const D: usize> FieldAssigner<D> {
     /// bound; one that does not overlaps no segment before it, and no later
     /// segment (their lower bounds are no smaller) reaches back past it. The
     /// previous order seeds the sort: between steps points barely move.
-    fn sweep_1d(&mut self) {
-        let n = self.bounds.len();
+    fn sweep_1d(&mut self, bounds: &[Bounds<D>], fields: &mut Vec<u32>) -> usize {
+        let n = bounds.len();
+        self.component.clear();
+        self.component.resize(n, 0);
         if self.order.len() != n {
             self.order.clear();
             self.order.extend(0..n as u32);
         }
-        let bounds = &self.bounds;
         self.order.sort_unstable_by(|&a, &b| {
             bounds[a as usize].lower[0].total_cmp(&bounds[b as usize].lower[0])
         });
@@ -127,36 +147,70 @@ impl<const D: usize> FieldAssigner<D> {
             reach = reach.max(b.upper[0]);
             self.component[j as usize] = run;
         }
+        // Label the runs in storage order.
+        self.label.clear();
+        self.label.resize(n, UNLABELLED);
+        fields.clear();
+        fields.reserve(n);
+        let mut count = 0u32;
+        for &c in &self.component {
+            let label = &mut self.label[c as usize];
+            if *label == UNLABELLED {
+                *label = count;
+                count += 1;
+            }
+            fields.push(*label);
+        }
+        count as usize
     }
 
     /// Any dimension: the pairs whose bounds overlap from the broad phase,
-    /// the exact test for each ([`DomainOfInteraction::overlaps`]; for two
-    /// boxes the bounds are the boxes), and a union-find.
-    fn binning(&mut self, domains: &[DomainOfInteraction<D>]) {
-        let n = domains.len();
-        self.sets.reset(n);
-        let sets = &mut self.sets;
-        self.broad.for_each_pair(&self.bounds, |a, b| {
-            let boxes = matches!(
-                (&domains[a], &domains[b]),
-                (
-                    DomainOfInteraction::AlignedBox { .. },
-                    DomainOfInteraction::AlignedBox { .. }
-                )
-            );
-            // For two boxes the bounds are the boxes: the broad phase has
-            // tested them. A parallelepiped needs the exact test, skipped
-            // when the pair is already connected.
-            let (a, b) = (a as u32, b as u32);
-            if boxes
-                || (sets.find(a) != sets.find(b)
-                    && domains[a as usize].overlaps(&domains[b as usize]))
-            {
-                sets.union(a, b);
-            }
-        });
-        for p in 0..n as u32 {
-            self.component[p as usize] = self.sets.find(p);
-        }
+    /// the exact test for each when the domains are not all boxes
+    /// ([`DomainOfInteraction::overlaps`], skipped for a pair already
+    /// connected), and a union-find.
+    fn binning(&mut self, bounds: &[Bounds<D>], domains: Option<&[DomainOfInteraction<D>]>) {
+        self.sets.reset(bounds.len());
+        self.broad.for_each_pair(
+            bounds,
+            Joiner {
+                sets: &mut self.sets,
+                domains,
+                cached: (u32::MAX, 0),
+            },
+        );
+    }
+}
+
+/// Joins the sets of each pair the broad phase reports (after the exact test,
+/// when the domains are not all boxes).
+struct Joiner<'a, const D: usize> {
+    sets: &'a mut UnionFind,
+    domains: Option<&'a [DomainOfInteraction<D>]>,
+    /// The broad phase reports the pairs of one box in a run: that box and
+    /// its root, which only a union of its own set can change.
+    cached: (u32, u32),
+}
+
+impl<const D: usize> PairVisitor for Joiner<'_, D> {
+    #[inline(always)]
+    fn pair(&mut self, a: usize, b: usize) {
+        let (a, b) = (a as u32, b as u32);
+        let (repeated, other) = if b == self.cached.0 { (b, a) } else { (a, b) };
+        let root = if repeated == self.cached.0 {
+            self.cached.1
+        } else {
+            self.sets.find(repeated)
+        };
+        let other_root = self.sets.find(other);
+        let connect = match self.domains {
+            None => true,
+            Some(d) => root != other_root && d[a as usize].overlaps(&d[b as usize]),
+        };
+        let root = if connect {
+            self.sets.link(root, other_root)
+        } else {
+            root
+        };
+        self.cached = (repeated, root);
     }
 }

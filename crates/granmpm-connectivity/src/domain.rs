@@ -46,14 +46,40 @@ pub enum DomainOfInteraction<const D: usize> {
     },
 }
 
-/// `(V_c / 2^D)^(1/D) / (prod_k w_k)^(1/D)`: the factor that takes half-axes
-/// of "volume" `prod_k w_k` (times `2^D`) to a domain of volume `V_c`,
-/// written so that in 1D it multiplies the half-length `w` into exactly
-/// `V_c / 2` (`w / w = 1`, `x^1 = x`).
+/// `x^(1/D)`: `x` itself in 1D, a square root in 2D, a cube root in 3D.
+#[inline]
+pub(crate) fn root<const D: usize>(x: f64) -> f64 {
+    match D {
+        1 => x,
+        2 => x.sqrt(),
+        3 => x.cbrt(),
+        _ => x.powf(1.0 / D as f64),
+    }
+}
+
+/// The half side `(V_c / 2^D)^(1/D)` of the cube of volume `V_c`: in 1D
+/// exactly `V_c / 2`.
+#[inline]
+pub fn critical_half_side<const D: usize>(critical_volume: f64) -> f64 {
+    root::<D>(critical_volume / (1u64 << D) as f64)
+}
+
+/// The factors `(side, mean)` that take half-axes of "volume" `measure`
+/// (`prod_k l_k` or `det R`) to a domain of volume `V_c`: every half-axis
+/// times `side / mean`, written `side * (l / mean)` so that in 1D the
+/// half-length becomes exactly `V_c / 2` (`l / l = 1`).
 fn normalised_half_side<const D: usize>(critical_volume: f64, measure: f64) -> (f64, f64) {
-    let inv_d = 1.0 / D as f64;
-    let side = (critical_volume / (1u64 << D) as f64).powf(inv_d);
-    (side, measure.powf(inv_d))
+    (critical_half_side::<D>(critical_volume), root::<D>(measure))
+}
+
+/// The half-lengths `l` scaled uniformly to the box of volume `V_c`, given
+/// `side = critical_half_side(V_c)`: `side * (l_k / (prod_j l_j)^(1/D))`
+/// (what [`DomainOfInteraction::scaled_box`] makes, for callers that build
+/// the box's [`Bounds`] directly).
+#[inline]
+pub fn scaled_half_lengths<const D: usize>(half_lengths: Vector<D>, side: f64) -> Vector<D> {
+    let mean = root::<D>(half_lengths.product());
+    half_lengths.map(|l| side * (l / mean))
 }
 
 impl<const D: usize> DomainOfInteraction<D> {
@@ -78,8 +104,10 @@ impl<const D: usize> DomainOfInteraction<D> {
     /// scaled uniformly about `centre` to `critical_volume`: every half-length
     /// times `(V_c / prod_k 2 l_k)^(1/D)`. In 1D, the segment of length `V_c`.
     pub fn scaled_box(centre: Vector<D>, half_lengths: Vector<D>, critical_volume: f64) -> Self {
-        let (side, mean) = normalised_half_side::<D>(critical_volume, half_lengths.product());
-        Self::aligned_box(centre, half_lengths.map(|l| side * (l / mean)))
+        Self::aligned_box(
+            centre,
+            scaled_half_lengths(half_lengths, critical_half_side::<D>(critical_volume)),
+        )
     }
 
     /// The parallelepiped particle domain with half-axes `half_axes` (the

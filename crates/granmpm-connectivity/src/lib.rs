@@ -56,6 +56,6 @@ mod separating_axes;
 mod union_find;
 
 pub use assign::{FieldAssigner, PairSearch};
-pub use broad_phase::{Bounds, BroadPhase};
-pub use domain::{critical_volume, DomainOfInteraction};
+pub use broad_phase::{Bounds, BroadPhase, PairVisitor};
+pub use domain::{critical_half_side, critical_volume, scaled_half_lengths, DomainOfInteraction};
 pub use error::ConnectivityError;

@@ -1,7 +1,9 @@
 //! The simulation: grid, materials, material points and the scratch of the step.
 
 use crate::{CodePath, MaterialPoints, NodalFields, SimulationConfig, SolverError, StepTimings};
-use granmpm_connectivity::{DomainOfInteraction, FieldAssigner};
+use granmpm_connectivity::{
+    critical_half_side, scaled_half_lengths, Bounds, DomainOfInteraction, FieldAssigner,
+};
 use granmpm_constitutive::{ConstitutiveModel, Kinematics, MaterialModel};
 use granmpm_grid::{Grid, Supports};
 use granmpm_math::{Tensor, Vector};
@@ -42,6 +44,11 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) has_fixed: bool,
     /// `m_p / rho_c` per point (constant: masses are), when velocity fields are on.
     pub(crate) critical_volume: Vec<f64>,
+    /// `(V_c / 2^D)^(1/D)` per point: the half side of its cube of volume `V_c`.
+    pub(crate) critical_half_side: Vec<f64>,
+    /// Original MPM and uGIMP: each point's domain of interaction's
+    /// half-lengths, constant (the initial particle domain scaled to `V_c`).
+    pub(crate) fixed_interaction: Vec<Vector<D>>,
     /// Nodal masses below this are ignored in the gather: 1e-12 times the largest point mass.
     pub(crate) mass_threshold: f64,
     pub(crate) field_count: usize,
@@ -52,6 +59,8 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     /// The kernels, where 1D has a direct path of its own.
     pub(crate) code_path: CodePath,
     pub(crate) domains: Vec<DomainOfInteraction<D>>,
+    /// The domains of interaction as boxes, when they are boxes.
+    pub(crate) interaction_bounds: Vec<Bounds<D>>,
     pub(crate) velocity_gradient: Vec<Tensor<D>>,
     pub(crate) timings: StepTimings,
 }
@@ -138,6 +147,22 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let mut sim = Self {
             has_fixed: fixed.iter().any(|&m| m != 0),
             fixed,
+            critical_half_side: critical_volume
+                .iter()
+                .map(|&v| critical_half_side::<D>(v))
+                .collect(),
+            fixed_interaction: if config.shape_function.domain_follows_deformation() {
+                Vec::new()
+            } else {
+                (0..critical_volume.len())
+                    .map(|p| {
+                        scaled_half_lengths(
+                            points.initial_domain[p].diagonal(),
+                            critical_half_side::<D>(critical_volume[p]),
+                        )
+                    })
+                    .collect()
+            },
             critical_volume,
             mass_threshold: 1e-12 * max_mass,
             field_count: usize::from(n > 0),
@@ -146,6 +171,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             assigner: FieldAssigner::with_search(code_path.pair_search()),
             code_path,
             domains: Vec::new(),
+            interaction_bounds: Vec::new(),
             velocity_gradient: vec![Tensor::zeros(); n],
             timings: StepTimings::default(),
             config,
@@ -333,8 +359,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             + self.nodal.allocated_bytes()
             + self.assigner.allocated_bytes()
             + self.fixed.capacity()
-            + self.critical_volume.capacity() * size_of::<f64>()
+            + (self.critical_volume.capacity() + self.critical_half_side.capacity())
+                * size_of::<f64>()
+            + self.fixed_interaction.capacity() * size_of::<Vector<D>>()
             + self.domains.capacity() * size_of::<DomainOfInteraction<D>>()
+            + self.interaction_bounds.capacity() * size_of::<Bounds<D>>()
             + self.velocity_gradient.capacity() * size_of::<Tensor<D>>()
     }
 

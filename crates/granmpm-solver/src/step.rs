@@ -1,7 +1,7 @@
 //! The explicit step: USL (the reference), USF and MUSL.
 
 use crate::{CodePath, Simulation, SolverError, UpdateScheme};
-use granmpm_connectivity::DomainOfInteraction;
+use granmpm_connectivity::{scaled_half_lengths, Bounds, DomainOfInteraction};
 use granmpm_constitutive::{ConstitutiveModel, Kinematics};
 use granmpm_grid::ShapeFunction;
 use granmpm_math::{Tensor, Vector};
@@ -94,32 +94,52 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             return Ok(());
         }
         let pts = &self.points;
-        let critical_volume = &self.critical_volume;
-        self.domains.clear();
-        self.domains.extend((0..n).map(|p| {
-            let (x, vc) = (pts.position[p], critical_volume[p]);
-            match self.config.shape_function {
-                // The initial particle domain: the domain of interaction keeps its size.
-                ShapeFunction::Mpm | ShapeFunction::Ugimp => {
-                    DomainOfInteraction::scaled_box(x, pts.initial_domain[p].diagonal(), vc)
-                }
-                // The current box, half-lengths r0_i F_ii.
-                ShapeFunction::Cpgimp => {
-                    DomainOfInteraction::scaled_box(x, pts.domain[p].diagonal(), vc)
-                }
-                // The current parallelepiped, half-axes F R0.
-                ShapeFunction::Cpdi => {
-                    DomainOfInteraction::scaled_parallelepiped(x, pts.domain[p], vc)
-                }
+        let on_error = |cause| SolverError::Connectivity {
+            step: self.step,
+            cause,
+        };
+        let boxes = &mut self.interaction_bounds;
+        boxes.clear();
+        let count = match self.config.shape_function {
+            // The initial particle domain: the domain of interaction keeps its size.
+            ShapeFunction::Mpm | ShapeFunction::Ugimp => {
+                boxes.extend(
+                    pts.position
+                        .iter()
+                        .zip(&self.fixed_interaction)
+                        .map(|(x, l)| Bounds {
+                            lower: *x - *l,
+                            upper: *x + *l,
+                        }),
+                );
+                self.assigner.assign_boxes(boxes, &mut self.points.field)
             }
-        }));
-        self.field_count = self
-            .assigner
-            .assign(&self.domains, &mut self.points.field)
-            .map_err(|cause| SolverError::Connectivity {
-                step: self.step,
-                cause,
-            })?;
+            // The current box, half-lengths r0_i F_ii.
+            ShapeFunction::Cpgimp => {
+                boxes.extend((0..n).map(|p| {
+                    let l =
+                        scaled_half_lengths(pts.domain[p].diagonal(), self.critical_half_side[p]);
+                    Bounds {
+                        lower: pts.position[p] - l,
+                        upper: pts.position[p] + l,
+                    }
+                }));
+                self.assigner.assign_boxes(boxes, &mut self.points.field)
+            }
+            // The current parallelepiped, half-axes F R0.
+            ShapeFunction::Cpdi => {
+                self.domains.clear();
+                self.domains.extend((0..n).map(|p| {
+                    DomainOfInteraction::scaled_parallelepiped(
+                        pts.position[p],
+                        pts.domain[p],
+                        self.critical_volume[p],
+                    )
+                }));
+                self.assigner.assign(&self.domains, &mut self.points.field)
+            }
+        };
+        self.field_count = count.map_err(on_error)?;
         Ok(())
     }
 

@@ -1,0 +1,60 @@
+//! A 2D or 3D dense block stepping with velocity fields on, for profiling
+//! the field assignment (`perf record`, `valgrind --tool=callgrind`):
+//! `cargo run --release -p granmpm-solver --example profile_fields -- 2 100000 50`.
+#![allow(missing_docs, clippy::print_stdout)]
+use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
+use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_math::Vector;
+use granmpm_solver::{MaterialPoint, MaterialPoints, Simulation, SimulationConfig};
+
+fn run<const D: usize>(n: usize, steps: u64, shape: ShapeFunction) {
+    let side = (n as f64).powf(1.0 / D as f64).round() as usize;
+    let h = 0.01;
+    let mut pts = MaterialPoints::new();
+    for k in 0..side.pow(D as u32) {
+        let mut r = k;
+        let x: [f64; D] = std::array::from_fn(|_| {
+            let j = r % side;
+            r /= side;
+            2.0 * h + (j as f64 + 0.5) * h / 2.0
+        });
+        let v: [f64; D] = std::array::from_fn(|a| if a == 0 { 0.01 * x[D - 1] } else { 0.0 });
+        pts.push(MaterialPoint::new(x, [h / 2.0; D], 1500.0, v, 0))
+            .unwrap();
+    }
+    let grid = Grid::new(Vector::zeros(), h, [side / 2 + 4; D]).unwrap();
+    let m: MaterialModel = DensitySwitch::new(1400.0, LinearElastic::new(1e5, 0.3).unwrap())
+        .unwrap()
+        .into();
+    let config = SimulationConfig::new(shape, 1e-5);
+    let mut sim = Simulation::new(config, grid, vec![m], pts).unwrap();
+    sim.run(steps).unwrap();
+    let t = sim.timings();
+    let per =
+        |d: std::time::Duration| 1e9 * d.as_secs_f64() / (steps as f64 * sim.points().len() as f64);
+    println!(
+        "ns per point-step: fields {:.1}, supports {:.1}, scatter {:.1}, grid {:.1}, gather {:.1}, total {:.1}",
+        per(t.fields),
+        per(t.supports),
+        per(t.scatter),
+        per(t.grid),
+        per(t.gather),
+        per(t.total())
+    );
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let d: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(2);
+    let n: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(100_000);
+    let steps: u64 = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(20);
+    let shape = if args.get(4).is_some_and(|a| a == "ugimp") {
+        ShapeFunction::Ugimp
+    } else {
+        ShapeFunction::Cpgimp
+    };
+    match d {
+        2 => run::<2>(n, steps, shape),
+        _ => run::<3>(n, steps, shape),
+    }
+}
