@@ -352,7 +352,7 @@ fn bad_checkpoints_are_clear_errors() {
     let scenario = scenarios().join("paper/experiment-3.toml");
     run_to(&scenario, &out);
     let good = std::fs::read(out.join("checkpoint_00002500.bin")).unwrap();
-    let cases: [(&str, Vec<u8>, &str); 4] = [
+    let cases: [(&str, Vec<u8>, &str); 6] = [
         (
             "foreign.bin",
             b"hello, not a checkpoint".to_vec(),
@@ -371,6 +371,24 @@ fn bad_checkpoints_are_clear_errors() {
                 b
             },
             "checkpoint format 99 is newer",
+        ),
+        (
+            "older.bin",
+            {
+                let mut b = good.clone();
+                b[8] = 1;
+                b
+            },
+            "checkpoint format 1 is older",
+        ),
+        (
+            "version-0.bin",
+            {
+                let mut b = good.clone();
+                b[8] = 0;
+                b
+            },
+            "checkpoint format 0 is older",
         ),
         ("empty.bin", Vec::new(), "not a granmpm checkpoint"),
     ];

@@ -3,7 +3,7 @@
 //!
 //! Layout: the signature `GRANMPM\0` (8 bytes), the format version and the
 //! dimension (little-endian `u32` each), then the [`Checkpoint`] in bincode
-//! 1.3.3. A foreign, newer, truncated or corrupt file is a clear error.
+//! 1.3.3. A foreign, older, newer, truncated or corrupt file is a clear error.
 
 use crate::scenario::Scenario;
 use crate::{write_atomically, CheckpointError, OutputLengths};
@@ -12,8 +12,9 @@ use granmpm_solver::SimulationState;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The format this build writes and the newest it reads.
-pub const FORMAT_VERSION: u32 = 1;
+/// The format this build writes and the only one it reads (2: the material
+/// state carries the out-of-plane stress of plane strain).
+pub const FORMAT_VERSION: u32 = 2;
 const SIGNATURE: &[u8; 8] = b"GRANMPM\0";
 const HEADER: usize = 16;
 
@@ -102,6 +103,13 @@ fn read_header(path: &Path) -> Result<[u8; HEADER], CheckpointError> {
     let version = u32::from_le_bytes(header[8..12].try_into().expect("4 bytes"));
     if version > FORMAT_VERSION {
         return Err(CheckpointError::Newer {
+            path: path.to_path_buf(),
+            found: version,
+            supported: FORMAT_VERSION,
+        });
+    }
+    if version < FORMAT_VERSION {
+        return Err(CheckpointError::Older {
             path: path.to_path_buf(),
             found: version,
             supported: FORMAT_VERSION,

@@ -85,6 +85,16 @@ pub enum CheckpointError {
         /// The newest this build reads.
         supported: u32,
     },
+    /// The file was written in an older format, which this build cannot read.
+    #[error("{}: checkpoint format {found} is older than this granmpm reads (format {supported}); rerun the scenario", path.display())]
+    Older {
+        /// The file.
+        path: PathBuf,
+        /// Its format version.
+        found: u32,
+        /// The one this build reads.
+        supported: u32,
+    },
     /// The file is truncated or corrupt.
     #[error("{}: truncated or corrupt checkpoint: {message}", path.display())]
     Corrupt {
