@@ -219,6 +219,14 @@ fn convergence<const D: usize>(ctx: &mut Context, out: &mut CaseResult) {
                 shape.name(),
                 hs.iter().copied().zip(errs.iter().copied()).collect(),
             ));
+            if shape == ShapeFunction::Cpdi && !errs.is_empty() {
+                // A slope-2 line through the coarsest CPDI error, for the eye.
+                let (h0, e0) = (hs[0], errs[0]);
+                plot.push(Series::dashed(
+                    "slope 2",
+                    hs.iter().map(|&h| (h, e0 * (h / h0).powi(2))).collect(),
+                ));
+            }
         }
         out.plots.push(plot);
     }
