@@ -1,7 +1,8 @@
 //! Velocity fields as connected components of overlapping domains of interaction.
 
+use crate::pair_list::PairList;
 use crate::union_find::UnionFind;
-use crate::{Bounds, BroadPhase, ConnectivityError, DomainOfInteraction, PairVisitor};
+use crate::{Bounds, BroadPhase, ConnectivityError, DomainOfInteraction};
 
 /// How [`FieldAssigner`] finds the pairs of overlapping domains.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -13,6 +14,14 @@ pub enum PairSearch {
     /// Uniform binning ([`BroadPhase`]) and a union-find, in every dimension:
     /// the generic path that 2D and 3D always take. The 1D sweep is tested
     /// to give the same fields.
+    ///
+    /// The broad phase fills a list of candidate pairs with bounds widened
+    /// by a pad of 1/8 of their mean size, which stays complete until a
+    /// domain leaves its widened bounds; until then only the candidates are
+    /// tested. And when the spanning forest of the last fields still holds
+    /// and no candidate pair between two of them overlaps, the fields are
+    /// provably the last ones: a step of a dense block or of a sparse cloud
+    /// then costs a few tests per point.
     Binning,
 }
 
@@ -24,6 +33,7 @@ pub struct FieldAssigner<const D: usize> {
     order: Vec<u32>,
     bounds: Vec<Bounds<D>>,
     broad: BroadPhase<D>,
+    pairs: PairList<D>,
     sets: UnionFind,
     /// 1D: the run of each point, before labelling.
     component: Vec<u32>,
@@ -56,6 +66,7 @@ impl<const D: usize> FieldAssigner<D> {
         4 * (self.order.capacity() + self.component.capacity() + self.label.capacity())
             + self.bounds.capacity() * std::mem::size_of::<Bounds<D>>()
             + self.broad.allocated_bytes()
+            + self.pairs.allocated_bytes()
             + self.sets.allocated_bytes()
     }
 
@@ -113,11 +124,15 @@ impl<const D: usize> FieldAssigner<D> {
         fields: &mut Vec<u32>,
     ) -> usize {
         if D == 1 && self.search == PairSearch::Fastest {
-            self.sweep_1d(bounds, fields)
-        } else {
-            self.binning(bounds, domains);
-            self.sets.label(fields)
+            return self.sweep_1d(bounds, fields);
         }
+        // The exact test: for two boxes their bounds, otherwise the domains'.
+        let overlaps = |a: u32, b: u32| match domains {
+            None => bounds[a as usize].overlaps(&bounds[b as usize]),
+            Some(d) => d[a as usize].overlaps(&d[b as usize]),
+        };
+        self.pairs
+            .assign(bounds, &mut self.broad, &mut self.sets, overlaps, fields)
     }
 
     /// 1D: sorted by lower bound, the components are contiguous runs. A
@@ -162,55 +177,5 @@ impl<const D: usize> FieldAssigner<D> {
             fields.push(*label);
         }
         count as usize
-    }
-
-    /// Any dimension: the pairs whose bounds overlap from the broad phase,
-    /// the exact test for each when the domains are not all boxes
-    /// ([`DomainOfInteraction::overlaps`], skipped for a pair already
-    /// connected), and a union-find.
-    fn binning(&mut self, bounds: &[Bounds<D>], domains: Option<&[DomainOfInteraction<D>]>) {
-        self.sets.reset(bounds.len());
-        self.broad.for_each_pair(
-            bounds,
-            Joiner {
-                sets: &mut self.sets,
-                domains,
-                cached: (u32::MAX, 0),
-            },
-        );
-    }
-}
-
-/// Joins the sets of each pair the broad phase reports (after the exact test,
-/// when the domains are not all boxes).
-struct Joiner<'a, const D: usize> {
-    sets: &'a mut UnionFind,
-    domains: Option<&'a [DomainOfInteraction<D>]>,
-    /// The broad phase reports the pairs of one box in a run: that box and
-    /// its root, which only a union of its own set can change.
-    cached: (u32, u32),
-}
-
-impl<const D: usize> PairVisitor for Joiner<'_, D> {
-    #[inline(always)]
-    fn pair(&mut self, a: usize, b: usize) {
-        let (a, b) = (a as u32, b as u32);
-        let (repeated, other) = if b == self.cached.0 { (b, a) } else { (a, b) };
-        let root = if repeated == self.cached.0 {
-            self.cached.1
-        } else {
-            self.sets.find(repeated)
-        };
-        let other_root = self.sets.find(other);
-        let connect = match self.domains {
-            None => true,
-            Some(d) => root != other_root && d[a as usize].overlaps(&d[b as usize]),
-        };
-        let root = if connect {
-            self.sets.link(root, other_root)
-        } else {
-            root
-        };
-        self.cached = (repeated, root);
     }
 }

@@ -16,8 +16,11 @@
 //! so on, in storage order. [`FieldAssigner`] finds them without testing all
 //! pairs: a [`BroadPhase`] bins the domains' bounds on a uniform lattice
 //! (cost `O(N + K)` for `K` candidate pairs, linear for domain sizes within a
-//! bounded spread), and a union-find joins the pairs that overlap. In 1D a
-//! sort and sweep is faster still: its components are the runs of the sorted
+//! bounded spread) into a list of candidates that stays complete while the
+//! domains move little, and a union-find joins the pairs that overlap. When
+//! the last fields provably still hold (their spanning forest intact, no
+//! candidate between two of them overlapping) they are kept. In 1D a sort
+//! and sweep is faster still: its components are the runs of the sorted
 //! segments ([`PairSearch`] picks the method).
 //!
 //! **Depends on:** `granmpm-math`, `serde`, `thiserror`; no other granmpm crate
@@ -52,6 +55,7 @@ mod assign;
 mod broad_phase;
 mod domain;
 mod error;
+mod pair_list;
 mod separating_axes;
 mod union_find;
 

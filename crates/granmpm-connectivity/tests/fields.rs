@@ -182,6 +182,12 @@ proptest! {
     fn matches_flood_fill_on_two_sizes(d in bimodal::<2>()) { check(&d)?; }
 
     #[test]
+    fn matches_flood_fill_along_a_2d_walk(w in walk::<2>()) { check_walk(w)?; }
+
+    #[test]
+    fn matches_flood_fill_along_a_3d_walk(w in walk::<3>()) { check_walk(w)?; }
+
+    #[test]
     fn matches_flood_fill_when_spread_beyond_the_cells(d in spread::<2>()) { check(&d)?; }
 
     #[test]
@@ -205,6 +211,63 @@ proptest! {
 
     #[test]
     fn matches_flood_fill_on_3d_parallelepipeds(d in mixed::<3>()) { check(&d)?; }
+}
+
+/// A box walk: lattice boxes (1/16 steps, exact in binary) moved by a
+/// sequence of small lattice steps, one assigner through the whole walk, so
+/// that its kept candidate list and last fields are reused or rebuilt as
+/// the boxes move; every step must give the flood fill's fields. The steps
+/// are mostly small (the list stays valid: fields kept or joined anew from
+/// the candidates) and sometimes large (the list is made again).
+fn walk<const D: usize>() -> impl Strategy<Value = (Vec<DomainOfInteraction<D>>, Vec<Vec<[i32; D]>>)>
+{
+    (1usize..60).prop_flat_map(|n| {
+        (
+            prop::collection::vec(
+                (
+                    prop::array::uniform::<_, D>(0i32..64),
+                    prop::array::uniform::<_, D>(2i32..9),
+                ),
+                n,
+            ),
+            prop::collection::vec(
+                prop::collection::vec(prop::array::uniform::<_, D>(-1i32..=1), n),
+                1..12,
+            ),
+        )
+            .prop_map(|(boxes, moves)| {
+                let domains = boxes
+                    .into_iter()
+                    .map(|(c, w)| {
+                        DomainOfInteraction::aligned_box(
+                            Vector::new(std::array::from_fn(|k| c[k] as f64 / 16.0)),
+                            Vector::new(std::array::from_fn(|k| w[k] as f64 / 32.0)),
+                        )
+                    })
+                    .collect();
+                (domains, moves)
+            })
+    })
+}
+
+fn check_walk<const D: usize>(
+    (mut domains, moves): (Vec<DomainOfInteraction<D>>, Vec<Vec<[i32; D]>>),
+) -> Result<(), TestCaseError> {
+    let mut assigner = FieldAssigner::<D>::with_search(PairSearch::Binning);
+    let mut fields = Vec::new();
+    for (step, m) in moves.iter().enumerate() {
+        // Every third step moves four times as far.
+        let scale = if step % 3 == 2 { 4.0 } else { 1.0 } / 256.0;
+        for (d, dm) in domains.iter_mut().zip(m) {
+            let c = d.centre() + Vector::new(std::array::from_fn(|k| dm[k] as f64 * scale));
+            *d = DomainOfInteraction::aligned_box(c, d.half_axes().diagonal());
+        }
+        let count = assigner.assign(&domains, &mut fields).unwrap();
+        let (bcount, bfields) = flood_fill(&domains);
+        prop_assert_eq!(count, bcount, "step {}", step);
+        prop_assert_eq!(&fields, &bfields, "step {}", step);
+    }
+    Ok(())
 }
 
 /// Touching faces, edges and corners are not overlaps, in every shape; the
