@@ -75,6 +75,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     (IO, &BELOW_IO),
     ("granmpm-cli", &BELOW_TOP),
     (VALIDATION, &BELOW_TOP),
+    ("granmpm-fuzz", &BELOW_TOP),
     ("granmpm-tests", &BELOW_TESTS),
     ("xtask", &[]),
 ];

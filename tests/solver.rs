@@ -493,3 +493,44 @@ fn an_initial_deformation_sets_the_kinematics_and_the_stress() {
         );
     }
 }
+
+/// A point whose support is lost during a run stops it with an error that
+/// names the point and the step, in every variant: thrown across the grid
+/// by a body force (before, GIMP's node range overflowed into an empty
+/// support, and the point flew on without moving and without an error).
+#[test]
+fn a_point_thrown_off_the_grid_mid_run_is_an_error() {
+    for shape in ShapeFunction::ALL {
+        let mut pts = MaterialPoints::<2>::new();
+        pts.push(MaterialPoint::new(
+            [0.05, 0.05],
+            [0.005, 0.005],
+            1300.0,
+            [0.0, 0.0],
+            0,
+        ))
+        .unwrap();
+        let grid = Grid::<2>::new(Vector::new([0.0, 0.0]), 0.01, [10, 10]).unwrap();
+        let material = DensitySwitch::new(1400.0, LinearElastic::new(1e5, 0.3).unwrap()).unwrap();
+        let config = SimulationConfig::new(shape, 1e-5);
+        let mut sim =
+            Simulation::new(config, grid, vec![MaterialModel::from(material)], pts).unwrap();
+        sim.step().unwrap();
+        sim.points_mut()
+            .set_body_acceleration(|_, _| Vector::new([1e200, 0.0]));
+        sim.step().unwrap();
+        let e = sim.step().unwrap_err();
+        assert!(
+            matches!(
+                e,
+                SolverError::PointLeftGrid {
+                    point: 0,
+                    step: 2,
+                    ..
+                } | SolverError::NonFinite { point: 0, .. }
+            ),
+            "{shape:?}: {e}"
+        );
+        assert!(e.is_breakdown(), "{shape:?}: {e}");
+    }
+}

@@ -6,6 +6,9 @@
 //! * `validate [--quick] [--case PATTERN] [--record]`: build in release mode,
 //!   run the validation suite, then every insta snapshot test; non-zero exit
 //!   if anything fails.
+//! * `fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]`: the
+//!   structure-aware fuzzer of the scenario and checkpoint readers (release
+//!   build); non-zero exit if any input makes them panic.
 #![allow(clippy::print_stdout)]
 
 use std::process::{Command, ExitCode};
@@ -20,6 +23,10 @@ commands:
       --quick          the coarse subset (a couple of minutes; what CI runs)
       --case PATTERN   only the cases whose name contains PATTERN
       --record         also copy the table and plots into docs/validation.md and docs/validation/
+  fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]
+      fuzz the scenario reader and builder and the checkpoint reader (release build);
+      N inputs per target (default 1000000, about three minutes each); crashes go
+      to target/fuzz/
   help
       this text";
 
@@ -27,6 +34,7 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("validate") => validate(&args[1..]),
+        Some("fuzz") => fuzz(&args[1..]),
         Some("help") | Some("--help") | Some("-h") | None => {
             println!("{USAGE}");
             ExitCode::SUCCESS
@@ -58,6 +66,40 @@ fn cargo(what: &str, args: &[&str], envs: &[(&str, &str)]) -> bool {
         start.elapsed().as_secs_f64()
     );
     ok
+}
+
+fn fuzz(args: &[String]) -> ExitCode {
+    let mut pass_on: Vec<&str> = Vec::new();
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            flag @ ("--runs" | "--target" | "--seed") if i + 1 < args.len() => {
+                pass_on.extend([flag, args[i + 1].as_str()]);
+                i += 1;
+            }
+            other => {
+                eprintln!("xtask fuzz: unknown or incomplete option `{other}`\n\n{USAGE}");
+                return ExitCode::from(2);
+            }
+        }
+        i += 1;
+    }
+    let mut run = vec![
+        "run",
+        "--release",
+        "--quiet",
+        "-p",
+        "granmpm-fuzz",
+        "--bin",
+        "granmpm-fuzz",
+        "--",
+    ];
+    run.extend(&pass_on);
+    if cargo("fuzz", &run, &[]) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
 }
 
 fn validate(args: &[String]) -> ExitCode {

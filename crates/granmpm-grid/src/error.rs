@@ -1,5 +1,6 @@
 //! Errors of the grid crate.
 
+use granmpm_math::Number;
 use thiserror::Error;
 
 /// A grid that cannot be made.
@@ -22,6 +23,15 @@ pub enum GridError {
         /// The offending axis.
         axis: usize,
     },
+    /// The grid's coordinates cannot resolve its cells: its far corner is not
+    /// finite, or its spacing is below 1e-9 of the coordinates' magnitude.
+    #[error("grid spacing {} cannot be resolved at coordinates of magnitude {} (the spacing must exceed 1e-9 of them, and the grid's far corner must be finite)", Number(*spacing), Number(*magnitude))]
+    Unresolvable {
+        /// The spacing.
+        spacing: f64,
+        /// The largest coordinate of the grid.
+        magnitude: f64,
+    },
     /// The number of grid nodes does not fit the node index type.
     #[error("grid has too many nodes ({0}); at most u32::MAX are supported")]
     TooManyNodes(u128),
@@ -43,6 +53,24 @@ pub enum SupportError {
     /// The position or the particle domain has a component that is not finite.
     #[error("position or particle domain is not finite")]
     NotFinite,
+    /// The particle domain is too wide for a GIMP support (see [`MAX_DOMAIN_CELLS`](crate::MAX_DOMAIN_CELLS)).
+    #[error("particle domain is {cells:.1} cells wide along axis {axis}; GIMP allows at most 16")]
+    DomainTooWide {
+        /// The axis.
+        axis: usize,
+        /// Its width in cells.
+        cells: f64,
+    },
+    /// The weights of the support do not sum to one: the point has lost its
+    /// support (a domain too small for its coordinates to resolve, or a
+    /// position beyond them).
+    #[error(
+        "its weights sum to {sum}, not 1: the coordinates no longer resolve its particle domain"
+    )]
+    WeightsLost {
+        /// The sum of the weights.
+        sum: f64,
+    },
     /// The particle domain has no volume (or an inverted one), so CPDI's gradient is undefined.
     #[error("particle domain is degenerate (determinant of its half-axes {0} is not > 0)")]
     DegenerateDomain(f64),

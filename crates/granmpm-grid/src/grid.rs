@@ -82,6 +82,14 @@ impl<const D: usize> Grid<D> {
                 return Err(GridError::NoCells { axis });
             }
         }
+        let mut magnitude: f64 = 0.0;
+        for axis in 0..D {
+            let upper = origin[axis] + spacing * cells[axis] as f64;
+            magnitude = magnitude.max(origin[axis].abs()).max(upper.abs());
+        }
+        if !(magnitude.is_finite() && spacing > 1e-9 * magnitude) {
+            return Err(GridError::Unresolvable { spacing, magnitude });
+        }
         let total: u128 = cells.iter().map(|&c| c as u128 + 1).product();
         if total > u32::MAX as u128 {
             return Err(GridError::TooManyNodes(total));

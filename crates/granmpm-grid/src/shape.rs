@@ -138,6 +138,24 @@ impl ShapeFunction {
             Self::Ugimp | Self::Cpgimp => push_gimp(grid, position, &half_axes.diagonal(), out),
             Self::Cpdi => push_cpdi(grid, position, half_axes, out),
         };
+        // The whole support: its weights sum to one (the partition of unity
+        // of every variant), or the point has lost it (its domain too small
+        // for the coordinates to resolve, or its position beyond them).
+        let r = r.and_then(|()| {
+            let sum: f64 = out.open_entries_mut().iter().map(|e| e.weight).sum();
+            // Far from the origin the cell coordinate itself carries round-off
+            // of about eps (|x| + |origin|) / h cells.
+            let magnitude = (0..D)
+                .map(|k| position[k].abs() + grid.origin()[k].abs())
+                .fold(0.0, f64::max);
+            let tolerance =
+                WEIGHT_SUM_TOLERANCE + 16.0 * f64::EPSILON * magnitude * grid.inv_spacing();
+            if (sum - 1.0).abs() <= tolerance {
+                Ok(())
+            } else {
+                Err(SupportError::WeightsLost { sum })
+            }
+        });
         match r {
             Ok(()) => {
                 out.finish_point();
@@ -158,22 +176,77 @@ enum Path {
     Generic,
 }
 
+/// How far the weights of a support may sum from one near the origin:
+/// round-off of a few dozen terms is 1e-15; a domain of 1e-6 of a cell
+/// loses 1e-10 to the cancellation in `Phi(b) - Phi(a)`. Far from the origin
+/// the round-off of the cell coordinate is added.
+const WEIGHT_SUM_TOLERANCE: f64 = 1e-9;
+
+/// A GIMP domain may be at most this many cells wide along an axis (its
+/// support then spans up to `MAX_DOMAIN_CELLS + 3` nodes).
+pub const MAX_DOMAIN_CELLS: f64 = 16.0;
+
+/// The nodes `first..=last` that a GIMP domain of half-length `lh` cells
+/// centred at `xi` (in cells from the origin) may give a weight along `axis`:
+/// checked before any weight is computed, so that a domain too wide, or one
+/// that reaches beyond the grid, is an error whatever its size.
+#[inline(always)]
+fn gimp_nodes(xi: f64, lh: f64, axis: usize, last_node: usize) -> Result<(i64, i64), SupportError> {
+    let fits = 2.0 * lh <= MAX_DOMAIN_CELLS;
+    if !fits {
+        return Err(SupportError::DomainTooWide {
+            axis,
+            cells: 2.0 * lh,
+        });
+    }
+    let on_grid = xi.abs() < 1e15;
+    if !on_grid {
+        return Err(SupportError::OutsideGrid {
+            axis,
+            node_index: if xi < 0.0 { i64::MIN } else { i64::MAX },
+            last_node,
+        });
+    }
+    // The nodes strictly inside xi -+ (lh + 1) have a weight (their hats
+    // overlap the domain); the two at the ends at most a gradient of
+    // round-off, and they are tried too (a nonzero one outside the grid is
+    // an error where it is met).
+    let first = floor_i64(xi - lh - 1.0);
+    let last = -floor_i64(-(xi + lh + 1.0));
+    if first + 1 < 0 || last - 1 > last_node as i64 {
+        // The first node outside, counting up.
+        let node_index = if first + 1 < 0 {
+            first + 1
+        } else {
+            (first + 1).max(last_node as i64 + 1)
+        };
+        return Err(SupportError::OutsideGrid {
+            axis,
+            node_index,
+            last_node,
+        });
+    }
+    Ok((first, last))
+}
+
 /// The 1D GIMP weights along one axis, for a domain of half-length `l`: the
 /// nodes with a non-zero weight or derivative, as (node index, weight,
 /// derivative per unit length), appended to `scratch`.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn axis_weights(
     x: f64,
     origin: f64,
     h: f64,
     inv_h: f64,
     l: f64,
+    axis: usize,
+    last_node: usize,
     scratch: &mut Vec<(i64, f64, f64)>,
-) {
+) -> Result<(), SupportError> {
     let xi = (x - origin) * inv_h;
     let lh = l * inv_h;
-    let first = floor_i64(xi - lh - 1.0);
-    let last = -floor_i64(-(xi + lh + 1.0));
+    let (first, last) = gimp_nodes(xi, lh, axis, last_node)?;
     let inv_2l = 0.5 / l;
     for k in first..=last {
         let xk = origin + h * k as f64;
@@ -185,6 +258,7 @@ fn axis_weights(
             scratch.push((k, s, g));
         }
     }
+    Ok(())
 }
 
 fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usize, SupportError> {
@@ -255,7 +329,7 @@ fn push_mpm<const D: usize>(
         }
         if e < 0 || e >= n as i64 {
             // The support needs node e (below) or e + 1 (above) of this axis.
-            let node_index = if e < 0 { e } else { e + 1 };
+            let node_index = if e < 0 { e } else { e.saturating_add(1) };
             return Err(SupportError::OutsideGrid {
                 axis,
                 node_index,
@@ -309,11 +383,10 @@ fn gimp_1d<const D: usize>(
         return Err(SupportError::DegenerateDomain(l));
     }
     let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[0]);
-    let last_node = grid.cells()[0] as i64;
+    let last_node = grid.cells()[0];
     let xi = (x - origin) * inv_h;
     let lh = l * inv_h;
-    let first = floor_i64(xi - lh - 1.0);
-    let last = -floor_i64(-(xi + lh + 1.0));
+    let (first, last) = gimp_nodes(xi, lh, 0, last_node)?;
     let inv_2l = 0.5 / l;
     let scale = h * inv_2l;
     for k in first..=last {
@@ -323,11 +396,11 @@ fn gimp_1d<const D: usize>(
         let weight = scale * (hat_antiderivative(b) - hat_antiderivative(a));
         let g = (hat(b) - hat(a)) * inv_2l;
         if weight != 0.0 || g != 0.0 {
-            if k < 0 || k > last_node {
+            if k < 0 || k > last_node as i64 {
                 return Err(SupportError::OutsideGrid {
                     axis: 0,
                     node_index: k,
-                    last_node: last_node as usize,
+                    last_node,
                 });
             }
             out.push_entry(NodeWeight {
@@ -357,8 +430,20 @@ fn gimp_into<const D: usize>(
             return Err(SupportError::DegenerateDomain(l));
         }
         start[axis] = scratch.len();
-        axis_weights(position[axis], origin[axis], h, inv_h, l, scratch);
+        axis_weights(
+            position[axis],
+            origin[axis],
+            h,
+            inv_h,
+            l,
+            axis,
+            grid.cells()[axis],
+            scratch,
+        )?;
         len[axis] = scratch.len() - start[axis];
+        if len[axis] == 0 {
+            return Err(SupportError::WeightsLost { sum: 0.0 });
+        }
         for &(k, _, _) in &scratch[start[axis]..] {
             check_axis(grid, axis, k)?;
         }
@@ -436,7 +521,7 @@ fn push_cpdi<const D: usize>(
             for axis in 0..D {
                 let upper = n >> axis & 1 == 1;
                 weight *= if upper { frac[axis] } else { 1.0 - frac[axis] };
-                let k = cell[axis] + upper as i64;
+                let k = cell[axis].saturating_add(upper as i64);
                 match check_axis(grid, axis, k) {
                     Ok(k) => node += k * strides[axis],
                     Err(e) => outside = Some(e),

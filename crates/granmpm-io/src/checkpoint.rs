@@ -1,9 +1,16 @@
 //! Checkpoints: the complete state of a run, in one file, read and written
 //! here and nowhere else.
 //!
-//! Layout: the signature `GRANMPM\0` (8 bytes), the format version and the
-//! dimension (little-endian `u32` each), then the [`Checkpoint`] in bincode
-//! 1.3.3. A foreign, older, newer, truncated or corrupt file is a clear error.
+//! Layout (format 2): the signature `GRANMPM\0` (8 bytes), the format
+//! version and the dimension (little-endian `u32` each), the length of the
+//! body (`u64`), the CRC-32 of everything else in the file (`u32`, header
+//! with this field zero, then the body), then the body: the [`Checkpoint`]
+//! in bincode 1.3.3. A foreign, older, newer, truncated or corrupt file is a
+//! clear error; a single flipped bit anywhere is caught by the checksum.
+//! What decodes is checked again by [`Simulation::from_state`] and by
+//! [`Checkpoint::check`].
+//!
+//! [`Simulation::from_state`]: granmpm_solver::Simulation::from_state
 
 use crate::scenario::Scenario;
 use crate::{write_atomically, CheckpointError, OutputLengths};
@@ -13,10 +20,11 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The format this build writes and the only one it reads (2: the material
-/// state carries the out-of-plane stress of plane strain).
+/// state carries the out-of-plane stress of plane strain; the file carries
+/// its body's length and a checksum).
 pub const FORMAT_VERSION: u32 = 2;
 const SIGNATURE: &[u8; 8] = b"GRANMPM\0";
-const HEADER: usize = 16;
+const HEADER: usize = 28;
 
 /// Everything a resumed run needs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -33,74 +41,79 @@ pub struct Checkpoint<const D: usize> {
     pub outputs: OutputLengths,
 }
 
+impl<const D: usize> Checkpoint<D> {
+    /// Check what the simulation's own checks do not: the dimension of the
+    /// scenario, and that the run has not gone past its last step.
+    pub fn check(&self) -> Result<(), String> {
+        if self.scenario.dimension != D {
+            return Err(format!(
+                "the scenario is {}D, the state {D}D",
+                self.scenario.dimension
+            ));
+        }
+        if self.state.step > self.total_steps {
+            return Err(format!(
+                "the state is at step {} of a run of {} steps",
+                self.state.step, self.total_steps
+            ));
+        }
+        Ok(())
+    }
+}
+
 fn options() -> impl Options {
     bincode::DefaultOptions::new()
         .with_fixint_encoding()
         .reject_trailing_bytes()
 }
 
-/// Write `checkpoint` to `path` (through a temporary file, then renamed).
-pub fn write<const D: usize>(
-    path: &Path,
-    checkpoint: &Checkpoint<D>,
-) -> Result<(), CheckpointError> {
-    let io = |source| CheckpointError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let body = options()
-        .serialize(checkpoint)
-        .map_err(|e| CheckpointError::Corrupt {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+/// The whole file for `checkpoint`.
+pub fn encode<const D: usize>(checkpoint: &Checkpoint<D>) -> Result<Vec<u8>, String> {
+    let body = options().serialize(checkpoint).map_err(|e| e.to_string())?;
     let mut bytes = Vec::with_capacity(HEADER + body.len());
     bytes.extend_from_slice(SIGNATURE);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     bytes.extend_from_slice(&(D as u32).to_le_bytes());
+    bytes.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(&0u32.to_le_bytes());
     bytes.extend_from_slice(&body);
-    write_atomically(path, &bytes).map_err(io)
+    let crc = crc32fast::hash(&bytes);
+    bytes[24..28].copy_from_slice(&crc.to_le_bytes());
+    Ok(bytes)
 }
 
-/// The dimension of the run saved in `path`, after checking the signature
-/// and the format version.
-pub fn dimension(path: &Path) -> Result<usize, CheckpointError> {
-    let bytes = read_header(path)?;
-    Ok(u32::from_le_bytes(bytes[12..16].try_into().expect("16 bytes")) as usize)
-}
-
-fn read_header(path: &Path) -> Result<[u8; HEADER], CheckpointError> {
-    use std::io::Read;
-    let mut f = std::fs::File::open(path).map_err(|source| CheckpointError::Io {
+/// Write `checkpoint` to `path` (through a temporary file, synced, then renamed).
+pub fn write<const D: usize>(
+    path: &Path,
+    checkpoint: &Checkpoint<D>,
+) -> Result<(), CheckpointError> {
+    let bytes = encode(checkpoint).map_err(|message| CheckpointError::Corrupt {
+        path: path.to_path_buf(),
+        message,
+    })?;
+    write_atomically(path, &bytes).map_err(|source| CheckpointError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    let mut header = [0u8; HEADER];
-    let mut got = 0;
-    while got < HEADER {
-        match f.read(&mut header[got..]) {
-            Ok(0) => break,
-            Ok(n) => got += n,
-            Err(source) => {
-                return Err(CheckpointError::Io {
-                    path: path.to_path_buf(),
-                    source,
-                })
-            }
-        }
-    }
-    if got < 8 || &header[..8] != SIGNATURE {
+    })
+}
+
+/// The fields of the header, checked: signature, format version, and the
+/// dimension.
+fn header(path: &Path, bytes: &[u8]) -> Result<usize, CheckpointError> {
+    if bytes.len() < 8 || &bytes[..8] != SIGNATURE {
         return Err(CheckpointError::Foreign {
             path: path.to_path_buf(),
         });
     }
-    if got < HEADER {
-        return Err(CheckpointError::Corrupt {
-            path: path.to_path_buf(),
-            message: "the header is cut short".into(),
-        });
+    let corrupt = |message: &str| CheckpointError::Corrupt {
+        path: path.to_path_buf(),
+        message: message.into(),
+    };
+    if bytes.len() < 12 {
+        return Err(corrupt("the header is cut short"));
     }
-    let version = u32::from_le_bytes(header[8..12].try_into().expect("4 bytes"));
+    let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes"));
+    let version = word(8);
     if version > FORMAT_VERSION {
         return Err(CheckpointError::Newer {
             path: path.to_path_buf(),
@@ -115,27 +128,77 @@ fn read_header(path: &Path) -> Result<[u8; HEADER], CheckpointError> {
             supported: FORMAT_VERSION,
         });
     }
-    Ok(header)
+    if bytes.len() < HEADER {
+        return Err(corrupt("the header is cut short"));
+    }
+    Ok(word(12) as usize)
 }
 
-/// Read the checkpoint in `path`, of a run in dimension `D`.
-pub fn read<const D: usize>(path: &Path) -> Result<Checkpoint<D>, CheckpointError> {
-    let d = dimension(path)?;
+/// The dimension of the run saved in `path`, after checking the signature
+/// and the format version (the first bytes of the file only).
+pub fn dimension(path: &Path) -> Result<usize, CheckpointError> {
+    use std::io::Read;
+    let io = |source| CheckpointError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut start = Vec::with_capacity(HEADER);
+    std::fs::File::open(path)
+        .map_err(io)?
+        .take(HEADER as u64)
+        .read_to_end(&mut start)
+        .map_err(io)?;
+    header(path, &start)
+}
+
+/// Decode the whole file `bytes` (read from `path`, which names it in
+/// messages) as the checkpoint of a run in dimension `D`: the header, the
+/// length, the checksum, the body, and [`Checkpoint::check`].
+pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>, CheckpointError> {
+    let d = header(path, bytes)?;
+    let corrupt = |message: String| CheckpointError::Corrupt {
+        path: path.to_path_buf(),
+        message,
+    };
+    let length = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
+    if length != (bytes.len() - HEADER) as u64 {
+        return Err(corrupt(format!(
+            "the body should be {length} bytes, the file holds {}",
+            bytes.len() - HEADER
+        )));
+    }
+    let stored = u32::from_le_bytes(bytes[24..28].try_into().expect("4 bytes"));
+    let mut hasher = crc32fast::Hasher::new();
+    hasher.update(&bytes[..24]);
+    hasher.update(&[0; 4]);
+    hasher.update(&bytes[HEADER..]);
+    if hasher.finalize() != stored {
+        return Err(corrupt("its checksum does not match its content".into()));
+    }
     if d != D {
         return Err(CheckpointError::Invalid {
             path: path.to_path_buf(),
             message: format!("the run is {d}D, not {D}D"),
         });
     }
+    let checkpoint: Checkpoint<D> = options()
+        .with_limit(bytes.len() as u64)
+        .deserialize(&bytes[HEADER..])
+        .map_err(|e| corrupt(e.to_string()))?;
+    checkpoint
+        .check()
+        .map_err(|message| CheckpointError::Invalid {
+            path: path.to_path_buf(),
+            message,
+        })?;
+    Ok(checkpoint)
+}
+
+/// Read the checkpoint in `path`, of a run in dimension `D`.
+pub fn read<const D: usize>(path: &Path) -> Result<Checkpoint<D>, CheckpointError> {
     let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    options()
-        .with_limit(bytes.len() as u64)
-        .deserialize(&bytes[HEADER..])
-        .map_err(|e| CheckpointError::Corrupt {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        })
+    decode(path, &bytes)
 }

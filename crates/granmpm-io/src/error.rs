@@ -34,6 +34,20 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
+    /// A set-up that would need more memory than there is.
+    #[error("{}: the set-up would need about {} ({points} material points at most, {nodes} grid nodes), more than the {} allowed (the memory available, or --max-memory)", path.display(), show_bytes(*bytes), show_bytes(*limit as u128))]
+    TooLarge {
+        /// The scenario file.
+        path: PathBuf,
+        /// The material points it defines, at most.
+        points: u128,
+        /// Its grid nodes.
+        nodes: u128,
+        /// The estimated peak memory (bytes).
+        bytes: u128,
+        /// The limit (bytes).
+        limit: u64,
+    },
     /// A material point that is not valid.
     #[error("{}: material point {point} ({origin}): {message}", path.display())]
     Point {
@@ -46,6 +60,16 @@ pub enum ScenarioError {
         /// What is wrong.
         message: String,
     },
+}
+
+/// How many bytes, in words (`1.2 GB`).
+pub(crate) fn show_bytes(bytes: u128) -> String {
+    let b = bytes as f64;
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else {
+        format!("{:.1} MB", b / 1e6)
+    }
 }
 
 /// An output file that cannot be written.

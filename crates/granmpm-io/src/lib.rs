@@ -46,6 +46,7 @@
 mod atomic;
 pub mod checkpoint;
 mod error;
+pub mod memory;
 mod output;
 mod scenario;
 

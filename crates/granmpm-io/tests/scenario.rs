@@ -251,3 +251,64 @@ fn plane_strain_outputs_carry_sigma_zz() {
     assert_eq!(szz, setup.simulation.points().stress_zz(0));
     assert!(szz < 0.0, "compressed along x with nu = 0.3: {szz}");
 }
+
+/// Blocks far from the origin are filled without false overlaps: the fill's
+/// round-off grows with the coordinates, and so does the overlap check's
+/// tolerance (a 10-point block 100 km away on a 1 cm grid, and a 1D block
+/// starting 6.5e6 sub-cells out, where the lattice's round-off exceeds 1e-9
+/// of a sub-cell; both were refused as overlapping).
+#[test]
+fn blocks_far_from_the_origin_do_not_overlap() {
+    let far_2d = r#"
+dimension = 2
+variant = "ugimp"
+dt = 1e-5
+steps = 10
+grid = { origin = [99999.9, 0.0], spacing = 0.01, cells = [30, 10] }
+[[materials]]
+name = "sand"
+model = "density-switch"
+youngs_modulus = 1e5
+poisson_ratio = 0.3
+critical_density = 1400
+[[blocks]]
+material = "sand"
+lower = [100000.0, 0.02]
+upper = [100000.025, 0.03]
+points_per_cell = [2, 2]
+density = 1500
+"#;
+    let setup = parse(far_2d).build::<2>(Path::new("far.toml")).unwrap();
+    assert_eq!(setup.simulation.points().len(), 10);
+    let start = 6_553_600.0 * 0.005;
+    let far_1d = format!(
+        "dimension = 1\nvariant = \"cpgimp\"\nvelocity_fields = false\ndt = 1e-5\nsteps = 10\ngrid = {{ origin = [{}], spacing = 0.01, cells = [1002] }}\n[[materials]]\nname = \"sand\"\nmodel = \"linear-elastic\"\nyoungs_modulus = 1e5\n[[blocks]]\nmaterial = \"sand\"\nlower = [{start}]\nupper = [{}]\npoints_per_cell = [2]\ndensity = 1500\n",
+        start - 0.01,
+        start + 5.0
+    );
+    let setup = parse(&far_1d).build::<1>(Path::new("far.toml")).unwrap();
+    assert_eq!(setup.simulation.points().len(), 1000);
+}
+
+/// A set-up is sized before anything large is allocated: a grid of 1e9
+/// cells, or a block of 1e9 points per cell, is refused with the figure.
+#[test]
+fn set_ups_beyond_the_memory_limit_are_refused_before_allocating() {
+    let big_grid = HEAD_2D.replace("cells = [10, 10]", "cells = [40000, 25000]")
+        + "\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\n";
+    let e = parse(&big_grid)
+        .build_within::<2>(Path::new("big.toml"), Some(1 << 30))
+        .unwrap_err();
+    assert!(
+        matches!(e, granmpm_io::ScenarioError::TooLarge { .. }),
+        "{e}"
+    );
+    assert!(e.to_string().contains("1000065001 grid nodes"), "{e}");
+    let many = format!(
+        "{HEAD_2D}\n[[blocks]]\nmaterial = \"sand\"\nlower = [0.0, 0.0]\nupper = [0.01, 0.01]\npoints_per_cell = [1000000000, 1]\ndensity = 1500\n"
+    );
+    let e = parse(&many)
+        .build_within::<2>(Path::new("many.toml"), Some(1 << 30))
+        .unwrap_err();
+    assert!(e.to_string().contains("1000000000 material points"), "{e}");
+}

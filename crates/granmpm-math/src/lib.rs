@@ -18,9 +18,11 @@
 //! assert!((f.determinant() - (1.0 + 1e-3 * v.dot(&g))).abs() < 1e-15);
 //! ```
 
+mod number;
 mod serde_impl;
 mod tensor;
 mod vector;
 
+pub use number::Number;
 pub use tensor::{SingularTensor, Tensor};
 pub use vector::Vector;

@@ -2,6 +2,7 @@
 
 use granmpm_connectivity::ConnectivityError;
 use granmpm_grid::SupportError;
+use granmpm_math::Number;
 use thiserror::Error;
 
 /// Why a simulation cannot be made or cannot go on. Every message is
@@ -10,7 +11,7 @@ use thiserror::Error;
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum SolverError {
     /// A material point given with a bad value.
-    #[error("material point {point}: {field} must be {requirement}, got {value}")]
+    #[error("material point {point}: {field} must be {requirement}, got {}", Number(*value))]
     BadPoint {
         /// Index of the point, in the order points were added.
         point: usize,
@@ -112,6 +113,16 @@ pub enum SolverError {
         len: usize,
         /// Nodes of the grid.
         nodes: usize,
+    },
+    /// A saved store of material points whose arrays differ in length.
+    #[error("the material points' {array} has {len} entries, their positions {points}")]
+    InconsistentPoints {
+        /// The array at fault.
+        array: &'static str,
+        /// Its length.
+        len: usize,
+        /// The number of positions.
+        points: usize,
     },
     /// An initial condition set after the run has started.
     #[error("initial conditions are set before the first step; the run is at step {step}")]

@@ -45,6 +45,7 @@
 mod code_path;
 mod config;
 mod error;
+mod memory;
 mod nodal;
 mod points;
 mod simulation;
@@ -54,6 +55,7 @@ mod timings;
 pub use code_path::CodePath;
 pub use config::{SimulationConfig, UpdateScheme};
 pub use error::SolverError;
+pub use memory::MemoryEstimate;
 pub use nodal::NodalFields;
 pub use points::{MaterialPoint, MaterialPoints};
 pub use simulation::{Simulation, SimulationState};

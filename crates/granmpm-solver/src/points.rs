@@ -285,6 +285,50 @@ impl<const D: usize> MaterialPoints<D> {
         self.field[p]
     }
 
+    /// Check a store that was not built by [`MaterialPoints::push`] (a
+    /// decoded checkpoint): every array as long as the others, and every
+    /// point's mass and volumes finite and > 0.
+    pub(crate) fn check_consistent(&self) -> Result<(), SolverError> {
+        let n = self.position.len();
+        let lengths = [
+            ("initial_position", self.initial_position.len()),
+            ("velocity", self.velocity.len()),
+            ("body_acceleration", self.body_acceleration.len()),
+            ("mass", self.mass.len()),
+            ("initial_volume", self.initial_volume.len()),
+            ("volume", self.volume.len()),
+            ("deformation_gradient", self.deformation_gradient.len()),
+            ("initial_domain", self.initial_domain.len()),
+            ("domain", self.domain.len()),
+            ("state", self.state.len()),
+            ("material", self.material.len()),
+            ("field", self.field.len()),
+        ];
+        if let Some(&(array, len)) = lengths.iter().find(|(_, len)| *len != n) {
+            return Err(SolverError::InconsistentPoints {
+                array,
+                len,
+                points: n,
+            });
+        }
+        for p in 0..n {
+            for (field, value) in [
+                ("mass", self.mass[p]),
+                ("initial volume", self.initial_volume[p]),
+                ("volume", self.volume[p]),
+            ] {
+                check(
+                    p,
+                    field,
+                    "finite and > 0",
+                    value,
+                    value.is_finite() && value > 0.0,
+                )?;
+            }
+        }
+        Ok(())
+    }
+
     /// The first quantity of point `p` that is not finite, for error messages.
     pub(crate) fn first_non_finite(&self, p: usize) -> &'static str {
         if !self.position[p].is_finite() {

@@ -113,6 +113,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if !(0.0..1.0).contains(&config.local_damping) {
             return Err(SolverError::BadDamping(config.local_damping));
         }
+        points.check_consistent()?;
         if fixed.len() != grid.node_count() {
             return Err(SolverError::FixedMask {
                 len: fixed.len(),
@@ -120,6 +121,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             });
         }
         let n = points.len();
+        check_representable(&points, &grid, config.dt)?;
         let mut critical_volume = Vec::new();
         let mut c_max: f64 = 0.0;
         for p in 0..n {
@@ -419,6 +421,44 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         Ok(())
     }
+}
+
+/// Every point must be one the grid's coordinates resolve and the step can
+/// follow: a particle domain of at least 1e-6 of a cell along every axis
+/// (below that the weights of GIMP lose their digits, and below 1e-16 they
+/// vanish), and a velocity that moves it less than a cell per step.
+fn check_representable<const D: usize>(
+    points: &MaterialPoints<D>,
+    grid: &Grid<D>,
+    dt: f64,
+) -> Result<(), SolverError> {
+    let h = grid.spacing();
+    for p in 0..points.len() {
+        let r = points.initial_domain[p].diagonal();
+        let v = points.velocity[p];
+        for k in 0..D {
+            let size = 2.0 * r[k];
+            let resolved = size >= 1e-6 * h;
+            if !resolved {
+                return Err(SolverError::BadPoint {
+                    point: p,
+                    field: "length",
+                    requirement: "at least 1e-6 of the grid spacing",
+                    value: size,
+                });
+            }
+            let within_a_cell = v[k].abs() * dt < h;
+            if !within_a_cell {
+                return Err(SolverError::BadPoint {
+                    point: p,
+                    field: "velocity",
+                    requirement: "below a grid cell per time step (|v| dt < h)",
+                    value: v[k],
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The material of point `p`, or an error naming the point.

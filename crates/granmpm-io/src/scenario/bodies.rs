@@ -76,23 +76,42 @@ impl<const D: usize> Lattice<D> {
     }
 
     /// The grid-aligned lattice (anchored at the grid's origin) over the
-    /// sub-cells whose centres lie in `[lower, upper]`.
-    fn of_grid(grid: &Grid<D>, sub: Vector<D>, lower: Vector<D>, upper: Vector<D>) -> Self {
+    /// sub-cells whose centres lie in `[lower, upper]`; an error for `label`
+    /// when that is more sub-cells along an axis than can be counted.
+    fn of_grid(
+        ctx: &Ctx,
+        label: &str,
+        grid: &Grid<D>,
+        sub: Vector<D>,
+        lower: Vector<D>,
+        upper: Vector<D>,
+    ) -> Result<Self, ScenarioError> {
         let origin = grid.origin();
         let mut first = [0i64; D];
         let mut count = [0usize; D];
         for a in 0..D {
             let lo = ((lower[a] - origin[a]) / sub[a] - 0.5).ceil();
             let hi = ((upper[a] - origin[a]) / sub[a] - 0.5).floor();
+            let countable = lo.abs() < 2f64.powi(52) && hi.abs() < 2f64.powi(52);
+            if !countable || hi - lo > u32::MAX as f64 {
+                return Err(ctx.key(
+                    label,
+                    format!(
+                        "spans {:.3e} sub-cells along {}: too many",
+                        hi - lo,
+                        AXES[a]
+                    ),
+                ));
+            }
             first[a] = lo as i64;
             count[a] = if hi >= lo { (hi - lo) as usize + 1 } else { 0 };
         }
-        Self {
+        Ok(Self {
             anchor: origin,
             first,
             sub,
             count,
-        }
+        })
     }
 }
 
@@ -169,7 +188,10 @@ impl<const D: usize> Maker<'_, '_, D> {
                 self.ctx.point(
                     id,
                     &origin,
-                    format!("{field} must be {requirement}, got {value}"),
+                    format!(
+                        "{field} must be {requirement}, got {}",
+                        granmpm_math::Number(value)
+                    ),
                 )
             }
             other => self.ctx.point(id, &origin, other.to_string()),
@@ -178,50 +200,129 @@ impl<const D: usize> Maker<'_, '_, D> {
         Ok(())
     }
 
-    /// A point on every sub-cell of `lattice` whose centre is `inside`.
+    /// A point on every sub-cell of the body's lattice that it holds.
     /// Returns how many were made.
-    fn fill(
-        &mut self,
-        label: &str,
-        material: usize,
-        density: f64,
-        motion: &Motion<D>,
-        lattice: &Lattice<D>,
-        inside: impl Fn(&Vector<D>) -> bool,
-    ) -> Result<usize, ScenarioError> {
+    fn fill(&mut self, body: &Body<D>) -> Result<usize, ScenarioError> {
         let mut made = 0;
-        for k in 0..lattice.total() {
-            let position = lattice.centre(k);
-            if !inside(&position) {
+        for k in 0..body.lattice.total() {
+            let position = body.lattice.centre(k);
+            if !body.holds(&position) {
                 continue;
             }
             let point = MaterialPoint {
                 position,
-                lengths: lattice.sub,
-                density,
-                velocity: motion.at(&position),
-                material,
+                lengths: body.lattice.sub,
+                density: body.density,
+                velocity: body.motion.at(&position),
+                material: body.material,
             };
-            self.push(point, format!("{label} point {made}"))?;
+            self.push(point, format!("{} point {made}", body.label))?;
             made += 1;
         }
         Ok(made)
     }
 }
 
-impl Scenario {
-    /// Every material point, in the order: `points`, `blocks`, `disks`,
+/// What a filled body is, for the test of which sub-cells it holds.
+enum Shape<const D: usize> {
+    /// A block: every sub-cell of its lattice.
+    Block,
+    /// A disk or sphere: the sub-cell centres strictly inside.
+    Ball { centre: Vector<D>, radius2: f64 },
+    /// A polygon (2D): the sub-cell centres inside by the even-odd rule.
+    Polygon(Vec<Vector<2>>),
+}
+
+/// A filled body, checked, before any point of it is made.
+struct Body<const D: usize> {
+    label: String,
+    material: usize,
+    density: f64,
+    motion: Motion<D>,
+    lattice: Lattice<D>,
+    shape: Shape<D>,
+}
+
+impl<const D: usize> Body<D> {
+    fn holds(&self, x: &Vector<D>) -> bool {
+        match &self.shape {
+            Shape::Block => true,
+            Shape::Ball { centre, radius2 } => {
+                let d = *x - *centre;
+                d.dot(&d) < *radius2
+            }
+            Shape::Polygon(v) => inside_polygon(v, &Vector::new([x[0], x[1]])),
+        }
+    }
+
+    /// At most this many points (the sub-cells of its lattice).
+    fn most(&self) -> u128 {
+        self.lattice.count.iter().map(|&c| c as u128).product()
+    }
+}
+
+/// The material points a scenario defines, checked and counted before any
+/// is made, so that their memory can be sized first.
+pub(super) struct PointPlan<const D: usize> {
+    single: Vec<(MaterialPoint<D>, String)>,
+    bodies: Vec<Body<D>>,
+    csv: Vec<(MaterialPoint<D>, String)>,
+}
+
+impl<const D: usize> PointPlan<D> {
+    /// At most this many points.
+    pub(super) fn most(&self) -> u128 {
+        self.single.len() as u128
+            + self.csv.len() as u128
+            + self.bodies.iter().map(Body::most).sum::<u128>()
+    }
+
+    /// Make the points, in the order: `points`, `blocks`, `disks`,
     /// `spheres`, `polygons`, `points_csv`; and where each was defined.
-    pub(super) fn points<const D: usize>(
-        &self,
-        ctx: &Ctx,
-        grid: &Grid<D>,
-    ) -> Result<(MaterialPoints<D>, Vec<String>), ScenarioError> {
+    pub(super) fn make(self, ctx: &Ctx) -> Result<(MaterialPoints<D>, Vec<String>), ScenarioError> {
         let mut maker = Maker {
             ctx,
             points: MaterialPoints::new(),
             origins: Vec::new(),
         };
+        for (p, origin) in self.single {
+            maker.push(p, origin)?;
+        }
+        for body in &self.bodies {
+            let made = maker.fill(body)?;
+            if made == 0 {
+                let key = match body.shape {
+                    Shape::Polygon(_) => format!("{}.vertices", body.label),
+                    _ => format!("{}.radius", body.label),
+                };
+                return Err(ctx.key(
+                    key,
+                    "encloses no sub-cell centre: make it larger or use more points per cell",
+                ));
+            }
+        }
+        for (p, origin) in self.csv {
+            maker.push(p, origin)?;
+        }
+        if maker.points.is_empty() {
+            return Err(ctx.key(
+                "points",
+                "the scenario defines no material point (give points, blocks, disks, spheres, polygons or points_csv)",
+            ));
+        }
+        check_overlaps(ctx, &maker.points, &maker.origins)?;
+        Ok((maker.points, maker.origins))
+    }
+}
+
+impl Scenario {
+    /// Check every point and body of the scenario and count them, making none.
+    pub(super) fn plan_points<const D: usize>(
+        &self,
+        ctx: &Ctx,
+        grid: &Grid<D>,
+    ) -> Result<PointPlan<D>, ScenarioError> {
+        let mut single = Vec::new();
         for (i, p) in self.points.iter().enumerate() {
             let key = |k: &str| format!("points[{i}].{k}");
             let material = self.material_index(ctx, &key("material"), &p.material)?;
@@ -235,8 +336,9 @@ impl Scenario {
                 },
                 material,
             };
-            maker.push(point, format!("points[{i}]"))?;
+            single.push((point, format!("points[{i}]")));
         }
+        let mut bodies = Vec::new();
         for (i, b) in self.blocks.iter().enumerate() {
             let label = format!("blocks[{i}]");
             let lower = ctx.vector::<D>(&format!("{label}.lower"), &b.lower)?;
@@ -255,6 +357,12 @@ impl Scenario {
                     ));
                 }
                 let n = (upper[a] - lower[a]) / sub[a];
+                if !n.is_finite() || n > u32::MAX as f64 {
+                    return Err(ctx.key(
+                        format!("{label}.upper"),
+                        format!("holds {n:.3e} sub-cells along {}: too many", AXES[a]),
+                    ));
+                }
                 if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
                     return Err(ctx.key(
                         format!("{label}.upper"),
@@ -268,13 +376,19 @@ impl Scenario {
                 }
                 count[a] = n.round() as usize;
             }
-            let lattice = Lattice {
-                anchor: lower,
-                first: [0; D],
-                sub,
-                count,
-            };
-            maker.fill(&label, material, b.density, &motion, &lattice, |_| true)?;
+            bodies.push(Body {
+                label,
+                material,
+                density: b.density,
+                motion,
+                lattice: Lattice {
+                    anchor: lower,
+                    first: [0; D],
+                    sub,
+                    count,
+                },
+                shape: Shape::Block,
+            });
         }
         for (table, balls, dimension) in [("disks", &self.disks, 2), ("spheres", &self.spheres, 3)]
         {
@@ -298,18 +412,19 @@ impl Scenario {
                 let (material, sub, motion) =
                     self.body(ctx, &label, &body_keys!(b), grid, centre)?;
                 let reach = Vector::splat(radius);
-                let lattice = Lattice::of_grid(grid, sub, centre - reach, centre + reach);
-                let r2 = radius * radius;
-                let made = maker.fill(&label, material, b.density, &motion, &lattice, |x| {
-                    let d = *x - centre;
-                    d.dot(&d) < r2
-                })?;
-                if made == 0 {
-                    return Err(ctx.key(
-                        format!("{label}.radius"),
-                        "encloses no sub-cell centre: make it larger or use more points per cell",
-                    ));
-                }
+                let lattice =
+                    Lattice::of_grid(ctx, &label, grid, sub, centre - reach, centre + reach)?;
+                bodies.push(Body {
+                    label,
+                    material,
+                    density: b.density,
+                    motion,
+                    lattice,
+                    shape: Shape::Ball {
+                        centre,
+                        radius2: radius * radius,
+                    },
+                });
             }
         }
         for (i, p) in self.polygons.iter().enumerate() {
@@ -330,34 +445,33 @@ impl Scenario {
             let upper = Vector::new(std::array::from_fn(|a| {
                 vertices.iter().fold(f64::NEG_INFINITY, |m, v| m.max(v[a]))
             }));
-            let lattice = Lattice::of_grid(grid, sub, lower, upper);
-            let made = maker.fill(&label, material, p.density, &motion, &lattice, |x| {
-                inside_polygon(&vertices, &Vector::new([x[0], x[1]]))
-            })?;
-            if made == 0 {
-                return Err(ctx.key(
-                    format!("{label}.vertices"),
-                    "enclose no sub-cell centre: make the polygon larger or use more points per cell",
-                ));
-            }
+            let lattice = Lattice::of_grid(ctx, &label, grid, sub, lower, upper)?;
+            bodies.push(Body {
+                label,
+                material,
+                density: p.density,
+                motion,
+                lattice,
+                shape: Shape::Polygon(vertices),
+            });
         }
+        let mut csv = Vec::new();
         for (i, c) in self.points_csv.iter().enumerate() {
             let key = |k: &str| format!("points_csv[{i}].{k}");
             let material = self.material_index(ctx, &key("material"), &c.material)?;
             let file = ctx.path.parent().unwrap_or(Path::new(".")).join(&c.file);
             for (line, p) in read_points_csv::<D>(ctx, &key("file"), &file)? {
-                let point = MaterialPoint { material, ..p };
-                maker.push(point, format!("{} line {line}", c.file))?;
+                csv.push((
+                    MaterialPoint { material, ..p },
+                    format!("{} line {line}", c.file),
+                ));
             }
         }
-        if maker.points.is_empty() {
-            return Err(ctx.key(
-                "points",
-                "the scenario defines no material point (give points, blocks, disks, spheres, polygons or points_csv)",
-            ));
-        }
-        check_overlaps(ctx, &maker.points, &maker.origins)?;
-        Ok((maker.points, maker.origins))
+        Ok(PointPlan {
+            single,
+            bodies,
+            csv,
+        })
     }
 
     /// The keys every body shares: its material, its sub-cell size

@@ -7,7 +7,7 @@ use granmpm_constitutive::{
 };
 use granmpm_grid::{Grid, GridError};
 use granmpm_math::Vector;
-use granmpm_solver::{Simulation, SimulationConfig, SolverError};
+use granmpm_solver::{MemoryEstimate, Simulation, SimulationConfig, SolverError};
 use std::path::Path;
 
 /// A scenario made into a simulation, ready to run.
@@ -19,6 +19,8 @@ pub struct Setup<const D: usize> {
     pub steps: u64,
     /// Where each point was defined, by id (`points[3]`, `blocks[0] point 12`, ...).
     pub origins: Vec<String>,
+    /// The estimated peak memory of the simulation (bytes), as checked before it was made.
+    pub memory: u128,
 }
 
 /// Errors made while checking one scenario file.
@@ -89,8 +91,20 @@ pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
 impl Scenario {
     /// Check the scenario and make its simulation in dimension `D` (which
     /// must be the scenario's). `path` names the file in messages; CSV point
-    /// files are read relative to it.
+    /// files are read relative to it. A set-up whose estimated memory
+    /// ([`MemoryEstimate`]) exceeds what the machine has available is
+    /// refused before anything large is allocated.
     pub fn build<const D: usize>(&self, path: &Path) -> Result<Setup<D>, ScenarioError> {
+        self.build_within::<D>(path, crate::memory::available_bytes())
+    }
+
+    /// [`Scenario::build`] refusing set-ups whose estimated memory exceeds
+    /// `max_bytes` (none when `None`).
+    pub fn build_within<const D: usize>(
+        &self,
+        path: &Path,
+        max_bytes: Option<u64>,
+    ) -> Result<Setup<D>, ScenarioError> {
         let ctx = Ctx { path };
         if self.dimension != D {
             return Err(ctx.key(
@@ -126,7 +140,22 @@ impl Scenario {
         }
         let grid = self.grid::<D>(&ctx)?;
         let materials = self.materials::<D>(&ctx)?;
-        let (points, origins) = self.points::<D>(&ctx, &grid)?;
+        let plan = self.plan_points::<D>(&ctx, &grid)?;
+        let (most, nodes) = (plan.most(), grid.node_count() as u128);
+        let memory =
+            MemoryEstimate::new::<D>(self.variant, self.velocity_fields).bytes(most, nodes);
+        if let Some(limit) = max_bytes {
+            if memory > limit as u128 {
+                return Err(ScenarioError::TooLarge {
+                    path: path.to_path_buf(),
+                    points: most,
+                    nodes,
+                    bytes: memory,
+                    limit,
+                });
+            }
+        }
+        let (points, origins) = plan.make(&ctx)?;
         let config = SimulationConfig {
             shape_function: self.variant,
             velocity_fields: self.velocity_fields,
@@ -143,6 +172,7 @@ impl Scenario {
             simulation,
             steps,
             origins,
+            memory,
         })
     }
 
@@ -335,7 +365,20 @@ impl Scenario {
     fn solver_error(&self, ctx: &Ctx, origins: &[String], e: SolverError) -> ScenarioError {
         let origin = |p: usize| origins.get(p).cloned().unwrap_or_default();
         match e {
-            SolverError::PointLeftGrid { point, cause, .. } => ctx.point(point, &origin(point), format!("outside the grid: {cause}")),
+            SolverError::PointLeftGrid { point, cause, .. } => {
+                let outside = matches!(cause, granmpm_grid::SupportError::OutsideGrid { .. });
+                let message = if outside { format!("outside the grid: {cause}") } else { cause.to_string() };
+                ctx.point(point, &origin(point), message)
+            }
+            SolverError::BadPoint { point, field, requirement, value } => ctx.point(
+                point,
+                &origin(point),
+                format!(
+                    "{} must be {requirement}, got {}",
+                    if field == "length" { "size" } else { field },
+                    granmpm_math::Number(value)
+                ),
+            ),
             SolverError::DtAboveCfl { dt, limit } => ctx.key(
                 "dt",
                 format!("{dt} exceeds the CFL limit h / c = {limit:.6e} s (set allow_dt_above_cfl = true to override)"),
@@ -361,11 +404,11 @@ fn faces(d: usize) -> Vec<String> {
 }
 
 fn parse_face(face: &str, d: usize) -> Option<(usize, bool)> {
-    let (axis, sign) = face.split_at(face.len().checked_sub(1)?);
+    let (axis, upper) = match (face.strip_suffix('-'), face.strip_suffix('+')) {
+        (Some(axis), _) => (axis, false),
+        (_, Some(axis)) => (axis, true),
+        _ => return None,
+    };
     let a = AXES[..d].iter().position(|x| *x == axis)?;
-    match sign {
-        "-" => Some((a, false)),
-        "+" => Some((a, true)),
-        _ => None,
-    }
+    Some((a, upper))
 }

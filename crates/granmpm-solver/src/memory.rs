@@ -1,0 +1,76 @@
+//! How much memory a simulation will take, before it is made.
+
+use granmpm_connectivity::{Bounds, DomainOfInteraction};
+use granmpm_constitutive::MaterialState;
+use granmpm_grid::{NodeWeight, ShapeFunction};
+use granmpm_math::{Tensor, Vector};
+use std::mem::size_of;
+
+/// An upper estimate of the peak memory of a simulation, before it is made:
+/// what its arrays take per material point and per grid node, with room
+/// for the growth of the arrays that are filled by pushing.
+///
+/// The estimate counts the points' state, the supports (at most `2^D`
+/// nodes a point in original MPM, `4^D` in GIMP and CPDI, whose domains may
+/// reach across two cells), the nodal store (one slot per support entry
+/// when every point has a field of its own), and with velocity fields on,
+/// the domains of interaction and the field assignment's candidate pairs
+/// (up to `3^D`, the neighbours of a point in a dense block, and half as
+/// many again for the widened bounds).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    /// Bytes per material point.
+    pub per_point: u64,
+    /// Bytes per grid node.
+    pub per_node: u64,
+}
+
+impl MemoryEstimate {
+    /// The estimate for `D` dimensions, variant `shape`, velocity fields on or off.
+    pub fn new<const D: usize>(shape: ShapeFunction, velocity_fields: bool) -> Self {
+        let f = size_of::<f64>();
+        let support = match shape {
+            ShapeFunction::Mpm => 1usize << D,
+            _ => 4usize.pow(D as u32),
+        };
+        let points = 4 * size_of::<Vector<D>>()
+            + 3 * f
+            + 3 * size_of::<Tensor<D>>()
+            + size_of::<MaterialState<D>>()
+            + 2 * size_of::<u32>();
+        // Supports (entries grow by doubling: up to twice their length) and
+        // the slot of each entry; the velocity gradient; the offsets.
+        let supports = 2 * support * (size_of::<NodeWeight<D>>() + size_of::<u32>())
+            + size_of::<Tensor<D>>()
+            + size_of::<usize>();
+        let fields = if velocity_fields {
+            let pairs = 3 * 3usize.pow(D as u32) / 2 + 1;
+            2 * f
+                + size_of::<Vector<D>>()
+                + size_of::<DomainOfInteraction<D>>()
+                + 3 * size_of::<Bounds<D>>()
+                + 2 * pairs * 2 * size_of::<u32>()
+                // The broad phase's entries and order, the union-find, the
+                // labels, the forest, the points grouped by field.
+                + 16 + 4 + 4 + 4 + 8 + 8
+                // Every point its own field: a slot per support entry.
+                + support * (size_of::<f64>() * (1 + 2 * D) + 2 * size_of::<u32>())
+        } else {
+            0
+        };
+        // Per node: the fixed mask, the nodal values, the node and field of
+        // each slot, the marks of the multi-field store.
+        let per_node = 1 + size_of::<f64>() * (1 + 2 * D) + 2 * size_of::<u32>() + 8 + 4;
+        Self {
+            per_point: (points + supports + fields) as u64,
+            per_node: per_node as u64,
+        }
+    }
+
+    /// The bytes for `points` material points and `nodes` grid nodes (saturating).
+    pub fn bytes(&self, points: u128, nodes: u128) -> u128 {
+        points
+            .saturating_mul(self.per_point as u128)
+            .saturating_add(nodes.saturating_mul(self.per_node as u128))
+    }
+}
