@@ -5,9 +5,11 @@
 //!     granmpm resume CHECKPOINT [--out DIR]
 //!
 //! Exit codes: 0 success, 2 bad input (the message names the key, the
-//! material or the point), 1 a run that failed (the message names the point
-//! and the step), 130 interrupted by Ctrl-C (after writing a checkpoint).
-//! `RUST_LOG` controls the log on standard error.
+//! material or the point; an output folder that cannot be used), 1 a run
+//! that failed (the message names the point and the step), and after a
+//! checkpoint, 128 + the signal for a run stopped by one: 130 for SIGINT
+//! (Ctrl-C), 143 for SIGTERM (`kill`, a scheduler's time limit), 129 for
+//! SIGHUP (a closed terminal). `RUST_LOG` controls the log on standard error.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod progress;
@@ -16,11 +18,11 @@ mod run;
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use granmpm_grid::ShapeFunction;
-use granmpm_io::{checkpoint, Scenario};
+use granmpm_io::{checkpoint, RunFolder, Scenario};
 use run::{execute, Ended, Job};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::sync::Arc;
 
 /// What went wrong, and so which exit code.
@@ -71,6 +73,14 @@ enum Command {
         /// Override whether velocity fields are on.
         #[arg(long, value_enum)]
         velocity_fields: Option<OnOff>,
+        /// Remove a previous run's files from the output folder first
+        /// (without it, a folder that holds them is refused).
+        #[arg(long)]
+        overwrite: bool,
+        /// Refuse a set-up whose estimated memory exceeds this many MB
+        /// (default: the memory the machine has available).
+        #[arg(long, value_name = "MB")]
+        max_memory: Option<u64>,
     },
     /// Parse and check a scenario, and print what it sets up.
     Check {
@@ -95,35 +105,38 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let cli = Cli::parse();
-    let interrupted = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupted.clone();
-        let _ = ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::SeqCst) {
-                eprintln!("granmpm: interrupted twice, stopping now");
-                std::process::exit(130);
-            }
-            eprintln!("granmpm: interrupted; writing a checkpoint and stopping after this step (Ctrl-C again to stop at once)");
-        });
-    }
+    let stop = Arc::new(AtomicI32::new(0));
+    watch_signals(stop.clone());
     let result = match cli.command {
         Command::Run {
             scenario,
             out,
             variant,
             velocity_fields,
-        } => run_scenario(&scenario, out, variant, velocity_fields, &interrupted),
+            overwrite,
+            max_memory,
+        } => run_scenario(
+            &scenario,
+            RunOptions {
+                out,
+                variant,
+                velocity_fields,
+                overwrite,
+                max_memory: max_memory.map(|mb| mb.saturating_mul(1 << 20)),
+            },
+            &stop,
+        ),
         Command::Check { scenario } => check(&scenario).map(|_| Ended::Finished),
-        Command::Resume { checkpoint, out } => resume(&checkpoint, out, &interrupted),
+        Command::Resume { checkpoint, out } => resume(&checkpoint, out, &stop),
     };
     match result {
         Ok(Ended::Finished) => ExitCode::SUCCESS,
-        Ok(Ended::Interrupted(path)) => {
+        Ok(Ended::Interrupted { checkpoint, signal }) => {
             eprintln!(
                 "granmpm: stopped; resume with `granmpm resume {}`",
-                path.display()
+                checkpoint.display()
             );
-            ExitCode::from(130)
+            ExitCode::from((128 + signal) as u8)
         }
         Err(Failure::Input(e)) => {
             eprintln!("granmpm: error: {e:#}");
@@ -134,6 +147,42 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// SIGINT, SIGTERM and SIGHUP: the first sets `stop` to the signal, so that
+/// the run writes a checkpoint after its step and stops; a second stops at
+/// once.
+fn watch_signals(stop: Arc<AtomicI32>) {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        tracing::warn!(
+            "signals cannot be watched: a stop signal ends the run without a checkpoint"
+        );
+        return;
+    };
+    std::thread::spawn(move || {
+        for signal in signals.forever() {
+            let name = match signal {
+                SIGINT => "SIGINT",
+                SIGTERM => "SIGTERM",
+                _ => "SIGHUP",
+            };
+            if stop.swap(signal, Ordering::SeqCst) != 0 {
+                eprintln!("granmpm: {name} again, stopping now");
+                std::process::exit(128 + signal);
+            }
+            eprintln!("granmpm: {name}; writing a checkpoint and stopping after this step (again to stop at once)");
+        }
+    });
+}
+
+/// The options of `granmpm run`.
+struct RunOptions {
+    out: Option<PathBuf>,
+    variant: Option<Variant>,
+    velocity_fields: Option<OnOff>,
+    overwrite: bool,
+    max_memory: Option<u64>,
 }
 
 fn load(path: &Path) -> Result<Scenario, Failure> {
@@ -151,15 +200,9 @@ macro_rules! by_dimension {
     };
 }
 
-fn run_scenario(
-    path: &Path,
-    out: Option<PathBuf>,
-    variant: Option<Variant>,
-    velocity_fields: Option<OnOff>,
-    interrupted: &AtomicBool,
-) -> Result<Ended, Failure> {
+fn run_scenario(path: &Path, options: RunOptions, stop: &AtomicI32) -> Result<Ended, Failure> {
     let mut scenario = load(path)?;
-    if let Some(v) = variant {
+    if let Some(v) = options.variant {
         scenario.variant = match v {
             Variant::Mpm => ShapeFunction::Mpm,
             Variant::Ugimp => ShapeFunction::Ugimp,
@@ -167,10 +210,10 @@ fn run_scenario(
             Variant::Cpdi => ShapeFunction::Cpdi,
         };
     }
-    if let Some(f) = velocity_fields {
+    if let Some(f) = options.velocity_fields {
         scenario.velocity_fields = matches!(f, OnOff::On);
     }
-    let out = out.unwrap_or_else(|| {
+    let out = options.out.unwrap_or_else(|| {
         let stem = path
             .file_stem()
             .map_or("granmpm".into(), |s| s.to_string_lossy().into_owned());
@@ -179,32 +222,58 @@ fn run_scenario(
     let d = scenario
         .check_dimension(path)
         .map_err(|e| Failure::Input(e.into()))?;
-    by_dimension!(d, start(scenario, path, out, interrupted))
+    // The folder first: an unusable one is an error before any set-up.
+    let folder = RunFolder::for_new_run(&out, path, options.overwrite)
+        .map_err(|e| Failure::Input(e.into()))?;
+    let max_memory = options
+        .max_memory
+        .or_else(granmpm_io::memory::available_bytes);
+    by_dimension!(d, start(scenario, path, folder, max_memory, stop))
 }
 
 fn start<const D: usize>(
     scenario: Scenario,
     path: &Path,
-    out: PathBuf,
-    interrupted: &AtomicBool,
+    folder: RunFolder,
+    max_memory: Option<u64>,
+    stop: &AtomicI32,
 ) -> Result<Ended, Failure> {
     // The points' origins only serve set-up errors: drop them before the run.
     let granmpm_io::Setup {
         simulation, steps, ..
-    } = scenario
-        .build::<D>(path)
-        .map_err(|e| Failure::Input(e.into()))?;
+    } = set_up::<D>(&scenario, path, max_memory)?;
     let job = Job {
         total_steps: steps,
         scenario,
         scenario_path: path.to_path_buf(),
-        out,
+        folder,
         resume: None,
     };
-    execute(simulation, &job, interrupted)
+    execute(simulation, &job, stop)
 }
 
-fn resume(path: &Path, out: Option<PathBuf>, interrupted: &AtomicBool) -> Result<Ended, Failure> {
+/// Build the scenario, saying how long that took when it was long.
+fn set_up<const D: usize>(
+    scenario: &Scenario,
+    path: &Path,
+    max_memory: Option<u64>,
+) -> Result<granmpm_io::Setup<D>, Failure> {
+    let start = std::time::Instant::now();
+    let setup = scenario
+        .build_within::<D>(path, max_memory)
+        .map_err(|e| Failure::Input(e.into()))?;
+    let seconds = start.elapsed().as_secs_f64();
+    if seconds > 1.0 {
+        eprintln!(
+            "granmpm: set up {} material points and {} grid nodes in {seconds:.1} s",
+            setup.simulation.points().len(),
+            setup.simulation.grid().node_count()
+        );
+    }
+    Ok(setup)
+}
+
+fn resume(path: &Path, out: Option<PathBuf>, stop: &AtomicI32) -> Result<Ended, Failure> {
     let d = checkpoint::dimension(path).map_err(|e| Failure::Input(e.into()))?;
     if !(1..=3).contains(&d) {
         return Err(Failure::Input(anyhow::anyhow!(
@@ -216,15 +285,17 @@ fn resume(path: &Path, out: Option<PathBuf>, interrupted: &AtomicBool) -> Result
         path.parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
     });
-    by_dimension!(d, continue_from(path, out, interrupted))
+    by_dimension!(d, continue_from(path, out, stop))
 }
 
 fn continue_from<const D: usize>(
     path: &Path,
     out: PathBuf,
-    interrupted: &AtomicBool,
+    stop: &AtomicI32,
 ) -> Result<Ended, Failure> {
     let cp = checkpoint::read::<D>(path).map_err(|e| Failure::Input(e.into()))?;
+    let folder = RunFolder::for_resume(&out, &cp.scenario_path, cp.outputs.run_id, &cp.outputs)
+        .map_err(|e| Failure::Input(e.into()))?;
     let simulation = granmpm_solver::Simulation::from_state(cp.state)
         .with_context(|| format!("{}: the saved state is not valid", path.display()))
         .map_err(Failure::Input)?;
@@ -237,10 +308,10 @@ fn continue_from<const D: usize>(
         total_steps: cp.total_steps,
         scenario: cp.scenario,
         scenario_path: cp.scenario_path,
-        out,
+        folder,
         resume: Some(cp.outputs),
     };
-    execute(simulation, &job, interrupted)
+    execute(simulation, &job, stop)
 }
 
 fn check(path: &Path) -> Result<(), Failure> {
@@ -252,13 +323,10 @@ fn check(path: &Path) -> Result<(), Failure> {
 }
 
 fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Failure> {
-    let setup = scenario
-        .build::<D>(path)
-        .map_err(|e| Failure::Input(e.into()))?;
+    let setup = set_up::<D>(scenario, path, granmpm_io::memory::available_bytes())?;
     let sim = &setup.simulation;
     let grid = sim.grid();
     let n = sim.points().len();
-    let bytes = sim.allocated_bytes();
     println!("{}: valid {D}D scenario", path.display());
     println!(
         "  variant {}, velocity fields {}, scheme {}",
@@ -293,6 +361,10 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
         sim.config().dt,
         setup.steps as f64 * sim.config().dt
     );
-    println!("  memory of the simulation: {:.1} MB (points, grid masks and the step's scratch, as built)", bytes as f64 / 1e6);
+    println!(
+        "  memory: about {:.1} MB at the most (estimated before the set-up; {:.1} MB as built, before the first step)",
+        setup.memory as f64 / 1e6,
+        sim.allocated_bytes() as f64 / 1e6
+    );
     Ok(())
 }

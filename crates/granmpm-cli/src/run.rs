@@ -4,10 +4,10 @@ use crate::progress::Progress;
 use crate::Failure;
 use granmpm_constitutive::Phase;
 use granmpm_io::checkpoint::{self, Checkpoint};
-use granmpm_io::{OutputLengths, Outputs, Scenario};
+use granmpm_io::{OutputLengths, Outputs, RunFolder, Scenario};
 use granmpm_solver::Simulation;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::{Duration, Instant};
 
 /// What a run writes and where, besides its simulation.
@@ -15,7 +15,8 @@ pub struct Job {
     pub total_steps: u64,
     pub scenario: Scenario,
     pub scenario_path: PathBuf,
-    pub out: PathBuf,
+    /// The output folder, locked for this run.
+    pub folder: RunFolder,
     /// Set when resuming: how far the outputs had got.
     pub resume: Option<OutputLengths>,
 }
@@ -23,7 +24,20 @@ pub struct Job {
 /// How a run ended, when it did not fail.
 pub enum Ended {
     Finished,
-    Interrupted(PathBuf),
+    /// Stopped by `signal` after writing `checkpoint`.
+    Interrupted {
+        checkpoint: PathBuf,
+        signal: i32,
+    },
+}
+
+/// `n` and the noun, singular or plural (`1 gas point`, `3 gas points`).
+fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
 }
 
 fn checkpoint_path(out: &Path, step: u64) -> PathBuf {
@@ -33,10 +47,10 @@ fn checkpoint_path(out: &Path, step: u64) -> PathBuf {
 fn save<const D: usize>(
     job: &Job,
     sim: &Simulation<D>,
-    outputs: &mut Outputs<D>,
+    outputs: &Outputs<D>,
 ) -> Result<PathBuf, Failure> {
-    let lengths = outputs.lengths().map_err(|e| Failure::Run(e.into()))?;
-    let path = checkpoint_path(&job.out, sim.step_count());
+    let lengths = outputs.lengths();
+    let path = checkpoint_path(job.folder.dir(), sim.step_count());
     let cp = Checkpoint {
         scenario: job.scenario.clone(),
         scenario_path: job.scenario_path.clone(),
@@ -50,15 +64,17 @@ fn save<const D: usize>(
 }
 
 /// Take `sim` to the job's last step, writing outputs and checkpoints; stop
-/// early (with a checkpoint) when `interrupted` is set.
+/// early (with a checkpoint) when a signal has set `stop`.
 pub fn execute<const D: usize>(
     mut sim: Simulation<D>,
     job: &Job,
-    interrupted: &AtomicBool,
+    stop: &AtomicI32,
 ) -> Result<Ended, Failure> {
     let spec = &job.scenario.output;
-    let mut outputs = Outputs::<D>::create(&job.out, &spec.files, job.resume.as_ref())
-        .map_err(|e| Failure::Run(e.into()))?;
+    let out = job.folder.dir();
+    let mut outputs =
+        Outputs::<D>::create(out, job.folder.run_id(), &spec.files, job.resume.as_ref())
+            .map_err(|e| Failure::Input(e.into()))?;
     let first = sim.step_count();
     let mut writing = Duration::ZERO;
     // The run's wall time includes every output it writes, the first too.
@@ -69,19 +85,23 @@ pub fn execute<const D: usize>(
         writing += t.elapsed();
     }
     let momentum0 = sim.total_momentum();
-    let scale: f64 = (0..sim.points().len())
-        .map(|p| sim.points().mass(p) * sim.points().velocity(p).norm())
-        .sum();
+    // The momentum scale: the largest sum m|v| the run reaches (at its
+    // outputs and its ends), so that a run at rest reports its drift in
+    // kg m/s and not as a ratio to zero.
+    let momentum_scale = |sim: &Simulation<D>| -> f64 {
+        (0..sim.points().len())
+            .map(|p| sim.points().mass(p) * sim.points().velocity(p).norm())
+            .sum()
+    };
+    let mut scale = momentum_scale(&sim);
     let mut progress = Progress::new(first, job.total_steps);
     while sim.step_count() < job.total_steps {
         if let Err(e) = sim.step() {
             progress.finish();
-            // Keep what was written up to the last good step.
-            let _ = outputs.lengths();
             return Err(Failure::Run(anyhow::Error::new(e).context(format!(
                 "the run stopped; outputs up to step {} are in {}",
                 sim.step_count(),
-                job.out.display()
+                out.display()
             ))));
         }
         let step = sim.step_count();
@@ -90,16 +110,22 @@ pub fn execute<const D: usize>(
             let t = Instant::now();
             outputs.write(&sim).map_err(|e| Failure::Run(e.into()))?;
             writing += t.elapsed();
+            scale = scale.max(momentum_scale(&sim));
         }
-        let stop = interrupted.load(Ordering::SeqCst);
-        if (spec.checkpoint_every > 0 && step.is_multiple_of(spec.checkpoint_every)) || last || stop
+        let signal = stop.load(Ordering::SeqCst);
+        if (spec.checkpoint_every > 0 && step.is_multiple_of(spec.checkpoint_every))
+            || last
+            || signal != 0
         {
             let t = Instant::now();
-            let path = save(job, &sim, &mut outputs)?;
+            let path = save(job, &sim, &outputs)?;
             writing += t.elapsed();
-            if stop && !last {
+            if signal != 0 && !last {
                 progress.finish();
-                return Ok(Ended::Interrupted(path));
+                return Ok(Ended::Interrupted {
+                    checkpoint: path,
+                    signal,
+                });
             }
         }
         progress.update(step);
@@ -111,20 +137,30 @@ pub fn execute<const D: usize>(
     let gas = (0..n)
         .filter(|&p| sim.points().phase(p) == Phase::Gas)
         .count();
-    let drift = (sim.total_momentum() - momentum0).norm() / scale.max(f64::MIN_POSITIVE);
+    let drift = (sim.total_momentum() - momentum0).norm();
+    let drift = if scale > 0.0 {
+        format!(
+            "{:.2e} (relative to the largest sum m|v| of the run)",
+            drift / scale
+        )
+    } else {
+        format!("{drift:.2e} kg m/s (the points never moved)")
+    };
     println!(
-        "granmpm: {steps} steps in {wall:.2} s ({:.3e} point-steps/s)",
+        "granmpm: {} in {wall:.2} s ({:.3e} point-steps/s)",
+        count(steps as usize, "step"),
         (steps as f64 * n as f64) / wall.max(1e-9)
     );
     println!(
-        "         {} velocity fields and {gas} gas points of {n} at the end; momentum drift {drift:.2e} (relative to sum m|v|)",
-        sim.field_count()
+        "         {} and {} of {n} at the end; momentum drift {drift}",
+        count(sim.field_count(), "velocity field"),
+        count(gas, "gas point"),
     );
     println!(
         "         writing output: {:.2} s ({:.1} % of the run); results in {}",
         writing.as_secs_f64(),
         100.0 * writing.as_secs_f64() / wall.max(1e-9),
-        job.out.display()
+        out.display()
     );
     Ok(Ended::Finished)
 }

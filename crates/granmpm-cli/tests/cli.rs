@@ -127,7 +127,7 @@ fn check_prints_a_summary() {
     assert!(text.contains("valid 1D scenario"), "{text}");
     assert!(text.contains("5 material points"), "{text}");
     assert!(text.contains("2000 steps"), "{text}");
-    assert!(text.contains("memory of the simulation"), "{text}");
+    assert!(text.contains("memory: about"), "{text}");
 }
 
 /// Resuming from any checkpoint gives the uninterrupted run's files, byte for byte.
@@ -195,13 +195,9 @@ fn resume_is_bit_identical_from_every_checkpoint() {
     );
 }
 
-/// A long run stopped by SIGINT writes a checkpoint and stops cleanly
-/// (exit 130); resumed, it ends exactly as the uninterrupted run.
-#[test]
-fn interruption_writes_a_checkpoint_and_resume_finishes_identically() {
-    let dir = tempfile::tempdir().unwrap();
-    // 760 gaseous points, each its own velocity field, for 20000 steps: long
-    // enough (about a second) to be interrupted.
+/// 760 gaseous points, each its own velocity field, for 20000 steps: long
+/// enough (about a second) to be interrupted; written into `dir`.
+fn long_scenario(dir: &Path) -> PathBuf {
     let text = r#"
         dimension = 1
         variant = "cpgimp"
@@ -224,33 +220,52 @@ fn interruption_writes_a_checkpoint_and_resume_finishes_identically() {
         every = 5000
         files = ["points", "summary"]
     "#;
-    let scenario = dir.path().join("long.toml");
+    let scenario = dir.join("long.toml");
     std::fs::write(&scenario, text).unwrap();
-    let full = dir.path().join("full");
-    run_to(&scenario, &full);
-    let cut = dir.path().join("cut");
+    scenario
+}
+
+/// Start `granmpm run SCENARIO --out OUT` and wait until its step-0 output
+/// is written (the signal handlers are installed by then).
+fn start_run(scenario: &Path, out: &Path) -> std::process::Child {
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_granmpm"))
         .args([
             "run",
             scenario.to_str().unwrap(),
             "--out",
-            cut.to_str().unwrap(),
+            out.to_str().unwrap(),
         ])
         .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Interrupt once the run has started (its step-0 output is written after
-    // the Ctrl-C handler is installed).
     let started = std::time::Instant::now();
-    while !cut.join("summary.csv").exists() && started.elapsed().as_secs() < 60 {
+    while !out.join("summary.csv").exists() && started.elapsed().as_secs() < 60 {
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
     std::thread::sleep(std::time::Duration::from_millis(100));
-    let killed = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+    child
+}
+
+fn signal(child: &std::process::Child, name: &str) {
+    let sent = std::process::Command::new("kill")
+        .args([&format!("-{name}"), &child.id().to_string()])
         .status()
         .unwrap();
-    assert!(killed.success());
+    assert!(sent.success());
+}
+
+/// A long run stopped by SIGINT writes a checkpoint and stops cleanly
+/// (exit 130); resumed, it ends exactly as the uninterrupted run.
+#[test]
+fn interruption_writes_a_checkpoint_and_resume_finishes_identically() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = long_scenario(dir.path());
+    let full = dir.path().join("full");
+    run_to(&scenario, &full);
+    let cut = dir.path().join("cut");
+    let child = start_run(&scenario, &cut);
+    signal(&child, "INT");
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{stderr}");
@@ -268,12 +283,24 @@ fn interruption_writes_a_checkpoint_and_resume_finishes_identically() {
         .args(["resume", checkpoint.to_str().unwrap()])
         .assert()
         .success();
-    for file in ["summary.csv", "points.csv", "checkpoint_00020000.bin"] {
+    for file in ["summary.csv", "points.csv"] {
         assert!(
             std::fs::read(full.join(file)).unwrap() == std::fs::read(cut.join(file)).unwrap(),
             "{file} differs"
         );
     }
+    assert_eq!(
+        same_run(&full.join("checkpoint_00020000.bin")),
+        same_run(&cut.join("checkpoint_00020000.bin")),
+        "the final checkpoints differ"
+    );
+}
+
+/// A checkpoint with its run's identity (which two runs never share) cleared.
+fn same_run(path: &Path) -> granmpm_io::checkpoint::Checkpoint<1> {
+    let mut cp = granmpm_io::checkpoint::read::<1>(path).unwrap();
+    cp.outputs.run_id = 0;
+    cp
 }
 
 #[test]
@@ -409,4 +436,252 @@ fn bad_checkpoints_are_clear_errors() {
         .args(["resume", dir.path().join("missing.bin").to_str().unwrap()])
         .assert()
         .code(2);
+}
+
+/// SIGTERM (a scheduler's time limit, `kill`) and SIGHUP (a closed terminal)
+/// stop a run as Ctrl-C does: a checkpoint, a message, and 128 + the signal
+/// (before, they killed the run at once, without a checkpoint).
+#[test]
+fn sigterm_and_sighup_write_a_checkpoint_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = long_scenario(dir.path());
+    for (name, code) in [("TERM", 143), ("HUP", 129)] {
+        let out = dir.path().join(name);
+        let child = start_run(&scenario, &out);
+        signal(&child, name);
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(code), "{stderr}");
+        assert!(stderr.contains(&format!("SIG{name}")), "{stderr}");
+        assert!(stderr.contains("resume with"), "{stderr}");
+        assert!(
+            std::fs::read_dir(&out).unwrap().any(|e| e
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "bin")),
+            "SIG{name}: no checkpoint"
+        );
+    }
+}
+
+/// An output folder holds one run: a second run into it while the first
+/// runs is refused at once; a new run into a used folder is refused unless
+/// --overwrite, which removes the previous run's files and only those; a
+/// resume into a folder of another run, or whose files were changed, is
+/// refused before it touches them; an --out that is a file is refused
+/// before any set-up (before, all of these ran, some exiting 0 with
+/// interleaved or NUL-padded files).
+#[test]
+fn an_output_folder_holds_one_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = long_scenario(dir.path());
+    let out = dir.path().join("busy");
+    let first = start_run(&scenario, &out);
+    let second = granmpm()
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--overwrite",
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("another granmpm run is writing into this folder"),
+        "{stderr}"
+    );
+    signal(&first, "INT");
+    first.wait_with_output().unwrap();
+
+    // A used folder: refused, then overwritten.
+    let e1 = scenarios().join("paper/experiment-1.toml");
+    let used = dir.path().join("used");
+    run_to(&e1, &used);
+    std::fs::write(used.join("notes.txt"), "mine").unwrap();
+    let again = granmpm()
+        .args(["run", e1.to_str().unwrap(), "--out", used.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("holds a previous run's files") && stderr.contains("--overwrite"),
+        "{stderr}"
+    );
+    let e1_short = dir.path().join("short.toml");
+    std::fs::write(&e1_short, read(&e1).replace("steps = 2000", "steps = 100")).unwrap();
+    ok(&[
+        "run",
+        e1_short.to_str().unwrap(),
+        "--out",
+        used.to_str().unwrap(),
+        "--overwrite",
+    ]);
+    assert!(
+        !used.join("points_00002000.vtp").exists(),
+        "the previous run's files are removed"
+    );
+    assert!(!used.join("checkpoint_00001000.bin").exists());
+    assert_eq!(
+        read(&used.join("notes.txt")),
+        "mine",
+        "other files are kept"
+    );
+
+    // A checkpoint of another run, resumed into this folder.
+    let other = dir.path().join("other");
+    run_to(&e1, &other);
+    let foreign = other.join("checkpoint_00001000.bin");
+    let resumed = granmpm()
+        .args([
+            "resume",
+            foreign.to_str().unwrap(),
+            "--out",
+            used.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert_eq!(resumed.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("holds the outputs of another run"),
+        "{stderr}"
+    );
+    let untouched = read(&used.join("points.csv"));
+    assert!(
+        untouched.lines().last().unwrap().starts_with("100,"),
+        "the folder is left as it was"
+    );
+
+    // Its own folder, with points.csv changed since the checkpoint.
+    let mut text = read(&other.join("points.csv"));
+    text.replace_range(200..201, "9");
+    std::fs::write(other.join("points.csv"), text).unwrap();
+    let resumed = granmpm()
+        .args(["resume", foreign.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert_eq!(resumed.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("is not the file this checkpoint was written beside"),
+        "{stderr}"
+    );
+
+    // An --out that is a file: refused at once.
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "").unwrap();
+    let bad = granmpm()
+        .args(["run", e1.to_str().unwrap(), "--out", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{stderr}");
+}
+
+/// A write that fails (here the file-size limit, as a full disk would) cuts
+/// the file back, so that every CSV file ends at a whole output step, and
+/// the run stops with exit 1 naming the file; no temporary file is left
+/// (before, points.csv could end mid-row).
+#[test]
+fn a_failed_write_leaves_whole_output_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("full-disk");
+    let scenario = scenarios().join("paper/experiment-1.toml");
+    let status = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "trap '' XFSZ; ulimit -f 24; exec '{}' run '{}' --out '{}'",
+            env!("CARGO_BIN_EXE_granmpm"),
+            scenario.display(),
+            out.display()
+        ))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&status.stderr);
+    assert_eq!(status.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("cannot write"), "{stderr}");
+    for file in ["points.csv", "summary.csv"] {
+        let text = read(&out.join(file));
+        assert!(text.ends_with('\n'), "{file} ends mid-row");
+        let steps: Vec<u64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect();
+        let last = *steps.last().unwrap();
+        let per_step = if file == "points.csv" { 5 } else { 1 };
+        assert_eq!(
+            steps.iter().filter(|&&s| s == last).count(),
+            per_step,
+            "{file} ends inside output step {last}"
+        );
+    }
+    let temporary: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(temporary.is_empty(), "{temporary:?}");
+}
+
+/// The summary of a run at rest reports its momentum drift in kg m/s, not
+/// as a ratio to zero, and counts in the singular where there is one.
+#[test]
+fn the_summary_of_a_run_at_rest_reads_well() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("rest.toml");
+    std::fs::write(
+        &scenario,
+        r#"
+        dimension = 1
+        variant = "mpm"
+        dt = 2e-5
+        steps = 10
+        grid = { origin = [-0.2], spacing = 0.01, cells = [40] }
+        [[materials]]
+        name = "sand"
+        model = "density-switch"
+        youngs_modulus = 1e5
+        critical_density = 1400
+        [[points]]
+        material = "sand"
+        centre = [0.0]
+        size = [0.01]
+        density = 1300
+    "#,
+    )
+    .unwrap();
+    let output = granmpm()
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            dir.path().join("o").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout}");
+    assert!(
+        stdout.contains("1 velocity field and 1 gas point of 1"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("momentum drift 0.00e0 kg m/s (the points never moved)"),
+        "{stdout}"
+    );
+    assert!(
+        !stdout.contains("inf") && !stdout.contains("e308"),
+        "{stdout}"
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !stderr.contains("step 10/10"),
+        "no progress lines for a run under a second: {stderr}"
+    );
 }

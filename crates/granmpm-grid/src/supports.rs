@@ -33,6 +33,14 @@ impl<const D: usize> Supports<D> {
         }
     }
 
+    /// Make room for `points` supports of `entries` entries in all.
+    pub fn reserve(&mut self, points: usize, entries: usize) {
+        self.offsets
+            .reserve(points.saturating_add(1).saturating_sub(self.offsets.len()));
+        self.entries
+            .reserve(entries.saturating_sub(self.entries.len()));
+    }
+
     /// Forget every support, keeping the allocations.
     pub fn clear(&mut self) {
         self.offsets.clear();

@@ -72,6 +72,51 @@ pub(crate) fn show_bytes(bytes: u128) -> String {
     }
 }
 
+/// An output folder that cannot hold this run.
+#[derive(Debug, Error)]
+pub enum FolderError {
+    /// The folder cannot be made or read, or a file in it written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The folder or the file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// The path exists and is not a folder.
+    #[error("{}: not a folder", path.display())]
+    NotAFolder {
+        /// The path.
+        path: PathBuf,
+    },
+    /// Another granmpm run holds the folder.
+    #[error("{}: another granmpm run is writing into this folder; wait for it, or choose another --out", path.display())]
+    Busy {
+        /// The folder.
+        path: PathBuf,
+    },
+    /// The folder holds a previous run's files.
+    #[error("{}: holds a previous run's files ({}); choose another --out, or give --overwrite to remove them", path.display(), files.join(", "))]
+    Used {
+        /// The folder.
+        path: PathBuf,
+        /// The run files found.
+        files: Vec<String>,
+    },
+    /// The folder holds another run's outputs than the checkpoint's.
+    #[error("{}: holds the outputs of another run than this checkpoint's; resume into its own folder, or give --out a new one", path.display())]
+    OtherRun {
+        /// The folder.
+        path: PathBuf,
+    },
+    /// An output file no longer begins with what the checkpoint recorded.
+    #[error("{}: is not the file this checkpoint was written beside (it is shorter, or was changed); resume with --out a new folder", path.display())]
+    Changed {
+        /// The file.
+        path: PathBuf,
+    },
+}
+
 /// An output file that cannot be written.
 #[derive(Debug, Error)]
 #[error("{}: cannot write: {source}", path.display())]

@@ -48,9 +48,11 @@ pub mod checkpoint;
 mod error;
 pub mod memory;
 mod output;
+mod run_folder;
 mod scenario;
 
 pub use atomic::{write_atomically, AtomicFile};
-pub use error::{CheckpointError, OutputError, ScenarioError};
+pub use error::{CheckpointError, FolderError, OutputError, ScenarioError};
 pub use output::{OutputLengths, Outputs};
+pub use run_folder::{is_run_file, RunFolder, MANIFEST};
 pub use scenario::*;

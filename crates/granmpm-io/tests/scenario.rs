@@ -232,10 +232,10 @@ fn plane_strain_outputs_carry_sigma_zz() {
     setup.simulation.run(3).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let mut out =
-        granmpm_io::Outputs::<2>::create(dir.path(), &[granmpm_io::OutputFile::Points], None)
+        granmpm_io::Outputs::<2>::create(dir.path(), 1, &[granmpm_io::OutputFile::Points], None)
             .unwrap();
     out.write(&setup.simulation).unwrap();
-    out.lengths().unwrap();
+    out.lengths();
     let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -311,4 +311,49 @@ fn set_ups_beyond_the_memory_limit_are_refused_before_allocating() {
         .build_within::<2>(Path::new("many.toml"), Some(1 << 30))
         .unwrap_err();
     assert!(e.to_string().contains("1000000000 material points"), "{e}");
+}
+
+/// Every single flipped bit of a checkpoint is caught, by its signature,
+/// its header or its checksum (before format 2, about one flip in five
+/// decoded into a different state and resumed with exit 0).
+#[test]
+fn every_flipped_bit_of_a_checkpoint_is_caught() {
+    let text = format!("{HEAD_2D}\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\nvelocity = [0.1, 0.0]\n");
+    let scenario = parse(&text);
+    let mut setup = scenario.build::<2>(Path::new("t.toml")).unwrap();
+    setup.simulation.run(3).unwrap();
+    let cp = Checkpoint {
+        scenario,
+        scenario_path: "t.toml".into(),
+        total_steps: 10,
+        state: setup.simulation.state(),
+        outputs: OutputLengths::default(),
+    };
+    let good = checkpoint::encode(&cp).unwrap();
+    let path = Path::new("flipped.bin");
+    assert_eq!(checkpoint::decode::<2>(path, &good).unwrap(), cp);
+    for bit in 0..8 * good.len() {
+        let mut bad = good.clone();
+        bad[bit / 8] ^= 1 << (bit % 8);
+        assert!(
+            checkpoint::decode::<2>(path, &bad).is_err(),
+            "a flip of bit {bit} was not caught"
+        );
+    }
+}
+
+/// A decoded state whose point arrays differ in length is an error, not a
+/// panic (the state's own checks, which `from_state` runs).
+#[test]
+fn a_state_with_arrays_of_different_lengths_is_refused() {
+    let text = format!("{HEAD_2D}\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\n");
+    let setup = parse(&text).build::<2>(Path::new("t.toml")).unwrap();
+    let mut value = serde_json::to_value(setup.simulation.state()).unwrap();
+    value["points"]["volume"] = serde_json::json!([]);
+    let state: granmpm_solver::SimulationState<2> = serde_json::from_value(value).unwrap();
+    let e = granmpm_solver::Simulation::from_state(state).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "the material points' volume has 0 entries, their positions 1"
+    );
 }

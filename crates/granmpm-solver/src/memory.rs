@@ -2,7 +2,7 @@
 
 use granmpm_connectivity::{Bounds, DomainOfInteraction};
 use granmpm_constitutive::MaterialState;
-use granmpm_grid::{NodeWeight, ShapeFunction};
+use granmpm_grid::{NodeWeight, ShapeFunction, MAX_DOMAIN_CELLS};
 use granmpm_math::{Tensor, Vector};
 use std::mem::size_of;
 
@@ -10,10 +10,11 @@ use std::mem::size_of;
 /// what its arrays take per material point and per grid node, with room
 /// for the growth of the arrays that are filled by pushing.
 ///
-/// The estimate counts the points' state, the supports (at most `2^D`
-/// nodes a point in original MPM, `4^D` in GIMP and CPDI, whose domains may
-/// reach across two cells), the nodal store (one slot per support entry
-/// when every point has a field of its own), and with velocity fields on,
+/// The estimate counts the points' state, the supports (`support` nodes a
+/// point: `2^D` in original MPM, `3^D` in GIMP and CPDI for domains of at
+/// most a cell; see [`MemoryEstimate::support_nodes`]), the nodal store (one
+/// slot per support entry when every point has a field of its own), and with
+/// velocity fields on,
 /// the domains of interaction and the field assignment's candidate pairs
 /// (up to `3^D`, the neighbours of a point in a dense block, and half as
 /// many again for the widened bounds).
@@ -26,13 +27,21 @@ pub struct MemoryEstimate {
 }
 
 impl MemoryEstimate {
-    /// The estimate for `D` dimensions, variant `shape`, velocity fields on or off.
-    pub fn new<const D: usize>(shape: ShapeFunction, velocity_fields: bool) -> Self {
-        let f = size_of::<f64>();
-        let support = match shape {
+    /// The nodes of a support at most, for variant `shape` and particle
+    /// domains at most `cells` grid cells wide along every axis: `2^D` in
+    /// original MPM, `(ceil(cells) + 2)^D` otherwise (domains wider than
+    /// [`MAX_DOMAIN_CELLS`] are refused by the shape functions).
+    pub fn support_nodes<const D: usize>(shape: ShapeFunction, cells: f64) -> usize {
+        match shape {
             ShapeFunction::Mpm => 1usize << D,
-            _ => 4usize.pow(D as u32),
-        };
+            _ => (cells.clamp(1.0, MAX_DOMAIN_CELLS).ceil() as usize + 2).pow(D as u32),
+        }
+    }
+
+    /// The estimate for `D` dimensions, velocity fields on or off, and
+    /// supports of `support` nodes at most.
+    pub fn new<const D: usize>(velocity_fields: bool, support: usize) -> Self {
+        let f = size_of::<f64>();
         let points = 4 * size_of::<Vector<D>>()
             + 3 * f
             + 3 * size_of::<Tensor<D>>()

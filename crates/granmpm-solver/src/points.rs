@@ -84,6 +84,25 @@ impl<const D: usize> MaterialPoints<D> {
         Self::default()
     }
 
+    /// No points, with room for `n` (so that pushing them never reallocates).
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            position: Vec::with_capacity(n),
+            initial_position: Vec::with_capacity(n),
+            velocity: Vec::with_capacity(n),
+            body_acceleration: Vec::with_capacity(n),
+            mass: Vec::with_capacity(n),
+            initial_volume: Vec::with_capacity(n),
+            volume: Vec::with_capacity(n),
+            deformation_gradient: Vec::with_capacity(n),
+            initial_domain: Vec::with_capacity(n),
+            domain: Vec::with_capacity(n),
+            state: Vec::with_capacity(n),
+            material: Vec::with_capacity(n),
+            field: Vec::with_capacity(n),
+        }
+    }
+
     /// Add a point; returns its index. Values are checked: finite position
     /// and velocity, lengths and density finite and > 0.
     pub fn push(&mut self, p: MaterialPoint<D>) -> Result<usize, SolverError> {

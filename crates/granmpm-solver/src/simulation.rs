@@ -1,6 +1,9 @@
 //! The simulation: grid, materials, material points and the scratch of the step.
 
-use crate::{CodePath, MaterialPoints, NodalFields, SimulationConfig, SolverError, StepTimings};
+use crate::{
+    CodePath, MaterialPoints, MemoryEstimate, NodalFields, SimulationConfig, SolverError,
+    StepTimings,
+};
 use granmpm_connectivity::{
     critical_half_side, scaled_half_lengths, Bounds, DomainOfInteraction, FieldAssigner,
 };
@@ -184,6 +187,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         };
         // Every point must start inside the grid; the field labels are those
         // the next step will use.
+        let widest = (0..n)
+            .map(|p| 2.0 * sim.points.domain[p].diagonal().max_abs() / sim.grid.spacing())
+            .fold(1.0, f64::max);
+        let support = MemoryEstimate::support_nodes::<D>(sim.config.shape_function, widest);
+        sim.supports.reserve(n, n.saturating_mul(support));
         sim.compute_supports()?;
         sim.assign_fields()?;
         Ok(sim)

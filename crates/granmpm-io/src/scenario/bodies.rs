@@ -277,13 +277,26 @@ impl<const D: usize> PointPlan<D> {
             + self.bodies.iter().map(Body::most).sum::<u128>()
     }
 
+    /// The widest particle domain along any axis (m).
+    pub(super) fn widest(&self) -> f64 {
+        let single = self
+            .single
+            .iter()
+            .chain(&self.csv)
+            .map(|(p, _)| p.lengths.max_abs());
+        let bodies = self.bodies.iter().map(|b| b.lattice.sub.max_abs());
+        single.chain(bodies).fold(0.0, f64::max)
+    }
+
     /// Make the points, in the order: `points`, `blocks`, `disks`,
     /// `spheres`, `polygons`, `points_csv`; and where each was defined.
     pub(super) fn make(self, ctx: &Ctx) -> Result<(MaterialPoints<D>, Vec<String>), ScenarioError> {
+        // The bodies' counts are upper bounds (their lattices' boxes).
+        let most = usize::try_from(self.most()).unwrap_or(usize::MAX);
         let mut maker = Maker {
             ctx,
-            points: MaterialPoints::new(),
-            origins: Vec::new(),
+            points: MaterialPoints::with_capacity(most),
+            origins: Vec::with_capacity(most),
         };
         for (p, origin) in self.single {
             maker.push(p, origin)?;

@@ -142,8 +142,9 @@ impl Scenario {
         let materials = self.materials::<D>(&ctx)?;
         let plan = self.plan_points::<D>(&ctx, &grid)?;
         let (most, nodes) = (plan.most(), grid.node_count() as u128);
-        let memory =
-            MemoryEstimate::new::<D>(self.variant, self.velocity_fields).bytes(most, nodes);
+        let support =
+            MemoryEstimate::support_nodes::<D>(self.variant, plan.widest() / grid.spacing());
+        let memory = MemoryEstimate::new::<D>(self.velocity_fields, support).bytes(most, nodes);
         if let Some(limit) = max_bytes {
             if memory > limit as u128 {
                 return Err(ScenarioError::TooLarge {

@@ -1,0 +1,279 @@
+//! Output files: `points.csv`, `summary.csv`, and a ParaView time series.
+
+mod csv;
+mod vtk;
+
+use crate::scenario::OutputFile;
+use crate::{AtomicFile, OutputError};
+use csv::CsvFile;
+use granmpm_constitutive::Phase;
+use granmpm_solver::{MaterialPoints, Simulation};
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// How far the outputs had got: what a checkpoint records, so that a resumed
+/// run checks the files are the ones it wrote, cuts the CSV files back to it
+/// and writes the same bytes again.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OutputLengths {
+    /// The run's identity (see [`RunFolder`](crate::RunFolder)).
+    pub run_id: u64,
+    /// Bytes of `points.csv`.
+    pub points_csv: u64,
+    /// The CRC-32 of those bytes.
+    pub points_crc: u32,
+    /// Bytes of `summary.csv`.
+    pub summary_csv: u64,
+    /// The CRC-32 of those bytes.
+    pub summary_crc: u32,
+    /// `(step, time)` of every ParaView file written.
+    pub vtk_steps: Vec<(u64, f64)>,
+}
+
+/// The output files of a run, in one folder.
+pub struct Outputs<const D: usize> {
+    dir: PathBuf,
+    run_id: u64,
+    points: Option<CsvFile>,
+    summary: Option<CsvFile>,
+    vtk: Option<Vec<(u64, f64)>>,
+    /// One output step's rows, before they are written at once.
+    block: String,
+}
+
+/// Append `x` in the shortest form that reads back to the same bits.
+#[inline]
+fn num(out: &mut String, x: f64) {
+    let mut b = ryu::Buffer::new();
+    out.push_str(if x.is_finite() {
+        b.format_finite(x)
+    } else if x.is_nan() {
+        "NaN"
+    } else if x > 0.0 {
+        "inf"
+    } else {
+        "-inf"
+    });
+}
+
+/// A stress component: `(i, j)` of the stress tensor, or the out-of-plane
+/// `sigma_zz` of plane strain.
+#[derive(Clone, Copy)]
+enum Component {
+    Tensor(usize, usize),
+    OutOfPlane,
+}
+
+/// The stress columns written for dimension `D`, by name: `sxx` (1D); `sxx,
+/// syy, sxy, szz` (2D, `szz` the out-of-plane stress of plane strain); `sxx,
+/// syy, szz, sxy, sxz, syz` (3D).
+fn stress_columns(d: usize) -> &'static [(&'static str, Component)] {
+    use Component::{OutOfPlane, Tensor as T};
+    match d {
+        1 => &[("sxx", T(0, 0))],
+        2 => &[
+            ("sxx", T(0, 0)),
+            ("syy", T(1, 1)),
+            ("sxy", T(0, 1)),
+            ("szz", OutOfPlane),
+        ],
+        _ => &[
+            ("sxx", T(0, 0)),
+            ("syy", T(1, 1)),
+            ("szz", T(2, 2)),
+            ("sxy", T(0, 1)),
+            ("sxz", T(0, 2)),
+            ("syz", T(1, 2)),
+        ],
+    }
+}
+
+/// Component `c` of point `k`'s stress.
+fn stress_of<const D: usize>(
+    pts: &granmpm_solver::MaterialPoints<D>,
+    k: usize,
+    c: Component,
+) -> f64 {
+    match c {
+        Component::Tensor(i, j) => pts.stress(k)[(i, j)],
+        Component::OutOfPlane => pts.stress_zz(k),
+    }
+}
+
+impl<const D: usize> Outputs<D> {
+    /// Open the files of `files` in `dir` (made if missing) for run `run_id`.
+    /// With `resume`, the existing files must begin with what a checkpoint
+    /// recorded (their lengths and checksums) and are cut back to it; in a
+    /// folder without them, the outputs start anew from the resumed step.
+    pub fn create(
+        dir: &Path,
+        run_id: u64,
+        files: &[OutputFile],
+        resume: Option<&OutputLengths>,
+    ) -> Result<Self, OutputError> {
+        std::fs::create_dir_all(dir).map_err(|source| OutputError {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let axes = &AXES[..D];
+        let mut points_header = String::from("step,time,id,field,phase,mass,volume,density");
+        for a in axes {
+            points_header += &format!(",{a}");
+        }
+        for a in axes {
+            points_header += &format!(",v{a}");
+        }
+        for (name, _) in stress_columns(D) {
+            points_header += &format!(",{name}");
+        }
+        points_header.push('\n');
+        let mut summary_header =
+            String::from("step,time,fields,gas_points,kinetic_energy,strain_energy");
+        for a in axes {
+            summary_header += &format!(",p{a}");
+        }
+        summary_header.push('\n');
+        let has = |f: OutputFile| files.contains(&f);
+        let points = has(OutputFile::Points)
+            .then(|| {
+                CsvFile::open(
+                    dir.join("points.csv"),
+                    &points_header,
+                    resume.map(|r| (r.points_csv, r.points_crc)),
+                )
+            })
+            .transpose()?;
+        let summary = has(OutputFile::Summary)
+            .then(|| {
+                CsvFile::open(
+                    dir.join("summary.csv"),
+                    &summary_header,
+                    resume.map(|r| (r.summary_csv, r.summary_crc)),
+                )
+            })
+            .transpose()?;
+        let vtk =
+            has(OutputFile::Vtk).then(|| resume.map(|r| r.vtk_steps.clone()).unwrap_or_default());
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            run_id,
+            points,
+            summary,
+            vtk,
+            block: String::new(),
+        })
+    }
+
+    /// Write one output step: the current state of `sim`. Each file gets
+    /// the whole step in one write, or (when that fails) nothing of it.
+    pub fn write(&mut self, sim: &Simulation<D>) -> Result<(), OutputError> {
+        let (step, time) = (sim.step_count(), sim.time());
+        let pts = sim.points();
+        let mut int = itoa::Buffer::new();
+        if let Some(file) = &mut self.points {
+            let mut prefix = String::new();
+            prefix.push_str(int.format(step));
+            prefix.push(',');
+            num(&mut prefix, time);
+            prefix.push(',');
+            let block = &mut self.block;
+            block.clear();
+            for k in 0..pts.len() {
+                point_row(block, &prefix, pts, k);
+            }
+            file.append(block.as_bytes())?;
+        }
+        if let Some(file) = &mut self.summary {
+            let row = &mut self.block;
+            row.clear();
+            let gas = (0..pts.len())
+                .filter(|&k| pts.phase(k) == Phase::Gas)
+                .count();
+            row.push_str(int.format(step));
+            row.push(',');
+            num(row, time);
+            row.push(',');
+            row.push_str(int.format(sim.field_count()));
+            row.push(',');
+            row.push_str(int.format(gas));
+            for x in [sim.kinetic_energy(), sim.strain_energy()] {
+                row.push(',');
+                num(row, x);
+            }
+            let p = sim.total_momentum();
+            for a in 0..D {
+                row.push(',');
+                num(row, p[a]);
+            }
+            row.push('\n');
+            file.append(row.as_bytes())?;
+        }
+        if let Some(list) = &mut self.vtk {
+            let path = self.dir.join(format!("points_{step:08}.vtp"));
+            let io = |source| OutputError {
+                path: path.clone(),
+                source,
+            };
+            let mut file = AtomicFile::create(&path).map_err(io)?;
+            vtk::write_vtp(&mut file, sim).map_err(io)?;
+            file.commit(false).map_err(io)?;
+            list.retain(|&(s, _)| s < step);
+            list.push((step, time));
+            let path = self.dir.join("points.pvd");
+            let io = |source| OutputError {
+                path: path.clone(),
+                source,
+            };
+            let mut file = AtomicFile::create(&path).map_err(io)?;
+            file.write_all(vtk::pvd(list).as_bytes()).map_err(io)?;
+            file.commit(false).map_err(io)?;
+        }
+        Ok(())
+    }
+
+    /// How far every file has got (their bytes are all written: each step
+    /// goes out in one write).
+    pub fn lengths(&self) -> OutputLengths {
+        let (points_csv, points_crc) = self.points.as_ref().map_or((0, 0), CsvFile::lengths);
+        let (summary_csv, summary_crc) = self.summary.as_ref().map_or((0, 0), CsvFile::lengths);
+        OutputLengths {
+            run_id: self.run_id,
+            points_csv,
+            points_crc,
+            summary_csv,
+            summary_crc,
+            vtk_steps: self.vtk.clone().unwrap_or_default(),
+        }
+    }
+}
+
+/// Append point `k`'s row of `points.csv` (after `prefix`, its step and time).
+fn point_row<const D: usize>(row: &mut String, prefix: &str, pts: &MaterialPoints<D>, k: usize) {
+    let mut int = itoa::Buffer::new();
+    row.push_str(prefix);
+    row.push_str(int.format(k));
+    row.push(',');
+    row.push_str(int.format(pts.field(k)));
+    row.push(',');
+    row.push_str(pts.phase(k).name());
+    for x in [pts.mass(k), pts.volume(k), pts.density(k)] {
+        row.push(',');
+        num(row, x);
+    }
+    for a in 0..D {
+        row.push(',');
+        num(row, pts.position(k)[a]);
+    }
+    for a in 0..D {
+        row.push(',');
+        num(row, pts.velocity(k)[a]);
+    }
+    for &(_, c) in stress_columns(D) {
+        row.push(',');
+        num(row, stress_of(pts, k, c));
+    }
+    row.push('\n');
+}

@@ -1,0 +1,233 @@
+//! An output folder holds one run: locked while it runs, refused when it
+//! holds another run's files, checked before a resume touches them.
+
+use crate::{FolderError, OutputLengths};
+use std::fs::{File, OpenOptions};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+
+/// The file that names a folder's run and is held locked while it runs.
+pub const MANIFEST: &str = "granmpm-run.lock";
+
+/// Whether `name` is one of the files a run writes into its folder (or the
+/// temporary file of one of them).
+pub fn is_run_file(name: &str) -> bool {
+    let name = name.strip_suffix(".tmp").unwrap_or(name);
+    name == MANIFEST
+        || name == "points.csv"
+        || name == "summary.csv"
+        || name == "points.pvd"
+        || (name.starts_with("points_") && name.ends_with(".vtp"))
+        || (name.starts_with("checkpoint_") && name.ends_with(".bin"))
+}
+
+/// A fresh run identity: the time and the process, mixed (SplitMix64).
+fn new_run_id() -> u64 {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    let mut z = nanos ^ ((std::process::id() as u64) << 32);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The CRC-32 state of the first `length` bytes of `path`; `None` when the
+/// file is shorter.
+pub(crate) fn prefix_hasher(
+    path: &Path,
+    length: u64,
+) -> std::io::Result<Option<crc32fast::Hasher>> {
+    let file = File::open(path)?;
+    if file.metadata()?.len() < length {
+        return Ok(None);
+    }
+    let mut hasher = crc32fast::Hasher::new();
+    let mut reader = file.take(length);
+    let mut buf = vec![0u8; 1 << 20];
+    loop {
+        let n = reader.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+    }
+    Ok(Some(hasher))
+}
+
+/// An output folder, locked for one run for as long as this lives.
+#[derive(Debug)]
+pub struct RunFolder {
+    dir: PathBuf,
+    run_id: u64,
+    /// The manifest, held locked (the lock goes with the process).
+    _lock: File,
+}
+
+impl RunFolder {
+    /// The folder, made if missing, and its manifest, locked: an error if
+    /// another run holds it.
+    fn lock(dir: &Path) -> Result<(File, Option<u64>), FolderError> {
+        let io = |source| FolderError::Io {
+            path: dir.to_path_buf(),
+            source,
+        };
+        std::fs::create_dir_all(dir).map_err(io)?;
+        if !dir.is_dir() {
+            return Err(FolderError::NotAFolder {
+                path: dir.to_path_buf(),
+            });
+        }
+        let path = dir.join(MANIFEST);
+        let mut file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(|source| FolderError::Io {
+                path: path.clone(),
+                source,
+            })?;
+        if file.try_lock().is_err() {
+            return Err(FolderError::Busy {
+                path: dir.to_path_buf(),
+            });
+        }
+        let mut text = String::new();
+        let _ = file.read_to_string(&mut text);
+        let id = text
+            .lines()
+            .find_map(|l| l.strip_prefix("run = "))
+            .and_then(|v| u64::from_str_radix(v.trim(), 16).ok());
+        Ok((file, id))
+    }
+
+    /// The run files already in `dir`, sorted, the manifest aside.
+    fn run_files(dir: &Path) -> Result<Vec<String>, FolderError> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .map_err(|source| FolderError::Io {
+                path: dir.to_path_buf(),
+                source,
+            })?
+            .flatten()
+            .filter_map(|e| e.file_name().into_string().ok())
+            .filter(|n| n != MANIFEST && is_run_file(n))
+            .collect();
+        names.sort();
+        Ok(names)
+    }
+
+    fn remove(&self, names: &[String]) -> Result<(), FolderError> {
+        for name in names {
+            let path = self.dir.join(name);
+            std::fs::remove_file(&path).map_err(|source| FolderError::Io { path, source })?;
+        }
+        Ok(())
+    }
+
+    /// Record the run's identity in the manifest.
+    fn write_manifest(&mut self, scenario: &Path) -> Result<(), FolderError> {
+        let path = self.dir.join(MANIFEST);
+        let io = |source| FolderError::Io {
+            path: path.clone(),
+            source,
+        };
+        self._lock.set_len(0).map_err(io)?;
+        std::io::Seek::rewind(&mut self._lock).map_err(io)?;
+        writeln!(
+            self._lock,
+            "# granmpm's run in this folder; locked while it runs\nrun = {:016x}\nscenario = {}",
+            self.run_id,
+            scenario.display()
+        )
+        .map_err(io)?;
+        self._lock.sync_all().map_err(io)
+    }
+
+    /// The folder for a new run of `scenario`: made if missing, locked
+    /// (another run in it is an error), and empty of run files: a previous
+    /// run's files are an error naming them, unless `overwrite`, which
+    /// removes them (and only them).
+    pub fn for_new_run(dir: &Path, scenario: &Path, overwrite: bool) -> Result<Self, FolderError> {
+        let (lock, _) = Self::lock(dir)?;
+        let mut folder = Self {
+            dir: dir.to_path_buf(),
+            run_id: new_run_id(),
+            _lock: lock,
+        };
+        let old = Self::run_files(dir)?;
+        if !old.is_empty() {
+            if !overwrite {
+                return Err(FolderError::Used {
+                    path: dir.to_path_buf(),
+                    files: old,
+                });
+            }
+            folder.remove(&old)?;
+        }
+        folder.write_manifest(scenario)?;
+        Ok(folder)
+    }
+
+    /// The folder for resuming run `run_id`, whose outputs had reached
+    /// `lengths`: locked; holding no run files (the outputs start anew
+    /// there), or this run's, whose CSV files begin with the bytes the
+    /// checkpoint recorded (their length and checksum). Nothing is written
+    /// before these checks pass; then stale temporary files are removed.
+    pub fn for_resume(
+        dir: &Path,
+        scenario: &Path,
+        run_id: u64,
+        lengths: &OutputLengths,
+    ) -> Result<Self, FolderError> {
+        let (lock, id) = Self::lock(dir)?;
+        let mut folder = Self {
+            dir: dir.to_path_buf(),
+            run_id,
+            _lock: lock,
+        };
+        let old = Self::run_files(dir)?;
+        let outputs: Vec<&String> = old
+            .iter()
+            .filter(|n| !n.starts_with("checkpoint_"))
+            .collect();
+        if !outputs.is_empty() {
+            if id != Some(run_id) {
+                return Err(FolderError::OtherRun {
+                    path: dir.to_path_buf(),
+                });
+            }
+            for (name, length, crc) in [
+                ("points.csv", lengths.points_csv, lengths.points_crc),
+                ("summary.csv", lengths.summary_csv, lengths.summary_crc),
+            ] {
+                let path = dir.join(name);
+                if length == 0 || !path.exists() {
+                    continue;
+                }
+                let found = prefix_hasher(&path, length).map_err(|source| FolderError::Io {
+                    path: path.clone(),
+                    source,
+                })?;
+                if found.map(|h| h.finalize()) != Some(crc) {
+                    return Err(FolderError::Changed { path });
+                }
+            }
+        }
+        let stale: Vec<String> = old.into_iter().filter(|n| n.ends_with(".tmp")).collect();
+        folder.remove(&stale)?;
+        folder.write_manifest(scenario)?;
+        Ok(folder)
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The run's identity, recorded in the manifest and in every checkpoint.
+    pub fn run_id(&self) -> u64 {
+        self.run_id
+    }
+}
