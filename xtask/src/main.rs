@@ -7,8 +7,9 @@
 //!   run the validation suite, then every insta snapshot test; non-zero exit
 //!   if anything fails.
 //! * `fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]`: the
-//!   structure-aware fuzzer of the scenario and checkpoint readers (release
-//!   build); non-zero exit if any input makes them panic.
+//!   structure-aware fuzzer of the scenario and checkpoint readers (the
+//!   `fuzz` profile: optimised, overflow checks on); non-zero exit if any
+//!   input makes them panic.
 #![allow(clippy::print_stdout)]
 
 use std::process::{Command, ExitCode};
@@ -24,7 +25,7 @@ commands:
       --case PATTERN   only the cases whose name contains PATTERN
       --record         also copy the table and plots into docs/validation.md and docs/validation/
   fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]
-      fuzz the scenario reader and builder and the checkpoint reader (release build);
+      fuzz the scenario reader and builder and the checkpoint reader (optimised, overflow checks on);
       N inputs per target (default 1000000, about three minutes each); crashes go
       to target/fuzz/
   help
@@ -86,7 +87,8 @@ fn fuzz(args: &[String]) -> ExitCode {
     }
     let mut run = vec![
         "run",
-        "--release",
+        "--profile",
+        "fuzz",
         "--quiet",
         "-p",
         "granmpm-fuzz",

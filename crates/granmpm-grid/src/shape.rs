@@ -25,13 +25,13 @@ pub fn hat_antiderivative(xi: f64) -> f64 {
     }
 }
 
-/// `floor(x)` as an integer, exact for |x| < 2^62, without a libm call
+/// `floor(x)` as an integer, exact for |x| < 2^62 (saturating beyond), without a libm call
 /// (baseline x86-64 has no rounding instruction). `x` must be finite.
 #[inline(always)]
 fn floor_i64(x: f64) -> i64 {
     let t = x as i64;
     if (t as f64) > x {
-        t - 1
+        t.saturating_sub(1)
     } else {
         t
     }
