@@ -3,9 +3,9 @@
 //! for every build, so it compiles in a second.
 //!
 //! Commands:
-//! * `validate [--quick] [--case PATTERN] [--record]`: build in release mode,
-//!   run the validation suite, then every insta snapshot test; non-zero exit
-//!   if anything fails.
+//! * `validate [--quick] [--case PATTERN] [--record]`: build (the optimised
+//!   dev profile that `cargo test` shares), run the validation suite, then
+//!   every insta snapshot test; non-zero exit if anything fails.
 //! * `fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]`: the
 //!   structure-aware fuzzer of the scenario and checkpoint readers (the
 //!   `fuzz` profile: optimised, overflow checks on); non-zero exit if any
@@ -20,7 +20,7 @@ usage: cargo xtask <command>
 
 commands:
   validate [--quick] [--case PATTERN] [--record]
-      run the validation suite (release build) and the snapshot tests
+      run the validation suite and the snapshot tests (one optimised build, shared with cargo test)
       --quick          the coarse subset (a couple of minutes; what CI runs)
       --case PATTERN   only the cases whose name contains PATTERN
       --record         also copy the table and plots into docs/validation.md and docs/validation/
@@ -124,7 +124,6 @@ fn validate(args: &[String]) -> ExitCode {
     let start = Instant::now();
     let mut suite_args = vec![
         "run",
-        "--release",
         "--quiet",
         "-p",
         "granmpm-validation",
@@ -135,8 +134,8 @@ fn validate(args: &[String]) -> ExitCode {
     suite_args.extend(&pass_on);
     let suite = cargo("validation suite", &suite_args, &[]);
     // Every insta snapshot, which must match as committed (never written
-    // here). The test profile is optimised (opt-level 3) and shared with
-    // `cargo test`, so this reuses its build.
+    // here). The suite, the tests and `cargo run` share one optimised build
+    // (the dev profile, which the test profile inherits).
     let snapshots = cargo(
         "snapshot tests",
         &[
