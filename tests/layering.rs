@@ -54,11 +54,13 @@ const MIDDLE: [&str; 3] = [
 const SOLVER: &str = "granmpm-solver";
 const IO: &str = "granmpm-io";
 const VALIDATION: &str = "granmpm-validation";
+/// The charts: a leaf (plotters only), which the CLI and the validation suite use.
+const PLOT: &str = "granmpm-plot";
 const BELOW_SOLVER: [&str; 4] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2]];
 const BELOW_IO: [&str; 5] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER];
-const BELOW_TOP: [&str; 6] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, IO];
-const BELOW_TESTS: [&str; 7] = [
-    MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, IO, VALIDATION,
+const BELOW_TOP: [&str; 7] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, IO, PLOT];
+const BELOW_TESTS: [&str; 8] = [
+    MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, IO, PLOT, VALIDATION,
 ];
 
 /// Which workspace crates each crate may depend on (normal dependencies;
@@ -68,6 +70,7 @@ const BELOW_TESTS: [&str; 7] = [
 /// see the I/O crate and below, never each other.
 const ALLOWED: &[(&str, &[&str])] = &[
     (MATH, &[]),
+    (PLOT, &[]),
     ("granmpm-grid", &[MATH]),
     ("granmpm-constitutive", &[MATH]),
     ("granmpm-connectivity", &[MATH]),

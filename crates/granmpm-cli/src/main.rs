@@ -3,6 +3,7 @@
 //!     granmpm run SCENARIO [--out DIR] [--variant V] [--velocity-fields on|off]
 //!     granmpm check SCENARIO
 //!     granmpm resume CHECKPOINT [--out DIR]
+//!     granmpm plot OUT [--steps S,S,...]
 //!
 //! Exit codes: 0 success, 2 bad input (the message names the key, the
 //! material or the point; an output folder that cannot be used), 1 a run
@@ -12,6 +13,7 @@
 //! SIGHUP (a closed terminal). `RUST_LOG` controls the log on standard error.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
+mod plot;
 mod progress;
 mod run;
 
@@ -87,6 +89,16 @@ enum Command {
         /// The scenario file.
         scenario: PathBuf,
     },
+    /// Draw a run's outputs as SVG charts into OUT/plots/: the points
+    /// coloured by velocity field, 1D trajectories x(t), energies, and the
+    /// number of fields and gas points over time.
+    Plot {
+        /// A run's output folder.
+        out: PathBuf,
+        /// The output steps whose points to draw (default: the first, middle and last).
+        #[arg(long, value_delimiter = ',')]
+        steps: Option<Vec<u64>>,
+    },
     /// Continue a run from a checkpoint; the result is bit-identical to the uninterrupted run.
     Resume {
         /// A checkpoint file (`checkpoint_<step>.bin` in a run's output folder).
@@ -127,6 +139,12 @@ fn main() -> ExitCode {
             &stop,
         ),
         Command::Check { scenario } => check(&scenario).map(|_| Ended::Finished),
+        Command::Plot { out, steps } => plot::plot(&out, steps).map(|files| {
+            for f in files {
+                println!("{}", f.display());
+            }
+            Ended::Finished
+        }),
         Command::Resume { checkpoint, out } => resume(&checkpoint, out, &stop),
     };
     match result {

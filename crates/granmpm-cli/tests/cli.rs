@@ -685,3 +685,97 @@ fn the_summary_of_a_run_at_rest_reads_well() {
         "no progress lines for a run under a second: {stderr}"
     );
 }
+
+/// `granmpm plot OUT` draws a run's outputs as SVG charts; a folder without
+/// outputs, or a step that was not written, is exit 2.
+#[test]
+fn plot_draws_a_runs_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("e1");
+    run_to(&scenarios().join("paper/experiment-1.toml"), &out);
+    let listed = granmpm()
+        .args(["plot", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        listed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&listed.stderr)
+    );
+    let files: Vec<String> = String::from_utf8_lossy(&listed.stdout)
+        .lines()
+        .map(String::from)
+        .collect();
+    for name in [
+        "fields-00000000.svg",
+        "fields-00002000.svg",
+        "trajectories.svg",
+        "energy.svg",
+        "fields.svg",
+    ] {
+        let path = out.join("plots").join(name);
+        assert!(
+            files.contains(&path.display().to_string()),
+            "{name} not listed: {files:?}"
+        );
+        assert!(read(&path).contains("<svg"), "{name} is not an SVG");
+    }
+    let bad = granmpm()
+        .args(["plot", out.to_str().unwrap(), "--steps", "7"])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("no output at step 7"));
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    let none = granmpm()
+        .args(["plot", empty.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(none.status.code(), Some(2));
+}
+
+/// Killed outright (kill -9, no chance to clean up), a run leaves CSV files
+/// that end at whole output steps (each step goes out in one write), and its
+/// folder is free again: the run resumes from its last checkpoint (before,
+/// points.csv could end mid-row).
+#[test]
+fn a_killed_run_leaves_whole_steps_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = read(&long_scenario(dir.path())).replace(
+        "every = 5000",
+        "every = 500\n        checkpoint_every = 2000",
+    );
+    let scenario = dir.path().join("killed.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.path().join("out");
+    let child = start_run(&scenario, &out);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    signal(&child, "KILL");
+    child.wait_with_output().unwrap();
+    for (file, per_step) in [("points.csv", 760), ("summary.csv", 1)] {
+        let text = read(&out.join(file));
+        assert!(text.ends_with('\n'), "{file} ends mid-row");
+        let mut counts = std::collections::BTreeMap::new();
+        for l in text.lines().skip(1) {
+            *counts
+                .entry(l.split(',').next().unwrap().to_string())
+                .or_insert(0) += 1;
+        }
+        assert!(
+            counts.values().all(|&c| c == per_step),
+            "{file}: {counts:?}"
+        );
+    }
+    let last = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bin"))
+        .max();
+    if let Some(checkpoint) = last {
+        granmpm()
+            .args(["resume", checkpoint.to_str().unwrap()])
+            .assert()
+            .success();
+    }
+}

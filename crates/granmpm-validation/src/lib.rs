@@ -22,12 +22,11 @@ mod cases;
 mod check;
 pub mod fit;
 pub mod paper;
-mod plot;
 mod report;
 
 pub use cases::cases;
-pub use check::{significant, Check, Measured};
-pub use plot::{Legend, Plot, Series, Style};
+pub use check::{Check, Measured};
+pub use granmpm_plot::{significant, Legend, Plot, Series, Style};
 pub use report::{markdown, snapshot_table, table, CaseResult, CaseRun};
 
 /// One validation case.

@@ -69,6 +69,8 @@ pub enum Legend {
     MiddleLeft,
     /// Middle of the right side.
     MiddleRight,
+    /// No legend (a chart of many series, such as one per velocity field).
+    None,
 }
 
 /// A chart: title, axis labels with units, and its curves.
@@ -182,38 +184,76 @@ impl Plot {
             RGBColor(140, 86, 75),
             RGBColor(0, 0, 0),
         ];
+        // A tick within round-off of zero reads 0, not -1.11e-16.
+        let (x_span, y_span) = ((x1 - x0).abs(), (y1 - y0).abs());
         macro_rules! draw {
             ($chart:ident) => {{
                 let log = self.log_log;
-                let format = move |v: &f64| if log { format!("{v:.0e}") } else { crate::significant(*v, 3) };
+                let tick = move |v: f64, span: f64| {
+                    if log {
+                        crate::significant(v, 2)
+                    } else if v.abs() <= 1e-9 * span {
+                        "0".to_string()
+                    } else {
+                        crate::significant(v, 3)
+                    }
+                };
+                let x_format = move |v: &f64| tick(*v, x_span);
+                let y_format = move |v: &f64| tick(*v, y_span);
                 $chart
                     .configure_mesh()
                     .x_desc(&self.x_label)
                     .y_desc(&self.y_label)
-                    .x_label_formatter(&format)
-                    .y_label_formatter(&format)
+                    .x_label_formatter(&x_format)
+                    .y_label_formatter(&y_format)
                     .label_style(("sans-serif", 13))
                     .draw()
                     .map_err(|e| err(&e))?;
                 for (k, s) in self.series.iter().enumerate() {
                     let color = colors[k % colors.len()];
                     let style = color.stroke_width(2);
-                    let pts = s.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite());
-                    let legend = move |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 22, y)], style);
-                    match s.style {
+                    let pts = s
+                        .points
+                        .iter()
+                        .copied()
+                        .filter(|(x, y)| x.is_finite() && y.is_finite());
+                    // Markers of different series differ in size, so coinciding ones stay visible.
+                    let size = 3 + 2 * (k % 4) as i32;
+                    let drawn = match s.style {
                         Style::Line => $chart.draw_series(LineSeries::new(pts, style)),
-                        Style::Dashed => $chart.draw_series(DashedLineSeries::new(pts, 6, 4, style)),
-                        // Markers of different series differ in size, so coinciding ones stay visible.
+                        Style::Dashed => {
+                            $chart.draw_series(DashedLineSeries::new(pts, 6, 4, style))
+                        }
                         Style::Markers => $chart.draw_series(PointSeries::of_element(
                             pts,
-                            3 + 2 * (k % 4) as i32,
+                            size,
                             style,
                             &|c, s, st| EmptyElement::at(c) + Circle::new((0, 0), s, st),
                         )),
                     }
-                    .map_err(|e| err(&e))?
-                    .label(s.label.clone())
-                    .legend(legend);
+                    .map_err(|e| err(&e))?;
+                    if self.legend != Legend::None {
+                        // The legend's sample is drawn as the series is.
+                        let kind = s.style;
+                        // Two segments and a circle: a line, a dash, or a marker.
+                        let (a, b, r) = match kind {
+                            Style::Line => ((0, 11), (11, 22), 0),
+                            Style::Dashed => ((0, 8), (14, 22), 0),
+                            Style::Markers => ((11, 11), (11, 11), size.min(6)),
+                        };
+                        drawn
+                            .label(s.label.clone())
+                            .legend(move |(x, y): (i32, i32)| {
+                                EmptyElement::at((x, y))
+                                    + PathElement::new(vec![(a.0, 0), (a.1, 0)], style)
+                                    + PathElement::new(vec![(b.0, 0), (b.1, 0)], style)
+                                    + Circle::new((11, 0), r, style)
+                            });
+                    }
+                }
+                if self.legend == Legend::None {
+                    root.present().map_err(|e| err(&e))?;
+                    return Ok(());
                 }
                 $chart
                     .configure_series_labels()
@@ -223,7 +263,7 @@ impl Plot {
                         Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
                         Legend::LowerRight => SeriesLabelPosition::LowerRight,
                         Legend::MiddleLeft => SeriesLabelPosition::MiddleLeft,
-                        Legend::MiddleRight => SeriesLabelPosition::MiddleRight,
+                        Legend::MiddleRight | Legend::None => SeriesLabelPosition::MiddleRight,
                     })
                     .background_style(WHITE.mix(0.85))
                     .border_style(BLACK)
@@ -233,8 +273,26 @@ impl Plot {
             }};
         }
         if self.log_log {
+            // Label the abscissae of the data (a convergence study's grids)
+            // when there are few, besides the decades.
+            let mut xs: Vec<f64> = self
+                .series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.0))
+                .filter(|x| x.is_finite() && *x > 0.0)
+                .collect();
+            xs.sort_by(f64::total_cmp);
+            xs.dedup();
+            if xs.len() > 12 {
+                // Too many to label: the decades.
+                xs = (x0.log10().floor() as i32..=x1.log10().ceil() as i32)
+                    .map(|k| 10f64.powi(k))
+                    .filter(|x| (x0..=x1).contains(x))
+                    .collect();
+            }
+            let x_axis = (x0..x1).log_scale().with_key_points(xs);
             let mut chart = builder
-                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .build_cartesian_2d(x_axis, (y0..y1).log_scale())
                 .map_err(|e| err(&e))?;
             draw!(chart);
         } else {
