@@ -1,5 +1,6 @@
 //! One row of the validation table.
 
+use granmpm_plot::significant;
 use std::fmt;
 
 /// A measured value, with the digits that carry meaning.
@@ -16,33 +17,6 @@ pub enum Measured {
     Integer(i64),
     /// A description (a run that stopped, a list of steps).
     Text(String),
-}
-
-/// `value` to `digits` significant digits, fixed-point where that reads
-/// well, scientific otherwise; never a negative zero.
-pub fn significant(value: f64, digits: usize) -> String {
-    if !value.is_finite() {
-        return format!("{value}");
-    }
-    if value == 0.0 {
-        return "0".into();
-    }
-    let digits = digits.max(1);
-    let exponent = value.abs().log10().floor() as i32;
-    let s = if (-4..5).contains(&exponent) {
-        let decimals = (digits as i32 - 1 - exponent).max(0) as usize;
-        format!("{value:.decimals$}")
-    } else {
-        format!("{value:.prec$e}", prec = digits - 1)
-    };
-    if s.trim_start_matches('-')
-        .chars()
-        .all(|c| c == '0' || c == '.')
-    {
-        s.trim_start_matches('-').to_string()
-    } else {
-        s
-    }
 }
 
 impl fmt::Display for Measured {
@@ -71,6 +45,10 @@ pub struct Check {
     /// The value is round-off (a conservation error, an exact-zero check):
     /// snapshots show only whether it is within its bound, never its digits.
     pub roundoff: bool,
+    /// A failure that the literature expects (original MPM breaking on a fine
+    /// grid, cpGIMP's box collapsing under rotation): when it happens as
+    /// expected the check passes, and the table says "fails, as expected".
+    pub expected_failure: bool,
 }
 
 impl Check {
@@ -89,6 +67,7 @@ impl Check {
             expected,
             pass,
             roundoff: false,
+            expected_failure: false,
         }
     }
 
@@ -97,6 +76,30 @@ impl Check {
     pub fn at_most(variant: &str, metric: &str, value: f64, bound: f64, digits: usize) -> Self {
         let expected = format!("<= {}", significant(bound, digits.max(2)));
         Self::number(variant, metric, value, digits, expected, value <= bound)
+    }
+
+    /// A run that the literature expects to fail: passes when it failed as
+    /// expected (`failed`), and shows as "fails, as expected".
+    pub fn expected_failure(
+        variant: &str,
+        metric: &str,
+        seen: impl Into<String>,
+        expected: &str,
+        failed: bool,
+    ) -> Self {
+        Self {
+            expected_failure: true,
+            ..Self::holds(variant, metric, seen, expected, failed)
+        }
+    }
+
+    /// The result column: `pass`, `FAIL`, or `fails, as expected`.
+    pub fn result(&self) -> &'static str {
+        match (self.pass, self.expected_failure) {
+            (true, true) => "fails, as expected",
+            (true, false) => "pass",
+            (false, _) => "FAIL",
+        }
     }
 
     /// Passes when `value <= bound`, a bound at round-off level (the value
@@ -190,6 +193,7 @@ impl Check {
             expected: "recorded".into(),
             pass: true,
             roundoff: false,
+            expected_failure: false,
         }
     }
 
@@ -202,6 +206,7 @@ impl Check {
             expected: format!("= {expected}"),
             pass: value == expected,
             roundoff: false,
+            expected_failure: false,
         }
     }
 
@@ -220,6 +225,7 @@ impl Check {
             expected: expected.into(),
             pass,
             roundoff: false,
+            expected_failure: false,
         }
     }
 }

@@ -90,6 +90,35 @@ impl RunError {
     pub fn is_breakdown(&self) -> bool {
         matches!(self, RunError::Solver(e) if e.is_breakdown())
     }
+
+    /// What stopped the run, with its point and step but without the
+    /// digits of the value that broke (which round-off moves), for the
+    /// table and its snapshot.
+    pub fn summary(&self) -> String {
+        use granmpm_grid::SupportError;
+        match self {
+            RunError::Solver(SolverError::PointLeftGrid { point, step, cause }) => {
+                let what = match cause {
+                    SupportError::OutsideGrid { axis, .. } => {
+                        format!("its support leaves the grid along axis {axis}")
+                    }
+                    SupportError::NotFinite => "its position is not finite".into(),
+                    SupportError::DegenerateDomain(_) => "its particle domain is degenerate".into(),
+                    SupportError::DomainTooWide { axis, .. } => {
+                        format!("its particle domain is too wide along axis {axis}")
+                    }
+                    SupportError::WeightsLost { .. } => "its support's weights are lost".into(),
+                };
+                format!("material point {point} at step {step}: {what}")
+            }
+            RunError::Solver(SolverError::InvertedVolume { point, step, .. }) => {
+                format!(
+                    "material point {point} at step {step}: its volume became negative (inverted)"
+                )
+            }
+            other => other.to_string(),
+        }
+    }
 }
 
 /// Run [`experiment`] for its scenario's steps, recording point `watched`

@@ -64,7 +64,7 @@ fn render(runs: &[CaseRun], measured: impl Fn(&Check) -> String) -> String {
                 c.metric.clone(),
                 measured(c),
                 c.expected.clone(),
-                if c.pass { "pass".into() } else { "FAIL".into() },
+                c.result().into(),
             ]);
         }
     }
@@ -120,7 +120,7 @@ pub fn markdown(runs: &[CaseRun], mode: &str) -> String {
                 c.metric.replace('|', "\\|"),
                 c.measured.to_string().replace('|', "\\|"),
                 c.expected.replace('|', "\\|"),
-                if c.pass { "pass" } else { "**FAIL**" }
+                if c.pass { c.result() } else { "**FAIL**" }
             );
         }
     }

@@ -17,7 +17,8 @@ const USAGE: &str = "usage: granmpm-validate [--quick] [--case PATTERN] [--recor
   --quick          the coarse subset (fewer grids), a couple of minutes
   --case PATTERN   only the cases whose name contains PATTERN (repeatable)
   --record         also copy the table and plots into docs/validation.md and docs/validation/
-  --out DIR        where to write report.md and the plots (default: target/validation)";
+  --out DIR        where to write report.md and the plots (default: target/validation, and
+                   target/validation/cases/PATTERN for --case, so the whole suite's report stays)";
 
 struct Options {
     quick: bool,
@@ -36,8 +37,9 @@ fn parse() -> Result<Options, String> {
         quick: false,
         patterns: Vec::new(),
         record: false,
-        out: workspace_root().join("target/validation"),
+        out: PathBuf::new(),
     };
+    let mut out = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -46,11 +48,23 @@ fn parse() -> Result<Options, String> {
             "--case" => o
                 .patterns
                 .push(args.next().ok_or("--case needs a PATTERN")?),
-            "--out" => o.out = PathBuf::from(args.next().ok_or("--out needs a DIR")?),
+            "--out" => out = Some(PathBuf::from(args.next().ok_or("--out needs a DIR")?)),
             "-h" | "--help" => return Err(String::new()),
             other => return Err(format!("unknown option `{other}`")),
         }
     }
+    if o.record && !o.patterns.is_empty() {
+        return Err("--record records the whole suite into docs/; drop --case".into());
+    }
+    // A run of some cases writes its own report, beside the whole suite's.
+    o.out = out.unwrap_or_else(|| {
+        let base = workspace_root().join("target/validation");
+        if o.patterns.is_empty() {
+            base
+        } else {
+            base.join("cases").join(o.patterns.join("+"))
+        }
+    });
     Ok(o)
 }
 

@@ -147,6 +147,13 @@ fn run(ctx: &mut Context) -> CaseResult {
         "stress (Pa)",
     )
     .legend(Legend::UpperLeft);
+    let mut error_plot = Plot::new(
+        "column-profile-error",
+        "Column: stress minus -rho g (H - Y) at 0.2 s, h = 0.005 m (damped)",
+        "reference height Y (m)",
+        "stress error (Pa)",
+    )
+    .legend(Legend::UpperRight);
     let mut history = Plot::new(
         "column-lowest",
         "Column: stress of the lowest point, h = 0.01 m",
@@ -227,6 +234,12 @@ fn run(ctx: &mut Context) -> CaseResult {
                         shape.name(),
                         o.profile.iter().map(|x| (x.0, x.1)).collect(),
                     ));
+                    // The variants differ by less than the markers: their
+                    // errors tell them apart.
+                    error_plot.push(Series::line(
+                        shape.name(),
+                        o.profile.iter().map(|x| (x.0, x.1 - x.2)).collect(),
+                    ));
                 }
                 if h == 0.01 && matches!(shape, ShapeFunction::Cpgimp) {
                     history.push(Series::line(
@@ -240,7 +253,7 @@ fn run(ctx: &mut Context) -> CaseResult {
         }
     }
     history.push(Series::dashed("exact at the lowest point", exact_lowest));
-    out.plots = vec![profile_plot, history];
+    out.plots = vec![profile_plot, error_plot, history];
     // The 3D column and its 1D twin: the 1D column with the constrained
     // modulus M = E (1 - nu) / ((1 + nu) (1 - 2 nu)), the same problem.
     let twin = scenario("column-3d").and_then(|(three, _)| {

@@ -142,7 +142,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                         out.checks.push(Check::holds(
                             &format!("{variant}, {cells} cells"),
                             "run",
-                            format!("stops: {e}"),
+                            format!("stops: {}", e.summary()),
                             "runs, or stops naming the point and step",
                             clean,
                         ));

@@ -183,7 +183,7 @@ fn convergence<const D: usize>(ctx: &mut Context, out: &mut CaseResult) {
                         out.checks.push(Check::holds(
                             &format!("{variant}, {cells} cells"),
                             "run",
-                            format!("stops: {e}"),
+                            format!("stops: {}", e.summary()),
                             "runs, or stops naming the point and step",
                             e.is_breakdown(),
                         ));

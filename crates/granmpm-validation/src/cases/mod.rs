@@ -50,12 +50,30 @@ pub(crate) fn label(shape: ShapeFunction, fields: bool) -> String {
     )
 }
 
+/// What stopped a run, for the table: [`RunError::summary`].
+pub(crate) trait Stop {
+    /// The point, the step and what broke, without round-off digits.
+    fn summary(&self) -> String;
+}
+
+impl Stop for RunError {
+    fn summary(&self) -> String {
+        RunError::summary(self)
+    }
+}
+
+impl Stop for granmpm_solver::SolverError {
+    fn summary(&self) -> String {
+        RunError::Solver(self.clone()).summary()
+    }
+}
+
 /// A run that should not have stopped, as a failed row.
-pub(crate) fn stopped(variant: &str, metric: &str, error: &dyn std::fmt::Display) -> Check {
+pub(crate) fn stopped(variant: &str, metric: &str, error: &impl Stop) -> Check {
     Check::holds(
         variant,
         metric,
-        format!("run stopped: {error}"),
+        format!("run stopped: {}", error.summary()),
         "runs to the end",
         false,
     )

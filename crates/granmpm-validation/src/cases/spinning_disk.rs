@@ -168,7 +168,7 @@ fn run(ctx: &mut Context) -> CaseResult {
     let (seen, pass) = match simulate(ShapeFunction::Cpgimp, h) {
         Ok(_) => ("ran a whole revolution".to_string(), false),
         Err(e) => {
-            let text = e.to_string();
+            let text = e.summary();
             let step = match &e {
                 RunError::Solver(granmpm_solver::SolverError::PointLeftGrid {
                     step,
@@ -187,11 +187,11 @@ fn run(ctx: &mut Context) -> CaseResult {
             (seen, pass)
         }
     };
-    out.checks.push(Check::holds(
+    out.checks.push(Check::expected_failure(
         &format!("cpgimp h = {h}"),
         "run",
         seen,
-        "fails, as expected: degenerate domain before a half turn",
+        "stops: degenerate domain before a half turn",
         pass,
     ));
     ctx.progress("spinning-disk mpm");
@@ -207,7 +207,7 @@ fn run(ctx: &mut Context) -> CaseResult {
         Err(e) => out.checks.push(Check::holds(
             &variant,
             "run",
-            format!("stops: {e}"),
+            format!("stops: {}", e.summary()),
             "recorded",
             e.is_breakdown(),
         )),

@@ -173,11 +173,21 @@ fn run(ctx: &mut Context) -> CaseResult {
                     Err(e) => {
                         let clean = e.is_breakdown();
                         let metric = "run";
-                        if v0 > 1e-3 {
+                        if v0 > 1e-3 && shape == ShapeFunction::Mpm {
+                            // The independent implementation throws points
+                            // off the grid here too (cell crossing).
+                            out.checks.push(Check::expected_failure(
+                                &format!("{variant}, {cells} cells"),
+                                metric,
+                                format!("stops: {}", e.summary()),
+                                "stops, naming the point and step",
+                                clean,
+                            ));
+                        } else if v0 > 1e-3 {
                             out.checks.push(Check::holds(
                                 &format!("{variant}, {cells} cells"),
                                 metric,
-                                format!("stops: {e}"),
+                                format!("stops: {}", e.summary()),
                                 "runs, or stops naming the point and step",
                                 clean,
                             ));
