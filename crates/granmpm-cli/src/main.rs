@@ -270,6 +270,9 @@ fn start<const D: usize>(
     execute(simulation, &job, stop)
 }
 
+/// Set-ups of at least this many material points say what they are doing.
+const LARGE_SET_UP: u128 = 100_000;
+
 /// Build the scenario, saying how long that took when it was long.
 fn set_up<const D: usize>(
     scenario: &Scenario,
@@ -277,8 +280,21 @@ fn set_up<const D: usize>(
     max_memory: Option<u64>,
 ) -> Result<granmpm_io::Setup<D>, Failure> {
     let start = std::time::Instant::now();
+    let mut progress = |stage: granmpm_io::SetupStage| match stage {
+        granmpm_io::SetupStage::Planned { points, bytes, .. } if points >= LARGE_SET_UP => {
+            eprintln!(
+                "granmpm: setting up {points} material points (about {:.1} MB)...",
+                bytes as f64 / 1e6
+            )
+        }
+        granmpm_io::SetupStage::PointsMade if start.elapsed().as_secs_f64() > 1.0 => eprintln!(
+            "granmpm: points made and checked for overlaps in {:.1} s; computing their supports...",
+            start.elapsed().as_secs_f64()
+        ),
+        _ => {}
+    };
     let setup = scenario
-        .build_within::<D>(path, max_memory)
+        .build_reporting::<D>(path, max_memory, &mut progress)
         .map_err(|e| Failure::Input(e.into()))?;
     let seconds = start.elapsed().as_secs_f64();
     if seconds > 1.0 {
@@ -357,8 +373,9 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
         scenario.scheme.name()
     );
     println!(
-        "  {n} material points, {} materials: {}",
-        scenario.materials.len(),
+        "  {}, {}: {}",
+        run::count(n, "material point"),
+        run::count(scenario.materials.len(), "material"),
         scenario
             .materials
             .iter()

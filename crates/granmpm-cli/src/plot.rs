@@ -103,6 +103,12 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
         }
         let mut all_steps: Vec<u64> = rows.iter().map(|r| r.step).collect();
         all_steps.dedup();
+        if all_steps.is_empty() {
+            return Err(Failure::Input(anyhow!(
+                "{}: holds no output step yet",
+                points.display()
+            )));
+        }
         let chosen = steps.unwrap_or_else(|| {
             let mut s = vec![
                 all_steps[0],

@@ -32,7 +32,7 @@ pub enum Ended {
 }
 
 /// `n` and the noun, singular or plural (`1 gas point`, `3 gas points`).
-fn count(n: usize, noun: &str) -> String {
+pub(crate) fn count(n: usize, noun: &str) -> String {
     if n == 1 {
         format!("1 {noun}")
     } else {

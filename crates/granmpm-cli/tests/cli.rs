@@ -128,6 +128,29 @@ fn check_prints_a_summary() {
     assert!(text.contains("5 material points"), "{text}");
     assert!(text.contains("2000 steps"), "{text}");
     assert!(text.contains("memory: about"), "{text}");
+    assert!(text.contains("1 material: "), "{text}");
+}
+
+/// A large set-up says what it is doing before it allocates (a 2D block of
+/// 1e7 points printed nothing for 400 s).
+#[test]
+fn a_large_set_up_reports_progress() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = read(&scenarios().join("bench/million-points-output.toml"))
+        .replace("cells = [500002]", "cells = [60002]")
+        .replace("upper = [5000.0]", "upper = [600.0]");
+    let scenario = dir.path().join("large.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let out = granmpm()
+        .args(["check", scenario.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("setting up 120000 material points (about"),
+        "{stderr}"
+    );
 }
 
 /// Resuming from any checkpoint gives the uninterrupted run's files, byte for byte.
@@ -733,6 +756,15 @@ fn plot_draws_a_runs_outputs() {
         .output()
         .unwrap();
     assert_eq!(none.status.code(), Some(2));
+    // A run that has written its header and no step yet (before, an index
+    // out of bounds).
+    std::fs::write(empty.join("points.csv"), "step,time,id,field,x\n").unwrap();
+    let header_only = granmpm()
+        .args(["plot", empty.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(header_only.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&header_only.stderr).contains("holds no output step"));
 }
 
 /// Killed outright (kill -9, no chance to clean up), a run leaves CSV files

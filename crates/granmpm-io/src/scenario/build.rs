@@ -23,6 +23,27 @@ pub struct Setup<const D: usize> {
     pub memory: u128,
 }
 
+/// A stage of [`Scenario::build_reporting`] reached, for progress on large
+/// set-ups.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SetupStage {
+    /// The points are counted and the memory estimated; nothing large is
+    /// allocated yet.
+    Planned {
+        /// Material points the scenario defines, at most (a disk, sphere or
+        /// polygon keeps only those of its block inside it).
+        points: u128,
+        /// Grid nodes.
+        nodes: u128,
+        /// The estimated peak memory (bytes).
+        bytes: u128,
+    },
+    /// The material points are made and checked for overlaps.
+    PointsMade,
+    /// The simulation is made: supports computed, nodes fixed.
+    Built,
+}
+
 /// Errors made while checking one scenario file.
 pub(super) struct Ctx<'a> {
     pub(super) path: &'a Path,
@@ -105,6 +126,17 @@ impl Scenario {
         path: &Path,
         max_bytes: Option<u64>,
     ) -> Result<Setup<D>, ScenarioError> {
+        self.build_reporting::<D>(path, max_bytes, &mut |_| {})
+    }
+
+    /// [`Scenario::build_within`] calling `progress` at each [`SetupStage`]
+    /// it reaches, so that a caller can say what a long set-up is doing.
+    pub fn build_reporting<const D: usize>(
+        &self,
+        path: &Path,
+        max_bytes: Option<u64>,
+        progress: &mut dyn FnMut(SetupStage),
+    ) -> Result<Setup<D>, ScenarioError> {
         let ctx = Ctx { path };
         if self.dimension != D {
             return Err(ctx.key(
@@ -156,7 +188,13 @@ impl Scenario {
                 });
             }
         }
+        progress(SetupStage::Planned {
+            points: most,
+            nodes,
+            bytes: memory,
+        });
         let (points, origins) = plan.make(&ctx)?;
+        progress(SetupStage::PointsMade);
         let config = SimulationConfig {
             shape_function: self.variant,
             velocity_fields: self.velocity_fields,
@@ -169,6 +207,7 @@ impl Scenario {
         let mut simulation = Simulation::new(config, grid.clone(), materials, points)
             .map_err(|e| self.solver_error(&ctx, &origins, e))?;
         self.fix_nodes(&ctx, &grid, &mut simulation)?;
+        progress(SetupStage::Built);
         Ok(Setup {
             simulation,
             steps,

@@ -4,7 +4,7 @@ mod bodies;
 mod build;
 mod schema;
 
-pub use build::Setup;
+pub use build::{Setup, SetupStage};
 pub use schema::*;
 
 use crate::ScenarioError;
