@@ -72,9 +72,14 @@ pub fn execute<const D: usize>(
 ) -> Result<Ended, Failure> {
     let spec = &job.scenario.output;
     let out = job.folder.dir();
-    let mut outputs =
-        Outputs::<D>::create(out, job.folder.run_id(), &spec.files, job.resume.as_ref())
-            .map_err(|e| Failure::Input(e.into()))?;
+    let mut outputs = Outputs::<D>::create(
+        out,
+        job.folder.run_id(),
+        &spec.files,
+        sim.materials(),
+        job.resume.as_ref(),
+    )
+    .map_err(|e| Failure::Input(e.into()))?;
     let first = sim.step_count();
     let mut writing = Duration::ZERO;
     // The run's wall time includes every output it writes, the first too.

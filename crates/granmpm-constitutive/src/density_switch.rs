@@ -84,6 +84,15 @@ impl<S> DensitySwitch<S> {
         &self.solid
     }
 
+    /// The same switch around `f(solid)`.
+    pub fn map_solid<T>(self, f: impl FnOnce(S) -> T) -> DensitySwitch<T> {
+        DensitySwitch {
+            critical_density: self.critical_density,
+            solid: f(self.solid),
+            no_tension: self.no_tension,
+        }
+    }
+
     /// The phase at `density`: gas strictly below `rho_c`.
     pub fn phase_at(&self, density: f64) -> Phase {
         if density < self.critical_density {
@@ -101,15 +110,15 @@ impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySw
 
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         match self.phase_at(k.density) {
-            Phase::Gas => *state = MaterialState::unstressed(Phase::Gas),
+            Phase::Gas => self.solid.release(state, Phase::Gas),
             Phase::Solid => {
                 if state.phase == Phase::Gas {
-                    *state = MaterialState::unstressed(Phase::Solid);
+                    state.release_stress(Phase::Solid);
                 }
                 self.solid.update(k, state);
                 state.phase = Phase::Solid;
                 if self.no_tension && state.pressure() <= 0.0 {
-                    *state = MaterialState::unstressed(Phase::Solid);
+                    self.solid.release(state, Phase::Solid);
                 }
             }
         }
@@ -129,5 +138,13 @@ impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySw
 
     fn critical_density(&self) -> Option<f64> {
         Some(self.critical_density)
+    }
+
+    fn internal_variables(&self) -> &'static [&'static str] {
+        self.solid.internal_variables()
+    }
+
+    fn supports_dimension(&self) -> bool {
+        self.solid.supports_dimension()
     }
 }

@@ -21,6 +21,16 @@ pub enum ModelError {
         /// The value given.
         value: f64,
     },
+    /// A parameter outside its range.
+    #[error("{parameter} must lie in {range}, got {value}")]
+    OutOfRange {
+        /// The parameter's name.
+        parameter: &'static str,
+        /// The value given.
+        value: f64,
+        /// The range it must lie in, in words.
+        range: &'static str,
+    },
     /// Poisson's ratio outside (-1, 0.5).
     #[error("poisson_ratio must lie in (-1, 0.5), got {0}")]
     PoissonRatio(f64),

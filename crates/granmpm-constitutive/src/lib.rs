@@ -10,10 +10,23 @@
 //!   with the Jaumann spin in 2D and 3D;
 //! * [`NeoHookean`]: compressible hyperelasticity from `F`,
 //!   `sigma = (mu / J)(F F^T - I) + (lambda ln J / J) I` (1D: `lambda ln F / F + mu (F - 1/F)`);
+//! * [`DruckerPrager`]: perfectly plastic, the cone matched to Mohr-Coulomb
+//!   in plane strain, non-associated flow, exact return to the cone or its
+//!   apex, a tension cut-off;
+//! * [`MuI`]: the mu(I) rheology of dense granular flow in Dunatunga &
+//!   Kamrin's return (zero stress when the trial pressure is not positive);
 //! * [`StressFree`]: `sigma = 0` always (a gas);
 //! * [`DensitySwitch`] (Dunatunga & Kamrin): with `rho = m / V`, gas with zero
-//!   stress when `rho < rho_c`, otherwise the solid model. A point that turns
-//!   from gas to solid starts again from zero stress, since a gas carries none.
+//!   stress when `rho < rho_c`, otherwise the solid model (any
+//!   [`SolidModel`]). A point that turns from gas to solid starts again from
+//!   zero stress, since a gas carries none; its internal variables (such as
+//!   the plastic strain) are kept.
+//!
+//! The plastic models work on the full 3 x 3 stress ([`full_stress`]: in
+//! plane strain with `sigma_zz`) and are defined in 2D and 3D
+//! ([`ConstitutiveModel::supports_dimension`]). A model names its internal
+//! variables ([`ConstitutiveModel::internal_variables`]), kept per point in
+//! [`MaterialState::internal`].
 //!
 //! [`MaterialModel`] gathers the built-in models in one serialisable enum.
 //!
@@ -39,19 +52,27 @@
 //! ```
 
 mod density_switch;
+mod drucker_prager;
 mod error;
+mod full_stress;
 mod linear_elastic;
 mod material_model;
 mod model;
+mod mu_i;
 mod neo_hookean;
+mod solid_model;
 mod stress_free;
 
 pub use density_switch::DensitySwitch;
+pub use drucker_prager::DruckerPrager;
 pub use error::ModelError;
+pub use full_stress::full_stress;
 pub use linear_elastic::LinearElastic;
 pub use material_model::MaterialModel;
-pub use model::{ConstitutiveModel, Kinematics, MaterialState, Phase};
+pub use model::{ConstitutiveModel, Kinematics, MaterialState, Phase, MAX_INTERNAL};
+pub use mu_i::MuI;
 pub use neo_hookean::NeoHookean;
+pub use solid_model::SolidModel;
 pub use stress_free::StressFree;
 
 /// Check that a model parameter is finite and strictly positive.

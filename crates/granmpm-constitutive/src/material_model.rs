@@ -1,8 +1,8 @@
 //! The built-in models in one serialisable enum.
 
 use crate::{
-    ConstitutiveModel, DensitySwitch, Kinematics, LinearElastic, MaterialState, NeoHookean,
-    StressFree,
+    ConstitutiveModel, DensitySwitch, DruckerPrager, Kinematics, LinearElastic, MaterialState, MuI,
+    NeoHookean, Phase, SolidModel, StressFree,
 };
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
@@ -18,33 +18,37 @@ pub enum MaterialModel {
     LinearElastic(LinearElastic),
     /// See [`NeoHookean`].
     NeoHookean(NeoHookean),
+    /// See [`DruckerPrager`] (no gas state).
+    DruckerPrager(DruckerPrager),
+    /// See [`MuI`] (no gas state).
+    MuI(MuI),
     /// See [`StressFree`].
     StressFree(StressFree),
-    /// See [`DensitySwitch`] (around a linear elastic solid).
-    DensitySwitch(DensitySwitch<LinearElastic>),
+    /// See [`DensitySwitch`], around any [`SolidModel`].
+    DensitySwitch(DensitySwitch<SolidModel>),
 }
 
-impl From<LinearElastic> for MaterialModel {
-    fn from(m: LinearElastic) -> Self {
-        Self::LinearElastic(m)
+macro_rules! impl_from {
+    ($($t:ident),*) => {$(
+        impl From<$t> for MaterialModel {
+            fn from(m: $t) -> Self {
+                Self::$t(m)
+            }
+        }
+    )*};
+}
+impl_from!(LinearElastic, NeoHookean, DruckerPrager, MuI, StressFree);
+
+impl From<DensitySwitch<SolidModel>> for MaterialModel {
+    fn from(m: DensitySwitch<SolidModel>) -> Self {
+        Self::DensitySwitch(m)
     }
 }
 
-impl From<NeoHookean> for MaterialModel {
-    fn from(m: NeoHookean) -> Self {
-        Self::NeoHookean(m)
-    }
-}
-
-impl From<StressFree> for MaterialModel {
-    fn from(m: StressFree) -> Self {
-        Self::StressFree(m)
-    }
-}
-
+/// A switch around a linear elastic solid (the paper's material).
 impl From<DensitySwitch<LinearElastic>> for MaterialModel {
     fn from(m: DensitySwitch<LinearElastic>) -> Self {
-        Self::DensitySwitch(m)
+        Self::DensitySwitch(m.map_solid(SolidModel::from))
     }
 }
 
@@ -53,6 +57,8 @@ macro_rules! dispatch {
         match $self {
             MaterialModel::LinearElastic($m) => $e,
             MaterialModel::NeoHookean($m) => $e,
+            MaterialModel::DruckerPrager($m) => $e,
+            MaterialModel::MuI($m) => $e,
             MaterialModel::StressFree($m) => $e,
             MaterialModel::DensitySwitch($m) => $e,
         }
@@ -79,5 +85,17 @@ impl<const D: usize> ConstitutiveModel<D> for MaterialModel {
 
     fn strain_energy(&self, state: &MaterialState<D>, f: &Tensor<D>, v: f64, v0: f64) -> f64 {
         dispatch!(self, m => m.strain_energy(state, f, v, v0))
+    }
+
+    fn internal_variables(&self) -> &'static [&'static str] {
+        dispatch!(self, m => <_ as ConstitutiveModel<D>>::internal_variables(m))
+    }
+
+    fn release(&self, state: &mut MaterialState<D>, phase: Phase) {
+        dispatch!(self, m => m.release(state, phase))
+    }
+
+    fn supports_dimension(&self) -> bool {
+        dispatch!(self, m => <_ as ConstitutiveModel<D>>::supports_dimension(m))
     }
 }

@@ -38,6 +38,10 @@ pub struct Kinematics<const D: usize> {
     pub density: f64,
 }
 
+/// The most internal variables a model may keep per material point
+/// ([`MaterialState::internal`]).
+pub const MAX_INTERNAL: usize = 2;
+
 /// The state a model keeps per material point.
 ///
 /// The stress is the full Cauchy stress of the dimension's idealisation: in
@@ -54,6 +58,10 @@ pub struct MaterialState<const D: usize> {
     pub stress_zz: f64,
     /// Solid or gas.
     pub phase: Phase,
+    /// The model's internal variables, in the order of
+    /// [`ConstitutiveModel::internal_variables`] (zero beyond them): e.g.
+    /// the accumulated plastic shear strain.
+    pub internal: [f64; MAX_INTERNAL],
 }
 
 impl<const D: usize> MaterialState<D> {
@@ -63,7 +71,26 @@ impl<const D: usize> MaterialState<D> {
             stress: Tensor::zeros(),
             stress_zz: 0.0,
             phase,
+            internal: [0.0; MAX_INTERNAL],
         }
+    }
+
+    /// Zero the stress (`stress` and `sigma_zz`) and set `phase`, keeping the
+    /// internal variables.
+    pub fn release_stress(&mut self, phase: Phase) {
+        self.stress = Tensor::zeros();
+        self.stress_zz = 0.0;
+        self.phase = phase;
+    }
+
+    /// The equivalent shear stress `tau = sqrt(J2) = |dev sigma| / sqrt(2)`
+    /// of the full stress (with `sigma_zz` in 2D; uniaxial in 1D, where
+    /// `tau = |sigma_xx| / sqrt(3)`).
+    pub fn shear_stress(&self) -> f64 {
+        let t = crate::full_stress(self);
+        let p = -t.trace() / 3.0;
+        let dev = t + Tensor::<3>::identity() * p;
+        (0.5 * dev.double_dot(&dev)).sqrt()
     }
 
     /// The pressure `p = -(sigma_xx + sigma_yy + sigma_zz) / 3` of the full
@@ -103,5 +130,26 @@ pub trait ConstitutiveModel<const D: usize> {
     /// The critical density `rho_c` below which the material is a gas, if the model has one.
     fn critical_density(&self) -> Option<f64> {
         None
+    }
+
+    /// The names of the model's internal variables, in the order they take
+    /// in [`MaterialState::internal`] (at most [`MAX_INTERNAL`]); none by
+    /// default.
+    fn internal_variables(&self) -> &'static [&'static str] {
+        &[]
+    }
+
+    /// The point loses contact (it turns gas, or a cut-off frees it): zero
+    /// stress and `phase`; the model keeps what it accumulates (the default
+    /// keeps every internal variable; a rate such as the inertial number is
+    /// zeroed).
+    fn release(&self, state: &mut MaterialState<D>, phase: Phase) {
+        state.release_stress(phase);
+    }
+
+    /// Whether the model is defined in dimension `D` (the pressure-dependent
+    /// plastic models need the lateral stresses that 1D does not keep).
+    fn supports_dimension(&self) -> bool {
+        true
     }
 }

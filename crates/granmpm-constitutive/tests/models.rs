@@ -72,6 +72,7 @@ fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
         stress: Tensor::new([[100.0, 0.0], [0.0, -50.0]]),
         stress_zz: 30.0,
         phase: Phase::Solid,
+        internal: [0.0; MAX_INTERNAL],
     };
     let spin = Tensor::new([[0.0, -1.0], [1.0, 0.0]]);
     let k = Kinematics {
@@ -94,6 +95,7 @@ fn stress_free_is_always_gas_with_zero_stress() {
         stress: Tensor::new([[7.0]]),
         stress_zz: 0.0,
         phase: Phase::Solid,
+        internal: [0.0; MAX_INTERNAL],
     };
     StressFree.update(&kin1(5.0, 1e-3, 2000.0), &mut s);
     assert_eq!(s, MaterialState::unstressed(Phase::Gas));
@@ -183,10 +185,10 @@ fn bad_parameters_are_typed_errors() {
 #[test]
 fn material_model_serde_checks_parameters() {
     let m: MaterialModel = serde_json::from_str(
-        r#"{"density-switch":{"critical_density":1400.0,"solid":{"youngs_modulus":1e5}}}"#,
+        r#"{"density-switch":{"critical_density":1400.0,"solid":{"linear-elastic":{"youngs_modulus":1e5}}}}"#,
     )
     .unwrap();
-    assert_eq!(m, MaterialModel::DensitySwitch(table1()));
+    assert_eq!(m, MaterialModel::from(table1()));
     let back: MaterialModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
     assert_eq!(back, m);
     let err = serde_json::from_str::<MaterialModel>(r#"{"linear-elastic":{"youngs_modulus":-3}}"#)

@@ -231,15 +231,23 @@ fn plane_strain_outputs_carry_sigma_zz() {
     let mut setup = parse(&text).build::<2>(Path::new("t.toml")).unwrap();
     setup.simulation.run(3).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let mut out =
-        granmpm_io::Outputs::<2>::create(dir.path(), 1, &[granmpm_io::OutputFile::Points], None)
-            .unwrap();
+    let mut out = granmpm_io::Outputs::<2>::create(
+        dir.path(),
+        1,
+        &[granmpm_io::OutputFile::Points],
+        setup.simulation.materials(),
+        None,
+    )
+    .unwrap();
     out.write(&setup.simulation).unwrap();
     out.lengths();
     let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(&header[header.len() - 4..], ["sxx", "syy", "sxy", "szz"]);
+    assert_eq!(
+        &header[header.len() - 6..],
+        ["sxx", "syy", "sxy", "szz", "pressure", "shear_stress"]
+    );
     let row: Vec<f64> = lines
         .next()
         .unwrap()
@@ -247,8 +255,13 @@ fn plane_strain_outputs_carry_sigma_zz() {
         .skip(5)
         .map(|x| x.parse().unwrap())
         .collect();
-    let szz = *row.last().unwrap();
+    let szz = row[row.len() - 3];
     assert_eq!(szz, setup.simulation.points().stress_zz(0));
+    assert_eq!(row[row.len() - 2], setup.simulation.points().pressure(0));
+    assert_eq!(
+        row[row.len() - 1],
+        setup.simulation.points().shear_stress(0)
+    );
     assert!(szz < 0.0, "compressed along x with nu = 0.3: {szz}");
 }
 
@@ -356,4 +369,46 @@ fn a_state_with_arrays_of_different_lengths_is_refused() {
         e.to_string(),
         "the material points' volume has 0 entries, their positions 1"
     );
+}
+
+/// A density switch around each plastic solid builds from its keys, runs,
+/// and writes its internal variables as named columns: a block of sand
+/// squeezed along x yields (Drucker-Prager: its plastic strain grows; mu(I):
+/// its inertial number is that of its plastic shear rate).
+#[test]
+fn plastic_solids_run_and_write_their_internal_variables() {
+    let solids = [
+        "solid = \"drucker-prager\"\nfriction_angle = 30\ndilatancy_angle = 5",
+        "solid = \"mu-i\"\nmu_s = 0.3819\nmu_2 = 0.6435\ni0 = 0.279\ngrain_diameter = 0.001\ngrain_density = 2450",
+    ];
+    for (solid, columns) in solids.iter().zip([
+        &["plastic_strain"][..],
+        &["inertial_number", "plastic_strain"][..],
+    ]) {
+        let text = format!(
+            "{}\n{solid}\n[[blocks]]\nmaterial = \"sand\"\nlower = [0.03, 0.03]\nupper = [0.07, 0.07]\npoints_per_cell = [2, 2]\ndensity = 1500\nvelocity_gradient = [[-20.0, 0.0], [0.0, 0.0]]\n",
+            HEAD_2D.trim_end()
+        );
+        let mut setup = parse(&text).build::<2>(Path::new("t.toml")).unwrap();
+        setup.simulation.run(10).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let mut out = granmpm_io::Outputs::<2>::create(
+            dir.path(),
+            1,
+            &[granmpm_io::OutputFile::Points],
+            setup.simulation.materials(),
+            None,
+        )
+        .unwrap();
+        out.write(&setup.simulation).unwrap();
+        let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        assert_eq!(&header[header.len() - columns.len()..], columns, "{solid}");
+        let pts = setup.simulation.points();
+        let plastic = (0..pts.len()).map(|k| *pts.internal(k).get(columns.len() - 1).unwrap());
+        assert!(
+            plastic.fold(0.0, f64::max) > 0.0,
+            "{solid}: no point yielded"
+        );
+    }
 }

@@ -40,6 +40,14 @@ pub enum SolverError {
         /// Index of the material.
         material: usize,
     },
+    /// A material whose model is not defined in the simulation's dimension.
+    #[error("material {material}'s model is not defined in {dimension}D (the plastic models need 2D or 3D)")]
+    ModelDimension {
+        /// Index of the material.
+        material: usize,
+        /// The simulation's dimension.
+        dimension: usize,
+    },
     /// The time step is not finite and positive.
     #[error("time step dt must be finite and > 0, got {0}")]
     BadTimeStep(f64),

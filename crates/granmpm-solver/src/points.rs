@@ -1,7 +1,7 @@
 //! The material-point store (structure of arrays).
 
 use crate::SolverError;
-use granmpm_constitutive::{MaterialState, Phase};
+use granmpm_constitutive::{MaterialState, Phase, MAX_INTERNAL};
 use granmpm_math::{Tensor, Vector};
 use serde::{Deserialize, Serialize};
 
@@ -286,6 +286,18 @@ impl<const D: usize> MaterialPoints<D> {
     /// positive; see [`MaterialState::pressure`]).
     pub fn pressure(&self, p: usize) -> f64 {
         self.state[p].pressure()
+    }
+
+    /// The equivalent shear stress `tau = sqrt(J2)` of the full stress (see
+    /// [`MaterialState::shear_stress`]).
+    pub fn shear_stress(&self, p: usize) -> f64 {
+        self.state[p].shear_stress()
+    }
+
+    /// The material model's internal variables (named by
+    /// `ConstitutiveModel::internal_variables`; zero beyond them).
+    pub fn internal(&self, p: usize) -> [f64; MAX_INTERNAL] {
+        self.state[p].internal
     }
 
     /// Solid or gas.

@@ -117,6 +117,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             return Err(SolverError::BadDamping(config.local_damping));
         }
         points.check_consistent()?;
+        if let Some(material) = materials.iter().position(|m| !m.supports_dimension()) {
+            return Err(SolverError::ModelDimension {
+                material,
+                dimension: D,
+            });
+        }
         if fixed.len() != grid.node_count() {
             return Err(SolverError::FixedMask {
                 len: fixed.len(),

@@ -1,12 +1,14 @@
 //! Output files: `points.csv`, `summary.csv`, and a ParaView time series.
 
+mod columns;
 mod csv;
 mod vtk;
 
 use crate::scenario::OutputFile;
 use crate::{AtomicFile, OutputError};
+use columns::InternalColumns;
 use csv::CsvFile;
-use granmpm_constitutive::Phase;
+use granmpm_constitutive::{MaterialModel, Phase};
 use granmpm_solver::{MaterialPoints, Simulation};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
@@ -40,6 +42,7 @@ pub struct Outputs<const D: usize> {
     points: Option<CsvFile>,
     summary: Option<CsvFile>,
     vtk: Option<Vec<(u64, f64)>>,
+    internal: InternalColumns,
     /// One output step's rows, before they are written at once.
     block: String,
 }
@@ -104,16 +107,20 @@ fn stress_of<const D: usize>(
 }
 
 impl<const D: usize> Outputs<D> {
-    /// Open the files of `files` in `dir` (made if missing) for run `run_id`.
-    /// With `resume`, the existing files must begin with what a checkpoint
-    /// recorded (their lengths and checksums) and are cut back to it; in a
-    /// folder without them, the outputs start anew from the resumed step.
+    /// Open the files of `files` in `dir` (made if missing) for run `run_id`
+    /// of a simulation with `materials` (whose internal variables get
+    /// columns). With `resume`, the existing files must begin with what a
+    /// checkpoint recorded (their lengths and checksums) and are cut back to
+    /// it; in a folder without them, the outputs start anew from the resumed
+    /// step.
     pub fn create(
         dir: &Path,
         run_id: u64,
         files: &[OutputFile],
+        materials: &[MaterialModel],
         resume: Option<&OutputLengths>,
     ) -> Result<Self, OutputError> {
+        let internal = InternalColumns::of::<D>(materials);
         std::fs::create_dir_all(dir).map_err(|source| OutputError {
             path: dir.to_path_buf(),
             source,
@@ -127,6 +134,10 @@ impl<const D: usize> Outputs<D> {
             points_header += &format!(",v{a}");
         }
         for (name, _) in stress_columns(D) {
+            points_header += &format!(",{name}");
+        }
+        points_header += ",pressure,shear_stress";
+        for name in &internal.names {
             points_header += &format!(",{name}");
         }
         points_header.push('\n');
@@ -163,6 +174,7 @@ impl<const D: usize> Outputs<D> {
             points,
             summary,
             vtk,
+            internal,
             block: String::new(),
         })
     }
@@ -182,7 +194,7 @@ impl<const D: usize> Outputs<D> {
             let block = &mut self.block;
             block.clear();
             for k in 0..pts.len() {
-                point_row(block, &prefix, pts, k);
+                point_row(block, &prefix, pts, &self.internal, k);
             }
             file.append(block.as_bytes())?;
         }
@@ -218,7 +230,7 @@ impl<const D: usize> Outputs<D> {
                 source,
             };
             let mut file = AtomicFile::create(&path).map_err(io)?;
-            vtk::write_vtp(&mut file, sim).map_err(io)?;
+            vtk::write_vtp(&mut file, sim, &self.internal).map_err(io)?;
             file.commit(false).map_err(io)?;
             list.retain(|&(s, _)| s < step);
             list.push((step, time));
@@ -251,7 +263,13 @@ impl<const D: usize> Outputs<D> {
 }
 
 /// Append point `k`'s row of `points.csv` (after `prefix`, its step and time).
-fn point_row<const D: usize>(row: &mut String, prefix: &str, pts: &MaterialPoints<D>, k: usize) {
+fn point_row<const D: usize>(
+    row: &mut String,
+    prefix: &str,
+    pts: &MaterialPoints<D>,
+    internal: &InternalColumns,
+    k: usize,
+) {
     let mut int = itoa::Buffer::new();
     row.push_str(prefix);
     row.push_str(int.format(k));
@@ -274,6 +292,14 @@ fn point_row<const D: usize>(row: &mut String, prefix: &str, pts: &MaterialPoint
     for &(_, c) in stress_columns(D) {
         row.push(',');
         num(row, stress_of(pts, k, c));
+    }
+    for x in [pts.pressure(k), pts.shear_stress(k)] {
+        row.push(',');
+        num(row, x);
+    }
+    for c in 0..internal.names.len() {
+        row.push(',');
+        num(row, internal.value(pts, k, c));
     }
     row.push('\n');
 }

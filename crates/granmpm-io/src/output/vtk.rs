@@ -1,6 +1,6 @@
 //! The ParaView time series: `points_<step>.vtp` and `points.pvd`.
 
-use super::{num, stress_columns, stress_of};
+use super::{num, stress_columns, stress_of, InternalColumns};
 use base64::Engine as _;
 use granmpm_constitutive::Phase;
 use granmpm_solver::Simulation;
@@ -38,6 +38,7 @@ fn array<W: Write, const N: usize>(
 pub(super) fn write_vtp<const D: usize, W: Write>(
     out: &mut W,
     sim: &Simulation<D>,
+    internal: &InternalColumns,
 ) -> std::io::Result<()> {
     let pts = sim.points();
     let n = pts.len();
@@ -103,6 +104,32 @@ pub(super) fn write_vtp<const D: usize, W: Write>(
             1,
             n,
             (0..n).map(|k| f(stress_of(pts, k, c))),
+        )?;
+    }
+    array(
+        out,
+        "Float64",
+        "pressure",
+        1,
+        n,
+        (0..n).map(|k| f(pts.pressure(k))),
+    )?;
+    array(
+        out,
+        "Float64",
+        "shear_stress",
+        1,
+        n,
+        (0..n).map(|k| f(pts.shear_stress(k))),
+    )?;
+    for (c, name) in internal.names.iter().enumerate() {
+        array(
+            out,
+            "Float64",
+            name,
+            1,
+            n,
+            (0..n).map(|k| f(internal.value(pts, k, c))),
         )?;
     }
     out.write_all(b"      </PointData>\n      <Points>\n")?;

@@ -2,9 +2,6 @@
 
 use super::schema::*;
 use crate::ScenarioError;
-use granmpm_constitutive::{
-    DensitySwitch, LinearElastic, MaterialModel, ModelError, NeoHookean, StressFree,
-};
 use granmpm_grid::{Grid, GridError};
 use granmpm_math::Vector;
 use granmpm_solver::{MemoryEstimate, Simulation, SimulationConfig, SolverError};
@@ -171,7 +168,7 @@ impl Scenario {
             return Err(ctx.key("output.every", "must be >= 1"));
         }
         let grid = self.grid::<D>(&ctx)?;
-        let materials = self.materials::<D>(&ctx)?;
+        let materials = super::materials::materials::<D>(&self.materials, &ctx)?;
         let plan = self.plan_points::<D>(&ctx, &grid)?;
         let (most, nodes) = (plan.most(), grid.node_count() as u128);
         let support =
@@ -233,83 +230,6 @@ impl Scenario {
             GridError::NoCells { axis } => ctx.key(format!("grid.cells[{axis}]"), "must be >= 1"),
             other => ctx.key("grid", other.to_string()),
         })
-    }
-
-    fn materials<const D: usize>(&self, ctx: &Ctx) -> Result<Vec<MaterialModel>, ScenarioError> {
-        if self.materials.is_empty() {
-            return Err(ctx.key("materials", "the scenario defines no material"));
-        }
-        let mut out = Vec::new();
-        for (i, m) in self.materials.iter().enumerate() {
-            let key = |k: &str| format!("materials[{i}].{k}");
-            if self.materials[..i].iter().any(|o| o.name == m.name) {
-                return Err(ctx.key(key("name"), format!("\"{}\" is defined twice", m.name)));
-            }
-            let model_error = |e: ModelError| match e {
-                ModelError::NotFinite { parameter, value } => {
-                    ctx.key(key(parameter), format!("must be finite, got {value}"))
-                }
-                ModelError::NotPositive { parameter, value } => {
-                    ctx.key(key(parameter), format!("must be > 0, got {value}"))
-                }
-                ModelError::PoissonRatio(nu) => ctx.key(
-                    key("poisson_ratio"),
-                    format!("must lie in (-1, 0.5), got {nu}"),
-                ),
-            };
-            let needs = |k: &str, v: Option<f64>| {
-                v.ok_or_else(|| {
-                    ctx.key(
-                        key(k),
-                        format!("missing: model \"{}\" needs it", m.model.name()),
-                    )
-                })
-            };
-            let refuse = |k: &str, given: bool| {
-                if given {
-                    Err(ctx.key(key(k), format!("model \"{}\" takes no {k}", m.model.name())))
-                } else {
-                    Ok(())
-                }
-            };
-            let poisson = || match (m.poisson_ratio, D) {
-                (Some(nu), _) => Ok(nu),
-                (None, 1) => Ok(0.0),
-                (None, _) => Err(ctx.key(key("poisson_ratio"), format!("missing: needed in {D}D"))),
-            };
-            let model: MaterialModel = match m.model {
-                ModelKind::LinearElastic | ModelKind::NeoHookean => {
-                    refuse("critical_density", m.critical_density.is_some())?;
-                    refuse("no_tension", m.no_tension.is_some())?;
-                    let e = needs("youngs_modulus", m.youngs_modulus)?;
-                    if m.model == ModelKind::LinearElastic {
-                        LinearElastic::new(e, poisson()?)
-                            .map_err(model_error)?
-                            .into()
-                    } else {
-                        NeoHookean::new(e, poisson()?).map_err(model_error)?.into()
-                    }
-                }
-                ModelKind::StressFree => {
-                    refuse("youngs_modulus", m.youngs_modulus.is_some())?;
-                    refuse("poisson_ratio", m.poisson_ratio.is_some())?;
-                    refuse("critical_density", m.critical_density.is_some())?;
-                    refuse("no_tension", m.no_tension.is_some())?;
-                    StressFree.into()
-                }
-                ModelKind::DensitySwitch => {
-                    let e = needs("youngs_modulus", m.youngs_modulus)?;
-                    let rho_c = needs("critical_density", m.critical_density)?;
-                    let solid = LinearElastic::new(e, poisson()?).map_err(model_error)?;
-                    DensitySwitch::new(rho_c, solid)
-                        .map_err(model_error)?
-                        .with_no_tension(m.no_tension.unwrap_or(false))
-                        .into()
-                }
-            };
-            out.push(model);
-        }
-        Ok(out)
     }
 
     pub(super) fn material_index(

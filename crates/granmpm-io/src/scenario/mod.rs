@@ -2,6 +2,7 @@
 
 mod bodies;
 mod build;
+mod materials;
 mod schema;
 
 pub use build::{Setup, SetupStage};

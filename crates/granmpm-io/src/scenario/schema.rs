@@ -89,9 +89,14 @@ pub enum ModelKind {
     LinearElastic,
     /// Compressible neo-Hookean.
     NeoHookean,
+    /// Drucker-Prager elastoplasticity (2D, 3D).
+    DruckerPrager,
+    /// The mu(I) rheology (2D, 3D).
+    #[serde(rename = "mu-i")]
+    MuI,
     /// Zero stress always.
     StressFree,
-    /// Gas below the critical density, linear elastic above.
+    /// Gas below the critical density, the `solid` model above.
     DensitySwitch,
 }
 
@@ -101,6 +106,8 @@ impl ModelKind {
         match self {
             Self::LinearElastic => "linear-elastic",
             Self::NeoHookean => "neo-hookean",
+            Self::DruckerPrager => "drucker-prager",
+            Self::MuI => "mu-i",
             Self::StressFree => "stress-free",
             Self::DensitySwitch => "density-switch",
         }
@@ -113,8 +120,13 @@ impl ModelKind {
 pub struct MaterialSpec {
     /// The name points refer to.
     pub name: String,
-    /// `linear-elastic`, `neo-hookean`, `stress-free` or `density-switch`.
+    /// `linear-elastic`, `neo-hookean`, `drucker-prager`, `mu-i`,
+    /// `stress-free` or `density-switch`.
     pub model: ModelKind,
+    /// `density-switch` only: the solid above the critical density
+    /// (`linear-elastic` by default, or `neo-hookean`, `drucker-prager`, `mu-i`).
+    #[serde(default)]
+    pub solid: Option<ModelKind>,
     /// Young's modulus E (Pa).
     #[serde(default)]
     pub youngs_modulus: Option<f64>,
@@ -127,6 +139,33 @@ pub struct MaterialSpec {
     /// `density-switch` only: zero the stress under tension.
     #[serde(default)]
     pub no_tension: Option<bool>,
+    /// Drucker-Prager: friction angle phi (degrees).
+    #[serde(default)]
+    pub friction_angle: Option<f64>,
+    /// Drucker-Prager: dilatancy angle psi (degrees; 0 when absent).
+    #[serde(default)]
+    pub dilatancy_angle: Option<f64>,
+    /// Drucker-Prager: cohesion c (Pa; 0 when absent).
+    #[serde(default)]
+    pub cohesion: Option<f64>,
+    /// Drucker-Prager: tensile strength (Pa; the cone's apex when absent).
+    #[serde(default)]
+    pub tensile_strength: Option<f64>,
+    /// mu(I): static friction coefficient mu_s.
+    #[serde(default)]
+    pub mu_s: Option<f64>,
+    /// mu(I): limiting friction coefficient mu_2.
+    #[serde(default)]
+    pub mu_2: Option<f64>,
+    /// mu(I): the inertial number I0 at which mu is halfway.
+    #[serde(default)]
+    pub i0: Option<f64>,
+    /// mu(I): grain diameter d (m).
+    #[serde(default)]
+    pub grain_diameter: Option<f64>,
+    /// mu(I): grain density rho_s (kg/m^3).
+    #[serde(default)]
+    pub grain_density: Option<f64>,
 }
 
 /// `[[points]]`: one material point.
