@@ -143,13 +143,15 @@ pub fn execute<const D: usize>(
         .filter(|&p| sim.points().phase(p) == Phase::Gas)
         .count();
     let drift = (sim.total_momentum() - momentum0).norm();
-    let drift = if scale > 0.0 {
+    let drift = if sim.external_forces_act() {
+        format!("change {drift:.2e} kg m/s (not conserved: gravity, body forces or boundaries act)")
+    } else if scale > 0.0 {
         format!(
-            "{:.2e} (relative to the largest sum m|v| of the run)",
+            "drift {:.2e} (relative to the largest sum m|v| of the run)",
             drift / scale
         )
     } else {
-        format!("{drift:.2e} kg m/s (the points never moved)")
+        format!("drift {drift:.2e} kg m/s (the points never moved)")
     };
     println!(
         "granmpm: {} in {wall:.2} s ({:.3e} point-steps/s)",
@@ -157,7 +159,7 @@ pub fn execute<const D: usize>(
         (steps as f64 * n as f64) / wall.max(1e-9)
     );
     println!(
-        "         {} and {} of {n} at the end; momentum drift {drift}",
+        "         {} and {} of {n} at the end; momentum {drift}",
         count(sim.field_count(), "velocity field"),
         count(gas, "gas point"),
     );

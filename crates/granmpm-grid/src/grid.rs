@@ -173,6 +173,19 @@ impl<const D: usize> Grid<D> {
         }))
     }
 
+    /// The grid nodes on a face: the lower (`upper = false`) or upper face
+    /// normal to `axis` (none for an axis beyond the dimension).
+    pub fn face_nodes(&self, axis: usize, upper: bool) -> Vec<u32> {
+        if axis >= D {
+            return Vec::new();
+        }
+        let k_face = if upper { self.cells[axis] } else { 0 };
+        (0..self.node_count)
+            .filter(|&n| self.node_multi_index(n)[axis] == k_face)
+            .map(|n| n as u32)
+            .collect()
+    }
+
     /// Index stride of each axis in the flat numbering.
     pub(crate) fn strides(&self) -> [usize; D] {
         self.strides

@@ -48,6 +48,9 @@ pub enum SolverError {
         /// The simulation's dimension.
         dimension: usize,
     },
+    /// A wall's friction coefficient is negative or NaN.
+    #[error("a wall's friction coefficient must be >= 0 (infinity for no slip), got {0}")]
+    BadFriction(f64),
     /// The time step is not finite and positive.
     #[error("time step dt must be finite and > 0, got {0}")]
     BadTimeStep(f64),

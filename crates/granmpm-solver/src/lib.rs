@@ -10,6 +10,7 @@
 //! 2. `m_if += S_ip m_p`, `P_if += S_ip m_p v_p`,
 //!    `F_if += -V_p sigma_p G_ip + S_ip m_p g`;
 //! 3. `P_if += F_if dt`; at a fixed grid node `P_if = F_if = 0` in every field;
+//!    at a frictional [`Wall`] the Coulomb contact condition;
 //! 4. over the support nodes with `m_if > 1e-12 max_p m_p`:
 //!    `v_p += sum S_ip F_if / m_if dt`, `x_p += sum S_ip P_if / m_if dt`,
 //!    `L_p = sum (P_if / m_if) (x) G_ip`;
@@ -51,6 +52,7 @@ mod points;
 mod simulation;
 mod step;
 mod timings;
+mod walls;
 
 pub use code_path::CodePath;
 pub use config::{SimulationConfig, UpdateScheme};
@@ -60,3 +62,4 @@ pub use nodal::NodalFields;
 pub use points::{MaterialPoint, MaterialPoints};
 pub use simulation::{Simulation, SimulationState};
 pub use timings::StepTimings;
+pub use walls::Wall;

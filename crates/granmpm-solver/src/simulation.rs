@@ -1,8 +1,9 @@
 //! The simulation: grid, materials, material points and the scratch of the step.
 
+use crate::walls::WallIndex;
 use crate::{
     CodePath, MaterialPoints, MemoryEstimate, NodalFields, SimulationConfig, SolverError,
-    StepTimings,
+    StepTimings, Wall,
 };
 use granmpm_connectivity::{
     critical_half_side, scaled_half_lengths, Bounds, DomainOfInteraction, FieldAssigner,
@@ -29,6 +30,8 @@ pub struct SimulationState<const D: usize, M = MaterialModel> {
     pub step: u64,
     /// Bit mask of fixed axes per grid node (bit k: axis k fixed).
     pub fixed: Vec<u8>,
+    /// The frictional walls.
+    pub walls: Vec<Wall>,
 }
 
 /// An explicit MPM simulation with velocity fields.
@@ -45,6 +48,8 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     /// Bit mask of fixed axes per grid node (bit k: axis k fixed).
     pub(crate) fixed: Vec<u8>,
     pub(crate) has_fixed: bool,
+    pub(crate) walls: Vec<Wall>,
+    pub(crate) wall_index: WallIndex,
     /// `m_p / rho_c` per point (constant: masses are), when velocity fields are on.
     pub(crate) critical_volume: Vec<f64>,
     /// `(V_c / 2^D)^(1/D)` per point: the half side of its cube of volume `V_c`.
@@ -92,6 +97,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             points,
             step: 0,
             fixed,
+            walls: Vec::new(),
         })
     }
 
@@ -106,6 +112,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             points,
             step,
             fixed,
+            walls,
         } = state;
         if !(config.dt.is_finite() && config.dt > 0.0) {
             return Err(SolverError::BadTimeStep(config.dt));
@@ -131,6 +138,23 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         let n = points.len();
         check_representable(&points, &grid, config.dt)?;
+        for w in &walls {
+            if w.axis >= D {
+                return Err(SolverError::Unsupported(
+                    "a wall normal to an axis beyond the dimension",
+                ));
+            }
+            if w.friction.is_nan() || w.friction < 0.0 {
+                return Err(SolverError::BadFriction(w.friction));
+            }
+            if let Some(&node) = w.nodes.iter().find(|&&k| k as usize >= grid.node_count()) {
+                return Err(SolverError::NoSuchNode {
+                    node: node as usize,
+                    count: grid.node_count(),
+                });
+            }
+        }
+        let wall_index = WallIndex::new(grid.node_count(), &walls);
         let mut critical_volume = Vec::new();
         let mut c_max: f64 = 0.0;
         for p in 0..n {
@@ -158,6 +182,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let mut sim = Self {
             has_fixed: fixed.iter().any(|&m| m != 0),
             fixed,
+            walls,
+            wall_index,
             critical_half_side: critical_volume
                 .iter()
                 .map(|&v| critical_half_side::<D>(v))
@@ -216,6 +242,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             points: self.points.clone(),
             step: self.step,
             fixed: self.fixed.clone(),
+            walls: self.walls.clone(),
         }
     }
 
@@ -250,15 +277,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 "a face normal to an axis beyond the dimension",
             ));
         }
-        let k_face = if upper { self.grid.cells()[axis] } else { 0 };
-        let mut count = 0;
-        for node in 0..self.grid.node_count() {
-            if self.grid.node_multi_index(node)[axis] == k_face {
-                self.fix_node(node, axes)?;
-                count += 1;
-            }
+        let nodes = self.grid.face_nodes(axis, upper);
+        for &node in &nodes {
+            self.fix_node(node as usize, axes)?;
         }
-        Ok(count)
+        Ok(nodes.len())
     }
 
     /// Give every point an initial deformation, `f(p, X_p) = (x_p, F_p)`:
@@ -310,6 +333,20 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         self.compute_supports()?;
         self.assign_fields()
+    }
+
+    /// Whether anything outside the points acts on them: gravity, body
+    /// accelerations, fixed nodes or walls (then the total momentum is not
+    /// conserved).
+    pub fn external_forces_act(&self) -> bool {
+        self.config.gravity.max_abs() != 0.0
+            || self
+                .points
+                .body_acceleration
+                .iter()
+                .any(|b| b.max_abs() != 0.0)
+            || self.has_fixed
+            || !self.walls.is_empty()
     }
 
     /// The settings.

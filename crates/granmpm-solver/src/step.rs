@@ -220,7 +220,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
 
     /// Step 3: local damping if asked (`F_if -= alpha |F_if| sign(v_if)`, per
     /// axis, with `v_if = P_if / m_if` before the update), `P_if += F_if dt`,
-    /// then `P_if = F_if = 0` along fixed axes.
+    /// then `P_if = F_if = 0` along fixed axes, then the walls' contact.
     fn integrate_nodes(&mut self) {
         let dt = self.config.dt;
         let alpha = self.config.local_damping;
@@ -241,6 +241,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             v.momentum += v.force * dt;
         }
         self.apply_fixed(true);
+        self.apply_walls(true);
     }
 
     /// `P_if = 0` (and with `force`, `F_if = 0`) along the fixed axes of every slot.
@@ -265,6 +266,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// `P_if = 0` along fixed axes (before a gradient is taken in USF and MUSL).
     fn fix_momentum(&mut self) {
         self.apply_fixed(false);
+        self.apply_walls(false);
     }
 
     /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt`, and with

@@ -278,18 +278,21 @@ impl Scenario {
                 }
             }
             let at_fault = |e: SolverError| ctx.key(format!("fixed[{i}]"), e.to_string());
-            match (&f.face, &f.lower, &f.upper) {
+            let bad_face = |k: &str, face: &str| {
+                let what = if k == "face" { "a face" } else { "a direction" };
+                ctx.key(
+                    key(k),
+                    format!(
+                        "\"{face}\" is not {what} of a {D}D grid (use {})",
+                        faces(D).join(", ")
+                    ),
+                )
+            };
+            // The nodes, and the normal into the material a face gives.
+            let (nodes, face_normal) = match (&f.face, &f.lower, &f.upper) {
                 (Some(face), None, None) => {
-                    let (a, upper) = parse_face(face, D).ok_or_else(|| {
-                        ctx.key(
-                            key("face"),
-                            format!(
-                                "\"{face}\" is not a face of a {D}D grid (use {})",
-                                faces(D).join(", ")
-                            ),
-                        )
-                    })?;
-                    sim.fix_face(a, upper, axes).map_err(at_fault)?;
+                    let (a, upper) = parse_face(face, D).ok_or_else(|| bad_face("face", face))?;
+                    (grid.face_nodes(a, upper), Some((a, !upper)))
                 }
                 (None, Some(lo), Some(hi)) => {
                     let (lo, hi) = (
@@ -297,24 +300,71 @@ impl Scenario {
                         ctx.vector::<D>(&key("upper"), hi)?,
                     );
                     let tol = 1e-9 * grid.spacing();
-                    let nodes: Vec<usize> = (0..grid.node_count())
+                    let nodes: Vec<u32> = (0..grid.node_count())
                         .filter(|&n| {
                             let x = grid.node_position(n);
                             (0..D).all(|a| x[a] >= lo[a] - tol && x[a] <= hi[a] + tol)
                         })
+                        .map(|n| n as u32)
                         .collect();
-                    if nodes.is_empty() {
-                        return Err(ctx.key(format!("fixed[{i}]"), "selects no grid node"));
-                    }
-                    for n in nodes {
-                        sim.fix_node(n, axes).map_err(at_fault)?;
-                    }
+                    (nodes, None)
                 }
                 _ => {
                     return Err(ctx.key(
                         format!("fixed[{i}]"),
                         "give either face, or lower and upper",
                     ))
+                }
+            };
+            if nodes.is_empty() {
+                return Err(ctx.key(format!("fixed[{i}]"), "selects no grid node"));
+            }
+            match f.friction {
+                None => {
+                    if f.normal.is_some() {
+                        return Err(
+                            ctx.key(key("normal"), "only a wall with friction has a normal")
+                        );
+                    }
+                    for n in nodes {
+                        sim.fix_node(n as usize, axes).map_err(at_fault)?;
+                    }
+                }
+                Some(mu) => {
+                    if f.axes.is_some() {
+                        return Err(ctx.key(
+                            key("axes"),
+                            "a wall with friction holds the normal axis only, in contact: give no axes",
+                        ));
+                    }
+                    if mu.is_nan() || mu < 0.0 {
+                        return Err(ctx.key(
+                            key("friction"),
+                            format!("must be >= 0 (inf for no slip), got {mu}"),
+                        ));
+                    }
+                    let (axis, up) = match (face_normal, &f.normal) {
+                        (Some(n), None) => n,
+                        (Some(_), Some(_)) => {
+                            return Err(ctx.key(
+                                key("normal"),
+                                "a face's normal points into the grid: give none",
+                            ))
+                        }
+                        (None, Some(normal)) => {
+                            let (a, up) =
+                                parse_face(normal, D).ok_or_else(|| bad_face("normal", normal))?;
+                            (a, up)
+                        }
+                        (None, None) => return Err(ctx.key(
+                            key("normal"),
+                            format!(
+                                "missing: a box wall needs the direction into the material ({})",
+                                faces(D).join(", ")
+                            ),
+                        )),
+                    };
+                    sim.add_wall(nodes, axis, up, mu).map_err(at_fault)?;
                 }
             }
         }

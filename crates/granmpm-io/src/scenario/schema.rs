@@ -311,6 +311,15 @@ pub struct FixedSpec {
     /// Which axes are fixed (`x`, `y`, `z`); all when absent.
     #[serde(default)]
     pub axes: Option<Vec<String>>,
+    /// With a Coulomb friction coefficient, the nodes are a frictional wall
+    /// instead: material in contact slides on it with friction and may leave
+    /// it (`0`: free slip; `inf`: no slip while in contact).
+    #[serde(default)]
+    pub friction: Option<f64>,
+    /// A box wall's normal, pointing into the material (`y+`: a floor);
+    /// a face's normal points into the grid.
+    #[serde(default)]
+    pub normal: Option<String>,
 }
 
 /// The output files.

@@ -83,6 +83,8 @@ pub(crate) fn extrude<const D: usize>(one: &Scenario, axis: usize) -> Scenario {
                     lower: None,
                     upper: None,
                     axes: Some(vec![name.to_string()]),
+                    friction: None,
+                    normal: None,
                 });
             }
         }

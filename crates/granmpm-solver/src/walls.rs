@@ -1,0 +1,162 @@
+//! Frictional walls: rigid boundaries that material presses on, slides along
+//! with Coulomb friction, and may leave.
+
+use crate::{Simulation, SolverError};
+use granmpm_constitutive::ConstitutiveModel;
+use granmpm_math::Vector;
+use serde::{Deserialize, Serialize};
+
+/// A rigid wall at a set of grid nodes, with its normal along a grid axis.
+///
+/// After each nodal update, at every (node, velocity field) slot of the wall
+/// with momentum `P` and the wall's normal `n` (pointing into the material):
+/// if `P . n < 0` (moving into the wall) the normal part is removed and the
+/// tangential part `P_t` shrinks by the friction it meets,
+/// `P_t <- P_t max(0, 1 - mu |P . n| / |P_t|)` (Coulomb: the tangential
+/// impulse at most `mu` times the normal one); a slot moving away from the
+/// wall is left free. `mu = 0` is a free-slip wall, `mu = infinity` one
+/// without slip while in contact. The nodal force takes the same change over
+/// the step, `F += (P' - P) / dt`, so that the points' velocities follow.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Wall {
+    /// The wall's grid nodes.
+    pub nodes: Vec<u32>,
+    /// The axis its normal lies along.
+    pub axis: usize,
+    /// Whether the normal points along `+axis` (the material on the upper
+    /// side, as on a floor); else along `-axis`.
+    pub normal_up: bool,
+    /// The Coulomb friction coefficient `mu >= 0` (may be infinite).
+    pub friction: f64,
+}
+
+impl Wall {
+    /// The unit normal pointing into the material.
+    pub fn normal<const D: usize>(&self) -> Vector<D> {
+        let mut n = Vector::zeros();
+        n[self.axis] = if self.normal_up { 1.0 } else { -1.0 };
+        n
+    }
+
+    /// The contact condition on one slot's momentum `p`.
+    #[inline]
+    pub fn contact<const D: usize>(&self, p: &Vector<D>) -> Vector<D> {
+        let n = self.normal::<D>();
+        let pn = p.dot(&n);
+        if pn >= 0.0 {
+            return *p;
+        }
+        let tangential = *p - n * pn;
+        let t = tangential.norm();
+        if t == 0.0 {
+            return tangential;
+        }
+        // An infinite friction gives 1 - inf = -inf: no slip.
+        tangential * (1.0 - self.friction * (-pn) / t).max(0.0)
+    }
+}
+
+/// Per grid node, the walls at it (compressed rows).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct WallIndex {
+    start: Vec<u32>,
+    walls: Vec<u32>,
+}
+
+impl WallIndex {
+    pub(crate) fn new(node_count: usize, walls: &[Wall]) -> Self {
+        if walls.is_empty() {
+            return Self::default();
+        }
+        let mut count = vec![0u32; node_count + 1];
+        for w in walls {
+            for &n in &w.nodes {
+                count[n as usize + 1] += 1;
+            }
+        }
+        for i in 0..node_count {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut list = vec![0u32; count[node_count] as usize];
+        for (k, w) in walls.iter().enumerate() {
+            for &n in &w.nodes {
+                list[fill[n as usize] as usize] = k as u32;
+                fill[n as usize] += 1;
+            }
+        }
+        Self {
+            start: count,
+            walls: list,
+        }
+    }
+
+    pub(crate) fn is_empty(&self) -> bool {
+        self.walls.is_empty()
+    }
+
+    #[inline]
+    pub(crate) fn at(&self, node: usize) -> &[u32] {
+        &self.walls[self.start[node] as usize..self.start[node + 1] as usize]
+    }
+}
+
+impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
+    /// Add a frictional [`Wall`] at grid nodes `nodes`, normal along `axis`
+    /// (pointing up it with `normal_up`), friction coefficient `friction`.
+    pub fn add_wall(
+        &mut self,
+        nodes: Vec<u32>,
+        axis: usize,
+        normal_up: bool,
+        friction: f64,
+    ) -> Result<(), SolverError> {
+        if axis >= D {
+            return Err(SolverError::Unsupported(
+                "a wall normal to an axis beyond the dimension",
+            ));
+        }
+        if friction.is_nan() || friction < 0.0 {
+            return Err(SolverError::BadFriction(friction));
+        }
+        let count = self.grid.node_count();
+        if let Some(&node) = nodes.iter().find(|&&n| n as usize >= count) {
+            return Err(SolverError::NoSuchNode {
+                node: node as usize,
+                count,
+            });
+        }
+        self.walls.push(Wall {
+            nodes,
+            axis,
+            normal_up,
+            friction,
+        });
+        self.wall_index = WallIndex::new(count, &self.walls);
+        Ok(())
+    }
+
+    /// The frictional walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+
+    /// The contact condition of every wall on every slot at its nodes; with
+    /// `force`, the nodal force takes the change over the step too.
+    pub(crate) fn apply_walls(&mut self, force: bool) {
+        if self.wall_index.is_empty() {
+            return;
+        }
+        let inv_dt = 1.0 / self.config.dt;
+        let nodal = &mut self.nodal;
+        for (v, &node) in nodal.values.iter_mut().zip(&nodal.slot_node) {
+            for &w in self.wall_index.at(node as usize) {
+                let p = self.walls[w as usize].contact(&v.momentum);
+                if force {
+                    v.force += (p - v.momentum) * inv_dt;
+                }
+                v.momentum = p;
+            }
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! Frictional walls: a block sliding on a rough floor decelerates at
+//! `mu g`; a smooth floor keeps the tangential momentum; a point leaving a
+//! wall is left alone.
+
+use granmpm_io::Scenario;
+use std::path::Path;
+
+/// A 0.1 m x 0.05 m elastic block (2 x 2 points per 1 cm cell) on a floor
+/// wall at y = 0, sliding at 1 m/s, under gravity; `extra` is appended.
+fn sliding_block(variant: &str, friction: &str, extra: &str) -> granmpm_solver::Simulation<2> {
+    let text = format!(
+        r#"
+dimension = 2
+variant = "{variant}"
+velocity_fields = false
+dt = 1e-4
+steps = 1
+gravity = [0.0, -9.81]
+grid = {{ origin = [-0.05, -0.02], spacing = 0.01, cells = [60, 12] }}
+[[materials]]
+name = "block"
+model = "linear-elastic"
+youngs_modulus = 1e6
+poisson_ratio = 0.3
+[[blocks]]
+material = "block"
+lower = [0.0, 0.0]
+upper = [0.1, 0.05]
+points_per_cell = [2, 2]
+density = 1000
+velocity = [1.0, 0.0]
+[[fixed]]
+lower = [-0.05, 0.0]
+upper = [0.55, 0.0]
+normal = "y+"
+friction = {friction}
+{extra}
+"#
+    );
+    let scenario = Scenario::from_toml(&text, Path::new("block.toml")).unwrap();
+    scenario
+        .build::<2>(Path::new("block.toml"))
+        .unwrap()
+        .simulation
+}
+
+fn mean_velocity(sim: &granmpm_solver::Simulation<2>) -> [f64; 2] {
+    let pts = sim.points();
+    let m: f64 = (0..pts.len()).map(|p| pts.mass(p)).sum();
+    let p = sim.total_momentum();
+    [p[0] / m, p[1] / m]
+}
+
+/// Coulomb friction at the floor: the block's mean velocity follows
+/// `v0 - mu g t` and stops. The normal force is the block's weight only on
+/// average (the elastic block bounces as it lands, at its vertical period of
+/// ~4 ms), so the velocity is checked every 40 ms to 0.01 m/s (1 % of v0;
+/// measured 0.004 m/s at most). Original MPM is left out: its cell-crossing
+/// noise inverts a point of the block's base within 30 steps of landing.
+#[test]
+fn a_block_on_a_rough_floor_decelerates_at_mu_g() {
+    for variant in ["ugimp", "cpgimp", "cpdi"] {
+        let mut sim = sliding_block(variant, "0.3", "");
+        let (v0, deceleration) = (1.0, 0.3 * 9.81);
+        for k in 1..=10 {
+            sim.run(400).unwrap();
+            let t = sim.time();
+            let expect = (v0 - deceleration * t).max(0.0);
+            let v = mean_velocity(&sim)[0];
+            assert!(
+                (v - expect).abs() < 0.01,
+                "{variant} at t = {t:.2} s (check {k}): v = {v}, expected {expect}"
+            );
+        }
+        // At rest on the floor, it stays: friction never pushes it back.
+        sim.run(1000).unwrap();
+        assert!(mean_velocity(&sim)[0].abs() < 1e-3, "{variant}");
+        // It rests on the floor, not in it: no point below y = 0 by more than
+        // the settling under its weight (rho g H^2 / 2E ~ 1e-5 m).
+        let lowest = (0..sim.points().len())
+            .map(|p| sim.points().position(p)[1])
+            .fold(f64::INFINITY, f64::min);
+        assert!(lowest > 0.0, "{variant}: lowest point at {lowest}");
+    }
+}
+
+/// A smooth floor (`friction = 0`) takes no tangential impulse: the
+/// horizontal momentum stays at its initial value to round-off (one rounding
+/// per point per step, 1e-12 relative over 2000 steps).
+#[test]
+fn a_smooth_floor_keeps_the_tangential_momentum() {
+    let mut sim = sliding_block("cpgimp", "0.0", "");
+    let p0 = sim.total_momentum()[0];
+    sim.run(2000).unwrap();
+    let p = sim.total_momentum()[0];
+    assert!((p / p0 - 1.0).abs() < 1e-12, "{p} vs {p0}");
+    // And the block has landed on it: it is not falling through.
+    assert!(mean_velocity(&sim)[1].abs() < 0.05);
+}
+
+/// Without slip (`friction = inf`), the floor nodes in contact stop the
+/// block's base: the block stops within a few of its bounces, far sooner
+/// than at mu = 0.3.
+#[test]
+fn a_floor_without_slip_stops_the_block_fast() {
+    let mut sim = sliding_block("ugimp", "inf", "");
+    sim.run(500).unwrap();
+    assert!(
+        mean_velocity(&sim)[0].abs() < 0.2,
+        "{:?}",
+        mean_velocity(&sim)
+    );
+}
+
+/// A point that moves away from the wall is not touched by it: thrown up
+/// from the floor, it flies the ballistic path exactly as without a wall.
+#[test]
+fn a_point_leaving_a_wall_flies_free() {
+    let point = "[[points]]\nmaterial = \"block\"\ncentre = [0.3, 0.0025]\nsize = [0.005, 0.005]\ndensity = 1000\nvelocity = [0.5, 2.0]";
+    let with_wall = |friction: &str| {
+        let mut sim = sliding_block("ugimp", friction, point);
+        sim.run(100).unwrap();
+        // The [[points]] come before the blocks.
+        (sim.points().position(0), sim.points().velocity(0))
+    };
+    assert_eq!(with_wall("0.3"), with_wall("inf"));
+    let (x, v) = with_wall("0.3");
+    // v_y = 2 - g t exactly as FLIP integrates it: one rounding per step.
+    assert!((v[1] - (2.0 - 9.81 * 0.01)).abs() < 1e-12, "{v:?}");
+    assert!((v[0] - 0.5).abs() < 1e-15 && x[1] > 0.01);
+}
