@@ -1,8 +1,9 @@
 //! Velocity fields as connected components of overlapping domains of interaction.
 
 use crate::pair_list::PairList;
+use crate::periodic::translated;
 use crate::union_find::UnionFind;
-use crate::{Bounds, BroadPhase, ConnectivityError, DomainOfInteraction};
+use crate::{Bounds, BroadPhase, ConnectivityError, DomainOfInteraction, Periodicity};
 
 /// How [`FieldAssigner`] finds the pairs of overlapping domains.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -38,6 +39,20 @@ pub struct FieldAssigner<const D: usize> {
     /// 1D: the run of each point, before labelling.
     component: Vec<u32>,
     label: Vec<u32>,
+    periodicity: Periodicity<D>,
+    images: Images<D>,
+}
+
+/// Scratch of a periodic assignment: the domains and their images across
+/// the seams, and what joins an image to its point.
+#[derive(Clone, Debug, Default)]
+struct Images<const D: usize> {
+    bounds: Vec<Bounds<D>>,
+    domains: Vec<DomainOfInteraction<D>>,
+    /// The point each image (after the points themselves) is of.
+    of: Vec<u32>,
+    fields: Vec<u32>,
+    sets: UnionFind,
 }
 
 const UNLABELLED: u32 = u32::MAX;
@@ -59,6 +74,19 @@ impl<const D: usize> FieldAssigner<D> {
     /// How pairs are found.
     pub fn search(&self) -> PairSearch {
         self.search
+    }
+
+    /// Make the axes of `periodicity` periodic: domains interact across
+    /// their seams too (through images of the domains that reach past a
+    /// seam). The domains' centres must lie in the periodic range, and each
+    /// domain be narrower than the period.
+    pub fn set_periodicity(&mut self, periodicity: Periodicity<D>) {
+        self.periodicity = periodicity;
+    }
+
+    /// The periodic axes.
+    pub fn periodicity(&self) -> &Periodicity<D> {
+        &self.periodicity
     }
 
     /// Heap memory held as scratch (bytes).
@@ -92,9 +120,14 @@ impl<const D: usize> FieldAssigner<D> {
         let boxes = domains
             .iter()
             .all(|d| matches!(d, DomainOfInteraction::AlignedBox { .. }));
-        let count = self.components(&bounds, if boxes { None } else { Some(domains) }, fields);
+        let domains = if boxes { None } else { Some(domains) };
+        let count = if self.periodicity.is_periodic() {
+            self.periodic_components(&bounds, domains, fields)
+        } else {
+            Ok(self.components(&bounds, domains, fields))
+        };
         self.bounds = bounds;
-        Ok(count)
+        count
     }
 
     /// [`FieldAssigner::assign`] for domains that are all axis-aligned boxes,
@@ -112,7 +145,80 @@ impl<const D: usize> FieldAssigner<D> {
         if let Some(point) = boxes.iter().position(|b| !b.is_finite()) {
             return Err(ConnectivityError::NotFinite { point });
         }
+        if self.periodicity.is_periodic() {
+            return self.periodic_components(boxes, None, fields);
+        }
         Ok(self.components(boxes, None, fields))
+    }
+
+    /// The components with periodic axes: the domains and their images
+    /// across the seams, joined as usual; then each image's field merged
+    /// with its point's, and the merged fields labelled in storage order.
+    fn periodic_components(
+        &mut self,
+        bounds: &[Bounds<D>],
+        domains: Option<&[DomainOfInteraction<D>]>,
+        fields: &mut Vec<u32>,
+    ) -> Result<usize, ConnectivityError> {
+        let p = self.periodicity;
+        p.check(bounds)?;
+        let mut im = std::mem::take(&mut self.images);
+        im.bounds.clear();
+        im.bounds.extend_from_slice(bounds);
+        im.domains.clear();
+        if let Some(d) = domains {
+            im.domains.extend_from_slice(d);
+        }
+        im.of.clear();
+        for (k, b) in bounds.iter().enumerate() {
+            p.for_each_shift(b, |shift| {
+                im.bounds.push(Bounds {
+                    lower: b.lower + shift,
+                    upper: b.upper + shift,
+                });
+                if let Some(d) = domains {
+                    im.domains.push(translated(&d[k], shift));
+                }
+                im.of.push(k as u32);
+            });
+        }
+        let n = bounds.len();
+        if im.bounds.len() >= u32::MAX as usize {
+            self.images = im;
+            return Err(ConnectivityError::TooManyPoints(n));
+        }
+        let count = self.components(
+            &im.bounds,
+            domains.map(|_| im.domains.as_slice()),
+            &mut im.fields,
+        );
+        // Merge each image's field with its point's; the root of a merged
+        // set is its smallest field, and fields are numbered by their first
+        // point, so labelling the points' roots in storage order numbers the
+        // merged fields by their first point.
+        im.sets.reset(count);
+        for (i, &k) in im.of.iter().enumerate() {
+            let (a, b) = (im.fields[n + i], im.fields[k as usize]);
+            let (ra, rb) = (im.sets.find(a), im.sets.find(b));
+            if ra != rb {
+                im.sets.link(ra, rb);
+            }
+        }
+        self.label.clear();
+        self.label.resize(count, UNLABELLED);
+        fields.clear();
+        fields.reserve(n);
+        let mut merged = 0u32;
+        for &f in &im.fields[..n] {
+            let root = im.sets.find(f) as usize;
+            if self.label[root] == UNLABELLED {
+                self.label[root] = merged;
+                merged += 1;
+            }
+            fields.push(self.label[root]);
+        }
+        self.images = im;
+        Ok(merged as usize)
     }
 
     /// The components of the overlapping `bounds` (with the exact test of

@@ -19,6 +19,19 @@ pub enum ConnectivityError {
         /// The value given.
         value: f64,
     },
+    /// A domain of interaction as wide as the period of a periodic axis (it
+    /// would interact with itself).
+    #[error("domain of interaction of material point {point} is {width} wide along axis {axis}, not narrower than its period {period}")]
+    WiderThanPeriod {
+        /// Index of the offending material point.
+        point: usize,
+        /// The periodic axis.
+        axis: usize,
+        /// The domain's width along it.
+        width: f64,
+        /// The period.
+        period: f64,
+    },
     /// More material points than the field labels can count.
     #[error("{0} material points exceed the u32 field labels")]
     TooManyPoints(usize),

@@ -21,7 +21,8 @@
 //! the last fields provably still hold (their spanning forest intact, no
 //! candidate between two of them overlapping) they are kept. In 1D a sort
 //! and sweep is faster still: its components are the runs of the sorted
-//! segments ([`PairSearch`] picks the method).
+//! segments ([`PairSearch`] picks the method). Along periodic axes
+//! ([`Periodicity`]) domains interact across the seams too.
 //!
 //! **Depends on:** `granmpm-math`, `serde`, `thiserror`; no other granmpm crate
 //! (a downstream crate may use this one alone).
@@ -56,6 +57,7 @@ mod broad_phase;
 mod domain;
 mod error;
 mod pair_list;
+mod periodic;
 mod separating_axes;
 mod union_find;
 
@@ -63,3 +65,4 @@ pub use assign::{FieldAssigner, PairSearch};
 pub use broad_phase::{Bounds, BroadPhase, PairVisitor};
 pub use domain::{critical_half_side, critical_volume, scaled_half_lengths, DomainOfInteraction};
 pub use error::ConnectivityError;
+pub use periodic::Periodicity;

@@ -1,6 +1,7 @@
 //! Oracles for the connectivity tests, written independently of the crate's
 //! algorithms: the paper's flood fill over all pairs, and the inscribed ball
-//! of two parallelepipeds by linear programming.
+//! of two parallelepipeds by linear programming. Each test file uses some of them.
+#![allow(dead_code)]
 
 use granmpm_connectivity::DomainOfInteraction;
 use granmpm_math::Vector;
@@ -125,4 +126,61 @@ pub fn inscribed_radius<const D: usize>(
             k -= 1;
         }
     }
+}
+
+/// The flood fill on a periodic space: `p` and `q` interact when `p`
+/// overlaps `q` shifted by any `k L` (`k` in -2..=2 per periodic axis, more
+/// than any two narrower-than-a-period domains with centres in one period
+/// can need).
+pub fn periodic_flood_fill<const D: usize>(
+    domains: &[DomainOfInteraction<D>],
+    period: [Option<f64>; D],
+) -> (usize, Vec<u32>) {
+    let mut shifts = vec![Vector::<D>::zeros()];
+    for (a, l) in period.iter().enumerate() {
+        if let Some(l) = l {
+            let mut next = Vec::new();
+            for s in &shifts {
+                for k in -2..=2 {
+                    let mut t = *s;
+                    t[a] = k as f64 * l;
+                    next.push(t);
+                }
+            }
+            shifts = next;
+        }
+    }
+    let moved = |d: &DomainOfInteraction<D>, s: Vector<D>| match *d {
+        DomainOfInteraction::AlignedBox {
+            centre,
+            half_lengths,
+        } => DomainOfInteraction::aligned_box(centre + s, half_lengths),
+        DomainOfInteraction::Parallelepiped { centre, half_axes } => {
+            DomainOfInteraction::parallelepiped(centre + s, half_axes)
+        }
+    };
+    let n = domains.len();
+    let mut field = vec![u32::MAX; n];
+    let mut count = 0;
+    for start in 0..n {
+        if field[start] != u32::MAX {
+            continue;
+        }
+        field[start] = count;
+        let mut stack = vec![start];
+        while let Some(p) = stack.pop() {
+            for q in 0..n {
+                if field[q] == u32::MAX
+                    && shifts
+                        .iter()
+                        .any(|&s| domains[p].overlaps(&moved(&domains[q], s)))
+                {
+                    field[q] = count;
+                    stack.push(q);
+                }
+            }
+        }
+        count += 1;
+    }
+    (count as usize, field)
 }

@@ -356,13 +356,15 @@ impl Scenario {
                                 parse_face(normal, D).ok_or_else(|| bad_face("normal", normal))?;
                             (a, up)
                         }
-                        (None, None) => return Err(ctx.key(
-                            key("normal"),
-                            format!(
+                        (None, None) => {
+                            return Err(ctx.key(
+                                key("normal"),
+                                format!(
                                 "missing: a box wall needs the direction into the material ({})",
                                 faces(D).join(", ")
                             ),
-                        )),
+                            ))
+                        }
                     };
                     sim.add_wall(nodes, axis, up, mu).map_err(at_fault)?;
                 }
