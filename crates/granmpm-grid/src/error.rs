@@ -32,6 +32,22 @@ pub enum GridError {
         /// The largest coordinate of the grid.
         magnitude: f64,
     },
+    /// The periodic axes of a serialised grid do not match its dimension.
+    #[error("grid has {given} periodic-axis flags for its {dimension} axes")]
+    PeriodicAxes {
+        /// The flags given.
+        given: usize,
+        /// The grid's dimension.
+        dimension: usize,
+    },
+    /// A periodic axis needs at least two cells.
+    #[error("grid axis {axis} is periodic with {cells} cell(s); a periodic axis needs at least 2")]
+    PeriodTooShort {
+        /// The offending axis.
+        axis: usize,
+        /// Its cells.
+        cells: usize,
+    },
     /// The number of grid nodes does not fit the node index type.
     #[error("grid has too many nodes ({0}); at most u32::MAX are supported")]
     TooManyNodes(u128),

@@ -5,10 +5,13 @@ use granmpm_math::Vector;
 use serde::{Deserialize, Serialize};
 
 /// A uniform Cartesian grid: nodes at `origin + spacing * k` for
-/// `k_a = 0..=cells[a]` on each axis `a`.
+/// `k_a = 0..=cells[a]` on each axis `a`, or `k_a = 0..cells[a]` on a
+/// periodic axis, where node `cells[a]` is node 0 again and the grid's
+/// length `L_a = cells[a] h` is the period.
 ///
 /// Grid nodes are numbered with the first axis fastest:
-/// `node = k_0 + (cells[0] + 1) * (k_1 + (cells[1] + 1) * k_2 ...)`.
+/// `node = k_0 + n_0 * (k_1 + n_1 * k_2 ...)`, `n_a` the nodes along axis
+/// `a` ([`Grid::nodes_along`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "GridSpec<D>", into = "GridSpec<D>")]
 pub struct Grid<const D: usize> {
@@ -16,6 +19,7 @@ pub struct Grid<const D: usize> {
     spacing: f64,
     inv_spacing: f64,
     cells: [usize; D],
+    periodic: [bool; D],
     strides: [usize; D],
     node_count: usize,
 }
@@ -27,6 +31,9 @@ struct GridSpec<const D: usize> {
     spacing: f64,
     #[serde(with = "cells_serde")]
     cells: [usize; D],
+    /// The periodic axes (empty: none).
+    #[serde(default)]
+    periodic: Vec<bool>,
 }
 
 mod cells_serde {
@@ -50,7 +57,16 @@ mod cells_serde {
 impl<const D: usize> TryFrom<GridSpec<D>> for Grid<D> {
     type Error = GridError;
     fn try_from(s: GridSpec<D>) -> Result<Self, GridError> {
-        Grid::new(s.origin, s.spacing, s.cells)
+        let grid = Grid::new(s.origin, s.spacing, s.cells)?;
+        if s.periodic.is_empty() {
+            return Ok(grid);
+        }
+        let given = s.periodic.len();
+        let periodic: [bool; D] = s.periodic.try_into().map_err(|_| GridError::PeriodicAxes {
+            given,
+            dimension: D,
+        })?;
+        grid.with_periodic(periodic)
     }
 }
 
@@ -60,6 +76,11 @@ impl<const D: usize> From<Grid<D>> for GridSpec<D> {
             origin: g.origin,
             spacing: g.spacing,
             cells: g.cells,
+            periodic: if g.periodic.iter().any(|&p| p) {
+                g.periodic.to_vec()
+            } else {
+                Vec::new()
+            },
         }
     }
 }
@@ -90,7 +111,18 @@ impl<const D: usize> Grid<D> {
         if !(magnitude.is_finite() && spacing > 1e-9 * magnitude) {
             return Err(GridError::Unresolvable { spacing, magnitude });
         }
-        let total: u128 = cells.iter().map(|&c| c as u128 + 1).product();
+        Self::numbered(origin, spacing, cells, [false; D])
+    }
+
+    /// The grid with its node numbering for the `periodic` axes.
+    fn numbered(
+        origin: Vector<D>,
+        spacing: f64,
+        cells: [usize; D],
+        periodic: [bool; D],
+    ) -> Result<Self, GridError> {
+        let along = |a: usize| cells[a] + usize::from(!periodic[a]);
+        let total: u128 = (0..D).map(|a| along(a) as u128).product();
         if total > u32::MAX as u128 {
             return Err(GridError::TooManyNodes(total));
         }
@@ -98,16 +130,82 @@ impl<const D: usize> Grid<D> {
         let mut s = 1;
         for axis in 0..D {
             strides[axis] = s;
-            s *= cells[axis] + 1;
+            s *= along(axis);
         }
         Ok(Self {
             origin,
             spacing,
             inv_spacing: 1.0 / spacing,
             cells,
+            periodic,
             strides,
             node_count: s,
         })
+    }
+
+    /// The same grid with the `periodic` axes periodic (each needs at least
+    /// two cells): the nodes are renumbered, the last layer of nodes along a
+    /// periodic axis being the first.
+    pub fn with_periodic(self, periodic: [bool; D]) -> Result<Self, GridError> {
+        if let Some(axis) = (0..D).find(|&a| periodic[a] && self.cells[a] < 2) {
+            return Err(GridError::PeriodTooShort {
+                axis,
+                cells: self.cells[axis],
+            });
+        }
+        Self::numbered(self.origin, self.spacing, self.cells, periodic)
+    }
+
+    /// Whether axis `axis` is periodic.
+    pub fn is_periodic(&self, axis: usize) -> bool {
+        self.periodic.get(axis).copied().unwrap_or(false)
+    }
+
+    /// The periodic axes.
+    pub fn periodic(&self) -> [bool; D] {
+        self.periodic
+    }
+
+    /// The period `L_a = cells[a] h` of a periodic axis.
+    pub fn period(&self, axis: usize) -> Option<f64> {
+        self.is_periodic(axis)
+            .then(|| self.spacing * self.cells[axis] as f64)
+    }
+
+    /// The nodes along axis `axis`: `cells + 1`, or `cells` if it is periodic.
+    pub fn nodes_along(&self, axis: usize) -> usize {
+        self.cells[axis] + usize::from(!self.periodic[axis])
+    }
+
+    /// The node index along `axis` of the (possibly unwrapped) index `k`:
+    /// `k` itself if it is a node, `k mod cells` along a periodic axis,
+    /// none beyond the ends of any other.
+    #[inline]
+    pub fn wrap_index(&self, axis: usize, k: i64) -> Option<usize> {
+        if self.periodic[axis] {
+            Some(k.rem_euclid(self.cells[axis] as i64) as usize)
+        } else if k >= 0 && k as u64 <= self.cells[axis] as u64 {
+            Some(k as usize)
+        } else {
+            None
+        }
+    }
+
+    /// Bring `x` into `[origin_a, origin_a + L_a)` along every periodic
+    /// axis by one period (a position already there is left untouched, bit
+    /// for bit).
+    #[inline]
+    pub fn wrap_position(&self, x: &mut Vector<D>) {
+        for a in 0..D {
+            if self.periodic[a] {
+                let l = self.spacing * self.cells[a] as f64;
+                if x[a] < self.origin[a] {
+                    x[a] += l;
+                } else if x[a] >= self.origin[a] + l {
+                    x[a] -= l;
+                }
+            }
+        }
     }
 
     /// The position of the first grid node.
@@ -146,7 +244,7 @@ impl<const D: usize> Grid<D> {
     pub fn node_index(&self, k: [usize; D]) -> Option<usize> {
         let mut n = 0;
         for axis in 0..D {
-            if k[axis] > self.cells[axis] {
+            if k[axis] >= self.nodes_along(axis) {
                 return None;
             }
             n += k[axis] * self.strides[axis];
@@ -159,8 +257,8 @@ impl<const D: usize> Grid<D> {
         let mut r = node;
         let mut k = [0; D];
         for axis in 0..D {
-            k[axis] = r % (self.cells[axis] + 1);
-            r /= self.cells[axis] + 1;
+            k[axis] = r % self.nodes_along(axis);
+            r /= self.nodes_along(axis);
         }
         k
     }
@@ -174,9 +272,10 @@ impl<const D: usize> Grid<D> {
     }
 
     /// The grid nodes on a face: the lower (`upper = false`) or upper face
-    /// normal to `axis` (none for an axis beyond the dimension).
+    /// normal to `axis` (none for an axis beyond the dimension, or a
+    /// periodic one, which has no face).
     pub fn face_nodes(&self, axis: usize, upper: bool) -> Vec<u32> {
-        if axis >= D {
+        if axis >= D || self.periodic[axis] {
             return Vec::new();
         }
         let k_face = if upper { self.cells[axis] } else { 0 };

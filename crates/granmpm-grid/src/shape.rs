@@ -132,7 +132,9 @@ impl ShapeFunction {
         }
         let r = match self {
             Self::Mpm => push_mpm(grid, position, out),
-            Self::Ugimp | Self::Cpgimp if D == 1 && path == Path::Direct1d => {
+            Self::Ugimp | Self::Cpgimp
+                if D == 1 && path == Path::Direct1d && !grid.is_periodic(0) =>
+            {
                 gimp_1d(grid, position[0], half_axes[(0, 0)], out)
             }
             Self::Ugimp | Self::Cpgimp => push_gimp(grid, position, &half_axes.diagonal(), out),
@@ -191,7 +193,13 @@ pub const MAX_DOMAIN_CELLS: f64 = 16.0;
 /// checked before any weight is computed, so that a domain too wide, or one
 /// that reaches beyond the grid, is an error whatever its size.
 #[inline(always)]
-fn gimp_nodes(xi: f64, lh: f64, axis: usize, last_node: usize) -> Result<(i64, i64), SupportError> {
+fn gimp_nodes(
+    xi: f64,
+    lh: f64,
+    axis: usize,
+    last_node: usize,
+    periodic: bool,
+) -> Result<(i64, i64), SupportError> {
     let fits = 2.0 * lh <= MAX_DOMAIN_CELLS;
     if !fits {
         return Err(SupportError::DomainTooWide {
@@ -213,7 +221,7 @@ fn gimp_nodes(xi: f64, lh: f64, axis: usize, last_node: usize) -> Result<(i64, i
     // an error where it is met).
     let first = floor_i64(xi - lh - 1.0);
     let last = -floor_i64(-(xi + lh + 1.0));
-    if first + 1 < 0 || last - 1 > last_node as i64 {
+    if !periodic && (first + 1 < 0 || last - 1 > last_node as i64) {
         // The first node outside, counting up.
         let node_index = if first + 1 < 0 {
             first + 1
@@ -242,11 +250,12 @@ fn axis_weights(
     l: f64,
     axis: usize,
     last_node: usize,
+    periodic: bool,
     scratch: &mut Vec<(i64, f64, f64)>,
 ) -> Result<(), SupportError> {
     let xi = (x - origin) * inv_h;
     let lh = l * inv_h;
-    let (first, last) = gimp_nodes(xi, lh, axis, last_node)?;
+    let (first, last) = gimp_nodes(xi, lh, axis, last_node, periodic)?;
     let inv_2l = 0.5 / l;
     for k in first..=last {
         let xk = origin + h * k as f64;
@@ -261,17 +270,15 @@ fn axis_weights(
     Ok(())
 }
 
+/// The node index along `axis` of `k`: wrapped along a periodic axis, an
+/// error beyond the ends of any other.
+#[inline]
 fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usize, SupportError> {
-    let last = grid.cells()[axis];
-    if k < 0 || k as u64 > last as u64 {
-        Err(SupportError::OutsideGrid {
-            axis,
-            node_index: k,
-            last_node: last,
-        })
-    } else {
-        Ok(k as usize)
-    }
+    grid.wrap_index(axis, k).ok_or(SupportError::OutsideGrid {
+        axis,
+        node_index: k,
+        last_node: grid.cells()[axis],
+    })
 }
 
 /// The weight `prod_a s_a` and gradient `(g_b prod_{a != b} s_a)_b` of a
@@ -317,12 +324,20 @@ fn push_mpm<const D: usize>(
     let inv_h = grid.inv_spacing();
     let origin = grid.origin();
     let strides = grid.strides();
-    let mut base = 0usize;
+    // Per axis, the flat offsets of the cell's lower and upper node.
+    let mut lower = [0usize; D];
+    let mut upper = [0usize; D];
     let mut frac = [0.0; D];
     for axis in 0..D {
         let xi = (position[axis] - origin[axis]) * inv_h;
         let n = grid.cells()[axis];
         let mut e = floor_i64(xi);
+        if grid.is_periodic(axis) {
+            frac[axis] = xi - e as f64;
+            lower[axis] = check_axis(grid, axis, e)? * strides[axis];
+            upper[axis] = check_axis(grid, axis, e.saturating_add(1))? * strides[axis];
+            continue;
+        }
         // A point exactly on the last node of an axis belongs to the last cell.
         if e == n as i64 && xi == n as f64 {
             e -= 1;
@@ -337,16 +352,16 @@ fn push_mpm<const D: usize>(
             });
         }
         frac[axis] = xi - e as f64;
-        base += e as usize * strides[axis];
+        lower[axis] = e as usize * strides[axis];
+        upper[axis] = lower[axis] + strides[axis];
     }
     for corner in 0..1usize << D {
-        let upper = |axis: usize| corner >> axis & 1 == 1;
-        let node = base
-            + (0..D)
-                .map(|a| usize::from(upper(a)) * strides[a])
-                .sum::<usize>();
+        let up = |axis: usize| corner >> axis & 1 == 1;
+        let node = (0..D)
+            .map(|a| if up(a) { upper[a] } else { lower[a] })
+            .sum::<usize>();
         let (weight, gradient) = tensor_product(|axis| {
-            if upper(axis) {
+            if up(axis) {
                 (frac[axis], inv_h)
             } else {
                 (1.0 - frac[axis], -inv_h)
@@ -386,7 +401,7 @@ fn gimp_1d<const D: usize>(
     let last_node = grid.cells()[0];
     let xi = (x - origin) * inv_h;
     let lh = l * inv_h;
-    let (first, last) = gimp_nodes(xi, lh, 0, last_node)?;
+    let (first, last) = gimp_nodes(xi, lh, 0, last_node, false)?;
     let inv_2l = 0.5 / l;
     let scale = h * inv_2l;
     for k in first..=last {
@@ -438,14 +453,18 @@ fn gimp_into<const D: usize>(
             l,
             axis,
             grid.cells()[axis],
+            grid.is_periodic(axis),
             scratch,
         )?;
+        for e in &mut scratch[start[axis]..] {
+            e.0 = check_axis(grid, axis, e.0)? as i64;
+        }
+        if grid.is_periodic(axis) {
+            merge_wrapped(scratch, start[axis]);
+        }
         len[axis] = scratch.len() - start[axis];
         if len[axis] == 0 {
             return Err(SupportError::WeightsLost { sum: 0.0 });
-        }
-        for &(k, _, _) in &scratch[start[axis]..] {
-            check_axis(grid, axis, k)?;
         }
     }
     let strides = grid.strides();
@@ -468,6 +487,26 @@ fn gimp_into<const D: usize>(
             idx[axis] = 0;
         }
         return Ok(());
+    }
+}
+
+/// Along a periodic axis shorter than a support, two of its (wrapped) nodes
+/// can be one: sum their weights and derivatives into the first, so that
+/// every node appears once.
+fn merge_wrapped(scratch: &mut Vec<(i64, f64, f64)>, start: usize) {
+    let mut i = start;
+    while i < scratch.len() {
+        let mut j = i + 1;
+        while j < scratch.len() {
+            if scratch[j].0 == scratch[i].0 {
+                let (_, s, g) = scratch.remove(j);
+                scratch[i].1 += s;
+                scratch[i].2 += g;
+            } else {
+                j += 1;
+            }
+        }
+        i += 1;
     }
 }
 

@@ -7,6 +7,7 @@ use crate::{
 };
 use granmpm_connectivity::{
     critical_half_side, scaled_half_lengths, Bounds, DomainOfInteraction, FieldAssigner,
+    Periodicity,
 };
 use granmpm_constitutive::{ConstitutiveModel, Kinematics, MaterialModel};
 use granmpm_grid::{Grid, Supports};
@@ -137,6 +138,10 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             });
         }
         let n = points.len();
+        let mut points = points;
+        for x in &mut points.position {
+            grid.wrap_position(x);
+        }
         check_representable(&points, &grid, config.dt)?;
         for w in &walls {
             if w.axis >= D {
@@ -205,7 +210,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             field_count: usize::from(n > 0),
             supports: Supports::new(),
             nodal: NodalFields::new(),
-            assigner: FieldAssigner::with_search(code_path.pair_search()),
+            assigner: {
+                let mut a = FieldAssigner::with_search(code_path.pair_search());
+                a.set_periodicity(Periodicity {
+                    lower: grid.origin(),
+                    period: std::array::from_fn(|k| grid.period(k)),
+                });
+                a
+            },
             code_path,
             domains: Vec::new(),
             interaction_bounds: Vec::new(),
@@ -275,6 +287,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if axis >= D {
             return Err(SolverError::Unsupported(
                 "a face normal to an axis beyond the dimension",
+            ));
+        }
+        if self.grid.is_periodic(axis) {
+            return Err(SolverError::Unsupported(
+                "a face across a periodic axis (it has none)",
             ));
         }
         let nodes = self.grid.face_nodes(axis, upper);

@@ -269,7 +269,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.apply_walls(false);
     }
 
-    /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt`, and with
+    /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt` (brought back
+    /// into the grid across a periodic seam), and with
     /// `gradient` also `L_p = sum (P/m) (x) G`, over the nodes with `m_if`
     /// above the threshold ([`VelocityGradient`]).
     fn gather_motion(&mut self, gradient: bool) {
@@ -283,6 +284,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let n = pts.len();
         let (position, velocity) = (&mut pts.position[..n], &mut pts.velocity[..n]);
         let grad = &mut self.velocity_gradient[..n];
+        let (grid, periodic) = (&self.grid, self.grid.periodic().contains(&true));
         for p in 0..n {
             let (lo, hi) = (offsets[p], offsets[p + 1]);
             let mut acceleration = Vector::<D>::zeros();
@@ -304,6 +306,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             }
             velocity[p] += acceleration * dt;
             position[p] += nodal_velocity * dt;
+            if periodic {
+                grid.wrap_position(&mut position[p]);
+            }
             if gradient {
                 grad[p] = l.finish(&velocity[p]);
             }

@@ -226,10 +226,33 @@ impl Scenario {
             ));
         }
         let cells: [usize; D] = std::array::from_fn(|k| self.grid.cells[k]);
-        Grid::new(origin, spacing, cells).map_err(|e| match e {
+        let mut periodic = [false; D];
+        for name in self.grid.periodic.iter().flatten() {
+            let a = AXES[..D].iter().position(|x| x == name).ok_or_else(|| {
+                ctx.key(
+                    "grid.periodic",
+                    format!(
+                        "\"{name}\" is not an axis of a {D}D scenario (use {})",
+                        AXES[..D].join(", ")
+                    ),
+                )
+            })?;
+            periodic[a] = true;
+        }
+        let grid_error = |e| match e {
             GridError::NoCells { axis } => ctx.key(format!("grid.cells[{axis}]"), "must be >= 1"),
+            GridError::PeriodTooShort { axis, cells } => ctx.key(
+                "grid.periodic",
+                format!(
+                    "axis {} has {cells} cell(s); a periodic axis needs at least 2",
+                    AXES[axis]
+                ),
+            ),
             other => ctx.key("grid", other.to_string()),
-        })
+        };
+        Grid::new(origin, spacing, cells)
+            .and_then(|g| g.with_periodic(periodic))
+            .map_err(grid_error)
     }
 
     pub(super) fn material_index(
@@ -292,6 +315,15 @@ impl Scenario {
             let (nodes, face_normal) = match (&f.face, &f.lower, &f.upper) {
                 (Some(face), None, None) => {
                     let (a, upper) = parse_face(face, D).ok_or_else(|| bad_face("face", face))?;
+                    if grid.is_periodic(a) {
+                        return Err(ctx.key(
+                            key("face"),
+                            format!(
+                                "the grid is periodic along {}: it has no {face} face",
+                                AXES[a]
+                            ),
+                        ));
+                    }
                     (grid.face_nodes(a, upper), Some((a, !upper)))
                 }
                 (None, Some(lo), Some(hi)) => {

@@ -79,6 +79,10 @@ pub struct GridSpec {
     pub spacing: f64,
     /// Cells per axis.
     pub cells: Vec<usize>,
+    /// The periodic axes (`x`, `y`, `z`): the grid's length along each is
+    /// its period, and material leaving one end comes in at the other.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub periodic: Option<Vec<String>>,
 }
 
 /// The constitutive models a scenario can name.
