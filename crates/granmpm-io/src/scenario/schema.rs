@@ -81,7 +81,9 @@ pub struct GridSpec {
     pub cells: Vec<usize>,
     /// The periodic axes (`x`, `y`, `z`): the grid's length along each is
     /// its period, and material leaving one end comes in at the other.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// (Always serialised: checkpoints hold the scenario in bincode, which
+    /// cannot skip a field.)
+    #[serde(default)]
     pub periodic: Option<Vec<String>>,
 }
 
