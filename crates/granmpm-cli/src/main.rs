@@ -11,7 +11,17 @@
 //! checkpoint, 128 + the signal for a run stopped by one: 130 for SIGINT
 //! (Ctrl-C), 143 for SIGTERM (`kill`, a scheduler's time limit), 129 for
 //! SIGHUP (a closed terminal). `RUST_LOG` controls the log on standard error.
-#![allow(clippy::print_stdout, clippy::print_stderr)]
+#![allow(clippy::print_stderr)]
+
+/// Print a line to standard output. A closed reader (`granmpm check f | head`)
+/// drops the rest of the output instead of panicking as `println!` does: the
+/// run's results are on disk, and a report nobody reads is no failure.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
 
 mod plot;
 mod progress;
@@ -141,7 +151,7 @@ fn main() -> ExitCode {
         Command::Check { scenario } => check(&scenario).map(|_| Ended::Finished),
         Command::Plot { out, steps } => plot::plot(&out, steps).map(|files| {
             for f in files {
-                println!("{}", f.display());
+                say!("{}", f.display());
             }
             Ended::Finished
         }),
@@ -361,8 +371,8 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
     let sim = &setup.simulation;
     let grid = sim.grid();
     let n = sim.points().len();
-    println!("{}: valid {D}D scenario", path.display());
-    println!(
+    say!("{}: valid {D}D scenario", path.display());
+    say!(
         "  variant {}, velocity fields {}, scheme {}",
         scenario.variant.name(),
         if scenario.velocity_fields {
@@ -372,7 +382,7 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
         },
         scenario.scheme.name()
     );
-    println!(
+    say!(
         "  {}, {}: {}",
         run::count(n, "material point"),
         run::count(scenario.materials.len(), "material"),
@@ -383,20 +393,20 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
             .collect::<Vec<_>>()
             .join(", ")
     );
-    println!(
+    say!(
         "  grid: {:?} cells of {} m from {:?}, {} nodes",
         grid.cells(),
         grid.spacing(),
         grid.origin().0,
         grid.node_count()
     );
-    println!(
+    say!(
         "  {} steps of {} s (to t = {} s)",
         setup.steps,
         sim.config().dt,
         setup.steps as f64 * sim.config().dt
     );
-    println!(
+    say!(
         "  memory: about {:.1} MB at the most (estimated before the set-up; {:.1} MB as built, before the first step)",
         setup.memory as f64 / 1e6,
         sim.allocated_bytes() as f64 / 1e6

@@ -153,17 +153,17 @@ pub fn execute<const D: usize>(
     } else {
         format!("drift {drift:.2e} kg m/s (the points never moved)")
     };
-    println!(
+    say!(
         "granmpm: {} in {wall:.2} s ({:.3e} point-steps/s)",
         count(steps as usize, "step"),
         (steps as f64 * n as f64) / wall.max(1e-9)
     );
-    println!(
+    say!(
         "         {} and {} of {n} at the end; momentum {drift}",
         count(sim.field_count(), "velocity field"),
         count(gas, "gas point"),
     );
-    println!(
+    say!(
         "         writing output: {:.2} s ({:.1} % of the run); results in {}",
         writing.as_secs_f64(),
         100.0 * writing.as_secs_f64() / wall.max(1e-9),

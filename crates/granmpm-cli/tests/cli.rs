@@ -131,6 +131,27 @@ fn check_prints_a_summary() {
     assert!(text.contains("1 material: "), "{text}");
 }
 
+/// A reader that closed its end (`granmpm check f | head -1`) is no crash:
+/// the output is dropped and the command still succeeds. The pipe's read
+/// end is closed before the command starts, so every write fails.
+#[test]
+fn a_closed_output_pipe_is_not_a_crash() {
+    let scenario = scenarios().join("paper/experiment-1.toml");
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_granmpm"))
+        .args(["check", scenario.to_str().unwrap()])
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+        .wait_with_output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{:?}: {stderr}", out.status);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
 /// A large set-up says what it is doing before it allocates (a 2D block of
 /// 1e7 points printed nothing for 400 s).
 #[test]
