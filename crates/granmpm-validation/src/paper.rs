@@ -83,6 +83,9 @@ pub enum RunError {
     /// The run stopped.
     #[error(transparent)]
     Solver(#[from] SolverError),
+    /// A run given to a worker thread left no result (the thread panicked).
+    #[error("the worker thread running it left no result")]
+    Worker,
 }
 
 impl RunError {

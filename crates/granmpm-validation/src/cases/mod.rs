@@ -6,16 +6,21 @@ use granmpm_grid::ShapeFunction;
 use granmpm_io::{Scenario, Setup};
 use std::path::PathBuf;
 
+mod chute;
+mod collapse;
 mod column;
 mod disks;
 mod extrusion;
 mod free_flight;
 mod impact;
+mod layer;
 mod mms;
 mod mms_nd;
 mod paper_2d;
 mod paper_cases;
+mod silo;
 mod single_point;
+mod slope;
 mod spinning_disk;
 mod stretch;
 mod vibrating_bar;
@@ -38,7 +43,40 @@ pub fn cases() -> Vec<Case> {
         disks::CASE,
         spinning_disk::CASE,
         mms_nd::CASE,
+        chute::CASE,
+        slope::CASE,
+        collapse::CASE,
+        silo::CASE,
     ]
+}
+
+/// `run(item)` for every item on the machine's threads, results in item
+/// order. Each run is deterministic on its own, so the results are the same
+/// bits whatever the thread count; `None` for a run whose thread panicked.
+pub(crate) fn parallel<T: Sync, R: Send>(
+    items: &[T],
+    run: impl Fn(&T) -> R + Sync,
+) -> Vec<Option<R>> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(items.len());
+    let next = AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Option<R>>> =
+        std::sync::Mutex::new((0..items.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(item) = items.get(k) else { break };
+                let r = run(item);
+                if let Ok(mut all) = results.lock() {
+                    all[k] = Some(r);
+                }
+            });
+        }
+    });
+    results.into_inner().unwrap_or_default()
 }
 
 /// `mpm`, `cpgimp fields`, `cpdi no fields`, ...

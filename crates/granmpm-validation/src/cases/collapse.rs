@@ -1,0 +1,348 @@
+//! Granular column collapse in plane strain against the experimental
+//! run-out laws.
+
+use super::{build, scenario};
+use crate::paper::RunError;
+use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use granmpm_constitutive::Phase;
+use granmpm_io::Scenario;
+
+/// The case.
+pub const CASE: Case = Case {
+    name: "collapse",
+    title: "granular column collapse: run-out against aspect ratio, with the experimental laws",
+    about: "`collapse.toml`: a column of glass beads (mu(I) inside the density switch, the chute's constants, \
+E = 1 MPa, nu = 0.3, rho = 1470, rho_c = 1400) L0 = 0.1 m wide and H0 = a L0 high against a smooth wall \
+(friction 0) on a floor without slip (friction inf; grains may leave it), uGIMP, 2 x 2 points per cell, \
+dt = 0.5 h / c, released at t = 0 and run to 6 sqrt(H0 / g) (at least 0.8 s), for a = 0.5, 1, 2, 4, 6, 8 on \
+cells of L0/10 and L0/20, fields on and off (quick: a <= 2 on L0/10). The run-out (L_inf - L0) / L0 takes \
+L_inf as the position behind which 99 % of the points lie (a splash of a few points does not move it); the \
+final height is the top of the material at the wall. Plotted with Lube et al. 2005 (1.2 a; 1.9 a^(2/3)), \
+Lajeunesse et al. 2005 (1.8 a; 2.3 a^(2/3)) and the mu(I) continuum of Lagree, Staron & Popinet 2011 \
+(about 2.2 a). Asserted, for each grid and fields setting: for a <= 2 the run-out's slope against a (least \
+squares through the origin) lies in [1, 3], the experiments' range; at a = 0.5 the top at the wall stays at \
+H0 within 2 % (the column's corner region never moves, as in the experiments). Recorded: the large-a \
+exponent (a least-squares fit of log run-out against log a for a >= 2; the experiments give 2/3), how the \
+run-out changes from L0/10 to L0/20 and with fields, the share of the final deposit's points below rho_c \
+(stress-free although at rest: the flow dilates them and nothing compacts them again), the most gas points at \
+any time (the splash) and the most velocity fields.",
+    dimensions: &[2],
+    run,
+};
+
+/// One run's parameters: aspect ratio, cells across L0, fields.
+#[derive(Clone, Copy)]
+struct Spec {
+    a: f64,
+    n: usize,
+    fields: bool,
+}
+
+/// What one run measured.
+struct Outcome {
+    /// (L_inf - L0) / L0.
+    runout: f64,
+    /// Final height at the wall over H0.
+    height: f64,
+    /// Share of the points that are gas at the end.
+    gas_share: f64,
+    /// Most gas points at a sampled step.
+    splash: usize,
+    /// Most velocity fields at a sampled step.
+    fields: usize,
+    /// (x / L0, z / L0) of the deposit's surface at the end, one per cell.
+    deposit: Vec<(f64, f64)>,
+}
+
+/// The column of `s` with aspect ratio `a` on cells of `L0 / n`.
+fn set_up(s: &mut Scenario, spec: Spec) {
+    let width = s.blocks[0].upper[0];
+    let height = spec.a * width;
+    let h = width / spec.n as f64;
+    let nx = ((width * (1.5 + 2.5 * spec.a)) / h).ceil() as usize + 4;
+    let ny = (1.05 * height / h).ceil() as usize + 4;
+    s.velocity_fields = spec.fields;
+    s.grid.spacing = h;
+    s.grid.origin = vec![-2.0 * h, -2.0 * h];
+    s.grid.cells = vec![nx, ny];
+    s.blocks[0].upper = vec![width, height];
+    let (right, top) = ((nx - 2) as f64 * h, (ny - 2) as f64 * h);
+    // The floor, then the wall, each with the ghost layers behind it.
+    s.fixed[0].lower = Some(vec![-2.0 * h, -2.0 * h]);
+    s.fixed[0].upper = Some(vec![right, 0.0]);
+    s.fixed[1].lower = Some(vec![-2.0 * h, 0.0]);
+    s.fixed[1].upper = Some(vec![0.0, top]);
+    let m = &s.materials[0];
+    let (e, nu) = (
+        m.youngs_modulus.unwrap_or(0.0),
+        m.poisson_ratio.unwrap_or(0.0),
+    );
+    let modulus = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    s.dt = 0.5 * h / (modulus / s.blocks[0].density).sqrt();
+    let g = s.gravity.as_ref().map_or(9.81, |g| g[1].abs());
+    s.end_time = Some((6.0 * (height / g).sqrt()).max(0.8));
+    s.steps = None;
+}
+
+fn simulate(base: &Scenario, path: &std::path::Path, spec: Spec) -> Result<Outcome, RunError> {
+    let mut s = base.clone();
+    set_up(&mut s, spec);
+    let (width, h) = (s.blocks[0].upper[0], s.grid.spacing);
+    let height = s.blocks[0].upper[1];
+    let end = s.end_time.unwrap_or(1.0);
+    let mut sim = build::<2>(&s, path)?.simulation;
+    let top = |sim: &granmpm_solver::Simulation<2>| {
+        sim.points()
+            .positions()
+            .iter()
+            .filter(|x| x[0] < h)
+            .map(|x| x[1])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    // The top point's centre sits half a point below the top surface.
+    let offset = height - top(&sim);
+    let every = ((end / s.dt) as u64 / 200).max(1);
+    let (mut splash, mut fields) = (0, 0);
+    while sim.time() < end - 0.5 * s.dt {
+        sim.step()?;
+        if sim.step_count() % every == 0 {
+            let p = sim.points();
+            splash = splash.max((0..p.len()).filter(|&k| p.phase(k) == Phase::Gas).count());
+            fields = fields.max(sim.field_count());
+        }
+    }
+    let p = sim.points();
+    let mut xs: Vec<f64> = p.positions().iter().map(|x| x[0]).collect();
+    xs.sort_by(f64::total_cmp);
+    let front = xs[((0.99 * xs.len() as f64) as usize).min(xs.len() - 1)];
+    let gas = (0..p.len()).filter(|&k| p.phase(k) == Phase::Gas).count();
+    let mut surface = vec![f64::NEG_INFINITY; (xs[xs.len() - 1] / h).ceil() as usize + 1];
+    for x in p.positions() {
+        let bin = (x[0].max(0.0) / h) as usize;
+        if let Some(s) = surface.get_mut(bin) {
+            *s = s.max(x[1] + offset);
+        }
+    }
+    let deposit = surface
+        .iter()
+        .enumerate()
+        .filter(|(_, z)| z.is_finite())
+        .map(|(b, z)| ((b as f64 + 0.5) * h / width, z / width))
+        .collect();
+    Ok(Outcome {
+        runout: (front - width) / width,
+        height: (top(&sim) + offset) / height,
+        gas_share: gas as f64 / p.len() as f64,
+        splash,
+        fields,
+        deposit,
+    })
+}
+
+fn run(ctx: &mut Context) -> CaseResult {
+    let mut out = CaseResult::default();
+    let (base, path) = match scenario("collapse") {
+        Ok(s) => s,
+        Err(e) => {
+            out.checks.push(super::stopped("collapse", "scenario", &e));
+            return out;
+        }
+    };
+    let aspects: &[f64] = if ctx.quick {
+        &[0.5, 1.0, 2.0]
+    } else {
+        &[0.5, 1.0, 2.0, 4.0, 6.0, 8.0]
+    };
+    let grids: &[usize] = if ctx.quick { &[10] } else { &[10, 20] };
+    let mut specs = Vec::new();
+    for &n in grids {
+        for fields in [true, false] {
+            for &a in aspects {
+                specs.push(Spec { a, n, fields });
+            }
+        }
+    }
+    for spec in &specs {
+        ctx.progress(&format!(
+            "collapse a = {}, L0/{}, fields {}",
+            spec.a,
+            spec.n,
+            if spec.fields { "on" } else { "off" }
+        ));
+    }
+    let results = super::parallel(&specs, |&spec| simulate(&base, &path, spec));
+    let mut runout = Plot::new(
+        "collapse-runout",
+        "Column collapse: run-out against aspect ratio",
+        "aspect ratio a = H0 / L0",
+        "run-out (L_inf - L0) / L0",
+    )
+    .legend(Legend::UpperLeft);
+    let a_max = aspects[aspects.len() - 1];
+    let law = |f: &dyn Fn(f64) -> f64| {
+        (0..=40)
+            .map(|k| {
+                let a = 0.25 + (a_max - 0.25) * k as f64 / 40.0;
+                (a, f(a))
+            })
+            .collect::<Vec<_>>()
+    };
+    runout.push(Series::dashed(
+        "Lube 2005: 1.2 a; 1.9 a^(2/3)",
+        law(&|a| {
+            if a < 1.8 {
+                1.2 * a
+            } else {
+                1.9 * a.powf(2.0 / 3.0)
+            }
+        }),
+    ));
+    runout.push(Series::dashed(
+        "Lajeunesse 2005: 1.8 a; 2.3 a^(2/3)",
+        law(&|a| {
+            if a < 3.0 {
+                1.8 * a
+            } else {
+                2.3 * a.powf(2.0 / 3.0)
+            }
+        }),
+    ));
+    runout.push(Series::dashed(
+        "Lagree 2011, mu(I): 2.2 a",
+        law(&|a| 2.2 * a),
+    ));
+    let mut deposits = Plot::new(
+        "collapse-deposits",
+        "Column collapse: final deposits, finest grid, fields on",
+        "x / L0",
+        "height / L0",
+    )
+    .legend(Legend::UpperRight);
+    let mut table: Vec<(Spec, Outcome)> = Vec::new();
+    for (spec, r) in specs.iter().zip(results) {
+        let r = r.unwrap_or(Err(RunError::Worker));
+        let variant = format!(
+            "a = {}, L0/{}, {}",
+            spec.a,
+            spec.n,
+            if spec.fields { "fields" } else { "no fields" }
+        );
+        match r {
+            Ok(o) => {
+                out.checks.push(Check::record(
+                    &variant,
+                    "run-out; final height at the wall / H0",
+                    o.runout,
+                    3,
+                    &format!("H = {:.3} H0", o.height),
+                ));
+                out.checks.push(Check::record(
+                    &variant,
+                    "gas share of the final deposit; most gas points; most fields",
+                    o.gas_share,
+                    2,
+                    &format!("{} gas points, {} fields", o.splash, o.fields),
+                ));
+                table.push((*spec, o));
+            }
+            Err(e) => out.checks.push(super::stopped(&variant, "run", &e)),
+        }
+    }
+    for &n in grids {
+        for fields in [true, false] {
+            let set: Vec<&(Spec, Outcome)> = table
+                .iter()
+                .filter(|(s, _)| s.n == n && s.fields == fields)
+                .collect();
+            let variant = format!("L0/{n}, {}", if fields { "fields" } else { "no fields" });
+            let small: Vec<(f64, f64)> = set
+                .iter()
+                .filter(|(s, _)| s.a <= 2.0)
+                .map(|(s, o)| (s.a, o.runout))
+                .collect();
+            let slope = small.iter().map(|(a, r)| a * r).sum::<f64>()
+                / small.iter().map(|(a, _)| a * a).sum::<f64>();
+            out.checks.push(Check::between(
+                &variant,
+                "run-out slope against a, a <= 2 (through the origin)",
+                slope,
+                1.0,
+                3.0,
+                3,
+            ));
+            if let Some((_, o)) = set.iter().find(|(s, _)| s.a == 0.5) {
+                out.checks.push(Check::within(
+                    &variant,
+                    "a = 0.5: top at the wall / H0",
+                    o.height,
+                    1.0,
+                    0.02,
+                    3,
+                ));
+            }
+            let large: Vec<(f64, f64)> = set
+                .iter()
+                .filter(|(s, _)| s.a >= 2.0)
+                .map(|(s, o)| (s.a, o.runout))
+                .collect();
+            if large.len() >= 3 {
+                let (a, r): (Vec<f64>, Vec<f64>) = large.into_iter().unzip();
+                out.checks.push(Check::record(
+                    &variant,
+                    "run-out exponent for a >= 2 (experiments: 0.67)",
+                    fit::order(&a, &r).unwrap_or(f64::NAN),
+                    3,
+                    "",
+                ));
+            }
+            runout.push(Series::markers(
+                variant,
+                set.iter().map(|(s, o)| (s.a, o.runout)).collect(),
+            ));
+        }
+    }
+    let finest = grids[grids.len() - 1];
+    let pick = |a: f64, n: usize, fields: bool| {
+        table
+            .iter()
+            .find(|(s, _)| s.a == a && s.n == n && s.fields == fields)
+            .map(|(_, o)| o)
+    };
+    if grids.len() > 1 {
+        let change = aspects
+            .iter()
+            .filter_map(|&a| Some((pick(a, grids[0], true)?, pick(a, finest, true)?)))
+            .map(|(c, f)| (f.runout - c.runout).abs() / f.runout)
+            .fold(0.0, f64::max);
+        out.checks.push(Check::record(
+            "fields",
+            "largest relative change of the run-out from L0/10 to L0/20",
+            change,
+            2,
+            "",
+        ));
+    }
+    let with_fields = aspects
+        .iter()
+        .filter_map(|&a| Some((pick(a, finest, true)?, pick(a, finest, false)?)))
+        .map(|(on, off)| (on.runout - off.runout).abs() / on.runout)
+        .fold(0.0, f64::max);
+    out.checks.push(Check::record(
+        &format!("L0/{finest}"),
+        "largest relative change of the run-out, fields on against off",
+        with_fields,
+        2,
+        "",
+    ));
+    for &a in aspects
+        .iter()
+        .filter(|&&a| a == 0.5 || a == 2.0 || a == 8.0)
+    {
+        if let Some(o) = pick(a, finest, true) {
+            deposits.push(Series::line(format!("a = {a}"), o.deposit.clone()));
+        }
+    }
+    out.plots.push(runout);
+    out.plots.push(deposits);
+    out
+}

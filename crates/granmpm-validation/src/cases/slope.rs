@@ -1,0 +1,182 @@
+//! A Drucker-Prager layer on a slope: at rest below its friction angle,
+//! flowing above it.
+
+use super::layer::{along, depth, incline, mean_velocity, period, regrid, slope_of};
+use super::{build, scenario, stopped};
+use crate::paper::RunError;
+use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
+use granmpm_io::Scenario;
+
+/// The case.
+pub const CASE: Case = Case {
+    name: "slope",
+    title: "a Drucker-Prager layer stays at rest at phi - 5 degrees and flows at phi + 5",
+    about: "`slope.toml`: a cohesionless Drucker-Prager layer (phi = 30 degrees, psi = 0, the cone matched to \
+Mohr-Coulomb in plane strain, inside the density switch at rho_c = 1400; rho = 1470 kg/m3, E = 0.1 MPa, \
+nu = 0.3) H = 1 cm deep on a rough base, periodic along the slope, uGIMP with fields, dt = 0.5 h / c, gravity \
+switched on at t = 0, 1 s, on cells of H/10, H/20 and H/40 (quick: H/20). An infinite Mohr-Coulomb slope can \
+stand only if theta <= phi (the Mohr circle of the stress on the slope's planes has its smallest radius, \
+sin theta of its centre, when sigma_xx = (1 + 2 tan^2 theta) sigma_zz).\n\nAt theta = phi - 5 = 25 degrees: \
+gravity switched on loads the layer elastically towards the K0 state sigma_xx = nu / (1 - nu) sigma_zz, which \
+lies outside the cone (sqrt(J2) = 0.57 sigma_zz against eta p = 0.30 sigma_zz), so the layer first slides in a \
+transient, building up the lateral stress plastically, and then locks. Recorded: that slip and the plastic \
+strain it leaves. Asserted: after the first half of the run it is at rest, every point moving by at most the \
+layer's elastic displacement scale rho g sin theta H^2 / (2 G) (what is left is elastic ringing) from t = 0.5 s \
+to 1 s.\n\nAt theta = phi + 5 = 35 degrees it flows and keeps accelerating (no rate dependence). Rigid-plastic \
+theory of a non-associated plane-strain flow gives the base a strength tau / sigma_n = sin phi cos psi / (1 - \
+sin phi sin psi) (Davis 1968; sin phi = 0.5 for psi = 0), so the layer's mean velocity grows at a = g (sin \
+theta - mu_eff cos theta). Asserted: mu_eff measured from the mean velocity at 0.5 s and 1 s within 5 % of \
+Davis's value (the top of the flowing layer, where p is near zero, dilates into gas and leaves the base \
+carrying a little less).",
+    dimensions: &[2],
+    run,
+};
+
+/// What a run measured.
+struct Outcome {
+    /// The largest slip of any point over the run (m).
+    slip: f64,
+    /// The largest slip of any point from half time to the end (m).
+    creep: f64,
+    /// The mean velocity at half time and at the end (m/s).
+    mean: (f64, f64),
+    /// The largest plastic strain of any point.
+    plastic: f64,
+    /// (t, mean velocity).
+    history: Vec<(f64, f64)>,
+    /// Gas points at the end.
+    gas: usize,
+}
+
+fn simulate(s: &Scenario, path: &std::path::Path) -> Result<Outcome, RunError> {
+    let end = s.end_time.unwrap_or(1.0);
+    let mut sim = build::<2>(s, path)?.simulation;
+    let period = period(&sim);
+    let x0: Vec<f64> = sim.points().positions().iter().map(|x| x[0]).collect();
+    let mut half: Option<(Vec<f64>, f64)> = None;
+    let (mut slip, mut history) = (0.0_f64, Vec::new());
+    while sim.time() < end - 0.5 * s.dt {
+        sim.step()?;
+        let p = sim.points();
+        for (k, &x) in x0.iter().enumerate() {
+            slip = slip.max(along(x, p.position(k)[0], period).abs());
+        }
+        if half.is_none() && sim.time() >= 0.5 * end {
+            half = Some((
+                p.positions().iter().map(|x| x[0]).collect(),
+                mean_velocity(&sim),
+            ));
+        }
+        if sim.step_count() % 50 == 0 {
+            history.push((sim.time(), mean_velocity(&sim)));
+        }
+    }
+    let (xh, uh) = half.unwrap_or((x0, 0.0));
+    let p = sim.points();
+    let creep = xh
+        .iter()
+        .enumerate()
+        .map(|(k, &x)| along(x, p.position(k)[0], period).abs())
+        .fold(0.0, f64::max);
+    let plastic = (0..p.len()).map(|k| p.internal(k)[0]).fold(0.0, f64::max);
+    let gas = (0..p.len())
+        .filter(|&k| p.phase(k) == granmpm_constitutive::Phase::Gas)
+        .count();
+    Ok(Outcome {
+        slip,
+        creep,
+        mean: (uh, mean_velocity(&sim)),
+        plastic,
+        history,
+        gas,
+    })
+}
+
+fn run(ctx: &mut Context) -> CaseResult {
+    let mut out = CaseResult::default();
+    let grids: &[usize] = if ctx.quick { &[20] } else { &[10, 20, 40] };
+    let mut plot = Plot::new(
+        "slope",
+        "Drucker-Prager slope: mean velocity along the slope",
+        "time t (s)",
+        "mean velocity (m/s)",
+    )
+    .legend(Legend::UpperLeft);
+    let (base, path) = match scenario("slope") {
+        Ok(s) => s,
+        Err(e) => {
+            out.checks.push(stopped("slope", "scenario", &e));
+            return out;
+        }
+    };
+    let m = &base.materials[0];
+    let phi = m.friction_angle.unwrap_or(f64::NAN);
+    let psi = m.dilatancy_angle.unwrap_or(0.0);
+    let (e, nu) = (
+        m.youngs_modulus.unwrap_or(f64::NAN),
+        m.poisson_ratio.unwrap_or(0.0),
+    );
+    let shear_modulus = e / (2.0 * (1.0 + nu));
+    let (_, g) = slope_of(&base);
+    let (sp, cp) = (phi.to_radians().sin(), psi.to_radians());
+    let davis = sp * cp.cos() / (1.0 - sp * cp.sin());
+    for &n in grids {
+        for theta in [phi - 5.0, phi + 5.0] {
+            let variant = format!("{theta} deg, H/{n}");
+            ctx.progress(&format!("slope {variant}"));
+            let mut s = base.clone();
+            incline(&mut s, g, theta);
+            regrid(&mut s, n, 0.5);
+            let o = match simulate(&s, &path) {
+                Ok(o) => o,
+                Err(e) => {
+                    out.checks.push(stopped(&variant, "run", &e));
+                    continue;
+                }
+            };
+            let t = theta.to_radians();
+            let end = s.end_time.unwrap_or(1.0);
+            if theta < phi {
+                let elastic =
+                    s.blocks[0].density * g * t.sin() * depth(&s).powi(2) / (2.0 * shear_modulus);
+                out.checks.push(Check::record(
+                    &variant,
+                    "slip in the loading transient (m); largest plastic strain",
+                    o.slip,
+                    2,
+                    &format!("{:.2}", o.plastic),
+                ));
+                out.checks.push(Check::at_most(
+                    &variant,
+                    "largest slip from 0.5 s to 1 s (m)",
+                    o.creep,
+                    elastic,
+                    2,
+                ));
+            } else {
+                let a = (o.mean.1 - o.mean.0) / (0.5 * end);
+                let mu_eff = (t.sin() - a / g) / t.cos();
+                out.checks.push(Check::record(
+                    &variant,
+                    "mean acceleration (m/s2); gas points at the end",
+                    a,
+                    3,
+                    &format!("{} gas points", o.gas),
+                ));
+                out.checks.push(Check::within(
+                    &variant,
+                    "base friction mu_eff = (sin theta - a / g) / cos theta",
+                    mu_eff,
+                    davis,
+                    0.05 * davis,
+                    3,
+                ));
+            }
+            if n == grids[grids.len() - 1] {
+                plot.push(Series::line(format!("{theta} deg"), o.history));
+            }
+        }
+    }
+    out.plots.push(plot);
+    out
+}
