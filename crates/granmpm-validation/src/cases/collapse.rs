@@ -24,8 +24,8 @@ squares through the origin) lies in [1, 3], the experiments' range; at a = 0.5 t
 H0 within 2 % (the column's corner region never moves, as in the experiments). Recorded: the large-a \
 exponent (a least-squares fit of log run-out against log a for a >= 2; the experiments give 2/3), how the \
 run-out changes from L0/10 to L0/20 and with fields, the share of the final deposit's points below rho_c \
-(stress-free although at rest: the flow dilates them and nothing compacts them again), the most gas points at \
-any time (the splash) and the most velocity fields.",
+(stress-free although at rest: the flow dilates them and nothing compacts them again), the gas points over time (the \
+splash; plotted) and the most velocity fields.",
     dimensions: &[2],
     run,
 };
@@ -50,6 +50,8 @@ struct Outcome {
     splash: usize,
     /// Most velocity fields at a sampled step.
     fields: usize,
+    /// (t, gas points) at the sampled steps.
+    gas_history: Vec<(f64, f64)>,
     /// (x / L0, z / L0) of the deposit's surface at the end, one per cell.
     deposit: Vec<(f64, f64)>,
 }
@@ -102,12 +104,14 @@ fn simulate(base: &Scenario, path: &std::path::Path, spec: Spec) -> Result<Outco
     // The top point's centre sits half a point below the top surface.
     let offset = height - top(&sim);
     let every = ((end / s.dt) as u64 / 200).max(1);
-    let (mut splash, mut fields) = (0, 0);
+    let (mut splash, mut fields, mut gas_history) = (0, 0, Vec::new());
     while sim.time() < end - 0.5 * s.dt {
         sim.step()?;
         if sim.step_count() % every == 0 {
             let p = sim.points();
-            splash = splash.max((0..p.len()).filter(|&k| p.phase(k) == Phase::Gas).count());
+            let gas = (0..p.len()).filter(|&k| p.phase(k) == Phase::Gas).count();
+            splash = splash.max(gas);
+            gas_history.push((sim.time(), gas as f64));
             fields = fields.max(sim.field_count());
         }
     }
@@ -135,6 +139,7 @@ fn simulate(base: &Scenario, path: &std::path::Path, spec: Spec) -> Result<Outco
         gas_share: gas as f64 / p.len() as f64,
         splash,
         fields,
+        gas_history,
         deposit,
     })
 }
@@ -334,15 +339,24 @@ fn run(ctx: &mut Context) -> CaseResult {
         2,
         "",
     ));
+    let mut gas = Plot::new(
+        "collapse-gas",
+        "Column collapse: gas points (below rho_c) over time, finest grid, fields on",
+        "time t (s)",
+        "gas points",
+    )
+    .legend(Legend::LowerRight);
     for &a in aspects
         .iter()
         .filter(|&&a| a == 0.5 || a == 2.0 || a == 8.0)
     {
         if let Some(o) = pick(a, finest, true) {
             deposits.push(Series::line(format!("a = {a}"), o.deposit.clone()));
+            gas.push(Series::line(format!("a = {a}"), o.gas_history.clone()));
         }
     }
     out.plots.push(runout);
     out.plots.push(deposits);
+    out.plots.push(gas);
     out
 }
