@@ -74,13 +74,7 @@ fn set_up(s: &mut Scenario, spec: Spec) {
     s.fixed[0].upper = Some(vec![right, 0.0]);
     s.fixed[1].lower = Some(vec![-2.0 * h, 0.0]);
     s.fixed[1].upper = Some(vec![0.0, top]);
-    let m = &s.materials[0];
-    let (e, nu) = (
-        m.youngs_modulus.unwrap_or(0.0),
-        m.poisson_ratio.unwrap_or(0.0),
-    );
-    let modulus = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
-    s.dt = 0.5 * h / (modulus / s.blocks[0].density).sqrt();
+    s.dt = super::wave_dt(s, h, 0.5);
     let g = s.gravity.as_ref().map_or(9.81, |g| g[1].abs());
     s.end_time = Some((6.0 * (height / g).sqrt()).max(0.8));
     s.steps = None;
@@ -192,25 +186,23 @@ fn run(ctx: &mut Context) -> CaseResult {
             })
             .collect::<Vec<_>>()
     };
+    // An experimental law: `slope a` below `from`, `coefficient a^(2/3)` above.
+    let two_regimes = |slope: f64, from: f64, coefficient: f64| {
+        move |a: f64| {
+            if a < from {
+                slope * a
+            } else {
+                coefficient * a.powf(2.0 / 3.0)
+            }
+        }
+    };
     runout.push(Series::dashed(
         "Lube 2005: 1.2 a; 1.9 a^(2/3)",
-        law(&|a| {
-            if a < 1.8 {
-                1.2 * a
-            } else {
-                1.9 * a.powf(2.0 / 3.0)
-            }
-        }),
+        law(&two_regimes(1.2, 1.8, 1.9)),
     ));
     runout.push(Series::dashed(
         "Lajeunesse 2005: 1.8 a; 2.3 a^(2/3)",
-        law(&|a| {
-            if a < 3.0 {
-                1.8 * a
-            } else {
-                2.3 * a.powf(2.0 / 3.0)
-            }
-        }),
+        law(&two_regimes(1.8, 3.0, 2.3)),
     ));
     runout.push(Series::dashed(
         "Lagree 2011, mu(I): 2.2 a",

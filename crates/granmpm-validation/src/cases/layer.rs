@@ -31,13 +31,7 @@ pub(crate) fn regrid(s: &mut Scenario, n: usize, cfl: f64) {
         f.lower = Some(vec![0.0, -2.0 * h]);
         f.upper = Some(vec![length, 0.0]);
     }
-    let m = &s.materials[0];
-    let (e, nu) = (
-        m.youngs_modulus.unwrap_or(0.0),
-        m.poisson_ratio.unwrap_or(0.0),
-    );
-    let modulus = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
-    s.dt = cfl * h / (modulus / s.blocks[0].density).sqrt();
+    s.dt = super::wave_dt(s, h, cfl);
 }
 
 /// Tilt gravity of magnitude `g` to the slope `theta` (degrees): `g (sin, -cos)`.

@@ -50,6 +50,18 @@ pub fn cases() -> Vec<Case> {
     ]
 }
 
+/// `cfl h / c`, with `c` the P-wave speed `sqrt(M / rho)` of the scenario's
+/// first material and first body (`M = E (1 - nu) / ((1 + nu) (1 - 2 nu))`).
+pub(crate) fn wave_dt(s: &Scenario, h: f64, cfl: f64) -> f64 {
+    let m = &s.materials[0];
+    let (e, nu) = (
+        m.youngs_modulus.unwrap_or(0.0),
+        m.poisson_ratio.unwrap_or(0.0),
+    );
+    let modulus = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    cfl * h / (modulus / s.blocks[0].density).sqrt()
+}
+
 /// `run(item)` for every item on the machine's threads, results in item
 /// order. Each run is deterministic on its own, so the results are the same
 /// bits whatever the thread count; `None` for a run whose thread panicked.
