@@ -57,32 +57,36 @@ fn simulate(s: &Scenario, path: &std::path::Path) -> Result<Outcome, RunError> {
     let end = s.end_time.unwrap_or(1.0);
     let mut sim = build::<2>(s, path)?.simulation;
     let period = period(&sim);
-    let x0: Vec<f64> = sim.points().positions().iter().map(|x| x[0]).collect();
+    // Each point's displacement along the slope, summed step by step (a step
+    // moves a point far less than half a period, so each is unwrapped
+    // exactly, however far the point has gone round).
+    let mut last: Vec<f64> = sim.points().positions().iter().map(|x| x[0]).collect();
+    let mut moved = vec![0.0; last.len()];
     let mut half: Option<(Vec<f64>, f64)> = None;
     let (mut slip, mut history) = (0.0_f64, Vec::new());
     while sim.time() < end - 0.5 * s.dt {
         sim.step()?;
         let p = sim.points();
-        for (k, &x) in x0.iter().enumerate() {
-            slip = slip.max(along(x, p.position(k)[0], period).abs());
+        for (k, (x, d)) in last.iter_mut().zip(&mut moved).enumerate() {
+            let now = p.position(k)[0];
+            *d += along(*x, now, period);
+            *x = now;
+            slip = slip.max(d.abs());
         }
         if half.is_none() && sim.time() >= 0.5 * end {
-            half = Some((
-                p.positions().iter().map(|x| x[0]).collect(),
-                mean_velocity(&sim),
-            ));
+            half = Some((moved.clone(), mean_velocity(&sim)));
         }
         if sim.step_count() % 50 == 0 {
             history.push((sim.time(), mean_velocity(&sim)));
         }
     }
-    let (xh, uh) = half.unwrap_or((x0, 0.0));
-    let p = sim.points();
-    let creep = xh
+    let (at_half, uh) = half.unwrap_or((vec![0.0; moved.len()], 0.0));
+    let creep = at_half
         .iter()
-        .enumerate()
-        .map(|(k, &x)| along(x, p.position(k)[0], period).abs())
+        .zip(&moved)
+        .map(|(a, b)| (b - a).abs())
         .fold(0.0, f64::max);
+    let p = sim.points();
     let plastic = (0..p.len()).map(|k| p.internal(k)[0]).fold(0.0, f64::max);
     let gas = (0..p.len())
         .filter(|&k| p.phase(k) == granmpm_constitutive::Phase::Gas)
