@@ -19,11 +19,12 @@ I0 (tan theta - mu_s) / (mu_2 - tan theta) throughout and, with p = phi rho_s g 
 profile u(z) = (2/3) (I_theta / d) sqrt(phi g cos theta) (H^(3/2) - (H - z)^(3/2)) (GDR MiDi 2004). At 23 and \
 24 degrees (I_theta = 0.054 and 0.089) on cells of H/10 and H/20, the profile at \
 t = 3 s is compared point by point with u at the point's height: RMS of u_p - u(z_p) over the points, \
-relative to the surface speed u(H). The flow is steady by then: the slowest mode of the linearised flow decays \
+relative to the surface speed u(H). The flow is close to steady by then: the slowest mode of the linearised flow decays \
 over H^2 / nu_t with nu_t = mu'(I) d sqrt(p rho_s) / rho, about 0.3 s here. Asserted: the layer's mean velocity \
 changes by at most 0.5 % over the last 0.5 s (it still creeps up, by 0.1 to 0.3 %: see below). Asserted: the RMS error at most 0.1 h / H on each \
 grid, a first-order bound (the free surface, where the profile's curvature is unbounded, is resolved to a \
-cell; the coarsest grid measures 0.04 h / H), and that it falls with h. The elastic compression \
+cell; the coarsest grid measures 0.042 and 0.054 h / H, so the bound has a factor of about 2), and that \
+it falls with h. The elastic compression \
 (rho g H / M = 0.1 %) shortens the layer, which alone puts u(H) 0.1 % low: the error cannot fall below about \
 that. On H/40 (the full suite runs it, recorded, not asserted) the steady flow does not last: at 23 \
 degrees the profile error grows past 1 % before 3 s; at 24 degrees it stays within 0.2 % until 3.6 s, then \
