@@ -1,6 +1,6 @@
 //! Drucker-Prager elastoplasticity, matched to Mohr-Coulomb in plane strain.
 
-use crate::full_stress::{elastic_trial, embed, full_stress, split, store_full_stress};
+use crate::full_stress::{elastic_trial, split, store_full_stress};
 use crate::{ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase};
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
@@ -243,12 +243,7 @@ impl<const D: usize> ConstitutiveModel<D> for DruckerPrager {
     }
 
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
-        let t_tr = elastic_trial(
-            &self.elastic,
-            &full_stress(state),
-            &embed(&k.velocity_gradient),
-            k.dt,
-        );
+        let t_tr = elastic_trial(&self.elastic, state, k);
         let (stress, plastic) = self.return_map(&t_tr);
         store_full_stress(&stress, state);
         state.internal[0] += plastic;

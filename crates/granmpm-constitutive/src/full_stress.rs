@@ -1,7 +1,7 @@
 //! The full 3 x 3 stress of a material point, and the hypoelastic trial
 //! stress the plastic models start from.
 
-use crate::{LinearElastic, MaterialState};
+use crate::{Kinematics, LinearElastic, MaterialState};
 use granmpm_math::Tensor;
 
 /// The full Cauchy stress of `state` as a 3 x 3 tensor: `stress` itself in
@@ -46,14 +46,14 @@ pub(crate) fn split(t: &Tensor<3>) -> (f64, Tensor<3>, f64) {
     (p, s, (0.5 * s.double_dot(&s)).sqrt())
 }
 
-/// The hypoelastic Jaumann trial stress of the full stress `t` under the
-/// velocity gradient `l` (embedded in 3D) over `dt`:
+/// The hypoelastic Jaumann trial stress from the full stress of `state`
+/// under the step's velocity gradient `l` (embedded in 3D) over `dt`:
 /// `T_tr = T + dt (2G D + lambda tr(D) I + W T - T W)`.
-pub(crate) fn elastic_trial(
+pub(crate) fn elastic_trial<const D: usize>(
     elastic: &LinearElastic,
-    t: &Tensor<3>,
-    l: &Tensor<3>,
-    dt: f64,
+    state: &MaterialState<D>,
+    k: &Kinematics<D>,
 ) -> Tensor<3> {
-    *t + elastic.stress_increment(t, l, dt)
+    let t = full_stress(state);
+    t + elastic.stress_increment(&t, &embed(&k.velocity_gradient), k.dt)
 }

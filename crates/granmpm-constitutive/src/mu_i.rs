@@ -1,7 +1,7 @@
 //! The mu(I) rheology of dense granular flow, as an elastoplastic solid
 //! (Dunatunga & Kamrin 2015).
 
-use crate::full_stress::{elastic_trial, embed, full_stress, split, store_full_stress};
+use crate::full_stress::{elastic_trial, split, store_full_stress};
 use crate::{
     positive, ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase,
 };
@@ -179,12 +179,7 @@ impl<const D: usize> ConstitutiveModel<D> for MuI {
     }
 
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
-        let t_tr = elastic_trial(
-            &self.elastic,
-            &full_stress(state),
-            &embed(&k.velocity_gradient),
-            k.dt,
-        );
+        let t_tr = elastic_trial(&self.elastic, state, k);
         let (stress, plastic, inertial) = self.return_map(&t_tr, k.dt);
         store_full_stress(&stress, state);
         state.internal[0] = inertial;
