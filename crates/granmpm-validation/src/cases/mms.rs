@@ -30,19 +30,22 @@ Every other order is recorded, and a run that breaks must stop with an error nam
     run,
 };
 
-/// The problem as `mms.toml` sets it up: the solid, its density and wave speed.
-struct Mms {
-    scenario: Scenario,
-    path: PathBuf,
-    model: NeoHookean,
-    e: f64,
-    rho: f64,
-    c: f64,
+/// The problem as a manufactured-solution scenario (`mms.toml`, and in
+/// `mms_nd` `mms-2d.toml` and `mms-3d.toml`) sets it up: the solid, its
+/// density and wave speed.
+pub(super) struct Mms {
+    pub(super) scenario: Scenario,
+    pub(super) path: PathBuf,
+    pub(super) model: NeoHookean,
+    pub(super) e: f64,
+    pub(super) rho: f64,
+    pub(super) c: f64,
 }
 
 impl Mms {
-    fn load() -> Result<Self, RunError> {
-        let (scenario, path) = scenario("mms")?;
+    /// Load `tests/scenarios/validation/<name>.toml`.
+    pub(super) fn load(name: &str) -> Result<Self, RunError> {
+        let (scenario, path) = scenario(name)?;
         let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
         let nu = scenario.materials[0].poisson_ratio.unwrap_or(0.0);
         let model = NeoHookean::new(e, nu).map_err(|err| {
@@ -104,7 +107,7 @@ impl Mms {
 
 fn run(ctx: &mut Context) -> CaseResult {
     let mut out = CaseResult::default();
-    let mms = match Mms::load() {
+    let mms = match Mms::load("mms") {
         Ok(m) => m,
         Err(e) => {
             out.checks.push(super::stopped("all", "set-up", &e));

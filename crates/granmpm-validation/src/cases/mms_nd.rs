@@ -1,15 +1,13 @@
 //! The axis-aligned manufactured solution of Wallstedt & Guilkey (2008) in 2D and 3D.
 
-use super::{build, scenario};
+use super::build;
+use super::mms::Mms;
 use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
-use granmpm_constitutive::NeoHookean;
 use granmpm_grid::ShapeFunction;
-use granmpm_io::Scenario;
 use granmpm_math::{Tensor, Vector};
 use granmpm_solver::Simulation;
 use std::f64::consts::PI;
-use std::path::PathBuf;
 
 /// The case.
 pub const CASE: Case = Case {
@@ -31,41 +29,9 @@ and step.",
     run,
 };
 
-/// The problem as the scenario file sets it up.
-struct Mms {
-    scenario: Scenario,
-    path: PathBuf,
-    model: NeoHookean,
-    e: f64,
-    rho: f64,
-    c: f64,
-}
-
 const PHASE: [f64; 3] = [0.0, 2.0 / 3.0, 4.0 / 3.0];
 
 impl Mms {
-    fn load(name: &str) -> Result<Self, RunError> {
-        let (scenario, path) = scenario(name)?;
-        let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
-        let nu = scenario.materials[0].poisson_ratio.unwrap_or(0.0);
-        let model = NeoHookean::new(e, nu).map_err(|err| {
-            RunError::Scenario(granmpm_io::ScenarioError::Key {
-                path: path.clone(),
-                key: "materials[0]".into(),
-                message: err.to_string(),
-            })
-        })?;
-        let rho = scenario.blocks[0].density;
-        Ok(Self {
-            scenario,
-            path,
-            model,
-            e,
-            rho,
-            c: (e / rho).sqrt(),
-        })
-    }
-
     /// `sin(pi (c t + phi_k))`.
     fn phase(&self, k: usize, t: f64) -> f64 {
         (PI * (self.c * t + PHASE[k])).sin()
@@ -89,7 +55,7 @@ impl Mms {
         })))
     }
 
-    fn body<const D: usize>(&self, a: f64, x: &Vector<D>, t: f64) -> Vector<D> {
+    fn body_nd<const D: usize>(&self, a: f64, x: &Vector<D>, t: f64) -> Vector<D> {
         let (lambda, mu) = self.model.lame();
         let u = self.u(a, x, t);
         let f = self.deformation(a, x, t).diagonal();
@@ -102,7 +68,7 @@ impl Mms {
     }
 
     /// The largest L2 error over the period on `cells` cells per axis.
-    fn simulate<const D: usize>(
+    fn simulate_nd<const D: usize>(
         &self,
         shape: ShapeFunction,
         cells: usize,
@@ -124,7 +90,7 @@ impl Mms {
         for _ in 0..steps {
             let t = sim.time();
             sim.points_mut()
-                .set_body_acceleration(|_, x| self.body(a, &x, t));
+                .set_body_acceleration(|_, x| self.body_nd(a, &x, t));
             sim.step()?;
             let t = sim.time();
             let p = sim.points();
@@ -174,7 +140,7 @@ fn convergence<const D: usize>(ctx: &mut Context, out: &mut CaseResult) {
             let mut broke = None;
             for &cells in &grids {
                 ctx.progress(&format!("mms-nd {variant}, {cells} cells"));
-                match mms.simulate::<D>(shape, cells, a) {
+                match mms.simulate_nd::<D>(shape, cells, a) {
                     Ok(e) => {
                         hs.push(1.0 / cells as f64);
                         errs.push(e);
