@@ -9,7 +9,11 @@ use granmpm_math::Vector;
 /// The paper's flood fill: point 0 starts field 0, every point reached
 /// through overlaps joins it; the first point left starts the next field.
 pub fn flood_fill<const D: usize>(domains: &[DomainOfInteraction<D>]) -> (usize, Vec<u32>) {
-    let n = domains.len();
+    flood_fill_by(domains.len(), |p, q| domains[p].overlaps(&domains[q]))
+}
+
+/// The flood fill over `n` points joined where `overlaps(p, q)`.
+fn flood_fill_by(n: usize, overlaps: impl Fn(usize, usize) -> bool) -> (usize, Vec<u32>) {
     let mut field = vec![u32::MAX; n];
     let mut count = 0;
     for start in 0..n {
@@ -20,7 +24,7 @@ pub fn flood_fill<const D: usize>(domains: &[DomainOfInteraction<D>]) -> (usize,
         let mut stack = vec![start];
         while let Some(p) = stack.pop() {
             for q in 0..n {
-                if field[q] == u32::MAX && domains[p].overlaps(&domains[q]) {
+                if field[q] == u32::MAX && overlaps(p, q) {
                     field[q] = count;
                     stack.push(q);
                 }
@@ -159,28 +163,9 @@ pub fn periodic_flood_fill<const D: usize>(
             DomainOfInteraction::parallelepiped(centre + s, half_axes)
         }
     };
-    let n = domains.len();
-    let mut field = vec![u32::MAX; n];
-    let mut count = 0;
-    for start in 0..n {
-        if field[start] != u32::MAX {
-            continue;
-        }
-        field[start] = count;
-        let mut stack = vec![start];
-        while let Some(p) = stack.pop() {
-            for q in 0..n {
-                if field[q] == u32::MAX
-                    && shifts
-                        .iter()
-                        .any(|&s| domains[p].overlaps(&moved(&domains[q], s)))
-                {
-                    field[q] = count;
-                    stack.push(q);
-                }
-            }
-        }
-        count += 1;
-    }
-    (count as usize, field)
+    flood_fill_by(domains.len(), |p, q| {
+        shifts
+            .iter()
+            .any(|&s| domains[p].overlaps(&moved(&domains[q], s)))
+    })
 }
