@@ -6,7 +6,7 @@ use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
 use granmpm_constitutive::Phase;
 use granmpm_grid::ShapeFunction;
 use granmpm_math::Vector;
-use granmpm_solver::Simulation;
+use granmpm_solver::{Simulation, UpdateScheme};
 
 /// The case.
 pub const CASE: Case = Case {
@@ -25,12 +25,13 @@ carries none: the report says where the velocities stay equal bit for bit); the 
 centre-of-mass velocity ends opposite to its initial one) and part (at 3 s no field holds points of both \
 disks). The energy is the kinetic energy plus the stress work, W = sum over steps and points of \
 V (sigma^n + sigma^(n+1)) / 2 : D dt, the energy the rate form stores (its closed form V sigma : C^-1 : sigma / 2 \
-is not conserved by the rate form: it does not converge with dt, and is recorded beside). Explicit MPM loses \
-energy at first order in dt on this problem, also while the disks fly apart: the largest |E - E0| / E0 is \
-recorded at dt = 1e-3 s and at dt = 5e-4 s, and asserted, for uGIMP, cpGIMP and CPDI with fields, to fall by a \
-factor >= 1.6 (first order: 2) and to lie within 3 % at dt = 5e-4 s. Recorded: the steps of merging and \
-parting, the smallest kinetic energy with and without fields, the energy at 3 s, and the most rim points that \
-turned gas.",
+is not conserved by the rate form: it does not converge with dt, and is recorded beside). The scenario steps \
+with modified update stress last (musl); its largest |E - E0| / E0 over the run is asserted within 3 % at \
+dt = 1e-3 s for every variant, fields on and off, and to fall at first order (a factor >= 1.6 when dt halves; \
+first order: 2). Recorded beside: the same run with the paper's update stress last (usl), which dissipates \
+energy at first order in dt on this problem, also while the disks fly apart (Bardenhagen 2002). Recorded: \
+the steps of merging and parting, the smallest kinetic energy with and without fields, the energy at 3 s, \
+and the most rim points that turned gas.",
     dimensions: &[2],
     run,
 };
@@ -71,12 +72,21 @@ fn shared(sim: &Simulation<2>, split: usize) -> bool {
     f[split..].iter().any(|&g| first[g as usize])
 }
 
-/// The run in `shape`, fields on or off, with the scenario's dt divided by `refine`.
-fn simulate(shape: ShapeFunction, fields: bool, refine: u32) -> Result<Outcome, RunError> {
+/// The run in `shape`, fields on or off, with the scenario's dt divided by
+/// `refine`, and with `scheme` instead of the scenario's when given.
+fn simulate(
+    shape: ShapeFunction,
+    fields: bool,
+    refine: u32,
+    scheme: Option<UpdateScheme>,
+) -> Result<Outcome, RunError> {
     let (mut s, path) = scenario("two-disks")?;
     s.variant = shape;
     s.velocity_fields = fields;
     s.dt /= refine as f64;
+    if let Some(scheme) = scheme {
+        s.scheme = scheme;
+    }
     let setup = build::<2>(&s, &path)?;
     let split = setup
         .origins
@@ -166,10 +176,14 @@ fn run(ctx: &mut Context) -> CaseResult {
         for fields in [true, false] {
             let variant = label(shape, fields);
             ctx.progress(&format!("two-disks {variant}"));
-            let outcomes = (simulate(shape, fields, 1), simulate(shape, fields, 2));
-            let (o, fine) = match outcomes {
-                (Ok(o), Ok(f)) => (o, f),
-                (Err(e), _) | (_, Err(e)) => {
+            let outcomes = (
+                simulate(shape, fields, 1, None),
+                simulate(shape, fields, 2, None),
+                simulate(shape, fields, 1, Some(UpdateScheme::Usl)),
+            );
+            let (o, fine, usl) = match outcomes {
+                (Ok(o), Ok(f), Ok(u)) => (o, f, u),
+                (Err(e), _, _) | (_, Err(e), _) | (_, _, Err(e)) => {
                     out.checks.push(stopped(&variant, "run", &e));
                     continue;
                 }
@@ -230,38 +244,27 @@ fn run(ctx: &mut Context) -> CaseResult {
                 "reversed (rebound)",
                 rebound,
             ));
-            let asserted = fields && shape != ShapeFunction::Mpm;
-            out.checks.push(Check::record(
+            out.checks.push(Check::at_most(
                 &variant,
                 "largest |E - E0| / E0, dt = 1e-3 (E = kinetic + stress work)",
                 coarse_error,
+                0.03,
+                2,
+            ));
+            out.checks.push(Check::at_least(
+                &variant,
+                "its fall when dt halves (first order: 2)",
+                coarse_error / fine_error,
+                1.6,
+                2,
+            ));
+            out.checks.push(Check::record(
+                &variant,
+                "the same with update stress last (usl), dt = 1e-3",
+                error(&usl, with_work),
                 2,
                 "",
             ));
-            if asserted {
-                out.checks.push(Check::at_most(
-                    &variant,
-                    "largest |E - E0| / E0, dt = 5e-4",
-                    fine_error,
-                    0.03,
-                    2,
-                ));
-                out.checks.push(Check::at_least(
-                    &variant,
-                    "its fall when dt halves (first order: 2)",
-                    coarse_error / fine_error,
-                    1.6,
-                    2,
-                ));
-            } else {
-                out.checks.push(Check::record(
-                    &variant,
-                    "largest |E - E0| / E0, dt = 5e-4",
-                    fine_error,
-                    2,
-                    "",
-                ));
-            }
             out.checks.push(Check::record(
                 &variant,
                 "largest |E - E0| / E0 with the closed-form strain energy, dt = 1e-3",
