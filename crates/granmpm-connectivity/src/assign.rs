@@ -1,6 +1,6 @@
 //! Velocity fields as connected components of overlapping domains of interaction.
 
-use crate::pair_list::PairList;
+use crate::pair_list::{AssignWork, PairList};
 use crate::periodic::translated;
 use crate::union_find::UnionFind;
 use crate::{Bounds, BroadPhase, ConnectivityError, DomainOfInteraction, Periodicity};
@@ -89,6 +89,12 @@ impl<const D: usize> FieldAssigner<D> {
         &self.periodicity
     }
 
+    /// What the pair searches of the calls so far did (the 1D sweep keeps
+    /// no pairs and counts nothing).
+    pub fn work(&self) -> AssignWork {
+        self.pairs.work()
+    }
+
     /// Heap memory held as scratch (bytes).
     pub fn allocated_bytes(&self) -> usize {
         4 * (self.order.capacity() + self.component.capacity() + self.label.capacity())
@@ -114,18 +120,26 @@ impl<const D: usize> FieldAssigner<D> {
         if let Some(point) = domains.iter().position(|d| !d.is_finite()) {
             return Err(ConnectivityError::NotFinite { point });
         }
-        let mut bounds = std::mem::take(&mut self.bounds);
-        bounds.clear();
-        bounds.extend(domains.iter().map(|d| d.bounds()));
         let boxes = domains
             .iter()
             .all(|d| matches!(d, DomainOfInteraction::AlignedBox { .. }));
-        let domains = if boxes { None } else { Some(domains) };
-        let count = if self.periodicity.is_periodic() {
-            self.periodic_components(&bounds, domains, fields)
-        } else {
-            Ok(self.components(&bounds, domains, fields))
-        };
+        if boxes {
+            return self.assign_boxes_with(n, |k| domains[k].bounds(), fields);
+        }
+        if self.generic_search() {
+            return self.pairs.assign(
+                n,
+                |k| domains[k].bounds(),
+                |a, _, b, _| domains[a as usize].overlaps(&domains[b as usize]),
+                &mut self.broad,
+                &mut self.sets,
+                fields,
+            );
+        }
+        let mut bounds = std::mem::take(&mut self.bounds);
+        bounds.clear();
+        bounds.extend(domains.iter().map(|d| d.bounds()));
+        let count = self.points_components(&bounds, Some(domains), fields);
         self.bounds = bounds;
         count
     }
@@ -138,17 +152,63 @@ impl<const D: usize> FieldAssigner<D> {
         boxes: &[Bounds<D>],
         fields: &mut Vec<u32>,
     ) -> Result<usize, ConnectivityError> {
-        let n = boxes.len();
+        self.assign_boxes_with(boxes.len(), |k| boxes[k], fields)
+    }
+
+    /// [`FieldAssigner::assign_boxes`] for the `n` boxes `bound(0..n)`, made
+    /// as the search reads them (so that the caller keeps no array of them:
+    /// a step then reads each point's data once).
+    pub fn assign_boxes_with(
+        &mut self,
+        n: usize,
+        bound: impl Fn(usize) -> Bounds<D>,
+        fields: &mut Vec<u32>,
+    ) -> Result<usize, ConnectivityError> {
         if n >= u32::MAX as usize {
             return Err(ConnectivityError::TooManyPoints(n));
         }
-        if let Some(point) = boxes.iter().position(|b| !b.is_finite()) {
-            return Err(ConnectivityError::NotFinite { point });
+        if self.generic_search() {
+            // The pair list tests finiteness itself, when the boxes have
+            // moved beyond its reach (a box inside it is finite).
+            return self.pairs.assign(
+                n,
+                bound,
+                |_, x, _, y| x.overlaps(y),
+                &mut self.broad,
+                &mut self.sets,
+                fields,
+            );
         }
+        let mut bounds = std::mem::take(&mut self.bounds);
+        bounds.clear();
+        bounds.extend((0..n).map(bound));
+        let count = match bounds.iter().position(|b| !b.is_finite()) {
+            Some(point) => Err(ConnectivityError::NotFinite { point }),
+            None => self.points_components(&bounds, None, fields),
+        };
+        self.bounds = bounds;
+        count
+    }
+
+    /// The components of the points' finite `bounds`: across the seams of
+    /// the periodic axes, if any.
+    fn points_components(
+        &mut self,
+        bounds: &[Bounds<D>],
+        domains: Option<&[DomainOfInteraction<D>]>,
+        fields: &mut Vec<u32>,
+    ) -> Result<usize, ConnectivityError> {
         if self.periodicity.is_periodic() {
-            return self.periodic_components(boxes, None, fields);
+            self.periodic_components(bounds, domains, fields)
+        } else {
+            self.components(bounds, domains, fields)
         }
-        Ok(self.components(boxes, None, fields))
+    }
+
+    /// Whether the points' own boxes go straight to the pair list: no
+    /// periodic axis (whose images join the points first) and no 1D sweep.
+    fn generic_search(&self) -> bool {
+        !(self.periodicity.is_periodic() || (D == 1 && self.search == PairSearch::Fastest))
     }
 
     /// The components with periodic axes: the domains and their images
@@ -187,11 +247,17 @@ impl<const D: usize> FieldAssigner<D> {
             self.images = im;
             return Err(ConnectivityError::TooManyPoints(n));
         }
-        let count = self.components(
+        let count = match self.components(
             &im.bounds,
             domains.map(|_| im.domains.as_slice()),
             &mut im.fields,
-        );
+        ) {
+            Ok(count) => count,
+            Err(e) => {
+                self.images = im;
+                return Err(e);
+            }
+        };
         // Merge each image's field with its point's; the root of a merged
         // set is its smallest field, and fields are numbered by their first
         // point, so labelling the points' roots in storage order numbers the
@@ -221,24 +287,31 @@ impl<const D: usize> FieldAssigner<D> {
         Ok(merged as usize)
     }
 
-    /// The components of the overlapping `bounds` (with the exact test of
-    /// `domains` when they are not all boxes), labelled in storage order.
+    /// The components of the overlapping finite `bounds` (with the exact
+    /// test of `domains` when they are not all boxes), labelled in storage
+    /// order.
     fn components(
         &mut self,
         bounds: &[Bounds<D>],
         domains: Option<&[DomainOfInteraction<D>]>,
         fields: &mut Vec<u32>,
-    ) -> usize {
+    ) -> Result<usize, ConnectivityError> {
         if D == 1 && self.search == PairSearch::Fastest {
-            return self.sweep_1d(bounds, fields);
+            return Ok(self.sweep_1d(bounds, fields));
         }
         // The exact test: for two boxes their bounds, otherwise the domains'.
-        let overlaps = |a: u32, b: u32| match domains {
-            None => bounds[a as usize].overlaps(&bounds[b as usize]),
+        let overlaps = |a: u32, x: &Bounds<D>, b: u32, y: &Bounds<D>| match domains {
+            None => x.overlaps(y),
             Some(d) => d[a as usize].overlaps(&d[b as usize]),
         };
-        self.pairs
-            .assign(bounds, &mut self.broad, &mut self.sets, overlaps, fields)
+        self.pairs.assign(
+            bounds.len(),
+            |k| bounds[k],
+            overlaps,
+            &mut self.broad,
+            &mut self.sets,
+            fields,
+        )
     }
 
     /// 1D: sorted by lower bound, the components are contiguous runs. A

@@ -19,7 +19,9 @@
 //! bounded spread) into a list of candidates that stays complete while the
 //! domains move little, and a union-find joins the pairs that overlap. When
 //! the last fields provably still hold (their spanning forest intact, no
-//! candidate between two of them overlapping) they are kept. In 1D a sort
+//! candidate between two of them overlapping) they are kept, after one pass
+//! over the points that writes no array of boxes ([`AssignWork`] counts what
+//! the calls did). In 1D a sort
 //! and sweep is faster still: its components are the runs of the sorted
 //! segments ([`PairSearch`] picks the method). Along periodic axes
 //! ([`Periodicity`]) domains interact across the seams too.
@@ -65,4 +67,5 @@ pub use assign::{FieldAssigner, PairSearch};
 pub use broad_phase::{Bounds, BroadPhase, PairVisitor};
 pub use domain::{critical_half_side, critical_volume, scaled_half_lengths, DomainOfInteraction};
 pub use error::ConnectivityError;
+pub use pair_list::AssignWork;
 pub use periodic::Periodicity;

@@ -10,102 +10,254 @@
 //! and (2) no candidate pair in two different fields overlaps, so no two have
 //! merged. Both are exact tests, so the result is the one a fresh assignment
 //! would give, bit for bit.
+//!
+//! The candidates are kept in order of their larger index, so that the
+//! forest and the pairs left apart are too: one pass in storage order then
+//! makes each box (from the caller's function of the point), tests it
+//! against its widened bounds, and tests each pair at its larger box, whose
+//! smaller box was made a few boxes before (in cache, for points stored near
+//! their neighbours). That pass is all a step costs while the fields hold.
 
 use crate::union_find::UnionFind;
-use crate::{Bounds, BroadPhase};
+use crate::{Bounds, BroadPhase, ConnectivityError};
+use granmpm_math::Vector;
 
 /// The candidate pairs and the last labelling.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct PairList<const D: usize> {
+    /// The boxes of the current call, when it must store them.
+    bounds: Vec<Bounds<D>>,
+    /// The last [`RING`] boxes of the pass, box `k` at `k % RING`.
+    ring: Vec<Bounds<D>>,
     /// Each box's bounds when the list was made, widened by the pad.
     reach: Vec<Bounds<D>>,
-    /// Every pair whose widened bounds overlapped, the pairs of a box in a run.
+    /// Every pair `(a, b)`, `a < b`, whose widened bounds overlapped, in
+    /// order of `b` (the pairs of a box in a run).
     candidates: Vec<(u32, u32)>,
-    /// The pairs that joined two sets in the last labelling.
+    /// Scratch of the counting sort of the candidates.
+    found: Vec<(u32, u32)>,
+    starts: Vec<u32>,
+    /// The pairs that joined two sets in the last labelling, in order of `b`.
     forest: Vec<(u32, u32)>,
-    /// The candidates that lay in two different fields in the last labelling.
+    /// The candidates that lay in two different fields in the last
+    /// labelling, in order of `b`.
     apart: Vec<(u32, u32)>,
     /// The last labelling and its number of fields, if it is current.
     fields: Vec<u32>,
     count: Option<usize>,
+    /// What the calls so far did.
+    work: AssignWork,
 }
+
+/// What a [`FieldAssigner`](crate::FieldAssigner)'s searches have done so
+/// far: how often the candidate pairs were made anew, how often the fields
+/// were joined anew from them, and how often the last fields were kept (the
+/// temporal coherence that makes a step of a settled body cheap).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AssignWork {
+    /// Calls whose boxes had left the candidates' reach: a new broad phase.
+    pub rebuilt: u64,
+    /// Calls that joined the fields anew (including every rebuilt one).
+    pub joined: u64,
+    /// Calls that kept the last fields, proved to hold.
+    pub kept: u64,
+}
+
+/// The boxes the pass keeps at hand: 16384 (512 KiB in 2D, 768 KiB in 3D),
+/// within a core's second-level cache, and more than a 3D block of 1e6
+/// points holds in one layer.
+const RING: usize = 1 << 14;
 
 /// The pad, as a share of the boxes' mean largest side.
 const PAD: f64 = 0.125;
 
+/// What the pass over the boxes found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Coherence {
+    /// A box left its widened bounds (or the number of boxes changed): the
+    /// list must be made anew.
+    Stale,
+    /// The list holds, but a field may have split or two merged.
+    Changed,
+    /// The last fields are the fields.
+    Unchanged,
+}
+
 impl<const D: usize> PairList<D> {
     /// Heap memory held (bytes).
     pub(crate) fn allocated_bytes(&self) -> usize {
-        self.reach.capacity() * std::mem::size_of::<Bounds<D>>()
-            + 8 * (self.candidates.capacity() + self.forest.capacity() + self.apart.capacity())
-            + 4 * self.fields.capacity()
+        (self.reach.capacity() + self.bounds.capacity() + self.ring.capacity())
+            * std::mem::size_of::<Bounds<D>>()
+            + 8 * (self.candidates.capacity()
+                + self.found.capacity()
+                + self.forest.capacity()
+                + self.apart.capacity())
+            + 4 * (self.fields.capacity() + self.starts.capacity())
     }
 
-    /// Whether the list holds every pair of `bounds` that can overlap: as
-    /// many boxes as when it was made, each inside its widened bounds.
-    fn covers(&self, bounds: &[Bounds<D>]) -> bool {
-        self.reach.len() == bounds.len()
-            && self
-                .reach
-                .iter()
-                .zip(bounds)
-                .all(|(r, b)| (0..D).all(|k| b.lower[k] >= r.lower[k] && b.upper[k] <= r.upper[k]))
+    /// What the calls so far did.
+    pub(crate) fn work(&self) -> AssignWork {
+        self.work
     }
 
-    /// Make the list anew for `bounds`, with the broad phase.
-    fn rebuild(&mut self, bounds: &[Bounds<D>], broad: &mut BroadPhase<D>) {
-        let n = bounds.len().max(1) as f64;
-        let mean = bounds.iter().map(Bounds::extent).sum::<f64>() / n;
-        let pad = PAD * mean;
+    /// One pass in storage order: make the `n` boxes with `bound`, and find
+    /// whether every box is inside its widened bounds (a non-finite box never
+    /// is), and then whether every forest pair still overlaps and no pair
+    /// left apart does. While the fields hold, the boxes are kept only in a
+    /// ring of the last [`RING`] (in cache), where a pair finds its smaller
+    /// box when the two are near in storage, or makes it again; from the
+    /// first box that shows they may not hold, every box is stored, as a new
+    /// list or a new join needs them all.
+    fn refresh(
+        &mut self,
+        n: usize,
+        bound: impl Fn(usize) -> Bounds<D>,
+        overlaps: &impl Fn(u32, &Bounds<D>, u32, &Bounds<D>) -> bool,
+    ) -> Coherence {
+        let zero = Bounds {
+            lower: Vector::zeros(),
+            upper: Vector::zeros(),
+        };
+        self.bounds.resize(n, zero);
+        if self.reach.len() != n || self.count.is_none() {
+            for (k, b) in self.bounds.iter_mut().enumerate() {
+                *b = bound(k);
+            }
+            return Coherence::Stale;
+        }
+        self.ring.resize(RING.min(n), zero);
+        let ring = &mut self.ring;
+        let smaller = |a: u32, k: usize, ring: &[Bounds<D>]| {
+            if k - (a as usize) < ring.len() {
+                ring[a as usize % RING]
+            } else {
+                bound(a as usize)
+            }
+        };
+        let mut state = Coherence::Unchanged;
+        // The boxes before this one are not stored yet.
+        let mut unstored = n;
+        let (mut forest, mut apart) = (self.forest.iter().peekable(), self.apart.iter().peekable());
+        for k in 0..n {
+            let b = bound(k);
+            if state != Coherence::Unchanged {
+                self.bounds[k] = b;
+                if state == Coherence::Changed && !self.reach[k].contains(&b) {
+                    state = Coherence::Stale;
+                }
+                continue;
+            }
+            if !self.reach[k].contains(&b) {
+                state = Coherence::Stale;
+            } else {
+                let c = k as u32;
+                while let Some(&(a, _)) = forest.next_if(|&&(_, d)| d == c) {
+                    if !overlaps(a, &smaller(a, k, ring), c, &b) {
+                        state = Coherence::Changed;
+                    }
+                }
+                while let Some(&(a, _)) = apart.next_if(|&&(_, d)| d == c) {
+                    if overlaps(a, &smaller(a, k, ring), c, &b) {
+                        state = Coherence::Changed;
+                    }
+                }
+            }
+            if state == Coherence::Unchanged {
+                ring[k % RING] = b;
+            } else {
+                self.bounds[k] = b;
+                unstored = k;
+            }
+        }
+        if state != Coherence::Unchanged {
+            for (k, b) in self.bounds[..unstored].iter_mut().enumerate() {
+                *b = bound(k);
+            }
+        }
+        state
+    }
+
+    /// Make the list anew for the current boxes, with the broad phase; a box
+    /// that is not finite is an error naming its point.
+    fn rebuild(&mut self, broad: &mut BroadPhase<D>) -> Result<(), ConnectivityError> {
+        self.count = None;
         self.reach.clear();
+        let bounds = &self.bounds;
+        if let Some(point) = bounds.iter().position(|b| !b.is_finite()) {
+            return Err(ConnectivityError::NotFinite { point });
+        }
+        let n = bounds.len();
+        let mean = bounds.iter().map(Bounds::extent).sum::<f64>() / n.max(1) as f64;
+        let pad = PAD * mean;
         self.reach.extend(bounds.iter().map(|b| Bounds {
             lower: b.lower.map(|x| x - pad),
             upper: b.upper.map(|x| x + pad),
         }));
-        self.candidates.clear();
-        let candidates = &mut self.candidates;
+        // The pairs as found, then sorted by their larger index (a counting
+        // sort: linear in the boxes and the pairs).
+        self.found.clear();
+        let found = &mut self.found;
         broad.for_each_pair(&self.reach, |a: usize, b: usize| {
-            candidates.push((a as u32, b as u32))
+            found.push((a as u32, b as u32))
         });
-        self.count = None;
+        self.starts.clear();
+        self.starts.resize(n + 1, 0);
+        for &(_, b) in &self.found {
+            self.starts[b as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.starts[k + 1] += self.starts[k];
+        }
+        self.candidates.clear();
+        self.candidates.resize(self.found.len(), (0, 0));
+        for &(a, b) in &self.found {
+            let slot = &mut self.starts[b as usize];
+            self.candidates[*slot as usize] = (a, b);
+            *slot += 1;
+        }
+        Ok(())
     }
 
-    /// The fields of `bounds` (`overlaps` the exact test of a pair) into
-    /// `fields`, and their number: the last ones when they provably still
-    /// hold, otherwise joined anew from the candidates.
+    /// The fields of the `n` boxes made by `bound` (`overlaps` the exact
+    /// test of a pair, given the boxes) into `fields`, and their number: the
+    /// last ones when they provably still hold, otherwise joined anew from
+    /// the candidates. A box that is not finite is an error naming its point.
     pub(crate) fn assign(
         &mut self,
-        bounds: &[Bounds<D>],
+        n: usize,
+        bound: impl Fn(usize) -> Bounds<D>,
+        overlaps: impl Fn(u32, &Bounds<D>, u32, &Bounds<D>) -> bool,
         broad: &mut BroadPhase<D>,
         sets: &mut UnionFind,
-        overlaps: impl Fn(u32, u32) -> bool,
         fields: &mut Vec<u32>,
-    ) -> usize {
-        if !self.covers(bounds) {
-            self.rebuild(bounds, broad);
-        }
-        let count = match self.count {
-            Some(count)
-                if self.forest.iter().all(|&(a, b)| overlaps(a, b))
-                    && !self.apart.iter().any(|&(a, b)| overlaps(a, b)) =>
-            {
+    ) -> Result<usize, ConnectivityError> {
+        let count = match (self.refresh(n, bound, &overlaps), self.count) {
+            (Coherence::Unchanged, Some(count)) => {
+                self.work.kept += 1;
                 count
             }
-            _ => self.join(bounds.len(), sets, &overlaps),
+            (Coherence::Stale, _) => {
+                self.work.rebuilt += 1;
+                self.rebuild(broad)?;
+                self.join(sets, &overlaps)
+            }
+            _ => self.join(sets, &overlaps),
         };
         fields.clone_from(&self.fields);
-        count
+        Ok(count)
     }
 
     /// Join the candidates that overlap; record the forest and the pairs
-    /// left apart; label the sets in storage order.
+    /// left apart (both in the candidates' order); label the sets in
+    /// storage order.
     fn join(
         &mut self,
-        n: usize,
         sets: &mut UnionFind,
-        overlaps: &impl Fn(u32, u32) -> bool,
+        overlaps: &impl Fn(u32, &Bounds<D>, u32, &Bounds<D>) -> bool,
     ) -> usize {
-        sets.reset(n);
+        self.work.joined += 1;
+        let bounds = &self.bounds;
+        sets.reset(bounds.len());
         self.forest.clear();
         // The pairs of one box come in a run: that box and its root, which
         // only a union of its own set can change.
@@ -118,12 +270,13 @@ impl<const D: usize> PairList<D> {
                 sets.find(repeated)
             };
             let other_root = sets.find(other);
-            let root = if root != other_root && overlaps(a, b) {
-                self.forest.push((a, b));
-                sets.link(root, other_root)
-            } else {
-                root
-            };
+            let root =
+                if root != other_root && overlaps(a, &bounds[a as usize], b, &bounds[b as usize]) {
+                    self.forest.push((a, b));
+                    sets.link(root, other_root)
+                } else {
+                    root
+                };
             cached = (repeated, root);
         }
         let count = sets.label(&mut self.fields);

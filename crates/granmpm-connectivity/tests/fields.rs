@@ -5,7 +5,7 @@
 mod oracle;
 
 use granmpm_connectivity::{
-    critical_volume, ConnectivityError, DomainOfInteraction, FieldAssigner, PairSearch,
+    critical_volume, Bounds, ConnectivityError, DomainOfInteraction, FieldAssigner, PairSearch,
 };
 use granmpm_math::{Tensor, Vector};
 use oracle::flood_fill;
@@ -438,6 +438,32 @@ fn bad_input_names_the_point_or_quantity() {
         FieldAssigner::new().assign(&[good2, bad2], &mut f),
         Err(ConnectivityError::NotFinite { point: 1 })
     );
+    // A box that turns non-finite after the assigner has made its pair list
+    // (the list skips the finiteness pass while the boxes stay inside it).
+    let mut assigner = FieldAssigner::<2>::new();
+    let mut boxes: Vec<Bounds<2>> = (0..4)
+        .map(|k| {
+            let c = Vector::new([k as f64, 0.0]);
+            Bounds {
+                lower: c - Vector::splat(0.6),
+                upper: c + Vector::splat(0.6),
+            }
+        })
+        .collect();
+    assert_eq!(assigner.assign_boxes(&boxes, &mut f), Ok(1));
+    boxes[3].upper[1] = f64::NAN;
+    assert_eq!(
+        assigner.assign_boxes(&boxes, &mut f),
+        Err(ConnectivityError::NotFinite { point: 3 })
+    );
+    boxes[3].upper[1] = 0.6;
+    boxes[1].lower[0] = f64::NEG_INFINITY;
+    assert_eq!(
+        assigner.assign_boxes(&boxes, &mut f),
+        Err(ConnectivityError::NotFinite { point: 1 })
+    );
+    boxes[1].lower[0] = 0.4;
+    assert_eq!(assigner.assign_boxes(&boxes, &mut f), Ok(1));
     assert_eq!(
         critical_volume(1.0, 0.0),
         Err(ConnectivityError::NotPositive {
@@ -481,5 +507,68 @@ fn a_large_gas_cloud_is_one_field_per_point() {
             .collect();
         let mut f = Vec::new();
         assert_eq!(FieldAssigner::new().assign(&domains, &mut f), Ok(fields));
+    }
+}
+
+#[test]
+fn fields_that_still_hold_are_found_for_points_far_apart_in_storage() {
+    // A chain of 40,000 overlapping boxes along x stored in a scrambled
+    // order (storage index k at place 7919 k mod n), so that the pairs of
+    // the spanning forest join points far apart in storage, beyond the
+    // pass's ring of recent boxes. A reused assigner, whose later calls test
+    // the last fields, must agree with a fresh one at every call.
+    let n = 40_000usize;
+    let place = |k: usize| (7919 * k) % n;
+    let make = |shrunk: Option<usize>| -> Vec<DomainOfInteraction<2>> {
+        (0..n)
+            .map(|k| {
+                let j = place(k);
+                let mut half = Vector::new([0.5, 0.5]);
+                // The box at place j0 with its upper face moved in by 0.12:
+                // it parts from its right neighbour (they overlapped by
+                // 0.1) and stays inside its reach (no new list is made).
+                let mut centre = Vector::new([0.9 * j as f64, 0.0]);
+                if shrunk == Some(j) {
+                    half[0] -= 0.06;
+                    centre[0] -= 0.06;
+                }
+                DomainOfInteraction::aligned_box(centre, half)
+            })
+            .collect()
+    };
+    let mut reused = FieldAssigner::<2>::new();
+    let (mut f, mut fresh) = (Vec::new(), Vec::new());
+    // Each call's shrunk box, its number of fields, and whether the reused
+    // assigner keeps its last fields (a join when they may have changed;
+    // the first call makes the list).
+    let calls = [
+        (None, 1, false),
+        (None, 1, true),
+        (Some(n / 2), 2, false),
+        (Some(n / 2), 2, true),
+        (None, 1, false),
+    ];
+    for (shrunk, expected, kept) in calls {
+        let domains = make(shrunk);
+        let before = reused.work();
+        assert_eq!(reused.assign(&domains, &mut f), Ok(expected));
+        let after = reused.work();
+        assert_eq!(after.kept - before.kept, u64::from(kept));
+        assert_eq!(after.joined - before.joined, u64::from(!kept));
+        assert_eq!(after.rebuilt, 1);
+        assert_eq!(
+            FieldAssigner::new().assign(&domains, &mut fresh),
+            Ok(expected)
+        );
+        assert_eq!(f, fresh);
+        if let Some(j0) = shrunk {
+            // The points at places up to j0 form one field, the rest the
+            // other; fields are numbered by their first point in storage.
+            let first = usize::from(place(0) > j0);
+            for (k, &field) in f.iter().enumerate() {
+                let side = usize::from(place(k) > j0);
+                assert_eq!(field as usize, if side == 0 { first } else { 1 - first });
+            }
+        }
     }
 }

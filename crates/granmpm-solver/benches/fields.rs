@@ -9,10 +9,12 @@
 //! so the whole block is one velocity field) in a smooth shear, and a fully
 //! disconnected cloud (one point in every other cell along each axis, at a
 //! quarter of the critical density: every point its own field). Each figure
-//! is the median of 5 repetitions, one thread. "fields share" is
-//! `(t_on - t_off) / t_on`, what turning fields on adds to the step;
-//! "assign/pt" is the field assignment alone (domains of interaction, broad
-//! phase, union-find, labels) per point.
+//! is the median of 5 repetitions, one thread, the runs with fields off and
+//! on stepped in alternation. "fields share" is `(t_on - t_off) / t_on`,
+//! what turning fields on adds to the step (the assignment, and the nodal
+//! store's slot per (node, field)); "assign share" and "assign ns/pt" are
+//! the field assignment alone (domains of interaction, broad phase,
+//! union-find, labels), as a share of the step with fields on and per point.
 #![allow(missing_docs, clippy::print_stdout)]
 
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
@@ -83,43 +85,62 @@ fn build<const D: usize>(
     Simulation::new(config, grid, vec![material], pts).unwrap()
 }
 
-/// Median seconds per step, and the field assignment's seconds per step.
-fn measure<const D: usize>(
-    n: usize,
-    layout: Layout,
-    fields: bool,
-    shape: ShapeFunction,
-) -> (usize, f64, f64) {
-    let mut sim = build::<D>(n, layout, fields, shape);
-    let points = sim.points().len();
+/// What one case measured, per step: the median seconds with fields off and
+/// on, and the field assignment's seconds with fields on.
+struct Measured {
+    points: usize,
+    off: f64,
+    on: f64,
+    assign: f64,
+}
+
+/// The same set-up with fields off and on, stepped in alternation (a chunk
+/// of steps of one, then of the other, `REPS` times), so that the machine's
+/// drift falls on both alike.
+fn measure<const D: usize>(n: usize, layout: Layout, shape: ShapeFunction) -> Measured {
+    let mut sims = [false, true].map(|fields| build::<D>(n, layout, fields, shape));
+    let points = sims[0].points().len();
     let steps = (2_000_000 / points as u64).clamp(2, 200);
-    sim.run(2).unwrap();
-    let before = sim.timings();
-    let mut per_step = Vec::new();
-    for _ in 0..REPS {
-        let t = Instant::now();
-        sim.run(steps).unwrap();
-        per_step.push(t.elapsed().as_secs_f64() / steps as f64);
+    for sim in &mut sims {
+        sim.run(2).unwrap();
     }
-    per_step.sort_by(f64::total_cmp);
+    let before = sims[1].timings();
+    let mut per_step = [Vec::new(), Vec::new()];
+    for _ in 0..REPS {
+        for (sim, times) in sims.iter_mut().zip(&mut per_step) {
+            let t = Instant::now();
+            sim.run(steps).unwrap();
+            times.push(t.elapsed().as_secs_f64() / steps as f64);
+        }
+    }
+    let [off, on] = per_step.map(|mut times| {
+        times.sort_by(f64::total_cmp);
+        times[REPS / 2]
+    });
     let assign =
-        (sim.timings().fields - before.fields).as_secs_f64() / (REPS as u64 * steps) as f64;
-    (points, per_step[REPS / 2], assign)
+        (sims[1].timings().fields - before.fields).as_secs_f64() / (REPS as u64 * steps) as f64;
+    Measured {
+        points,
+        off,
+        on,
+        assign,
+    }
 }
 
 fn table<const D: usize>(sizes: &[usize]) {
     for &n in sizes {
         for (layout, name) in [(Layout::Block, "block"), (Layout::Cloud, "cloud")] {
             for shape in [ShapeFunction::Ugimp, ShapeFunction::Cpgimp] {
-                let (points, off, _) = measure::<D>(n, layout, false, shape);
-                let (_, on, assign) = measure::<D>(n, layout, true, shape);
+                let m = measure::<D>(n, layout, shape);
                 println!(
-                    "{D}D {points:>9} {name:<6} {:<7} {:>12.3e} {:>12.3e} {:>12.1}% {:>12.1}",
+                    "{D}D {:>9} {name:<6} {:<7} {:>12.3e} {:>12.3e} {:>12.1}% {:>12.1}% {:>12.1}",
+                    m.points,
                     shape.name(),
-                    points as f64 / off,
-                    points as f64 / on,
-                    100.0 * (on - off) / on,
-                    1e9 * assign / points as f64,
+                    m.points as f64 / m.off,
+                    m.points as f64 / m.on,
+                    100.0 * (m.on - m.off) / m.on,
+                    100.0 * m.assign / m.on,
+                    1e9 * m.assign / m.points as f64,
                 );
             }
         }
@@ -138,7 +159,7 @@ fn main() {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
     println!(
-        "{:<2} {:>9} {:<6} {:<7} {:>12} {:>12} {:>13} {:>12}",
+        "{:<2} {:>9} {:<6} {:<7} {:>12} {:>12} {:>13} {:>13} {:>12}",
         "D",
         "points",
         "layout",
@@ -146,6 +167,7 @@ fn main() {
         "off pt-st/s",
         "on pt-st/s",
         "fields share",
+        "assign share",
         "assign ns/pt"
     );
     table::<2>(sizes);

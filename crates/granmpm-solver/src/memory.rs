@@ -58,10 +58,12 @@ impl MemoryEstimate {
                 + size_of::<Vector<D>>()
                 + size_of::<DomainOfInteraction<D>>()
                 + 3 * size_of::<Bounds<D>>()
-                + 2 * pairs * 2 * size_of::<u32>()
+                // The candidate pairs as found and sorted, the pairs apart.
+                + 3 * pairs * 2 * size_of::<u32>()
                 // The broad phase's entries and order, the union-find, the
-                // labels, the forest, the points grouped by field.
-                + 16 + 4 + 4 + 4 + 8 + 8
+                // labels, the forest, the points grouped by field, the
+                // counting sort's starts.
+                + 16 + 4 + 4 + 4 + 8 + 8 + 4
                 // Every point its own field: a slot per support entry.
                 + support * (size_of::<f64>() * (1 + 2 * D) + 2 * size_of::<u32>())
         } else {

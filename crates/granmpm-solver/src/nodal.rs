@@ -118,6 +118,9 @@ impl<const D: usize> NodalFields<D> {
 
     /// Several fields: visit the points grouped by field; a grid node gets a
     /// new slot the first time a point of the current field reaches it.
+    /// When every field's points are contiguous in storage order (a cloud of
+    /// one point per field, a few separate bodies) the storage order is
+    /// already grouped, and the points are visited in it.
     fn build_fields(
         &mut self,
         node_count: usize,
@@ -125,26 +128,6 @@ impl<const D: usize> NodalFields<D> {
         fields: &[u32],
         field_count: usize,
     ) {
-        let n = fields.len();
-        // Counting sort of the points by field; stable, so storage order is kept within a field.
-        self.field_start.clear();
-        self.field_start.resize(field_count + 1, 0);
-        for &f in fields {
-            self.field_start[f as usize + 1] += 1;
-        }
-        for f in 0..field_count {
-            self.field_start[f + 1] += self.field_start[f];
-        }
-        self.by_field.clear();
-        self.by_field.resize(n, 0);
-        self.cursor.clear();
-        self.cursor
-            .extend_from_slice(&self.field_start[..field_count]);
-        for (p, &f) in fields.iter().enumerate() {
-            let c = &mut self.cursor[f as usize];
-            self.by_field[*c as usize] = p as u32;
-            *c += 1;
-        }
         // `last_field[node]` holds `epoch + field` of the last field that
         // reached the node; the epoch grows by the field count every build,
         // so stale marks never match and the array is never cleared.
@@ -159,26 +142,81 @@ impl<const D: usize> NodalFields<D> {
         }
         let entries = supports.entries();
         self.entry_slot.resize(entries.len(), 0);
-        for f in 0..field_count {
-            let mark = self.epoch + f as u64;
-            let (lo, hi) = (
-                self.field_start[f] as usize,
-                self.field_start[f + 1] as usize,
-            );
-            for k in lo..hi {
-                let p = self.by_field[k] as usize;
-                for e in supports.range(p) {
-                    let node = entries[e].node as usize;
-                    if self.last_field[node] != mark {
-                        self.last_field[node] = mark;
-                        self.last_slot[node] = self.slot_node.len() as u32;
-                        self.slot_node.push(node as u32);
-                        self.slot_field.push(f as u32);
-                    }
-                    self.entry_slot[e] = self.last_slot[node];
+        let mut slots = Slots {
+            epoch: self.epoch,
+            last_field: &mut self.last_field,
+            last_slot: &mut self.last_slot,
+            slot_node: &mut self.slot_node,
+            slot_field: &mut self.slot_field,
+            entry_slot: &mut self.entry_slot,
+        };
+        if fields.windows(2).all(|w| w[0] <= w[1]) {
+            for (p, &f) in fields.iter().enumerate() {
+                slots.visit(supports, p, f);
+            }
+        } else {
+            // Counting sort of the points by field; stable, so storage order
+            // is kept within a field.
+            let n = fields.len();
+            self.field_start.clear();
+            self.field_start.resize(field_count + 1, 0);
+            for &f in fields {
+                self.field_start[f as usize + 1] += 1;
+            }
+            for f in 0..field_count {
+                self.field_start[f + 1] += self.field_start[f];
+            }
+            self.by_field.clear();
+            self.by_field.resize(n, 0);
+            self.cursor.clear();
+            self.cursor
+                .extend_from_slice(&self.field_start[..field_count]);
+            for (p, &f) in fields.iter().enumerate() {
+                let c = &mut self.cursor[f as usize];
+                self.by_field[*c as usize] = p as u32;
+                *c += 1;
+            }
+            for f in 0..field_count {
+                let (lo, hi) = (
+                    self.field_start[f] as usize,
+                    self.field_start[f + 1] as usize,
+                );
+                for &p in &self.by_field[lo..hi] {
+                    slots.visit(supports, p as usize, f as u32);
                 }
             }
         }
         self.epoch += field_count as u64;
+    }
+}
+
+/// The slot-making state of [`NodalFields::build_fields`], borrowed from it.
+struct Slots<'a> {
+    epoch: u64,
+    last_field: &'a mut [u64],
+    last_slot: &'a mut [u32],
+    slot_node: &'a mut Vec<u32>,
+    slot_field: &'a mut Vec<u32>,
+    entry_slot: &'a mut [u32],
+}
+
+impl Slots<'_> {
+    /// Give each support entry of point `p`, of field `f`, its slot: the
+    /// slot of `f` at the entry's node, made if `f` has none there yet
+    /// (every point of `f` is visited before any point of a later field).
+    #[inline(always)]
+    fn visit<const D: usize>(&mut self, supports: &Supports<D>, p: usize, f: u32) {
+        let mark = self.epoch + f as u64;
+        let entries = supports.entries();
+        for e in supports.range(p) {
+            let node = entries[e].node as usize;
+            if self.last_field[node] != mark {
+                self.last_field[node] = mark;
+                self.last_slot[node] = self.slot_node.len() as u32;
+                self.slot_node.push(node as u32);
+                self.slot_field.push(f);
+            }
+            self.entry_slot[e] = self.last_slot[node];
+        }
     }
 }

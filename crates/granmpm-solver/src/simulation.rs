@@ -6,8 +6,7 @@ use crate::{
     StepTimings, Wall,
 };
 use granmpm_connectivity::{
-    critical_half_side, scaled_half_lengths, Bounds, DomainOfInteraction, FieldAssigner,
-    Periodicity,
+    critical_half_side, scaled_half_lengths, DomainOfInteraction, FieldAssigner, Periodicity,
 };
 use granmpm_constitutive::{ConstitutiveModel, Kinematics, MaterialModel};
 use granmpm_grid::{Grid, Supports};
@@ -68,8 +67,6 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     /// The kernels, where 1D has a direct path of its own.
     pub(crate) code_path: CodePath,
     pub(crate) domains: Vec<DomainOfInteraction<D>>,
-    /// The domains of interaction as boxes, when they are boxes.
-    pub(crate) interaction_bounds: Vec<Bounds<D>>,
     pub(crate) velocity_gradient: Vec<Tensor<D>>,
     pub(crate) timings: StepTimings,
 }
@@ -220,7 +217,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             },
             code_path,
             domains: Vec::new(),
-            interaction_bounds: Vec::new(),
             velocity_gradient: vec![Tensor::zeros(); n],
             timings: StepTimings::default(),
             config,
@@ -433,7 +429,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 * size_of::<f64>()
             + self.fixed_interaction.capacity() * size_of::<Vector<D>>()
             + self.domains.capacity() * size_of::<DomainOfInteraction<D>>()
-            + self.interaction_bounds.capacity() * size_of::<Bounds<D>>()
             + self.velocity_gradient.capacity() * size_of::<Tensor<D>>()
     }
 

@@ -98,33 +98,37 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             step: self.step,
             cause,
         };
-        let boxes = &mut self.interaction_bounds;
-        boxes.clear();
         let count = match self.config.shape_function {
             // The initial particle domain: the domain of interaction keeps its size.
             ShapeFunction::Mpm | ShapeFunction::Ugimp => {
-                boxes.extend(
-                    pts.position
-                        .iter()
-                        .zip(&self.fixed_interaction)
-                        .map(|(x, l)| Bounds {
-                            lower: *x - *l,
-                            upper: *x + *l,
-                        }),
-                );
-                self.assigner.assign_boxes(boxes, &mut self.points.field)
+                let (x, l) = (&self.points.position, &self.fixed_interaction);
+                self.assigner.assign_boxes_with(
+                    n,
+                    |p| Bounds {
+                        lower: x[p] - l[p],
+                        upper: x[p] + l[p],
+                    },
+                    &mut self.points.field,
+                )
             }
             // The current box, half-lengths r0_i F_ii.
             ShapeFunction::Cpgimp => {
-                boxes.extend((0..n).map(|p| {
-                    let l =
-                        scaled_half_lengths(pts.domain[p].diagonal(), self.critical_half_side[p]);
-                    Bounds {
-                        lower: pts.position[p] - l,
-                        upper: pts.position[p] + l,
-                    }
-                }));
-                self.assigner.assign_boxes(boxes, &mut self.points.field)
+                let (x, domain, side) = (
+                    &self.points.position,
+                    &self.points.domain,
+                    &self.critical_half_side,
+                );
+                self.assigner.assign_boxes_with(
+                    n,
+                    |p| {
+                        let l = scaled_half_lengths(domain[p].diagonal(), side[p]);
+                        Bounds {
+                            lower: x[p] - l,
+                            upper: x[p] + l,
+                        }
+                    },
+                    &mut self.points.field,
+                )
             }
             // The current parallelepiped, half-axes F R0.
             ShapeFunction::Cpdi => {
