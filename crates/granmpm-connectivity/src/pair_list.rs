@@ -29,8 +29,12 @@ pub(crate) struct PairList<const D: usize> {
     bounds: Vec<Bounds<D>>,
     /// The last [`RING`] boxes of the pass, box `k` at `k % RING`.
     ring: Vec<Bounds<D>>,
-    /// Each box's bounds when the list was made, widened by the pad.
+    /// Each box's bounds when the list was made, widened by the pad (the
+    /// broad phase's input; scratch after).
     reach: Vec<Bounds<D>>,
+    /// The same rounded inward to f32, what the pass tests boxes against:
+    /// half the bytes to read per step.
+    inner: Vec<InnerReach<D>>,
     /// Every pair `(a, b)`, `a < b`, whose widened bounds overlapped, in
     /// order of `b` (the pairs of a box in a run).
     candidates: Vec<(u32, u32)>,
@@ -71,6 +75,49 @@ const RING: usize = 1 << 14;
 /// The pad, as a share of the boxes' mean largest side.
 const PAD: f64 = 0.125;
 
+/// A widened box in f32, each face rounded inward: a box inside it is inside
+/// the widened box it was made from, so the candidates made from the latter
+/// are complete for it. (The rounding shrinks the pad by at most one f32 unit
+/// of the coordinates, 6e-8 of them: a pad smaller than that only makes the
+/// list anew more often.)
+#[derive(Clone, Copy, Debug)]
+struct InnerReach<const D: usize> {
+    lower: [f32; D],
+    upper: [f32; D],
+}
+
+impl<const D: usize> InnerReach<D> {
+    fn new(b: &Bounds<D>) -> Self {
+        Self {
+            lower: b.lower.0.map(|x| {
+                let f = x as f32;
+                if f64::from(f) < x {
+                    f.next_up()
+                } else {
+                    f
+                }
+            }),
+            upper: b.upper.0.map(|x| {
+                let f = x as f32;
+                if f64::from(f) > x {
+                    f.next_down()
+                } else {
+                    f
+                }
+            }),
+        }
+    }
+
+    /// Whether `b` lies inside (faces may touch); a box with a NaN corner
+    /// lies inside none.
+    #[inline(always)]
+    fn contains(&self, b: &Bounds<D>) -> bool {
+        (0..D).all(|k| {
+            b.lower[k] >= f64::from(self.lower[k]) && b.upper[k] <= f64::from(self.upper[k])
+        })
+    }
+}
+
 /// What the pass over the boxes found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Coherence {
@@ -88,6 +135,7 @@ impl<const D: usize> PairList<D> {
     pub(crate) fn allocated_bytes(&self) -> usize {
         (self.reach.capacity() + self.bounds.capacity() + self.ring.capacity())
             * std::mem::size_of::<Bounds<D>>()
+            + self.inner.capacity() * std::mem::size_of::<InnerReach<D>>()
             + 8 * (self.candidates.capacity()
                 + self.found.capacity()
                 + self.forest.capacity()
@@ -119,7 +167,7 @@ impl<const D: usize> PairList<D> {
             upper: Vector::zeros(),
         };
         self.bounds.resize(n, zero);
-        if self.reach.len() != n || self.count.is_none() {
+        if self.inner.len() != n || self.count.is_none() {
             for (k, b) in self.bounds.iter_mut().enumerate() {
                 *b = bound(k);
             }
@@ -142,12 +190,12 @@ impl<const D: usize> PairList<D> {
             let b = bound(k);
             if state != Coherence::Unchanged {
                 self.bounds[k] = b;
-                if state == Coherence::Changed && !self.reach[k].contains(&b) {
+                if state == Coherence::Changed && !self.inner[k].contains(&b) {
                     state = Coherence::Stale;
                 }
                 continue;
             }
-            if !self.reach[k].contains(&b) {
+            if !self.inner[k].contains(&b) {
                 state = Coherence::Stale;
             } else {
                 let c = k as u32;
@@ -182,6 +230,7 @@ impl<const D: usize> PairList<D> {
     fn rebuild(&mut self, broad: &mut BroadPhase<D>) -> Result<(), ConnectivityError> {
         self.count = None;
         self.reach.clear();
+        self.inner.clear();
         let bounds = &self.bounds;
         if let Some(point) = bounds.iter().position(|b| !b.is_finite()) {
             return Err(ConnectivityError::NotFinite { point });
@@ -193,6 +242,7 @@ impl<const D: usize> PairList<D> {
             lower: b.lower.map(|x| x - pad),
             upper: b.upper.map(|x| x + pad),
         }));
+        self.inner.extend(self.reach.iter().map(InnerReach::new));
         // The pairs as found, then sorted by their larger index (a counting
         // sort: linear in the boxes and the pairs).
         self.found.clear();
@@ -290,5 +340,51 @@ impl<const D: usize> PairList<D> {
         );
         self.count = Some(count);
         count
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use granmpm_math::Vector;
+
+    #[test]
+    fn the_f32_reach_lies_inside_the_f64_reach() {
+        // Faces across the magnitudes, with both signs, beyond f32's range too.
+        let mut x = 0.123_456_789_012_345_f64;
+        for k in 0..2000 {
+            x = (x * 7.3 + 0.31).fract();
+            let magnitude = 10f64.powi(k % 80 - 40) * if k % 2 == 0 { 1.0 } else { -1.0 };
+            let (a, b) = (x * magnitude, (x + 0.25) * magnitude);
+            let wide = Bounds {
+                lower: Vector::new([a.min(b), -1e300]),
+                upper: Vector::new([a.max(b), 1e300]),
+            };
+            let inner = InnerReach::new(&wide);
+            for i in 0..2 {
+                assert!(f64::from(inner.lower[i]) >= wide.lower[i], "{wide:?}");
+                assert!(f64::from(inner.upper[i]) <= wide.upper[i], "{wide:?}");
+            }
+            // A box exactly on the inner faces is inside; one a unit beyond is not.
+            let on = Bounds {
+                lower: Vector::new([f64::from(inner.lower[0]), f64::from(inner.lower[1])]),
+                upper: Vector::new([f64::from(inner.upper[0]), f64::from(inner.upper[1])]),
+            };
+            if on.lower[0] <= on.upper[0] {
+                assert!(inner.contains(&on));
+                let mut out = on;
+                out.upper[0] = out.upper[0].next_up();
+                assert!(!inner.contains(&out));
+            }
+        }
+        let nan = Bounds {
+            lower: Vector::new([f64::NAN, 0.0]),
+            upper: Vector::new([1.0, 1.0]),
+        };
+        let all = InnerReach::new(&Bounds {
+            lower: Vector::splat(-1.0),
+            upper: Vector::splat(2.0),
+        });
+        assert!(!all.contains(&nan));
     }
 }
