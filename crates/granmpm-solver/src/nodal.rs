@@ -33,10 +33,10 @@ pub struct NodalFields<const D: usize> {
     pub(crate) slot_field: Vec<u32>,
     /// Nodal mass, momentum and force of each slot.
     pub(crate) values: Vec<NodalValues<D>>,
-    // Per grid node: the mark of the last field that reached it and that field's slot there.
-    last_field: Vec<u64>,
+    // Per grid node: the mark of the last field that reached it and that
+    // field's slot there, side by side (one cache line per visit).
+    last: Vec<LastField>,
     epoch: u64,
-    last_slot: Vec<u32>,
     // Points grouped by field (counting sort, stable).
     by_field: Vec<u32>,
     field_start: Vec<u32>,
@@ -81,8 +81,7 @@ impl<const D: usize> NodalFields<D> {
         (self.entry_slot.capacity()
             + self.slot_node.capacity()
             + self.slot_field.capacity()
-            + 2 * self.last_field.capacity()
-            + self.last_slot.capacity()
+            + 4 * self.last.capacity()
             + self.by_field.capacity()
             + self.field_start.capacity()
             + self.cursor.capacity())
@@ -128,31 +127,38 @@ impl<const D: usize> NodalFields<D> {
         fields: &[u32],
         field_count: usize,
     ) {
-        // `last_field[node]` holds `epoch + field` of the last field that
+        // `last[node].mark` holds `epoch + field` of the last field that
         // reached the node; the epoch grows by the field count every build,
         // so stale marks never match and the array is never cleared.
-        if self.last_field.len() != node_count
-            || self.epoch.checked_add(2 * field_count as u64).is_none()
+        if self.last.len() != node_count || self.epoch.checked_add(2 * field_count as u64).is_none()
         {
-            self.last_field.clear();
-            self.last_field.resize(node_count, u64::MAX);
-            self.last_slot.clear();
-            self.last_slot.resize(node_count, 0);
+            self.last.clear();
+            self.last.resize(
+                node_count,
+                LastField {
+                    mark: u64::MAX,
+                    slot: 0,
+                },
+            );
             self.epoch = 0;
         }
         let entries = supports.entries();
         self.entry_slot.resize(entries.len(), 0);
         let mut slots = Slots {
             epoch: self.epoch,
-            last_field: &mut self.last_field,
-            last_slot: &mut self.last_slot,
+            last: &mut self.last,
             slot_node: &mut self.slot_node,
             slot_field: &mut self.slot_field,
             entry_slot: &mut self.entry_slot,
         };
         if fields.windows(2).all(|w| w[0] <= w[1]) {
             for (p, &f) in fields.iter().enumerate() {
-                slots.visit(supports, p, f);
+                let alone = (p == 0 || fields[p - 1] != f) && fields.get(p + 1) != Some(&f);
+                if alone {
+                    slots.visit_alone(supports, p, f);
+                } else {
+                    slots.visit(supports, p, f);
+                }
             }
         } else {
             // Counting sort of the points by field; stable, so storage order
@@ -190,17 +196,35 @@ impl<const D: usize> NodalFields<D> {
     }
 }
 
+/// The last field that reached a grid node during a build, and its slot there.
+#[derive(Clone, Copy, Debug)]
+struct LastField {
+    mark: u64,
+    slot: u32,
+}
+
 /// The slot-making state of [`NodalFields::build_fields`], borrowed from it.
 struct Slots<'a> {
     epoch: u64,
-    last_field: &'a mut [u64],
-    last_slot: &'a mut [u32],
+    last: &'a mut [LastField],
     slot_node: &'a mut Vec<u32>,
     slot_field: &'a mut Vec<u32>,
     entry_slot: &'a mut [u32],
 }
 
 impl Slots<'_> {
+    /// [`Slots::visit`] for a point that is a field of its own: each of its
+    /// support entries (distinct grid nodes) is a new slot.
+    #[inline(always)]
+    fn visit_alone<const D: usize>(&mut self, supports: &Supports<D>, p: usize, f: u32) {
+        let entries = supports.entries();
+        for e in supports.range(p) {
+            self.entry_slot[e] = self.slot_node.len() as u32;
+            self.slot_node.push(entries[e].node);
+            self.slot_field.push(f);
+        }
+    }
+
     /// Give each support entry of point `p`, of field `f`, its slot: the
     /// slot of `f` at the entry's node, made if `f` has none there yet
     /// (every point of `f` is visited before any point of a later field).
@@ -210,13 +234,16 @@ impl Slots<'_> {
         let entries = supports.entries();
         for e in supports.range(p) {
             let node = entries[e].node as usize;
-            if self.last_field[node] != mark {
-                self.last_field[node] = mark;
-                self.last_slot[node] = self.slot_node.len() as u32;
+            let last = &mut self.last[node];
+            if last.mark != mark {
+                *last = LastField {
+                    mark,
+                    slot: self.slot_node.len() as u32,
+                };
                 self.slot_node.push(node as u32);
                 self.slot_field.push(f);
             }
-            self.entry_slot[e] = self.last_slot[node];
+            self.entry_slot[e] = last.slot;
         }
     }
 }
