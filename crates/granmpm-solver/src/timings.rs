@@ -13,13 +13,15 @@ pub struct StepTimings {
     pub scatter: Duration,
     /// The nodal update and boundary conditions.
     pub grid: Duration,
-    /// The gather to the points and the stress update.
+    /// The gather to the points.
     pub gather: Duration,
+    /// Deformation, volume, particle domain and the constitutive update.
+    pub stress: Duration,
 }
 
 impl StepTimings {
     /// The sum of all phases.
     pub fn total(&self) -> Duration {
-        self.fields + self.supports + self.scatter + self.grid + self.gather
+        self.fields + self.supports + self.scatter + self.grid + self.gather + self.stress
     }
 }

@@ -1,0 +1,135 @@
+//! Phase: grid to particle (velocity, position, velocity gradient).
+
+use crate::Simulation;
+use granmpm_constitutive::ConstitutiveModel;
+use granmpm_math::{Tensor, Vector};
+
+impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
+    /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt` (brought back
+    /// into the grid across a periodic seam), and with
+    /// `gradient` also `L_p = sum (P/m) (x) G`, over the nodes with `m_if`
+    /// above the threshold ([`VelocityGradient`]).
+    pub(super) fn gather_motion(&mut self, gradient: bool) {
+        let dt = self.config.dt;
+        let threshold = self.mass_threshold;
+        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let slots = &self.nodal.entry_slot[..entries.len()];
+        let values = &self.nodal.values;
+        let (slot_node, fixed) = (&self.nodal.slot_node, &self.fixed);
+        let pts = &mut self.points;
+        let n = pts.len();
+        let (position, velocity) = (&mut pts.position[..n], &mut pts.velocity[..n]);
+        let grad = &mut self.velocity_gradient[..n];
+        let (grid, periodic) = (&self.grid, self.grid.periodic().contains(&true));
+        for p in 0..n {
+            let (lo, hi) = (offsets[p], offsets[p + 1]);
+            let mut acceleration = Vector::<D>::zeros();
+            let mut nodal_velocity = Vector::<D>::zeros();
+            let mut l = VelocityGradient::new();
+            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                let node = &values[s as usize];
+                if node.mass > threshold {
+                    let inv_m = 1.0 / node.mass;
+                    acceleration += node.force * (w.weight * inv_m);
+                    let v = node.momentum * inv_m;
+                    nodal_velocity += v * w.weight;
+                    if gradient {
+                        l.add(&v, &w.gradient);
+                    }
+                } else if gradient {
+                    l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
+                }
+            }
+            velocity[p] += acceleration * dt;
+            position[p] += nodal_velocity * dt;
+            if periodic {
+                grid.wrap_position(&mut position[p]);
+            }
+            if gradient {
+                grad[p] = l.finish(&velocity[p]);
+            }
+        }
+    }
+
+    /// `L_p = sum (P_if / m_if) (x) G` from the current nodal momentum
+    /// ([`VelocityGradient`]).
+    pub(super) fn gather_gradient(&mut self) {
+        let threshold = self.mass_threshold;
+        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let slots = &self.nodal.entry_slot[..entries.len()];
+        let values = &self.nodal.values;
+        let (slot_node, fixed) = (&self.nodal.slot_node, &self.fixed);
+        let n = self.points.len();
+        let velocity = &self.points.velocity[..n];
+        let grad = &mut self.velocity_gradient[..n];
+        for p in 0..n {
+            let (lo, hi) = (offsets[p], offsets[p + 1]);
+            let mut l = VelocityGradient::new();
+            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                let node = &values[s as usize];
+                if node.mass > threshold {
+                    l.add(&(node.momentum * (1.0 / node.mass)), &w.gradient);
+                } else {
+                    l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
+                }
+            }
+            grad[p] = l.finish(&velocity[p]);
+        }
+    }
+}
+
+/// The velocity gradient `L_p = sum_i v_i (x) G_ip` of one point, as it is
+/// gathered.
+///
+/// A node whose mass is below the threshold has no velocity to speak of: it
+/// is skipped, and its velocity is taken to be the point's own, `v_p`, but
+/// zero along the node's fixed axes (which the boundary condition sets,
+/// whatever the mass). The gradients skipped then still sum with the others
+/// to zero, and a uniform motion gives no velocity gradient. (Leaving such a
+/// node out altogether would add `-v_p (x) G_skipped`: a point that sits on
+/// a grid line, whose weight at the node across the line is ~1e-14, would
+/// see a gradient of order `|v| / h` in a rigid translation.)
+struct VelocityGradient<const D: usize> {
+    l: Tensor<D>,
+    /// Per velocity component `a`: the sum of the skipped gradients at nodes
+    /// free along `a`.
+    skipped: Option<[Vector<D>; D]>,
+}
+
+impl<const D: usize> VelocityGradient<D> {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            l: Tensor::zeros(),
+            skipped: None,
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, v: &Vector<D>, gradient: &Vector<D>) {
+        self.l += Tensor::outer(v, gradient);
+    }
+
+    /// A node below the mass threshold, with its fixed-axes mask.
+    #[inline(always)]
+    fn skip(&mut self, gradient: &Vector<D>, fixed: u8) {
+        let sums = self.skipped.get_or_insert([Vector::zeros(); D]);
+        for (a, sum) in sums.iter_mut().enumerate() {
+            if fixed >> a & 1 == 0 {
+                *sum += *gradient;
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn finish(mut self, point_velocity: &Vector<D>) -> Tensor<D> {
+        if let Some(sums) = self.skipped {
+            for (a, sum) in sums.iter().enumerate() {
+                for b in 0..D {
+                    self.l[(a, b)] += point_velocity[a] * sum[b];
+                }
+            }
+        }
+        self.l
+    }
+}

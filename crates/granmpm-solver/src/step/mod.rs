@@ -1,0 +1,140 @@
+//! The explicit step as named phases, one file each; an update scheme (USL,
+//! the reference; USF; MUSL) is the order in which it runs them.
+
+mod fields;
+mod gather;
+mod grid_update;
+mod scatter;
+mod stress;
+mod supports;
+
+use crate::{Simulation, SolverError, StepTimings, UpdateScheme};
+use granmpm_constitutive::ConstitutiveModel;
+use std::time::{Duration, Instant};
+
+/// A phase of the explicit step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Phase {
+    /// The supports (weights and gradients) of every point.
+    Supports,
+    /// Velocity fields from the domains of interaction.
+    Fields,
+    /// The (grid node, velocity field) slots, their values zeroed.
+    Slots,
+    /// Particle to grid: mass, momentum and force.
+    ScatterAll,
+    /// Particle to grid: mass and momentum (USF, before the stress update).
+    ScatterMassMomentum,
+    /// Particle to grid: the force alone (USF, after the stress update).
+    ScatterForce,
+    /// MUSL: the momentum again, from the updated point velocities.
+    Rescatter,
+    /// `P_if += F_if dt`, with local damping, fixed axes and walls.
+    Integrate,
+    /// Fixed axes and walls on the momentum alone, before a gradient is taken.
+    FixMomentum,
+    /// Grid to particle: velocity, position and velocity gradient.
+    GatherMotionAndGradient,
+    /// Grid to particle: velocity and position.
+    GatherMotion,
+    /// The velocity gradient from the current nodal momentum.
+    GatherGradient,
+    /// Deformation, volume, particle domain and stress.
+    UpdateStress,
+    /// The motion is finite (USF ends with the motion update).
+    CheckMotion,
+}
+
+/// The phases every scheme starts with: made before any state changes
+/// (supports first: they do not depend on the fields), so that an error in
+/// them leaves the simulation as it was.
+const PREPARE: [Phase; 3] = [Phase::Supports, Phase::Fields, Phase::Slots];
+
+/// The phases of `scheme` after [`PREPARE`], in order.
+fn phases(scheme: UpdateScheme) -> &'static [Phase] {
+    use Phase::*;
+    match scheme {
+        // The paper's eqs 1-6.
+        UpdateScheme::Usl => &[ScatterAll, Integrate, GatherMotionAndGradient, UpdateStress],
+        UpdateScheme::Usf => &[
+            ScatterMassMomentum,
+            FixMomentum,
+            GatherGradient,
+            UpdateStress,
+            ScatterForce,
+            Integrate,
+            GatherMotion,
+            CheckMotion,
+        ],
+        UpdateScheme::Musl => &[
+            ScatterAll,
+            Integrate,
+            GatherMotion,
+            Rescatter,
+            FixMomentum,
+            GatherGradient,
+            UpdateStress,
+        ],
+    }
+}
+
+impl Phase {
+    /// The entry of [`StepTimings`] its time adds to.
+    fn timing(self, t: &mut StepTimings) -> &mut Duration {
+        use Phase::*;
+        match self {
+            Supports => &mut t.supports,
+            Fields => &mut t.fields,
+            Slots | ScatterAll | ScatterMassMomentum | ScatterForce | Rescatter => &mut t.scatter,
+            Integrate | FixMomentum => &mut t.grid,
+            GatherMotionAndGradient | GatherMotion | GatherGradient | CheckMotion => &mut t.gather,
+            UpdateStress => &mut t.stress,
+        }
+    }
+}
+
+impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
+    /// Take one step with the configured [`UpdateScheme`]: its phases in
+    /// order.
+    ///
+    /// The supports, the velocity fields and the slots are made before any
+    /// state changes, so an error there (a point leaving the grid) leaves the
+    /// simulation as it was. A non-finite state found after the update is
+    /// reported naming the point and the step.
+    pub fn step(&mut self) -> Result<(), SolverError> {
+        for &phase in PREPARE.iter().chain(phases(self.config.scheme)) {
+            let t = Instant::now();
+            self.run_phase(phase)?;
+            *phase.timing(&mut self.timings) += t.elapsed();
+        }
+        tracing::trace!(
+            step = self.step,
+            fields = self.field_count,
+            slots = self.nodal.slot_count(),
+            "step"
+        );
+        self.step += 1;
+        Ok(())
+    }
+
+    /// Run one phase.
+    fn run_phase(&mut self, phase: Phase) -> Result<(), SolverError> {
+        match phase {
+            Phase::Supports => self.compute_supports()?,
+            Phase::Fields => self.assign_fields()?,
+            Phase::Slots => self.build_slots(),
+            Phase::ScatterAll => self.scatter::<true, true, true>(),
+            Phase::ScatterMassMomentum => self.scatter::<true, true, false>(),
+            Phase::ScatterForce => self.scatter::<false, false, true>(),
+            Phase::Rescatter => self.rescatter_momentum(),
+            Phase::Integrate => self.integrate_nodes(),
+            Phase::FixMomentum => self.fix_momentum(),
+            Phase::GatherMotionAndGradient => self.gather_motion(true),
+            Phase::GatherMotion => self.gather_motion(false),
+            Phase::GatherGradient => self.gather_gradient(),
+            Phase::UpdateStress => self.update_stress()?,
+            Phase::CheckMotion => self.check_motion()?,
+        }
+        Ok(())
+    }
+}
