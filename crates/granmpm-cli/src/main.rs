@@ -10,7 +10,8 @@
 //! that failed (the message names the point and the step), and after a
 //! checkpoint, 128 + the signal for a run stopped by one: 130 for SIGINT
 //! (Ctrl-C), 143 for SIGTERM (`kill`, a scheduler's time limit), 129 for
-//! SIGHUP (a closed terminal). `RUST_LOG` controls the log on standard error.
+//! SIGHUP (a closed terminal). `RUST_LOG` controls the log on standard error;
+//! `RAYON_NUM_THREADS` the threads of the step (the same bits at any count).
 #![allow(clippy::print_stderr)]
 
 /// Print a line to standard output. A closed reader (`granmpm check f | head`)

@@ -103,8 +103,10 @@ impl<const D: usize> MaterialState<D> {
 
 /// A constitutive model: updates a material point's state over one step.
 ///
-/// Implement it in any crate; nothing else of granmpm is needed.
-pub trait ConstitutiveModel<const D: usize> {
+/// Implement it in any crate; nothing else of granmpm is needed. It is
+/// `Sync`: a solver may update many points with one model on several
+/// threads.
+pub trait ConstitutiveModel<const D: usize>: Sync {
     /// The state of a fresh, unstressed material point at `density`.
     fn initial_state(&self, density: f64) -> MaterialState<D>;
 

@@ -9,12 +9,14 @@
 //! so the whole block is one velocity field) in a smooth shear, and a fully
 //! disconnected cloud (one point in every other cell along each axis, at a
 //! quarter of the critical density: every point its own field). Each figure
-//! is the median of 5 repetitions, one thread, the runs with fields off and
+//! is the median of 5 repetitions, one thread (a rayon pool of one), the runs with fields off and
 //! on stepped in alternation. "fields share" is `(t_on - t_off) / t_on`,
 //! what turning fields on adds to the step (the assignment, and the nodal
 //! store's slot per (node, field)); "assign share" and "assign ns/pt" are
 //! the field assignment alone (domains of interaction, broad phase,
 //! union-find, labels), as a share of the step with fields on and per point.
+//! A last table gives the speed-up of the step with fields on, on all the
+//! machine's threads against one.
 #![allow(missing_docs, clippy::print_stdout)]
 
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
@@ -170,6 +172,51 @@ fn main() {
         "assign share",
         "assign ns/pt"
     );
-    table::<2>(sizes);
-    table::<3>(sizes);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
+    one.install(|| {
+        table::<2>(sizes);
+        table::<3>(sizes);
+    });
+    // The same step on every core: the speed-up of the phases that run on
+    // the rayon pool (gather, velocity gradient, stress update).
+    let threads = rayon::current_num_threads();
+    println!("\nthe step on {threads} threads against one (fields on, cpgimp)");
+    println!(
+        "{:<2} {:>9} {:<6} {:>14} {:>14} {:>9}",
+        "D", "points", "layout", "1 thread", "all threads", "speed-up"
+    );
+    for &n in sizes {
+        speed_up::<2>(&one, n, threads);
+        speed_up::<3>(&one, n, threads);
+    }
+}
+
+/// Point-steps per second of a block with fields on, on one thread and on
+/// the global pool, stepped in alternation.
+fn speed_up<const D: usize>(one: &rayon::ThreadPool, n: usize, threads: usize) {
+    let shape = ShapeFunction::Cpgimp;
+    let mut sims = [0, 1].map(|_| build::<D>(n, Layout::Block, true, shape));
+    let points = sims[0].points().len();
+    let steps = (2_000_000 / points as u64).clamp(2, 200);
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..REPS {
+        let t = Instant::now();
+        one.install(|| sims[0].run(steps)).unwrap();
+        times[0].push(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        sims[1].run(steps).unwrap();
+        times[1].push(t.elapsed().as_secs_f64());
+    }
+    let [single, all] = times.map(|mut t| {
+        t.sort_by(f64::total_cmp);
+        (points as u64 * steps) as f64 / t[REPS / 2]
+    });
+    println!(
+        "{D}D {points:>9} {:<6} {single:>14.3e} {all:>14.3e} {:>8.2}x ({threads} threads)",
+        "block",
+        all / single
+    );
 }

@@ -146,6 +146,16 @@ fn c_reference(n: usize, steps: u64) -> Option<f64> {
 }
 
 fn main() {
+    // One thread, as the C loop has (the step's per-point phases would use
+    // every core otherwise).
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool")
+        .install(table);
+}
+
+fn table() {
     let quick = std::env::args().any(|a| a == "quick");
     let sizes: &[usize] = if quick {
         &[1_000, 100_000]

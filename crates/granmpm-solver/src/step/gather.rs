@@ -1,14 +1,18 @@
 //! Phase: grid to particle (velocity, position, velocity gradient).
 
+use super::CHUNK;
 use crate::Simulation;
 use granmpm_constitutive::ConstitutiveModel;
 use granmpm_math::{Tensor, Vector};
+use rayon::prelude::*;
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt` (brought back
     /// into the grid across a periodic seam), and with
     /// `gradient` also `L_p = sum (P/m) (x) G`, over the nodes with `m_if`
-    /// above the threshold ([`VelocityGradient`]).
+    /// above the threshold ([`VelocityGradient`]). Chunks of points run on
+    /// the threads of the rayon pool; each point reads the grid and writes
+    /// only its own values, so the bits do not depend on the threads.
     pub(super) fn gather_motion(&mut self, gradient: bool) {
         let dt = self.config.dt;
         let threshold = self.mass_threshold;
@@ -21,38 +25,46 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let (position, velocity) = (&mut pts.position[..n], &mut pts.velocity[..n]);
         let grad = &mut self.velocity_gradient[..n];
         let (grid, periodic) = (&self.grid, self.grid.periodic().contains(&true));
-        for p in 0..n {
-            let (lo, hi) = (offsets[p], offsets[p + 1]);
-            let mut acceleration = Vector::<D>::zeros();
-            let mut nodal_velocity = Vector::<D>::zeros();
-            let mut l = VelocityGradient::new();
-            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                let node = &values[s as usize];
-                if node.mass > threshold {
-                    let inv_m = 1.0 / node.mass;
-                    acceleration += node.force * (w.weight * inv_m);
-                    let v = node.momentum * inv_m;
-                    nodal_velocity += v * w.weight;
-                    if gradient {
-                        l.add(&v, &w.gradient);
+        let chunks = position
+            .par_chunks_mut(CHUNK)
+            .zip(velocity.par_chunks_mut(CHUNK))
+            .zip(grad.par_chunks_mut(CHUNK))
+            .enumerate();
+        chunks.for_each(|(c, ((position, velocity), grad))| {
+            for i in 0..position.len() {
+                let p = c * CHUNK + i;
+                let (lo, hi) = (offsets[p], offsets[p + 1]);
+                let mut acceleration = Vector::<D>::zeros();
+                let mut nodal_velocity = Vector::<D>::zeros();
+                let mut l = VelocityGradient::new();
+                for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                    let node = &values[s as usize];
+                    if node.mass > threshold {
+                        let inv_m = 1.0 / node.mass;
+                        acceleration += node.force * (w.weight * inv_m);
+                        let v = node.momentum * inv_m;
+                        nodal_velocity += v * w.weight;
+                        if gradient {
+                            l.add(&v, &w.gradient);
+                        }
+                    } else if gradient {
+                        l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
                     }
-                } else if gradient {
-                    l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
+                }
+                velocity[i] += acceleration * dt;
+                position[i] += nodal_velocity * dt;
+                if periodic {
+                    grid.wrap_position(&mut position[i]);
+                }
+                if gradient {
+                    grad[i] = l.finish(&velocity[i]);
                 }
             }
-            velocity[p] += acceleration * dt;
-            position[p] += nodal_velocity * dt;
-            if periodic {
-                grid.wrap_position(&mut position[p]);
-            }
-            if gradient {
-                grad[p] = l.finish(&velocity[p]);
-            }
-        }
+        });
     }
 
     /// `L_p = sum (P_if / m_if) (x) G` from the current nodal momentum
-    /// ([`VelocityGradient`]).
+    /// ([`VelocityGradient`]), in chunks of points on the rayon pool.
     pub(super) fn gather_gradient(&mut self) {
         let threshold = self.mass_threshold;
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
@@ -62,19 +74,24 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let n = self.points.len();
         let velocity = &self.points.velocity[..n];
         let grad = &mut self.velocity_gradient[..n];
-        for p in 0..n {
-            let (lo, hi) = (offsets[p], offsets[p + 1]);
-            let mut l = VelocityGradient::new();
-            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                let node = &values[s as usize];
-                if node.mass > threshold {
-                    l.add(&(node.momentum * (1.0 / node.mass)), &w.gradient);
-                } else {
-                    l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
+        grad.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, grad)| {
+                for (i, grad) in grad.iter_mut().enumerate() {
+                    let p = c * CHUNK + i;
+                    let (lo, hi) = (offsets[p], offsets[p + 1]);
+                    let mut l = VelocityGradient::new();
+                    for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                        let node = &values[s as usize];
+                        if node.mass > threshold {
+                            l.add(&(node.momentum * (1.0 / node.mass)), &w.gradient);
+                        } else {
+                            l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
+                        }
+                    }
+                    *grad = l.finish(&velocity[p]);
                 }
-            }
-            grad[p] = l.finish(&velocity[p]);
-        }
+            });
     }
 }
 

@@ -12,6 +12,10 @@ use crate::{Simulation, SolverError, StepTimings, UpdateScheme};
 use granmpm_constitutive::ConstitutiveModel;
 use std::time::{Duration, Instant};
 
+/// Points per task of a phase that runs on the rayon pool: enough work per
+/// task (tens of microseconds) that scheduling costs little.
+const CHUNK: usize = 512;
+
 /// A phase of the explicit step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Phase {

@@ -1,17 +1,29 @@
 //! Phase: deformation, volume, particle domain and the constitutive update.
 
+use super::CHUNK;
 use crate::{Simulation, SolverError};
 use granmpm_constitutive::{ConstitutiveModel, Kinematics};
 use granmpm_math::Tensor;
+use rayon::prelude::*;
+
+/// What stopped the update of a point.
+enum Failure {
+    NonFinite,
+    Inverted(f64),
+}
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Steps 5 and 6: deformation gradient, volume, particle domain, then the
-    /// constitutive update at `rho = m / V`; checks the point's state is finite.
+    /// constitutive update at `rho = m / V`; checks the point's state is
+    /// finite. Chunks of points run on the threads of the rayon pool (each
+    /// point's update is its own, so the bits do not depend on the threads);
+    /// a failure names the first failing point in storage order.
     pub(super) fn update_stress(&mut self) -> Result<(), SolverError> {
         let dt = self.config.dt;
         let shape = self.config.shape_function;
         let follows = shape.domain_follows_deformation();
         let step = self.step;
+        let materials = &self.materials;
         let pts = &mut self.points;
         let n = pts.len();
         let grad = &self.velocity_gradient[..n];
@@ -23,44 +35,59 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let (domain, domain0) = (&mut pts.domain[..n], &pts.initial_domain[..n]);
         let (mass, material, state) = (&pts.mass[..n], &pts.material[..n], &mut pts.state[..n]);
         let (position, velocity) = (&pts.position[..n], &pts.velocity[..n]);
-        for p in 0..n {
-            let l = grad[p];
-            let f = (Tensor::identity() + l * dt) * f_all[p];
-            f_all[p] = f;
-            let volume = v0[p] * f.determinant();
-            volume_all[p] = volume;
-            if follows {
-                domain[p] = shape.deformed_domain(&domain0[p], &f);
-            }
-            let kinematics = Kinematics {
-                velocity_gradient: l,
-                deformation_gradient: f,
-                dt,
-                density: mass[p] / volume,
-            };
-            self.materials[material[p] as usize].update(&kinematics, &mut state[p]);
-            // One test on a sum catches any NaN or infinity (they propagate
-            // through it); only then find which quantity it was.
-            let sum = position[p].0.iter().sum::<f64>()
-                + velocity[p].0.iter().sum::<f64>()
-                + state[p].stress.0.iter().flatten().sum::<f64>()
-                + state[p].stress_zz;
-            if !(sum.is_finite() && volume.is_finite()) {
-                return Err(SolverError::NonFinite {
-                    point: p,
-                    step,
-                    quantity: pts.first_non_finite(p),
-                });
-            }
-            if volume <= 0.0 {
-                return Err(SolverError::InvertedVolume {
-                    point: p,
-                    step,
-                    volume,
-                });
-            }
+        let failure = f_all
+            .par_chunks_mut(CHUNK)
+            .zip(volume_all.par_chunks_mut(CHUNK))
+            .zip(domain.par_chunks_mut(CHUNK))
+            .zip(state.par_chunks_mut(CHUNK))
+            .enumerate()
+            .filter_map(|(c, (((f_all, volume_all), domain), state))| {
+                for i in 0..f_all.len() {
+                    let p = c * CHUNK + i;
+                    let l = grad[p];
+                    let f = (Tensor::identity() + l * dt) * f_all[i];
+                    f_all[i] = f;
+                    let volume = v0[p] * f.determinant();
+                    volume_all[i] = volume;
+                    if follows {
+                        domain[i] = shape.deformed_domain(&domain0[p], &f);
+                    }
+                    let kinematics = Kinematics {
+                        velocity_gradient: l,
+                        deformation_gradient: f,
+                        dt,
+                        density: mass[p] / volume,
+                    };
+                    materials[material[p] as usize].update(&kinematics, &mut state[i]);
+                    // One test on a sum catches any NaN or infinity (they
+                    // propagate through it); only then find which quantity.
+                    let sum = position[p].0.iter().sum::<f64>()
+                        + velocity[p].0.iter().sum::<f64>()
+                        + state[i].stress.0.iter().flatten().sum::<f64>()
+                        + state[i].stress_zz;
+                    if !(sum.is_finite() && volume.is_finite()) {
+                        return Some((p, Failure::NonFinite));
+                    }
+                    if volume <= 0.0 {
+                        return Some((p, Failure::Inverted(volume)));
+                    }
+                }
+                None
+            })
+            .min_by_key(|(p, _)| *p);
+        match failure {
+            None => Ok(()),
+            Some((point, Failure::NonFinite)) => Err(SolverError::NonFinite {
+                point,
+                step,
+                quantity: self.points.first_non_finite(point),
+            }),
+            Some((point, Failure::Inverted(volume))) => Err(SolverError::InvertedVolume {
+                point,
+                step,
+                volume,
+            }),
         }
-        Ok(())
     }
 
     /// USF ends with the motion update: check it is finite.
