@@ -1,7 +1,8 @@
 //! Results do not depend on the thread count: a 2D granular collapse with
 //! velocity fields (mu(I) in the density switch, points turning gas, fields
 //! splitting and merging), stepped on a rayon pool of one thread and of two,
-//! gives the same bits in every state the points carry.
+//! gives the same bits in every state the points carry; and the same as on
+//! the calling thread alone (the path of a small set of points).
 
 use granmpm_io::Scenario;
 use granmpm_solver::Simulation;
@@ -12,6 +13,9 @@ fn run(threads: usize, steps: u64) -> Simulation<2> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/validation/collapse.toml");
     let scenario = Scenario::load(&path).unwrap();
     let mut sim = scenario.build::<2>(&path).unwrap().simulation;
+    // Its 3200 points are below the size from which the pool is used: use it
+    // from the first point on.
+    sim.set_pool_min_points(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -51,6 +55,17 @@ fn a_collapse_with_fields_gives_the_same_bits_on_one_and_two_threads() {
     // below, so that the test sees fields being reassigned).
     let steps = 2000;
     let (one, two) = (run(1, steps), run(2, steps));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/validation/collapse.toml");
+    let mut alone = Scenario::load(&path)
+        .unwrap()
+        .build::<2>(&path)
+        .unwrap()
+        .simulation;
+    alone.run(steps).unwrap();
+    assert!(
+        bits(&alone) == bits(&one),
+        "the pool's path differs from the calling thread's"
+    );
     assert!(one.field_count() > 1, "fields: {}", one.field_count());
     assert_eq!(one.field_count(), two.field_count());
     assert!(

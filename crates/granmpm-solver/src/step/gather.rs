@@ -10,10 +10,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt` (brought back
     /// into the grid across a periodic seam), and with
     /// `gradient` also `L_p = sum (P/m) (x) G`, over the nodes with `m_if`
-    /// above the threshold ([`VelocityGradient`]). Chunks of points run on
-    /// the threads of the rayon pool; each point reads the grid and writes
-    /// only its own values, so the bits do not depend on the threads.
+    /// above the threshold ([`VelocityGradient`]). In chunks of points, on
+    /// the rayon pool for a large set ([`Simulation::set_pool_min_points`]);
+    /// each point reads the grid and writes only its own values, so the bits
+    /// do not depend on the threads.
     pub(super) fn gather_motion(&mut self, gradient: bool) {
+        let pool = self.on_pool();
         let dt = self.config.dt;
         let threshold = self.mass_threshold;
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
@@ -25,12 +27,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let (position, velocity) = (&mut pts.position[..n], &mut pts.velocity[..n]);
         let grad = &mut self.velocity_gradient[..n];
         let (grid, periodic) = (&self.grid, self.grid.periodic().contains(&true));
-        let chunks = position
-            .par_chunks_mut(CHUNK)
-            .zip(velocity.par_chunks_mut(CHUNK))
-            .zip(grad.par_chunks_mut(CHUNK))
-            .enumerate();
-        chunks.for_each(|(c, ((position, velocity), grad))| {
+        type Chunk<'a, const D: usize> = (
+            usize,
+            (
+                (&'a mut [Vector<D>], &'a mut [Vector<D>]),
+                &'a mut [Tensor<D>],
+            ),
+        );
+        let body = |(c, ((position, velocity), grad)): Chunk<'_, D>| {
             for i in 0..position.len() {
                 let p = c * CHUNK + i;
                 let (lo, hi) = (offsets[p], offsets[p + 1]);
@@ -60,12 +64,29 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                     grad[i] = l.finish(&velocity[i]);
                 }
             }
-        });
+        };
+        if pool {
+            position
+                .par_chunks_mut(CHUNK)
+                .zip(velocity.par_chunks_mut(CHUNK))
+                .zip(grad.par_chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(body);
+        } else {
+            position
+                .chunks_mut(CHUNK)
+                .zip(velocity.chunks_mut(CHUNK))
+                .zip(grad.chunks_mut(CHUNK))
+                .enumerate()
+                .for_each(body);
+        }
     }
 
     /// `L_p = sum (P_if / m_if) (x) G` from the current nodal momentum
-    /// ([`VelocityGradient`]), in chunks of points on the rayon pool.
+    /// ([`VelocityGradient`]), in chunks of points as
+    /// [`Simulation::gather_motion`].
     pub(super) fn gather_gradient(&mut self) {
+        let pool = self.on_pool();
         let threshold = self.mass_threshold;
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
         let slots = &self.nodal.entry_slot[..entries.len()];
@@ -74,24 +95,27 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let n = self.points.len();
         let velocity = &self.points.velocity[..n];
         let grad = &mut self.velocity_gradient[..n];
-        grad.par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, grad)| {
-                for (i, grad) in grad.iter_mut().enumerate() {
-                    let p = c * CHUNK + i;
-                    let (lo, hi) = (offsets[p], offsets[p + 1]);
-                    let mut l = VelocityGradient::new();
-                    for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                        let node = &values[s as usize];
-                        if node.mass > threshold {
-                            l.add(&(node.momentum * (1.0 / node.mass)), &w.gradient);
-                        } else {
-                            l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
-                        }
+        let body = |(c, grad): (usize, &mut [Tensor<D>])| {
+            for (i, grad) in grad.iter_mut().enumerate() {
+                let p = c * CHUNK + i;
+                let (lo, hi) = (offsets[p], offsets[p + 1]);
+                let mut l = VelocityGradient::new();
+                for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
+                    let node = &values[s as usize];
+                    if node.mass > threshold {
+                        l.add(&(node.momentum * (1.0 / node.mass)), &w.gradient);
+                    } else {
+                        l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
                     }
-                    *grad = l.finish(&velocity[p]);
                 }
-            });
+                *grad = l.finish(&velocity[p]);
+            }
+        };
+        if pool {
+            grad.par_chunks_mut(CHUNK).enumerate().for_each(body);
+        } else {
+            grad.chunks_mut(CHUNK).enumerate().for_each(body);
+        }
     }
 }
 

@@ -121,6 +121,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         Ok(())
     }
 
+    /// Whether this step's per-point phases run on the rayon pool.
+    fn on_pool(&self) -> bool {
+        self.points.len() >= self.pool_min_points && rayon::current_num_threads() > 1
+    }
+
     /// Run one phase.
     fn run_phase(&mut self, phase: Phase) -> Result<(), SolverError> {
         match phase {

@@ -2,7 +2,7 @@
 
 use super::CHUNK;
 use crate::{Simulation, SolverError};
-use granmpm_constitutive::{ConstitutiveModel, Kinematics};
+use granmpm_constitutive::{ConstitutiveModel, Kinematics, MaterialState};
 use granmpm_math::Tensor;
 use rayon::prelude::*;
 
@@ -15,10 +15,12 @@ enum Failure {
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Steps 5 and 6: deformation gradient, volume, particle domain, then the
     /// constitutive update at `rho = m / V`; checks the point's state is
-    /// finite. Chunks of points run on the threads of the rayon pool (each
-    /// point's update is its own, so the bits do not depend on the threads);
-    /// a failure names the first failing point in storage order.
+    /// finite. In chunks of points, on the rayon pool for a large set
+    /// ([`Simulation::set_pool_min_points`]; each point's update is its own,
+    /// so the bits do not depend on the threads); a failure names the first
+    /// failing point in storage order.
     pub(super) fn update_stress(&mut self) -> Result<(), SolverError> {
+        let pool = self.on_pool();
         let dt = self.config.dt;
         let shape = self.config.shape_function;
         let follows = shape.domain_follows_deformation();
@@ -35,46 +37,64 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let (domain, domain0) = (&mut pts.domain[..n], &pts.initial_domain[..n]);
         let (mass, material, state) = (&pts.mass[..n], &pts.material[..n], &mut pts.state[..n]);
         let (position, velocity) = (&pts.position[..n], &pts.velocity[..n]);
-        let failure = f_all
-            .par_chunks_mut(CHUNK)
-            .zip(volume_all.par_chunks_mut(CHUNK))
-            .zip(domain.par_chunks_mut(CHUNK))
-            .zip(state.par_chunks_mut(CHUNK))
-            .enumerate()
-            .filter_map(|(c, (((f_all, volume_all), domain), state))| {
-                for i in 0..f_all.len() {
-                    let p = c * CHUNK + i;
-                    let l = grad[p];
-                    let f = (Tensor::identity() + l * dt) * f_all[i];
-                    f_all[i] = f;
-                    let volume = v0[p] * f.determinant();
-                    volume_all[i] = volume;
-                    if follows {
-                        domain[i] = shape.deformed_domain(&domain0[p], &f);
-                    }
-                    let kinematics = Kinematics {
-                        velocity_gradient: l,
-                        deformation_gradient: f,
-                        dt,
-                        density: mass[p] / volume,
-                    };
-                    materials[material[p] as usize].update(&kinematics, &mut state[i]);
-                    // One test on a sum catches any NaN or infinity (they
-                    // propagate through it); only then find which quantity.
-                    let sum = position[p].0.iter().sum::<f64>()
-                        + velocity[p].0.iter().sum::<f64>()
-                        + state[i].stress.0.iter().flatten().sum::<f64>()
-                        + state[i].stress_zz;
-                    if !(sum.is_finite() && volume.is_finite()) {
-                        return Some((p, Failure::NonFinite));
-                    }
-                    if volume <= 0.0 {
-                        return Some((p, Failure::Inverted(volume)));
-                    }
+        type Chunk<'a, const D: usize> = (
+            usize,
+            (
+                ((&'a mut [Tensor<D>], &'a mut [f64]), &'a mut [Tensor<D>]),
+                &'a mut [MaterialState<D>],
+            ),
+        );
+        let body = |(c, (((f_all, volume_all), domain), state)): Chunk<'_, D>| {
+            for i in 0..f_all.len() {
+                let p = c * CHUNK + i;
+                let l = grad[p];
+                let f = (Tensor::identity() + l * dt) * f_all[i];
+                f_all[i] = f;
+                let volume = v0[p] * f.determinant();
+                volume_all[i] = volume;
+                if follows {
+                    domain[i] = shape.deformed_domain(&domain0[p], &f);
                 }
-                None
-            })
-            .min_by_key(|(p, _)| *p);
+                let kinematics = Kinematics {
+                    velocity_gradient: l,
+                    deformation_gradient: f,
+                    dt,
+                    density: mass[p] / volume,
+                };
+                materials[material[p] as usize].update(&kinematics, &mut state[i]);
+                // One test on a sum catches any NaN or infinity (they
+                // propagate through it); only then find which quantity.
+                let sum = position[p].0.iter().sum::<f64>()
+                    + velocity[p].0.iter().sum::<f64>()
+                    + state[i].stress.0.iter().flatten().sum::<f64>()
+                    + state[i].stress_zz;
+                if !(sum.is_finite() && volume.is_finite()) {
+                    return Some((p, Failure::NonFinite));
+                }
+                if volume <= 0.0 {
+                    return Some((p, Failure::Inverted(volume)));
+                }
+            }
+            None
+        };
+        let failure = if pool {
+            f_all
+                .par_chunks_mut(CHUNK)
+                .zip(volume_all.par_chunks_mut(CHUNK))
+                .zip(domain.par_chunks_mut(CHUNK))
+                .zip(state.par_chunks_mut(CHUNK))
+                .enumerate()
+                .filter_map(body)
+                .min_by_key(|(p, _)| *p)
+        } else {
+            f_all
+                .chunks_mut(CHUNK)
+                .zip(volume_all.chunks_mut(CHUNK))
+                .zip(domain.chunks_mut(CHUNK))
+                .zip(state.chunks_mut(CHUNK))
+                .enumerate()
+                .find_map(body)
+        };
         match failure {
             None => Ok(()),
             Some((point, Failure::NonFinite)) => Err(SolverError::NonFinite {
