@@ -57,7 +57,10 @@ impl MemoryEstimate {
             2 * f
                 + size_of::<Vector<D>>()
                 + size_of::<DomainOfInteraction<D>>()
+                // The boxes, their widened bounds and (periodic axes) the
+                // images' boxes; the widened bounds' f32 copy.
                 + 3 * size_of::<Bounds<D>>()
+                + size_of::<Bounds<D>>() / 2
                 // The candidate pairs as found and sorted, the pairs apart.
                 + 3 * pairs * 2 * size_of::<u32>()
                 // The broad phase's entries and order, the union-find, the
@@ -71,7 +74,8 @@ impl MemoryEstimate {
         };
         // Per node: the fixed mask, the nodal values, the node and field of
         // each slot, the marks of the multi-field store.
-        let per_node = 1 + size_of::<f64>() * (1 + 2 * D) + 2 * size_of::<u32>() + 8 + 4;
+        // (a u64 mark and a u32 slot, padded to 16 bytes).
+        let per_node = 1 + size_of::<f64>() * (1 + 2 * D) + 2 * size_of::<u32>() + 16;
         Self {
             per_point: (points + supports + fields) as u64,
             per_node: per_node as u64,
