@@ -10,6 +10,9 @@
 //!   structure-aware fuzzer of the scenario and checkpoint readers (the
 //!   `fuzz` profile: optimised, overflow checks on); non-zero exit if any
 //!   input makes them panic.
+//! * `bench [--quick]`: the benchmarks (`cargo bench`): the 1D step against
+//!   the C loop, and velocity fields, threads and Taichi in 2D and 3D; each
+//!   prints its ratios, measured in the same run.
 #![allow(clippy::print_stdout)]
 
 use std::process::{Command, ExitCode};
@@ -28,6 +31,10 @@ commands:
       fuzz the scenario reader and builder and the checkpoint reader (optimised, overflow checks on);
       N inputs per target (default 1000000, about three minutes each); crashes go
       to target/fuzz/
+  bench [--quick]
+      the benchmarks: the 1D step against the plain C loop, velocity fields in 2D and 3D, the step on
+      every thread, and 2D against Taichi's MLS-MPM where Python can import taichi
+      ($GRANMPM_TAICHI_PYTHON); --quick: the smaller sizes (a few minutes)
   help
       this text";
 
@@ -36,6 +43,7 @@ fn main() -> ExitCode {
     match args.first().map(String::as_str) {
         Some("validate") => validate(&args[1..]),
         Some("fuzz") => fuzz(&args[1..]),
+        Some("bench") => bench(&args[1..]),
         Some("help") | Some("--help") | Some("-h") | None => {
             println!("{USAGE}");
             ExitCode::SUCCESS
@@ -67,6 +75,33 @@ fn cargo(what: &str, args: &[&str], envs: &[(&str, &str)]) -> bool {
         start.elapsed().as_secs_f64()
     );
     ok
+}
+
+fn bench(args: &[String]) -> ExitCode {
+    let quick = match args {
+        [] => false,
+        [flag] if flag == "--quick" => true,
+        _ => {
+            eprintln!(
+                "xtask bench: unknown option `{}`\n\n{USAGE}",
+                args.join(" ")
+            );
+            return ExitCode::from(2);
+        }
+    };
+    let mut ok = true;
+    for name in ["step", "fields"] {
+        let mut run = vec!["bench", "-p", "granmpm-solver", "--bench", name];
+        if quick {
+            run.extend(["--", "quick"]);
+        }
+        ok &= cargo(&format!("bench {name}"), &run, &[]);
+    }
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
 }
 
 fn fuzz(args: &[String]) -> ExitCode {

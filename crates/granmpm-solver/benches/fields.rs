@@ -16,13 +16,19 @@
 //! the field assignment alone (domains of interaction, broad phase,
 //! union-find, labels), as a share of the step with fields on and per point.
 //! A last table gives the speed-up of the step with fields on, on all the
-//! machine's threads against one.
+//! machine's threads against one. Where Taichi can run (a Python with
+//! `taichi` importable: `$GRANMPM_TAICHI_PYTHON`, else `python3`), the 2D
+//! cpGIMP block with fields on is set beside Taichi's CPU MLS-MPM
+//! (`../shared/bench/taichi_mls_mpm.py`, or `$GRANMPM_TAICHI`; elastic, f64,
+//! one thread, 4 points per cell, the same sizes) measured in the same run.
 #![allow(missing_docs, clippy::print_stdout)]
 
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
 use granmpm_grid::{Grid, ShapeFunction};
 use granmpm_math::Vector;
 use granmpm_solver::{MaterialPoint, MaterialPoints, Simulation, SimulationConfig};
+use std::path::PathBuf;
+use std::process::Command;
 use std::time::Instant;
 
 const REPS: usize = 5;
@@ -192,6 +198,63 @@ fn main() {
         speed_up::<2>(&one, n, threads);
         speed_up::<3>(&one, n, threads);
     }
+    let peer_sizes = &sizes[1..];
+    println!("\n2D cpgimp block, fields on, one thread, against Taichi's CPU MLS-MPM (elastic, f64, one thread)");
+    println!(
+        "{:>9} {:>14} {:>14} {:>9}",
+        "points", "granmpm", "Taichi", "ratio"
+    );
+    for &n in peer_sizes {
+        let m = one.install(|| measure::<2>(n, Layout::Block, ShapeFunction::Cpgimp));
+        let ours = m.points as f64 / m.on;
+        match taichi(m.points) {
+            Some(peer) => println!(
+                "{:>9} {ours:>14.3e} {peer:>14.3e} {:>9.2}",
+                m.points,
+                ours / peer
+            ),
+            None => println!("{:>9} {ours:>14.3e} {:>14} {:>9}", m.points, "not run", "-"),
+        }
+    }
+}
+
+/// Taichi's median point-steps per second at `n` points, if it can run here.
+fn taichi(n: usize) -> Option<f64> {
+    let script = std::env::var_os("GRANMPM_TAICHI")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../../../shared/bench/taichi_mls_mpm.py")
+        });
+    let python = std::env::var_os("GRANMPM_TAICHI_PYTHON").unwrap_or_else(|| "python3".into());
+    if !script.exists() {
+        return None;
+    }
+    // The block fills a quarter of the grid's area at 4 points per cell.
+    let grid = 2 * ((n as f64 / 4.0).sqrt().ceil() as usize);
+    let steps = (2_000_000 / n).clamp(10, 200);
+    let out = Command::new(python)
+        .arg(&script)
+        .args([
+            "--model",
+            "elastic",
+            "--fp",
+            "64",
+            "--threads",
+            "1",
+            "--ppc",
+            "4",
+        ])
+        .args(["--n", &n.to_string(), "--grid", &grid.to_string()])
+        .args(["--steps", &steps.to_string(), "--reps", &REPS.to_string()])
+        .output()
+        .ok()?;
+    if !out.status.success() {
+        return None;
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let median = text.split("\"median\":").nth(1)?;
+    median.split([',', '}']).next()?.trim().parse().ok()
 }
 
 /// Point-steps per second of a block with fields on, on one thread and on
