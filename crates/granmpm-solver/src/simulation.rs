@@ -74,7 +74,7 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
 }
 
 /// See [`Simulation::set_pool_min_points`].
-const DEFAULT_POOL_MIN_POINTS: usize = 1 << 16;
+const DEFAULT_POOL_MIN_POINTS: usize = 1 << 18;
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Check the set-up and make the simulation, every point starting from
@@ -445,10 +445,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
 
     /// Run the per-point phases (gather, velocity gradient, stress update)
     /// on the rayon pool from `points` material points on; below, on the
-    /// calling thread (default 65536: a smaller set fits in one core's
-    /// cache, and a second core costs more in moving it than it gains,
-    /// measured 0.82x at 1e4 points in 2D). The results are the same bits
-    /// either way; this is a knob of speed only, not part of the state.
+    /// calling thread (default 262144: a second core cost more in moving
+    /// the points' data between caches than it gained, measured 0.82-1.03x
+    /// at 1e4 points and 0.89-1.05x at 1e5 in 2D and 3D, against 1.14-1.25x
+    /// at 1e6). The results are the same bits either way; this is a knob of
+    /// speed only, not part of the state.
     pub fn set_pool_min_points(&mut self, points: usize) {
         self.pool_min_points = points;
     }
