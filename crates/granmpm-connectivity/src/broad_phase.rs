@@ -20,13 +20,6 @@ impl<const D: usize> Bounds<D> {
         (0..D).all(|k| self.lower[k] < other.upper[k] && other.lower[k] < self.upper[k])
     }
 
-    /// Whether `other` lies inside this box (faces may touch); a box with a
-    /// NaN corner lies inside none.
-    #[inline(always)]
-    pub fn contains(&self, other: &Self) -> bool {
-        (0..D).all(|k| other.lower[k] >= self.lower[k] && other.upper[k] <= self.upper[k])
-    }
-
     /// The largest side `max_k (upper_k - lower_k)`.
     #[inline]
     pub fn extent(&self) -> f64 {
