@@ -16,11 +16,14 @@
 //! the field assignment alone (domains of interaction, broad phase,
 //! union-find, labels), as a share of the step with fields on and per point.
 //! A last table gives the speed-up of the step with fields on, on all the
-//! machine's threads against one. Where Taichi can run (a Python with
-//! `taichi` importable: `$GRANMPM_TAICHI_PYTHON`, else `python3`), the 2D
-//! cpGIMP block with fields on is set beside Taichi's CPU MLS-MPM
-//! (`../shared/bench/taichi_mls_mpm.py`, or `$GRANMPM_TAICHI`; elastic, f64,
-//! one thread, 4 points per cell, the same sizes) measured in the same run.
+//! machine's threads against one, with the pool used at every size (what
+//! `Simulation::set_pool_min_points`'s default is chosen from). Where
+//! Taichi can run (a Python with `taichi` importable:
+//! `$GRANMPM_TAICHI_PYTHON`, else `python3`), the 2D cpGIMP block with
+//! fields on is set beside Taichi's CPU MLS-MPM
+//! (`../shared/bench/taichi_mls_mpm.py`, or `$GRANMPM_TAICHI`; elastic,
+//! f64, one thread, 4 points per cell, the same sizes) measured in the same
+//! run.
 #![allow(missing_docs, clippy::print_stdout)]
 
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
@@ -187,7 +190,8 @@ fn main() {
         table::<3>(sizes);
     });
     // The same step on every core: the speed-up of the phases that run on
-    // the rayon pool (gather, velocity gradient, stress update).
+    // the rayon pool (gather, velocity gradient, stress update), the pool
+    // used at every size.
     let threads = rayon::current_num_threads();
     println!("\nthe step on {threads} threads against one (fields on, cpgimp)");
     println!(
@@ -262,6 +266,9 @@ fn taichi(n: usize) -> Option<f64> {
 fn speed_up<const D: usize>(one: &rayon::ThreadPool, n: usize, threads: usize) {
     let shape = ShapeFunction::Cpgimp;
     let mut sims = [0, 1].map(|_| build::<D>(n, Layout::Block, true, shape));
+    // The pool from the first point, so that the table shows what it gives
+    // at every size (what the default threshold is chosen from).
+    sims[1].set_pool_min_points(0);
     let points = sims[0].points().len();
     let steps = (2_000_000 / points as u64).clamp(2, 200);
     let mut times = [Vec::new(), Vec::new()];
