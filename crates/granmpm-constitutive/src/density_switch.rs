@@ -2,6 +2,7 @@
 
 use crate::{
     positive, ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase,
+    StressTangent,
 };
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
@@ -120,6 +121,30 @@ impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySw
                 if self.no_tension && state.pressure() <= 0.0 {
                     self.solid.release(state, Phase::Solid);
                 }
+            }
+        }
+    }
+
+    /// Zero for a gas (and for a point the tension cut-off releases);
+    /// otherwise the solid's, from the state its update starts from (zero
+    /// stress for a point that was a gas). The jump at `rho_c` is not
+    /// differentiated.
+    fn tangent(&self, k: &Kinematics<D>, before: &MaterialState<D>) -> StressTangent<D> {
+        match self.phase_at(k.density) {
+            Phase::Gas => StressTangent::zeros(),
+            Phase::Solid => {
+                let mut start = *before;
+                if start.phase == Phase::Gas {
+                    start.release_stress(Phase::Solid);
+                }
+                if self.no_tension {
+                    let mut after = start;
+                    self.solid.update(k, &mut after);
+                    if after.pressure() <= 0.0 {
+                        return StressTangent::zeros();
+                    }
+                }
+                self.solid.tangent(k, &start)
             }
         }
     }

@@ -62,6 +62,7 @@ mod mu_i;
 mod neo_hookean;
 mod solid_model;
 mod stress_free;
+mod tangent;
 
 pub use density_switch::DensitySwitch;
 pub use drucker_prager::DruckerPrager;
@@ -74,6 +75,7 @@ pub use mu_i::MuI;
 pub use neo_hookean::NeoHookean;
 pub use solid_model::SolidModel;
 pub use stress_free::StressFree;
+pub use tangent::StressTangent;
 
 /// Check that a model parameter is finite and strictly positive.
 pub(crate) fn positive(parameter: &'static str, value: f64) -> Result<f64, ModelError> {

@@ -1,6 +1,8 @@
 //! Linear elasticity in rate form.
 
-use crate::{positive, ConstitutiveModel, Kinematics, MaterialState, ModelError, Phase};
+use crate::{
+    positive, ConstitutiveModel, Kinematics, MaterialState, ModelError, Phase, StressTangent,
+};
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 
@@ -125,6 +127,17 @@ impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
             state.stress_zz += lambda * (k.velocity_gradient.symmetric() * k.dt).trace();
         }
         state.phase = Phase::Solid;
+    }
+
+    /// Exact: the update is affine in `H = L dt`, `d sigma / d H = C : sym +
+    /// (the Jaumann rotation of the stress before the step) : skew`; `E` in 1D.
+    fn tangent(&self, _k: &Kinematics<D>, before: &MaterialState<D>) -> StressTangent<D> {
+        let (lambda, mu) = if D == 1 {
+            (0.0, 0.5 * self.youngs_modulus)
+        } else {
+            self.lame()
+        };
+        StressTangent::hooke_jaumann(lambda, mu, &before.stress)
     }
 
     fn wave_speed(&self, density: f64) -> f64 {

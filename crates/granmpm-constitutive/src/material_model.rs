@@ -4,6 +4,7 @@ use crate::{
     ConstitutiveModel, DensitySwitch, DruckerPrager, Kinematics, LinearElastic, MaterialState, MuI,
     NeoHookean, Phase, SolidModel, StressFree,
 };
+use crate::StressTangent;
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 
@@ -73,6 +74,10 @@ impl<const D: usize> ConstitutiveModel<D> for MaterialModel {
     #[inline]
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         dispatch!(self, m => m.update(k, state))
+    }
+
+    fn tangent(&self, k: &Kinematics<D>, before: &MaterialState<D>) -> StressTangent<D> {
+        dispatch!(self, m => m.tangent(k, before))
     }
 
     fn wave_speed(&self, density: f64) -> f64 {

@@ -1,5 +1,6 @@
 //! The constitutive-model trait and the per-point data it works on.
 
+use crate::StressTangent;
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 
@@ -112,6 +113,17 @@ pub trait ConstitutiveModel<const D: usize>: Sync {
 
     /// Update `state` over one step with the point's `kinematics`.
     fn update(&self, kinematics: &Kinematics<D>, state: &mut MaterialState<D>);
+
+    /// The consistent tangent of [`ConstitutiveModel::update`]: the
+    /// derivative of the updated stress with respect to the step's
+    /// displacement-gradient increment `H = L dt`, at `kinematics`, from the
+    /// state `before` the step (what an implicit integrator's Newton
+    /// iteration needs). By default the algorithmic tangent by central
+    /// differences of `update` ([`StressTangent::central_difference`]); the
+    /// elastic models give theirs in closed form.
+    fn tangent(&self, kinematics: &Kinematics<D>, before: &MaterialState<D>) -> StressTangent<D> {
+        StressTangent::central_difference(self, kinematics, before)
+    }
 
     /// The fastest wave speed at `density` (for the CFL limit `h / c`); zero for a gas.
     fn wave_speed(&self, density: f64) -> f64;

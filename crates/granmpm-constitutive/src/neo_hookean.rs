@@ -1,6 +1,8 @@
 //! Compressible neo-Hookean hyperelasticity.
 
-use crate::{ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase};
+use crate::{
+    ConstitutiveModel, Kinematics, LinearElastic, MaterialState, ModelError, Phase, StressTangent,
+};
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 
@@ -71,6 +73,44 @@ impl<const D: usize> ConstitutiveModel<D> for NeoHookean {
             state.stress_zz = self.stress_zz(&k.deformation_gradient);
         }
         state.phase = Phase::Solid;
+    }
+
+    /// Exact, with `F = A F_n`, `A = I + H`, `J = det F`, `b = F F^T` and
+    /// `M = A^-1 b`: `dJ / dH_cd = J A^-1_dc`, `db_ab / dH_cd = delta_ac M_db
+    /// + delta_bc M_da`, so `d sigma_ab / d H_cd = (-(mu / J)(b - I)_ab +
+    /// lambda (1 - ln J) / J delta_ab) A^-1_dc + (mu / J) db_ab / dH_cd`.
+    fn tangent(&self, k: &Kinematics<D>, _before: &MaterialState<D>) -> StressTangent<D> {
+        let (lambda, mu) = self.lame();
+        let f = &k.deformation_gradient;
+        let a = Tensor::identity() + k.velocity_gradient * k.dt;
+        let Ok(a_inv) = a.inverse() else {
+            return StressTangent::zeros();
+        };
+        let j = f.determinant();
+        let b = *f * f.transpose();
+        let m = a_inv * b;
+        let ln_j = j.ln();
+        let mut t = StressTangent::zeros();
+        for p in 0..D {
+            for q in 0..D {
+                let delta_pq = if p == q { 1.0 } else { 0.0 };
+                let d_sigma_d_j =
+                    -(mu / j) * (b[(p, q)] - delta_pq) + lambda * (1.0 - ln_j) / j * delta_pq;
+                for c in 0..D {
+                    for d in 0..D {
+                        let mut db = 0.0;
+                        if p == c {
+                            db += m[(d, q)];
+                        }
+                        if q == c {
+                            db += m[(d, p)];
+                        }
+                        t.0[p][q][(c, d)] = d_sigma_d_j * a_inv[(d, c)] + (mu / j) * db;
+                    }
+                }
+            }
+        }
+        t
     }
 
     fn wave_speed(&self, density: f64) -> f64 {

@@ -1,6 +1,6 @@
 //! The stress-free gas.
 
-use crate::{ConstitutiveModel, Kinematics, MaterialState, Phase};
+use crate::{ConstitutiveModel, Kinematics, MaterialState, Phase, StressTangent};
 use serde::{Deserialize, Serialize};
 
 /// A gas that carries no stress at any density: `sigma = 0`.
@@ -14,6 +14,11 @@ impl<const D: usize> ConstitutiveModel<D> for StressFree {
 
     fn update(&self, _k: &Kinematics<D>, state: &mut MaterialState<D>) {
         *state = MaterialState::unstressed(Phase::Gas);
+    }
+
+    /// Zero: the stress does not depend on the motion.
+    fn tangent(&self, _k: &Kinematics<D>, _before: &MaterialState<D>) -> StressTangent<D> {
+        StressTangent::zeros()
     }
 
     fn wave_speed(&self, _density: f64) -> f64 {
