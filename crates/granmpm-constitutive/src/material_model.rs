@@ -1,10 +1,10 @@
 //! The built-in models in one serialisable enum.
 
+use crate::StressTangent;
 use crate::{
     ConstitutiveModel, DensitySwitch, DruckerPrager, Kinematics, LinearElastic, MaterialState, MuI,
     NeoHookean, Phase, SolidModel, StressFree,
 };
-use crate::StressTangent;
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 

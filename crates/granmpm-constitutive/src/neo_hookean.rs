@@ -76,9 +76,10 @@ impl<const D: usize> ConstitutiveModel<D> for NeoHookean {
     }
 
     /// Exact, with `F = A F_n`, `A = I + H`, `J = det F`, `b = F F^T` and
-    /// `M = A^-1 b`: `dJ / dH_cd = J A^-1_dc`, `db_ab / dH_cd = delta_ac M_db
-    /// + delta_bc M_da`, so `d sigma_ab / d H_cd = (-(mu / J)(b - I)_ab +
-    /// lambda (1 - ln J) / J delta_ab) A^-1_dc + (mu / J) db_ab / dH_cd`.
+    /// `M = A^-1 b`: `dJ / dH_cd = J A^-1_dc` and
+    /// `db_ab / dH_cd = delta_ac M_db + delta_bc M_da`, so
+    /// `d sigma_ab / d H_cd = (-(mu / J)(b - I)_ab + lambda (1 - ln J) / J delta_ab) A^-1_dc +
+    /// (mu / J) db_ab / dH_cd`.
     fn tangent(&self, k: &Kinematics<D>, _before: &MaterialState<D>) -> StressTangent<D> {
         let (lambda, mu) = self.lame();
         let f = &k.deformation_gradient;

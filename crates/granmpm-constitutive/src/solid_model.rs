@@ -1,10 +1,10 @@
 //! The solids a density switch can wrap, in one serialisable enum.
 
+use crate::StressTangent;
 use crate::{
     ConstitutiveModel, DruckerPrager, Kinematics, LinearElastic, MaterialState, MuI, NeoHookean,
     Phase,
 };
-use crate::StressTangent;
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 

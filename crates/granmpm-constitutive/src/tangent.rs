@@ -47,7 +47,8 @@ impl<const D: usize> StressTangent<D> {
                             + mu * (delta(a, c) * delta(b, d) + delta(a, d) * delta(b, c));
                         // dW_ae / dH_cd = (delta_ac delta_ed - delta_ec delta_ad) / 2.
                         let rotation = 0.5
-                            * (delta(a, c) * stress[(d, b)] - delta(a, d) * stress[(c, b)]
+                            * (delta(a, c) * stress[(d, b)]
+                                - delta(a, d) * stress[(c, b)]
                                 - stress[(a, c)] * delta(b, d)
                                 + stress[(a, d)] * delta(b, c));
                         t.0[a][b][(c, d)] = elastic + rotation;

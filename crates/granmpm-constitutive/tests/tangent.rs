@@ -65,7 +65,10 @@ fn check_exact<const D: usize, M: ConstitutiveModel<D>>(model: &M) {
     // E; 1e-7 of the largest entry leaves room and still fails on any wrong
     // term (each is of order mu or |sigma| >= 1e-4 E).
     let gap = relative_gap(&exact, &fd);
-    assert!(gap < 1e-7, "{D}D: exact and central tangents differ by {gap:e}");
+    assert!(
+        gap < 1e-7,
+        "{D}D: exact and central tangents differ by {gap:e}"
+    );
     assert!(exact.is_finite());
 }
 
@@ -93,10 +96,16 @@ fn density_switch_is_zero_as_a_gas_and_the_solid_above() {
     let solid = NeoHookean::new(1.0e7, 0.3).unwrap();
     let model = DensitySwitch::new(1400.0, solid).unwrap();
     let (k, _) = step::<2>(1e-2);
-    let k = Kinematics { density: 1500.0, ..k };
+    let k = Kinematics {
+        density: 1500.0,
+        ..k
+    };
     let before = stressed::<2>();
     assert_eq!(model.tangent(&k, &before), solid.tangent(&k, &before));
-    let gas = Kinematics { density: 1300.0, ..k };
+    let gas = Kinematics {
+        density: 1300.0,
+        ..k
+    };
     assert_eq!(model.tangent(&gas, &before), StressTangent::zeros());
     assert_eq!(
         <StressFree as ConstitutiveModel<2>>::tangent(&StressFree, &k, &before),

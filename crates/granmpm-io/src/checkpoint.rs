@@ -1,7 +1,7 @@
 //! Checkpoints: the complete state of a run, in one file, read and written
 //! here and nowhere else.
 //!
-//! Layout (format 3, as 2): the signature `GRANMPM\0` (8 bytes), the format
+//! Layout (format 4, as 2): the signature `GRANMPM\0` (8 bytes), the format
 //! version and the dimension (little-endian `u32` each), the length of the
 //! body (`u64`), the CRC-32 of everything else in the file (`u32`, header
 //! with this field zero, then the body), then the body: the [`Checkpoint`]
@@ -19,11 +19,12 @@ use granmpm_solver::SimulationState;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The format this build writes and the only one it reads (3: the material
+/// The format this build writes and the only one it reads (4: the settings
+/// carry the integrator, the Newton settings and the gravity ramp; 3: the material
 /// state carries the model's internal variables and a density switch names
 /// its solid model; 2: the file carries its body's length and a checksum,
 /// the state the out-of-plane stress of plane strain).
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 const SIGNATURE: &[u8; 8] = b"GRANMPM\0";
 const HEADER: usize = 28;
 

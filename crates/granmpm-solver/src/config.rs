@@ -29,6 +29,65 @@ impl UpdateScheme {
     }
 }
 
+/// How a step advances in time: explicitly (the [`UpdateScheme`]'s phases)
+/// or implicitly, by Newton-Raphson on the nodal displacement increments.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// The explicit step of the configured [`UpdateScheme`] (CFL-limited).
+    #[default]
+    Explicit,
+    /// Newmark's trapezoidal rule (`beta = 1/4`, `gamma = 1/2`): implicit,
+    /// unconditionally stable, second order, no numerical damping.
+    Newmark,
+    /// Static equilibrium at each load step, without inertia: `dt` is a
+    /// pseudo-time (it sets the rate a rate-dependent model sees).
+    QuasiStatic,
+}
+
+impl Integrator {
+    /// `explicit`, `newmark` or `quasi-static`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Explicit => "explicit",
+            Self::Newmark => "newmark",
+            Self::QuasiStatic => "quasi-static",
+        }
+    }
+}
+
+/// The Newton-Raphson iteration of the implicit integrators.
+///
+/// A step has converged when both `|R| <= residual_tolerance * R_ref` (the
+/// 2-norm of the residual over the free degrees of freedom, `R_ref` the
+/// largest of the norms of the external force, of the internal force at
+/// the start of the step and of the first residual) and `|du| <=
+/// increment_tolerance * |Du|` (the last correction against the step's
+/// displacement increment).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NewtonSettings {
+    /// Relative residual tolerance (default 1e-9).
+    pub residual_tolerance: f64,
+    /// Relative increment tolerance (default 1e-9).
+    pub increment_tolerance: f64,
+    /// Iterations allowed per step (default 25).
+    pub max_iterations: u32,
+    /// Backtrack along the Newton direction while the residual grows (default on).
+    pub line_search: bool,
+}
+
+impl Default for NewtonSettings {
+    fn default() -> Self {
+        Self {
+            residual_tolerance: 1e-9,
+            increment_tolerance: 1e-9,
+            max_iterations: 25,
+            line_search: true,
+        }
+    }
+}
+
 /// How a simulation integrates in time.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimulationConfig<const D: usize> {
@@ -48,6 +107,16 @@ pub struct SimulationConfig<const D: usize> {
     /// by `alpha |F_if| sign(v_if)`, per axis. 0 (off) by default.
     #[serde(default)]
     pub local_damping: f64,
+    /// Explicit (default), Newmark or quasi-static.
+    #[serde(default)]
+    pub integrator: Integrator,
+    /// The Newton iteration of the implicit integrators.
+    #[serde(default)]
+    pub newton: NewtonSettings,
+    /// Gravity rises linearly to its full value over this many steps (step
+    /// `n` sees `g min(1, (n + 1) / ramp)`); 0 (default): full from the start.
+    #[serde(default)]
+    pub gravity_ramp_steps: u64,
 }
 
 impl<const D: usize> SimulationConfig<D> {
@@ -61,6 +130,29 @@ impl<const D: usize> SimulationConfig<D> {
             gravity: Vector::zeros(),
             allow_dt_above_cfl: false,
             local_damping: 0.0,
+            integrator: Integrator::Explicit,
+            newton: NewtonSettings::default(),
+            gravity_ramp_steps: 0,
+        }
+    }
+
+    /// The same with another integrator.
+    pub fn with_integrator(mut self, integrator: Integrator) -> Self {
+        self.integrator = integrator;
+        self
+    }
+
+    /// The same with gravity ramped over `steps` steps.
+    pub fn with_gravity_ramp(mut self, steps: u64) -> Self {
+        self.gravity_ramp_steps = steps;
+        self
+    }
+
+    /// Gravity at step `step` (counted from 0), with the ramp.
+    pub fn gravity_at(&self, step: u64) -> Vector<D> {
+        match self.gravity_ramp_steps {
+            0 => self.gravity,
+            ramp => self.gravity * ((step + 1) as f64 / ramp as f64).min(1.0),
         }
     }
 

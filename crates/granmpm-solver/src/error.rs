@@ -141,6 +141,40 @@ pub enum SolverError {
         /// The steps taken.
         step: u64,
     },
+    /// The Newton iteration of an implicit step failed; the state is as it
+    /// was before the step.
+    #[error("step {step}: the implicit step failed at Newton iteration {iteration} (relative residual {}): {reason}", Number(*residual))]
+    NewtonFailed {
+        /// The step that could not be taken (counted from 0).
+        step: u64,
+        /// Newton iterations (linear solves) done when it failed.
+        iteration: u32,
+        /// The residual's norm over its reference at that point.
+        residual: f64,
+        /// What went wrong.
+        reason: &'static str,
+    },
+    /// A quasi-static step with a velocity field that has neither stiffness
+    /// nor inertia at a grid node (its points there carry no stress: a gas).
+    #[error("step {step}: velocity field {field} has no stiffness at grid node {node} (its points there are stress-free, a gas) and a quasi-static step has no inertia to hold it; use integrator = \"newmark\"")]
+    NoStiffness {
+        /// The step (counted from 0).
+        step: u64,
+        /// The velocity field.
+        field: u32,
+        /// The grid node.
+        node: usize,
+    },
+    /// A Newton setting out of range.
+    #[error("newton.{parameter} must be {requirement}, got {}", Number(*value))]
+    BadNewtonSetting {
+        /// The setting.
+        parameter: &'static str,
+        /// What it must be.
+        requirement: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// A combination this version does not implement.
     #[error("not implemented: {0}")]
     Unsupported(&'static str),
@@ -152,7 +186,11 @@ impl SolverError {
     pub fn is_breakdown(&self) -> bool {
         matches!(
             self,
-            Self::PointLeftGrid { .. } | Self::NonFinite { .. } | Self::InvertedVolume { .. }
+            Self::PointLeftGrid { .. }
+                | Self::NonFinite { .. }
+                | Self::InvertedVolume { .. }
+                | Self::NewtonFailed { .. }
+                | Self::NoStiffness { .. }
         )
     }
 }

@@ -50,6 +50,7 @@
 mod code_path;
 mod config;
 mod error;
+mod implicit;
 mod memory;
 mod nodal;
 mod points;
@@ -59,8 +60,9 @@ mod timings;
 mod walls;
 
 pub use code_path::CodePath;
-pub use config::{SimulationConfig, UpdateScheme};
+pub use config::{Integrator, NewtonSettings, SimulationConfig, UpdateScheme};
 pub use error::SolverError;
+pub use implicit::ImplicitStats;
 pub use memory::MemoryEstimate;
 pub use nodal::NodalFields;
 pub use points::{MaterialPoint, MaterialPoints};

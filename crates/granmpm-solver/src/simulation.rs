@@ -1,9 +1,10 @@
 //! The simulation: grid, materials, material points and the scratch of the step.
 
+use crate::implicit::ImplicitScratch;
 use crate::walls::WallIndex;
 use crate::{
-    CodePath, MaterialPoints, MemoryEstimate, NodalFields, SimulationConfig, SolverError,
-    StepTimings, Wall,
+    CodePath, ImplicitStats, Integrator, MaterialPoints, MemoryEstimate, NodalFields,
+    SimulationConfig, SolverError, StepTimings, Wall,
 };
 use granmpm_connectivity::{
     critical_half_side, scaled_half_lengths, DomainOfInteraction, FieldAssigner, Periodicity,
@@ -71,6 +72,8 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) timings: StepTimings,
     /// Points from which the per-point phases run on the rayon pool.
     pub(crate) pool_min_points: usize,
+    /// The implicit integrators' system and scratch.
+    pub(crate) implicit: ImplicitScratch<D>,
 }
 
 /// See [`Simulation::set_pool_min_points`].
@@ -126,6 +129,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if !(0.0..1.0).contains(&config.local_damping) {
             return Err(SolverError::BadDamping(config.local_damping));
         }
+        check_integrator(&config, &walls)?;
         points.check_consistent()?;
         if let Some(material) = materials.iter().position(|m| !m.supports_dimension()) {
             return Err(SolverError::ModelDimension {
@@ -177,7 +181,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         if c_max > 0.0 {
             let limit = grid.spacing() / c_max;
-            if config.dt > limit && !config.allow_dt_above_cfl {
+            let explicit = config.integrator == Integrator::Explicit;
+            if explicit && config.dt > limit && !config.allow_dt_above_cfl {
                 return Err(SolverError::DtAboveCfl {
                     dt: config.dt,
                     limit,
@@ -225,6 +230,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             velocity_gradient: vec![Tensor::zeros(); n],
             timings: StepTimings::default(),
             pool_min_points: DEFAULT_POOL_MIN_POINTS,
+            implicit: ImplicitScratch::default(),
             config,
             grid,
             materials,
@@ -436,6 +442,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             + self.fixed_interaction.capacity() * size_of::<Vector<D>>()
             + self.domains.capacity() * size_of::<DomainOfInteraction<D>>()
             + self.velocity_gradient.capacity() * size_of::<Tensor<D>>()
+            + self.implicit.allocated_bytes()
+    }
+
+    /// What the implicit steps have done: steps, Newton iterations, line
+    /// search cuts, LU factorisations (symbolic and numeric), and the size
+    /// of the last step's system. Zero for an explicit run.
+    pub fn implicit_stats(&self) -> ImplicitStats {
+        self.implicit.stats
     }
 
     /// The kernels this simulation runs ([`CodePath::scope`] when it was made).
@@ -537,6 +551,48 @@ fn check_representable<const D: usize>(
                 });
             }
         }
+    }
+    Ok(())
+}
+
+/// The implicit integrators' settings are in range, and the run asks for
+/// nothing they do not implement (walls, local damping).
+fn check_integrator<const D: usize>(
+    config: &SimulationConfig<D>,
+    walls: &[Wall],
+) -> Result<(), SolverError> {
+    if config.integrator == Integrator::Explicit {
+        return Ok(());
+    }
+    let n = &config.newton;
+    for (parameter, value) in [
+        ("residual_tolerance", n.residual_tolerance),
+        ("increment_tolerance", n.increment_tolerance),
+    ] {
+        if !(value.is_finite() && value > 0.0 && value < 1.0) {
+            return Err(SolverError::BadNewtonSetting {
+                parameter,
+                requirement: "in (0, 1)",
+                value,
+            });
+        }
+    }
+    if n.max_iterations == 0 {
+        return Err(SolverError::BadNewtonSetting {
+            parameter: "max_iterations",
+            requirement: ">= 1",
+            value: 0.0,
+        });
+    }
+    if !walls.is_empty() {
+        return Err(SolverError::Unsupported(
+            "walls with an implicit integrator (fix the grid nodes instead)",
+        ));
+    }
+    if config.local_damping != 0.0 {
+        return Err(SolverError::Unsupported(
+            "local damping with an implicit integrator (it is for explicit runs to settle)",
+        ));
     }
     Ok(())
 }

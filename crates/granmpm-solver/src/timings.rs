@@ -17,11 +17,23 @@ pub struct StepTimings {
     pub gather: Duration,
     /// Deformation, volume, particle domain and the constitutive update.
     pub stress: Duration,
+    /// Implicit steps: the residual and tangent (every point's update and
+    /// consistent tangent, the assembly), and the line search.
+    pub assemble: Duration,
+    /// Implicit steps: the sparse LU factorisations and solves.
+    pub solve: Duration,
 }
 
 impl StepTimings {
     /// The sum of all phases.
     pub fn total(&self) -> Duration {
-        self.fields + self.supports + self.scatter + self.grid + self.gather + self.stress
+        self.fields
+            + self.supports
+            + self.scatter
+            + self.grid
+            + self.gather
+            + self.stress
+            + self.assemble
+            + self.solve
     }
 }

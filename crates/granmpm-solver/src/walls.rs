@@ -119,6 +119,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if friction.is_nan() || friction < 0.0 {
             return Err(SolverError::BadFriction(friction));
         }
+        if self.config.integrator != crate::Integrator::Explicit {
+            return Err(SolverError::Unsupported(
+                "walls with an implicit integrator (fix the grid nodes instead)",
+            ));
+        }
         let count = self.grid.node_count();
         if let Some(&node) = nodes.iter().find(|&&n| n as usize >= count) {
             return Err(SolverError::NoSuchNode {

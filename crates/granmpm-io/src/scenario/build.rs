@@ -200,6 +200,9 @@ impl Scenario {
             gravity,
             allow_dt_above_cfl: self.allow_dt_above_cfl,
             local_damping: self.local_damping,
+            integrator: self.integrator,
+            newton: self.newton,
+            gravity_ramp_steps: self.gravity_ramp_steps,
         };
         let mut simulation = Simulation::new(config, grid.clone(), materials, points)
             .map_err(|e| self.solver_error(&ctx, &origins, e))?;
@@ -434,6 +437,13 @@ impl Scenario {
                     self.materials[material].name
                 ),
             ),
+            SolverError::BadNewtonSetting { parameter, requirement, value } => ctx.key(
+                format!("newton.{parameter}"),
+                format!("must be {requirement}, got {}", granmpm_math::Number(value)),
+            ),
+            SolverError::Unsupported(what) if what.contains("implicit") => {
+                ctx.key("integrator", format!("not implemented: {what}"))
+            }
             SolverError::Unsupported(what) => ctx.key("variant", format!("not implemented: {what}")),
             other => ctx.key("scenario", other.to_string()),
         }

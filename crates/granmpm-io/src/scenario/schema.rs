@@ -1,7 +1,7 @@
 //! The scenario file as written: TOML, every key documented in `docs/scenarios.md`.
 
 use granmpm_grid::ShapeFunction;
-use granmpm_solver::UpdateScheme;
+use granmpm_solver::{Integrator, NewtonSettings, UpdateScheme};
 use serde::{Deserialize, Serialize};
 
 fn yes() -> bool {
@@ -39,6 +39,17 @@ pub struct Scenario {
     /// Accept a dt above the CFL limit.
     #[serde(default)]
     pub allow_dt_above_cfl: bool,
+    /// `explicit` (default), `newmark` or `quasi-static`.
+    #[serde(default)]
+    pub integrator: Integrator,
+    /// `[newton]`: the implicit integrators' Newton iteration (tolerances,
+    /// iterations, line search); defaults when absent.
+    #[serde(default)]
+    pub newton: NewtonSettings,
+    /// Gravity rises linearly to its full value over this many steps; 0
+    /// (default): full from the start.
+    #[serde(default)]
+    pub gravity_ramp_steps: u64,
     /// The background grid.
     pub grid: GridSpec,
     /// The materials, referred to by name.

@@ -8,7 +8,7 @@ mod scatter;
 mod stress;
 mod supports;
 
-use crate::{Simulation, SolverError, StepTimings, UpdateScheme};
+use crate::{Integrator, Simulation, SolverError, StepTimings, UpdateScheme};
 use granmpm_constitutive::ConstitutiveModel;
 use std::time::{Duration, Instant};
 
@@ -98,18 +98,29 @@ impl Phase {
 }
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
-    /// Take one step with the configured [`UpdateScheme`]: its phases in
-    /// order.
+    /// Take one step: with the explicit integrator the configured
+    /// [`UpdateScheme`]'s phases in order; with an implicit one (Newmark,
+    /// quasi-static) the same first phases, then the Newton iteration
+    /// (`implicit/`).
     ///
     /// The supports, the velocity fields and the slots are made before any
     /// state changes, so an error there (a point leaving the grid) leaves the
     /// simulation as it was. A non-finite state found after the update is
     /// reported naming the point and the step.
     pub fn step(&mut self) -> Result<(), SolverError> {
-        for &phase in PREPARE.iter().chain(phases(self.config.scheme)) {
-            let t = Instant::now();
-            self.run_phase(phase)?;
-            *phase.timing(&mut self.timings) += t.elapsed();
+        if self.config.integrator == Integrator::Explicit {
+            for &phase in PREPARE.iter().chain(phases(self.config.scheme)) {
+                let t = Instant::now();
+                self.run_phase(phase)?;
+                *phase.timing(&mut self.timings) += t.elapsed();
+            }
+        } else {
+            for &phase in &PREPARE {
+                let t = Instant::now();
+                self.run_phase(phase)?;
+                *phase.timing(&mut self.timings) += t.elapsed();
+            }
+            self.implicit_step()?;
         }
         tracing::trace!(
             step = self.step,

@@ -33,7 +33,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
         let slots = &self.nodal.entry_slot[..entries.len()];
         let values = &mut self.nodal.values;
-        let g = self.config.gravity;
+        let g = self.config.gravity_at(self.step);
         for p in 0..n {
             let (lo, hi) = (offsets[p], offsets[p + 1]);
             let m = mass[p];

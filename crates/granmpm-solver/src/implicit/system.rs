@@ -1,0 +1,207 @@
+//! The global tangent system of an implicit step: its sparsity pattern over
+//! the (grid node, velocity field) slots, its assembly, and its solution by
+//! faer's sparse LU with the symbolic factorisation reused while the
+//! pattern holds.
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+
+/// Why the linear solve failed.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum SolveFailure {
+    /// faer could not factorise the matrix (structurally singular, or out of memory).
+    Factorisation(String),
+    /// The solution is not finite (a numerically singular matrix).
+    NonFinite,
+}
+
+/// The tangent `K` of one step, `D` degrees of freedom per slot (dof
+/// `slot * D + axis`), stored column by column (compressed sparse columns).
+///
+/// Slots `i` and `j` are coupled when a material point's support holds
+/// both; the blocks of the coupled pairs are stored whole (`D x D`), so
+/// the column of dof `(j, b)` holds rows `(i, a)` for every neighbour `i` of
+/// `j` (sorted) and every axis `a`. Slots of different velocity fields are
+/// never coupled: each field is its own system.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct TangentSystem {
+    dim: usize,
+    /// Neighbours of each slot (itself included), sorted: `nbr[nbr_start[j]..nbr_start[j + 1]]`.
+    nbr_start: Vec<usize>,
+    nbr: Vec<u32>,
+    /// The dof-level pattern handed to faer.
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// The values, in the order of `row_idx`.
+    pub(crate) values: Vec<f64>,
+    symbolic: Option<SymbolicLu<usize>>,
+    /// The pattern `symbolic` was made for.
+    symbolic_pattern: (Vec<usize>, Vec<usize>),
+    /// Symbolic factorisations made (the others were reused).
+    pub(crate) symbolic_count: u64,
+    /// Numeric factorisations made.
+    pub(crate) numeric_count: u64,
+    // Scratch of the pattern build.
+    incidence_start: Vec<usize>,
+    incidence: Vec<u32>,
+    mark: Vec<u32>,
+}
+
+impl TangentSystem {
+    /// Make the pattern for `slots` slots, `dim` dofs each, from the slots
+    /// of each point's support (`entry_slot[offsets[p]..offsets[p + 1]]`).
+    pub(crate) fn build_pattern(
+        &mut self,
+        dim: usize,
+        slots: usize,
+        offsets: &[usize],
+        entry_slot: &[u32],
+    ) {
+        self.dim = dim;
+        let points = offsets.len().saturating_sub(1);
+        // Slot -> points incidence (compressed rows).
+        self.incidence_start.clear();
+        self.incidence_start.resize(slots + 1, 0);
+        for &s in entry_slot {
+            self.incidence_start[s as usize + 1] += 1;
+        }
+        for s in 0..slots {
+            self.incidence_start[s + 1] += self.incidence_start[s];
+        }
+        self.incidence.clear();
+        self.incidence.resize(entry_slot.len(), 0);
+        let mut cursor = self.incidence_start[..slots].to_vec();
+        for p in 0..points {
+            for &s in &entry_slot[offsets[p]..offsets[p + 1]] {
+                self.incidence[cursor[s as usize]] = p as u32;
+                cursor[s as usize] += 1;
+            }
+        }
+        // Neighbours of each slot: the slots of the points that reach it.
+        self.mark.clear();
+        self.mark.resize(slots, u32::MAX);
+        self.nbr_start.clear();
+        self.nbr.clear();
+        self.nbr_start.push(0);
+        for j in 0..slots {
+            let start = self.nbr.len();
+            // Every slot holds its diagonal, also one no point reaches
+            // (an identity row then).
+            self.mark[j] = j as u32;
+            self.nbr.push(j as u32);
+            for &p in &self.incidence[self.incidence_start[j]..self.incidence_start[j + 1]] {
+                let p = p as usize;
+                for &i in &entry_slot[offsets[p]..offsets[p + 1]] {
+                    if self.mark[i as usize] != j as u32 {
+                        self.mark[i as usize] = j as u32;
+                        self.nbr.push(i);
+                    }
+                }
+            }
+            self.nbr[start..].sort_unstable();
+            self.nbr_start.push(self.nbr.len());
+        }
+        // The dof-level pattern: column (j, b) holds (i, a) for i in nbr(j), a < dim.
+        self.col_ptr.clear();
+        self.row_idx.clear();
+        self.col_ptr.push(0);
+        for j in 0..slots {
+            let nbrs = &self.nbr[self.nbr_start[j]..self.nbr_start[j + 1]];
+            for _b in 0..dim {
+                for &i in nbrs {
+                    for a in 0..dim {
+                        self.row_idx.push(i as usize * dim + a);
+                    }
+                }
+                self.col_ptr.push(self.row_idx.len());
+            }
+        }
+        self.values.clear();
+        self.values.resize(self.row_idx.len(), 0.0);
+    }
+
+    /// Number of degrees of freedom.
+    pub(crate) fn dofs(&self) -> usize {
+        self.col_ptr.len() - 1
+    }
+
+    /// Stored entries.
+    pub(crate) fn nonzeros(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// Bytes held (pattern, values, scratch; not faer's factors).
+    pub(crate) fn allocated_bytes(&self) -> usize {
+        use std::mem::size_of;
+        (self.nbr_start.capacity()
+            + self.col_ptr.capacity()
+            + self.row_idx.capacity()
+            + self.incidence_start.capacity()
+            + self.symbolic_pattern.0.capacity()
+            + self.symbolic_pattern.1.capacity())
+            * size_of::<usize>()
+            + (self.nbr.capacity() + self.incidence.capacity() + self.mark.capacity())
+                * size_of::<u32>()
+            + self.values.capacity() * size_of::<f64>()
+    }
+
+    /// Zero the values.
+    pub(crate) fn clear_values(&mut self) {
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// Where the block of rows `i` and columns `j` starts: entry `(i, a), (j,
+    /// b)` is at `start + b * dim * n_j + a`, with `n_j` the neighbours of
+    /// `j` ([`TangentSystem::block_stride`]). `None` if `i` and `j` are not
+    /// coupled.
+    #[inline]
+    pub(crate) fn block(&self, i: u32, j: u32) -> Option<usize> {
+        let (lo, hi) = (self.nbr_start[j as usize], self.nbr_start[j as usize + 1]);
+        let k = self.nbr[lo..hi].binary_search(&i).ok()?;
+        Some(self.dim * self.dim * lo + k * self.dim)
+    }
+
+    /// `dim * n_j`: the distance between the columns `(j, b)` and `(j, b + 1)`.
+    #[inline]
+    pub(crate) fn block_stride(&self, j: u32) -> usize {
+        let j = j as usize;
+        self.dim * (self.nbr_start[j + 1] - self.nbr_start[j])
+    }
+
+    /// The diagonal entry of dof `(s, a)`.
+    #[inline]
+    pub(crate) fn diagonal(&self, s: u32, a: usize) -> usize {
+        let start = self.block(s, s).expect("a slot is its own neighbour");
+        start + a * self.block_stride(s) + a
+    }
+
+    /// Solve `K x = rhs` in place. The symbolic factorisation is reused when
+    /// the pattern is the one it was made for.
+    pub(crate) fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SolveFailure> {
+        let n = self.dofs();
+        let pattern =
+            SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+        let same = self.symbolic.is_some()
+            && self.symbolic_pattern.0 == self.col_ptr
+            && self.symbolic_pattern.1 == self.row_idx;
+        if !same {
+            let symbolic = SymbolicLu::try_new(pattern)
+                .map_err(|e| SolveFailure::Factorisation(format!("{e:?}")))?;
+            self.symbolic = Some(symbolic);
+            self.symbolic_pattern = (self.col_ptr.clone(), self.row_idx.clone());
+            self.symbolic_count += 1;
+        }
+        let symbolic = self.symbolic.clone().expect("made above");
+        let matrix = SparseColMatRef::new(pattern, &self.values);
+        let lu = Lu::try_new_with_symbolic(symbolic, matrix)
+            .map_err(|e| SolveFailure::Factorisation(format!("{e:?}")))?;
+        self.numeric_count += 1;
+        lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(rhs, n, 1));
+        if rhs.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(SolveFailure::NonFinite)
+        }
+    }
+}

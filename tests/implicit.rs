@@ -1,0 +1,219 @@
+//! The implicit integrators (Newmark, quasi-static) at the solver's API:
+//! free flight, a column under its own weight, errors that leave the state
+//! as it was, velocity fields as separate systems, the symbolic
+//! factorisation reused.
+
+use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel, NeoHookean};
+use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_math::Vector;
+use granmpm_solver::{
+    Integrator, MaterialPoint, MaterialPoints, Simulation, SimulationConfig, SolverError,
+};
+
+fn switch(e: f64, rho_c: f64) -> MaterialModel {
+    MaterialModel::from(DensitySwitch::new(rho_c, LinearElastic::new(e, 0.3).unwrap()).unwrap())
+}
+
+/// A 1D column `[0, h]` of `cells` cells, 2 points per cell, fixed at 0,
+/// under gravity, with `model`.
+fn column(
+    integrator: Integrator,
+    shape: ShapeFunction,
+    cells: usize,
+    model: MaterialModel,
+    dt: f64,
+) -> Simulation<1> {
+    let (h, rho) = (1.0, 1000.0);
+    let dx = h / cells as f64;
+    let grid = Grid::<1>::new(Vector::new([-dx]), dx, [cells + 3]).unwrap();
+    let mut points = MaterialPoints::new();
+    for k in 0..2 * cells {
+        let x = (k as f64 + 0.5) * dx / 2.0;
+        points
+            .push(MaterialPoint::new([x], [dx / 2.0], rho, [0.0], 0))
+            .unwrap();
+    }
+    let mut config = SimulationConfig::new(shape, dt)
+        .with_velocity_fields(false)
+        .with_gravity(Vector::new([-10.0]))
+        .with_integrator(integrator);
+    config.allow_dt_above_cfl = true;
+    let mut sim = Simulation::new(config, grid, vec![model], points).unwrap();
+    // The node at 0 (node 1) holds the column.
+    sim.fix_node(1, [true]).unwrap();
+    sim
+}
+
+/// A gas point alone in its velocity field, thrown upward under gravity,
+/// with Newmark at a step a hundred times the explicit limit: the
+/// predictor `dt v + dt^2 g / 2` is the exact motion, so no Newton step is
+/// taken and the point follows the parabola to round-off (1e-12 of the
+/// distance flown, over 50 steps).
+#[test]
+fn newmark_free_flight_is_exactly_ballistic() {
+    for shape in ShapeFunction::ALL {
+        let grid = Grid::<2>::new(Vector::new([-1.0, -1.0]), 0.1, [20, 20]).unwrap();
+        let mut points = MaterialPoints::new();
+        // Solid block (density above rho_c) far from a gas point.
+        points
+            .push(MaterialPoint::new(
+                [-0.5, -0.5],
+                [0.05, 0.05],
+                1500.0,
+                [0.0, 0.0],
+                0,
+            ))
+            .unwrap();
+        points
+            .push(MaterialPoint::new(
+                [0.3, 0.0],
+                [0.05, 0.05],
+                1300.0,
+                [0.2, 0.5],
+                0,
+            ))
+            .unwrap();
+        let dt = 2e-3;
+        let mut config = SimulationConfig::new(shape, dt)
+            .with_gravity(Vector::new([0.0, -10.0]))
+            .with_integrator(Integrator::Newmark);
+        config.allow_dt_above_cfl = true;
+        let mut sim = Simulation::new(config, grid, vec![switch(1e7, 1400.0)], points).unwrap();
+        sim.run(50).unwrap();
+        let t = sim.time();
+        let exact = [0.3 + 0.2 * t, 0.5 * t - 5.0 * t * t];
+        let x = sim.points().position(1);
+        for a in 0..2 {
+            assert!(
+                (x[a] - exact[a]).abs() <= 1e-12,
+                "{shape:?} axis {a}: {} vs {}",
+                x[a],
+                exact[a]
+            );
+        }
+        assert!((sim.points().velocity(1)[1] - (0.5 - 10.0 * t)).abs() <= 1e-12);
+        assert_eq!(sim.implicit_stats().steps, 50);
+    }
+}
+
+/// Quasi-static, linear elastic (small strain: rho g H / E = 1e-5), one
+/// load step: the stress at each point against `-rho g (H - x)`. The
+/// error is the discretisation's (the consistent mass of GIMP smears the
+/// load over a cell): bounded by rho g h here, and falling with h.
+#[test]
+fn quasi_static_column_carries_its_weight_in_one_step() {
+    for shape in [
+        ShapeFunction::Mpm,
+        ShapeFunction::Ugimp,
+        ShapeFunction::Cpgimp,
+    ] {
+        let mut errors = Vec::new();
+        for cells in [8, 16, 32] {
+            let model = MaterialModel::from(LinearElastic::new(1e9, 0.0).unwrap());
+            let mut sim = column(Integrator::QuasiStatic, shape, cells, model, 1.0);
+            sim.step().unwrap();
+            let stats = sim.implicit_stats();
+            // Linear elastic, small strain: Newton converges in a few steps
+            // (the geometric terms make it not quite linear).
+            assert!(stats.iterations <= 4, "{shape:?} {cells}: {stats:?}");
+            let p = sim.points();
+            let worst = (0..p.len())
+                .map(|k| {
+                    let x0 = p.initial_position(k)[0];
+                    (p.stress(k)[(0, 0)] + 1000.0 * 10.0 * (1.0 - x0)).abs()
+                })
+                .fold(0.0, f64::max);
+            let h = 1.0 / cells as f64;
+            assert!(worst <= 1000.0 * 10.0 * h, "{shape:?} {cells}: {worst}");
+            errors.push(worst);
+        }
+        assert!(errors[2] < errors[0], "{shape:?}: {errors:?}");
+    }
+}
+
+/// A Newton iteration that cannot converge in the iterations allowed is an
+/// error naming the step and the iteration, and leaves the state as it was.
+#[test]
+fn a_failed_newton_step_names_the_step_and_leaves_the_state() {
+    let model = MaterialModel::from(NeoHookean::new(1e4, 0.0).unwrap());
+    let sim = column(
+        Integrator::QuasiStatic,
+        ShapeFunction::Cpgimp,
+        8,
+        model,
+        1.0,
+    );
+    let mut config = sim.config().clone();
+    config.newton.max_iterations = 1;
+    let state = sim.state();
+    let mut state = state;
+    state.config = config;
+    let mut sim = Simulation::from_state(state).unwrap();
+    let before = sim.state();
+    match sim.step() {
+        Err(SolverError::NewtonFailed {
+            step: 0,
+            iteration: 1,
+            residual,
+            ..
+        }) => assert!(residual > 1e-9),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(sim.state(), before);
+}
+
+/// Quasi-static with a gas (stress-free) point: nothing holds it, and the
+/// error names its velocity field instead of a singular solve.
+#[test]
+fn quasi_static_gas_is_an_error_naming_the_field() {
+    let grid = Grid::<1>::new(Vector::new([-0.2]), 0.01, [40]).unwrap();
+    let mut points = MaterialPoints::new();
+    points
+        .push(MaterialPoint::new([0.0045], [0.01], 1500.0, [0.0], 0))
+        .unwrap();
+    points
+        .push(MaterialPoint::new([0.1], [0.01], 1300.0, [0.0], 0))
+        .unwrap();
+    let config = SimulationConfig::new(ShapeFunction::Cpgimp, 1e-3)
+        .with_gravity(Vector::new([-10.0]))
+        .with_integrator(Integrator::QuasiStatic);
+    let mut sim = Simulation::new(config, grid, vec![switch(1e5, 1400.0)], points).unwrap();
+    sim.fix_node(20, [true]).unwrap();
+    match sim.step() {
+        Err(SolverError::NoStiffness { step: 0, field, .. }) => assert_eq!(field, 1),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// Newmark on the column with original MPM: the points sit at quarter
+/// cells and sag by 1e-5 of a cell, so no support changes and the pattern
+/// holds: the symbolic LU is made once and reused for every Newton
+/// iteration of every step.
+#[test]
+fn the_symbolic_factorisation_is_reused_while_the_pattern_holds() {
+    let model = MaterialModel::from(LinearElastic::new(1e9, 0.0).unwrap());
+    let mut sim = column(Integrator::Newmark, ShapeFunction::Mpm, 16, model, 1e-3);
+    sim.run(20).unwrap();
+    let stats = sim.implicit_stats();
+    assert_eq!(stats.steps, 20);
+    assert_eq!(stats.symbolic_factorisations, 1, "{stats:?}");
+    assert_eq!(stats.numeric_factorisations, stats.iterations);
+    assert!(stats.iterations >= 20);
+}
+
+/// The implicit integrators refuse what they do not implement.
+#[test]
+fn walls_and_damping_are_refused_with_an_implicit_integrator() {
+    let model = MaterialModel::from(LinearElastic::new(1e9, 0.0).unwrap());
+    let mut sim = column(Integrator::Newmark, ShapeFunction::Mpm, 8, model, 1e-3);
+    assert!(matches!(
+        sim.add_wall(vec![1], 0, true, 0.3),
+        Err(SolverError::Unsupported(_))
+    ));
+    let mut state = sim.state();
+    state.config.local_damping = 0.1;
+    assert!(matches!(
+        Simulation::from_state(state),
+        Err(SolverError::Unsupported(_))
+    ));
+}
