@@ -13,6 +13,7 @@ mod disks;
 mod extrusion;
 mod free_flight;
 mod impact;
+mod implicit;
 mod layer;
 mod mms;
 mod mms_nd;
@@ -37,6 +38,7 @@ pub fn cases() -> Vec<Case> {
         vibrating_bar::CASE,
         mms::CASE,
         column::CASE,
+        implicit::CASE,
         impact::CASE,
         extrusion::CASE,
         paper_2d::CASE,
