@@ -217,3 +217,71 @@ fn walls_and_damping_are_refused_with_an_implicit_integrator() {
         Err(SolverError::Unsupported(_))
     ));
 }
+
+/// A 2D column one cell wide on rollers (every node fixed in x), with
+/// Drucker-Prager (phi = 30 degrees, no cohesion: from zero stress every
+/// point starts at the cone's apex, and the load takes the lower points
+/// to the cone), two quasi-static load steps: the central-difference
+/// tangent of the plastic model lets Newton converge in a few iterations,
+/// and equilibrium alone fixes the vertical stress, `-rho g (H - y)` at the
+/// reference height, within the discretisation's bound rho g h.
+#[test]
+fn quasi_static_plane_strain_column_with_drucker_prager() {
+    use granmpm_constitutive::DruckerPrager;
+    let (h, rho, g) = (0.1, 2000.0, 10.0);
+    let cells = 10;
+    let grid = Grid::<2>::new(Vector::new([-h, -h]), h, [3, cells + 3]).unwrap();
+    let mut points = MaterialPoints::new();
+    for j in 0..2 * cells {
+        for i in 0..2 {
+            let x = [(i as f64 + 0.5) * h / 2.0, (j as f64 + 0.5) * h / 2.0];
+            points
+                .push(MaterialPoint::new(
+                    x,
+                    [h / 2.0, h / 2.0],
+                    rho,
+                    [0.0, 0.0],
+                    0,
+                ))
+                .unwrap();
+        }
+    }
+    let dp = DruckerPrager::new(LinearElastic::new(1e7, 0.3).unwrap(), 30.0, 0.0, 0.0).unwrap();
+    let config = SimulationConfig::new(ShapeFunction::Cpgimp, 1.0)
+        .with_velocity_fields(false)
+        .with_gravity(Vector::new([0.0, -g]))
+        .with_integrator(Integrator::QuasiStatic)
+        .with_gravity_ramp(2);
+    let mut sim = Simulation::new(config, grid, vec![MaterialModel::from(dp)], points).unwrap();
+    for node in 0..sim.grid().node_count() {
+        sim.fix_node(node, [true, false]).unwrap();
+    }
+    for i in 0..4 {
+        for j in 0..2 {
+            let node = sim.grid().node_index([i, j]).unwrap();
+            sim.fix_node(node, [true, true]).unwrap();
+        }
+    }
+    sim.run(2).unwrap();
+    let stats = sim.implicit_stats();
+    assert!(stats.iterations <= 8, "{stats:?}");
+    let height = cells as f64 * h;
+    let p = sim.points();
+    for k in 0..p.len() {
+        let y = p.initial_position(k)[1];
+        let s = p.stress(k);
+        let exact = -rho * g * (height - y);
+        assert!(
+            (s[(1, 1)] - exact).abs() <= rho * g * h,
+            "point {k}: {s:?} vs {exact}"
+        );
+    }
+    // Some points flowed: their lateral stress left the elastic nu / (1 - nu).
+    let plastic = (0..p.len())
+        .filter(|&k| {
+            let s = p.stress(k);
+            (s[(0, 0)] - 0.3 / 0.7 * s[(1, 1)]).abs() > 1e-3 * rho * g * height
+        })
+        .count();
+    assert!(plastic > 0, "no point reached the cone");
+}

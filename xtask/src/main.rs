@@ -11,8 +11,9 @@
 //!   `fuzz` profile: optimised, overflow checks on); non-zero exit if any
 //!   input makes them panic.
 //! * `bench [--quick]`: the benchmarks (`cargo bench`): the 1D step against
-//!   the C loop, and velocity fields, threads and Taichi in 2D and 3D; each
-//!   prints its ratios, measured in the same run.
+//!   the C loop, velocity fields, threads and Taichi in 2D and 3D, and the
+//!   implicit step on a 2D quasi-static column; each prints its ratios or
+//!   figures, measured in the same run.
 #![allow(clippy::print_stdout)]
 
 use std::process::{Command, ExitCode};
@@ -33,8 +34,9 @@ commands:
       to target/fuzz/
   bench [--quick]
       the benchmarks: the 1D step against the plain C loop, velocity fields in 2D and 3D, the step on
-      every thread, and 2D against Taichi's MLS-MPM where Python can import taichi
-      ($GRANMPM_TAICHI_PYTHON); --quick: the smaller sizes (a few minutes)
+      every thread, 2D against Taichi's MLS-MPM where Python can import taichi
+      ($GRANMPM_TAICHI_PYTHON), and the implicit step's Newton iterations, assembly and
+      sparse-LU time on a 2D quasi-static column; --quick: the smaller sizes (a few minutes)
   help
       this text";
 
@@ -90,7 +92,7 @@ fn bench(args: &[String]) -> ExitCode {
         }
     };
     let mut ok = true;
-    for name in ["step", "fields"] {
+    for name in ["step", "fields", "implicit"] {
         let mut run = vec!["bench", "-p", "granmpm-solver", "--bench", name];
         if quick {
             run.extend(["--", "quick"]);

@@ -1,4 +1,5 @@
-//! Explicit time integration of the material point method with velocity fields.
+//! Time integration of the material point method with velocity fields:
+//! explicit steps, and implicit ones (Newmark, quasi-static).
 //!
 //! A [`Simulation`] owns a [`Grid`](granmpm_grid::Grid), the materials, and
 //! the [`MaterialPoints`] (structure of arrays). Each [`Simulation::step`]
@@ -18,7 +19,11 @@
 //!    follows `F_p` in cpGIMP and CPDI;
 //! 6. stress update by the constitutive model at `rho_p = m_p / V_p`.
 //!
-//! USF and MUSL are offered as [`UpdateScheme`]s. The multi-field nodal store
+//! USF and MUSL are offered as [`UpdateScheme`]s. An implicit [`Integrator`]
+//! (Newmark's trapezoidal rule, or quasi-static equilibrium) replaces steps
+//! 2-6 with a Newton iteration on every slot's displacement increment,
+//! with each model's consistent tangent and faer's sparse LU (its symbolic
+//! factorisation reused while the pattern holds); see [`ImplicitStats`]. The multi-field nodal store
 //! holds one set of nodal values per (grid node, velocity field) pair in use,
 //! so memory grows with those pairs, never with nodes x fields.
 //!
@@ -27,7 +32,7 @@
 //! bits do not depend on the thread count.
 //!
 //! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
-//! `granmpm-connectivity`, `rayon`. Never on the I/O crate or binaries.
+//! `granmpm-connectivity`, `rayon`, `faer`. Never on the I/O crate or binaries.
 //!
 //! ```
 //! use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
