@@ -45,10 +45,10 @@ fn column(
 }
 
 /// A gas point alone in its velocity field, thrown upward under gravity,
-/// with Newmark at a step a hundred times the explicit limit: the
-/// predictor `dt v + dt^2 g / 2` is the exact motion, so no Newton step is
-/// taken and the point follows the parabola to round-off (1e-12 of the
-/// distance flown, over 50 steps).
+/// with Newmark at twice the explicit limit (h / c = 1.05 ms): the
+/// predictor `dt v + dt^2 g / 2` is the exact motion and its residual is
+/// zero to round-off, so the point follows the parabola to round-off (1e-12
+/// m over 50 steps).
 #[test]
 fn newmark_free_flight_is_exactly_ballistic() {
     for shape in ShapeFunction::ALL {
