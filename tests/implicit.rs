@@ -208,13 +208,16 @@ fn walls_and_damping_are_refused_with_an_implicit_integrator() {
     let mut sim = column(Integrator::Newmark, ShapeFunction::Mpm, 8, model, 1e-3);
     assert!(matches!(
         sim.add_wall(vec![1], 0, true, 0.3),
-        Err(SolverError::Unsupported(_))
+        Err(SolverError::NotImplicit { what: "walls", .. })
     ));
     let mut state = sim.state();
     state.config.local_damping = 0.1;
     assert!(matches!(
         Simulation::from_state(state),
-        Err(SolverError::Unsupported(_))
+        Err(SolverError::NotImplicit {
+            what: "local damping",
+            ..
+        })
     ));
 }
 

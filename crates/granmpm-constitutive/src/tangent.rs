@@ -78,7 +78,7 @@ impl<const D: usize> StressTangent<D> {
         let a = Tensor::identity() + h;
         let (a_inv, det_a) = match a.inverse() {
             Ok(inv) => (inv, a.determinant()),
-            Err(_) => return Self([[Tensor::zeros(); D]; D]),
+            Err(_) => return Self::zeros(),
         };
         let f_start = a_inv * kinematics.deformation_gradient;
         let rho_start = kinematics.density * det_a;

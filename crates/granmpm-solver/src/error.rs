@@ -175,6 +175,14 @@ pub enum SolverError {
         /// The value given.
         value: f64,
     },
+    /// Something the implicit integrators do not implement.
+    #[error("not implemented: {what} with an implicit integrator ({instead})")]
+    NotImplicit {
+        /// What was asked for.
+        what: &'static str,
+        /// What to do instead.
+        instead: &'static str,
+    },
     /// A combination this version does not implement.
     #[error("not implemented: {0}")]
     Unsupported(&'static str),

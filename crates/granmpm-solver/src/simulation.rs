@@ -585,14 +585,13 @@ fn check_integrator<const D: usize>(
         });
     }
     if !walls.is_empty() {
-        return Err(SolverError::Unsupported(
-            "walls with an implicit integrator (fix the grid nodes instead)",
-        ));
+        return Err(crate::walls::IMPLICIT_WALLS);
     }
     if config.local_damping != 0.0 {
-        return Err(SolverError::Unsupported(
-            "local damping with an implicit integrator (it is for explicit runs to settle)",
-        ));
+        return Err(SolverError::NotImplicit {
+            what: "local damping",
+            instead: "it is for explicit runs to settle",
+        });
     }
     Ok(())
 }

@@ -6,6 +6,12 @@ use granmpm_constitutive::ConstitutiveModel;
 use granmpm_math::Vector;
 use serde::{Deserialize, Serialize};
 
+/// Walls are contact of the explicit step; the implicit integrators refuse them.
+pub(crate) const IMPLICIT_WALLS: SolverError = SolverError::NotImplicit {
+    what: "walls",
+    instead: "fix the grid nodes instead",
+};
+
 /// A rigid wall at a set of grid nodes, with its normal along a grid axis.
 ///
 /// After each nodal update, at every (node, velocity field) slot of the wall
@@ -120,9 +126,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             return Err(SolverError::BadFriction(friction));
         }
         if self.config.integrator != crate::Integrator::Explicit {
-            return Err(SolverError::Unsupported(
-                "walls with an implicit integrator (fix the grid nodes instead)",
-            ));
+            return Err(IMPLICIT_WALLS);
         }
         let count = self.grid.node_count();
         if let Some(&node) = nodes.iter().find(|&&n| n as usize >= count) {

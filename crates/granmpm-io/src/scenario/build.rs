@@ -441,9 +441,7 @@ impl Scenario {
                 format!("newton.{parameter}"),
                 format!("must be {requirement}, got {}", granmpm_math::Number(value)),
             ),
-            SolverError::Unsupported(what) if what.contains("implicit") => {
-                ctx.key("integrator", format!("not implemented: {what}"))
-            }
+            e @ SolverError::NotImplicit { .. } => ctx.key("integrator", e.to_string()),
             SolverError::Unsupported(what) => ctx.key("variant", format!("not implemented: {what}")),
             other => ctx.key("scenario", other.to_string()),
         }

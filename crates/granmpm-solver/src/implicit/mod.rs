@@ -80,8 +80,10 @@ pub(crate) struct ImplicitScratch<const D: usize> {
     /// slots free along `a`, which move with the point, as in the explicit
     /// gather); zero at an inactive slot.
     gradient: Vec<[Vector<D>; D]>,
-    /// Per dof: `v_i`, `a_i` at `t_n`, `f_ext,i` at `t_n+1`.
+    /// Per dof: `v_i`, `a_i` at `t_n`, `f_ext,i` at `t_n+1`, and the
+    /// internal force `sum V_p sigma_p G_ip` at `t_n`.
     velocity: Vec<f64>,
+    internal: Vec<f64>,
     acceleration: Vec<f64>,
     external: Vec<f64>,
     /// Per dof: the accepted increment, a trial, the Newton correction, the residuals.
@@ -99,6 +101,13 @@ pub(crate) struct ImplicitScratch<const D: usize> {
 }
 
 impl<const D: usize> ImplicitScratch<D> {
+    /// Newmark's acceleration at `t_n+1` of dof `k` for the increment `du`:
+    /// `a' = 4 / dt^2 (Du - dt v) - a`.
+    #[inline]
+    fn newmark_acceleration(&self, du: &[f64], k: usize, dt: f64) -> f64 {
+        4.0 / (dt * dt) * (du[k] - dt * self.velocity[k]) - self.acceleration[k]
+    }
+
     /// Bytes held.
     pub(crate) fn allocated_bytes(&self) -> usize {
         use std::mem::size_of;
@@ -107,6 +116,7 @@ impl<const D: usize> ImplicitScratch<D> {
                 + self.velocity.capacity()
                 + self.acceleration.capacity()
                 + self.external.capacity()
+                + self.internal.capacity()
                 + self.du.capacity()
                 + self.trial.capacity()
                 + self.correction.capacity()
@@ -201,7 +211,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             ));
         }
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let internal_at_start = self.internal_force_norm();
+        let internal_at_start = norm(&s.internal);
         let reference = norm(&s.external)
             .max(internal_at_start)
             .max(norm(&residual));
@@ -298,7 +308,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let dofs = slots * D;
         s.mass.clear();
         s.mass.resize(slots, 0.0);
-        for v in [&mut s.velocity, &mut s.acceleration, &mut s.external] {
+        for v in [
+            &mut s.velocity,
+            &mut s.acceleration,
+            &mut s.external,
+            &mut s.internal,
+        ] {
             v.clear();
             v.resize(dofs, 0.0);
         }
@@ -314,13 +329,20 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 let w = &entries[e];
                 let slot = slot_of[e] as usize;
                 s.mass[slot] += w.weight * m;
-                let start = (g_start + b) * (w.weight * m) - vs.mul_vector(&w.gradient);
+                let internal = vs.mul_vector(&w.gradient);
+                let start = (g_start + b) * (w.weight * m) - internal;
                 let end = (g_end + b) * (w.weight * m);
                 let mv = pts.velocity[p] * (w.weight * m);
+                // The internal force's norm counts every axis that is not
+                // fixed (also at slots below the mass threshold).
+                let mask = self.fixed[self.nodal.slot_node[slot] as usize];
                 for a in 0..D {
                     s.velocity[slot * D + a] += mv[a];
                     s.acceleration[slot * D + a] += start[a];
                     s.external[slot * D + a] += end[a];
+                    if mask >> a & 1 == 0 {
+                        s.internal[slot * D + a] += internal[a];
+                    }
                 }
             }
         }
@@ -385,26 +407,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             }
         }
         Ok(())
-    }
-
-    /// `|sum_p V_p sigma_p G_ip|` over the free dofs, at the start of the step.
-    fn internal_force_norm(&self) -> f64 {
-        let mut f = vec![0.0; self.nodal.slot_count() * D];
-        let pts = &self.points;
-        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
-        for p in 0..pts.len() {
-            let vs = pts.state[p].stress * pts.volume[p];
-            for e in offsets[p]..offsets[p + 1] {
-                let slot = self.nodal.entry_slot[e] as usize;
-                let force = vs.mul_vector(&entries[e].gradient);
-                for a in 0..D {
-                    if self.fixed[self.nodal.slot_node[slot] as usize] >> a & 1 == 0 {
-                        f[slot * D + a] += force[a];
-                    }
-                }
-            }
-        }
-        f.iter().map(|x| x * x).sum::<f64>().sqrt()
     }
 
     /// The residual at increment `du` into `residual`, the tangent into the
@@ -494,8 +496,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 residual[k] = 0.0;
             } else if newmark {
                 let m = s.mass[k / D];
-                let a_new = 4.0 / (dt * dt) * (du[k] - dt * s.velocity[k]) - s.acceleration[k];
-                residual[k] -= m * a_new;
+                residual[k] -= m * s.newmark_acceleration(du, k, dt);
             }
         }
         // The inertia on the diagonal; identity rows and columns at fixed dofs.
@@ -583,8 +584,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                     let k = slot * D + a;
                     dx[a] += w * du[k];
                     if newmark && s.free[k] {
-                        let a_new =
-                            4.0 / (dt * dt) * (du[k] - dt * s.velocity[k]) - s.acceleration[k];
+                        let a_new = s.newmark_acceleration(du, k, dt);
                         dv[a] += w * 0.5 * dt * (s.acceleration[k] + a_new);
                     }
                 }
