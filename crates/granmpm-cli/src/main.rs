@@ -374,14 +374,18 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
     let n = sim.points().len();
     say!("{}: valid {D}D scenario", path.display());
     say!(
-        "  variant {}, velocity fields {}, scheme {}",
+        "  variant {}, velocity fields {}, {}",
         scenario.variant.name(),
         if scenario.velocity_fields {
             "on"
         } else {
             "off"
         },
-        scenario.scheme.name()
+        match scenario.integrator {
+            // The scheme orders the explicit step; the implicit ones have none.
+            granmpm_solver::Integrator::Explicit => format!("scheme {}", scenario.scheme.name()),
+            implicit => format!("integrator {}", implicit.name()),
+        }
     );
     say!(
         "  {}, {}: {}",
