@@ -1,6 +1,7 @@
 //! The implicit integrators: Newmark on the vibrating bar, explicit against
 //! implicit, and quasi-static columns, small and large deformation.
 
+use super::vibrating_bar::Bar;
 use super::{build, l2_error, regrid, scenario, stopped};
 use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
@@ -8,7 +9,6 @@ use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
 use granmpm_math::Vector;
 use granmpm_solver::{Integrator, Simulation, UpdateScheme};
-use std::f64::consts::PI;
 use std::path::Path;
 
 /// The case.
@@ -20,8 +20,8 @@ tangents (`docs/ARCHITECTURE.md`, the implicit step).
 
 - **Newmark, vibrating bar** (`vibrating-bar.toml`, v_0 = 1e-4, 128 cells, CFL limit h / c = 0.0195 s): \
 dt = 1, 0.5, 0.25 s (51, 26 and 13 times the limit; 10, 20, 40 steps a period). The trapezoidal rule is \
-second order: its phase error per period is 2 pi (omega dt)^2 / 12 (omega dt = 0.63 to 0.16), far above \
-the spatial error on 128 cells (about 1e-4 of the amplitude), so the largest L2 displacement error over a \
+second order: its phase error per period is 2 pi (omega dt)^2 / 12 (omega dt = 0.63 to 0.16; 1.3 % at the finest dt, as measured), far \
+above the spatial error on 128 cells (were it not, the fitted order would fall short of 2), so the largest L2 displacement error over a \
 period falls as dt^2: asserted order >= 1.8 for every variant. Energy over 5 periods at dt = 0.25 s: the \
 trapezoidal rule conserves a linear system's energy exactly; here the grid is re-made every step and the \
 point velocities are updated as in FLIP, so energy is not a conserved quantity of the scheme. Asserted: the \
@@ -57,40 +57,10 @@ fn run(ctx: &mut Context) -> CaseResult {
     out
 }
 
-/// The vibrating bar of `vibrating-bar.toml`: wave speed, wave number,
-/// angular frequency and period of its first mode.
-struct Bar {
-    scenario: Scenario,
-    path: std::path::PathBuf,
-    l: f64,
-    e: f64,
-    c: f64,
-    beta: f64,
-    omega: f64,
-    period: f64,
-}
-
+/// The vibrating-bar case's bar, stepped by any integrator.
 impl Bar {
-    fn load() -> Result<Self, RunError> {
-        let (scenario, path) = scenario("vibrating-bar")?;
-        let l = scenario.blocks[0].upper[0];
-        let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
-        let c = (e / scenario.blocks[0].density).sqrt();
-        let beta = PI / (2.0 * l);
-        Ok(Self {
-            scenario,
-            path,
-            l,
-            e,
-            c,
-            beta,
-            omega: beta * c,
-            period: 2.0 * PI / (beta * c),
-        })
-    }
-
     /// The bar on `cells` cells in its first mode of velocity amplitude `v0`.
-    fn simulation(
+    fn integrated(
         &self,
         shape: ShapeFunction,
         cells: usize,
@@ -154,7 +124,7 @@ fn newmark_bar(ctx: &mut Context, out: &mut CaseResult) {
             let dt = bar.period / n as f64;
             ctx.progress(&format!("implicit bar {variant} dt = {dt}"));
             let run = bar
-                .simulation(shape, cells, dt, Integrator::Newmark, V0)
+                .integrated(shape, cells, dt, Integrator::Newmark, V0)
                 .and_then(|mut sim| {
                     let mut worst: f64 = 0.0;
                     for _ in 0..n {
@@ -205,7 +175,7 @@ fn newmark_bar(ctx: &mut Context, out: &mut CaseResult) {
     for shape in ShapeFunction::ALL {
         let variant = format!("{} newmark, dt = {:.0} x CFL", shape.name(), dt / limit);
         let run = bar
-            .simulation(shape, cells, dt, Integrator::Newmark, V0)
+            .integrated(shape, cells, dt, Integrator::Newmark, V0)
             .and_then(|mut sim| {
                 let energy = |sim: &Simulation<1>| {
                     let p = sim.points();
@@ -260,11 +230,11 @@ fn explicit_against_implicit(ctx: &mut Context, out: &mut CaseResult) {
         ctx.progress(&format!("implicit {variant}"));
         let steps = (bar.period / dt).round() as u64;
         let runs = bar
-            .simulation(shape, cells, dt, Integrator::Explicit, v0)
+            .integrated(shape, cells, dt, Integrator::Explicit, v0)
             .and_then(|a| {
                 Ok((
                     a,
-                    bar.simulation(shape, cells, dt, Integrator::Newmark, v0)?,
+                    bar.integrated(shape, cells, dt, Integrator::Newmark, v0)?,
                 ))
             })
             .and_then(|(mut a, mut b)| {

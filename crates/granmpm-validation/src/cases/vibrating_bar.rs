@@ -33,20 +33,21 @@ grid at 64 cells. A run that breaks must stop with an error naming the point and
 
 /// The bar, as `vibrating-bar.toml` sets it up: length, modulus, density,
 /// and the first mode's wave number, frequency and period.
-struct Bar {
-    scenario: Scenario,
-    path: PathBuf,
-    l: f64,
-    e: f64,
-    rho: f64,
-    c: f64,
-    beta: f64,
-    omega: f64,
-    period: f64,
+/// (The `implicit` case runs the same bar.)
+pub(super) struct Bar {
+    pub(super) scenario: Scenario,
+    pub(super) path: PathBuf,
+    pub(super) l: f64,
+    pub(super) e: f64,
+    pub(super) rho: f64,
+    pub(super) c: f64,
+    pub(super) beta: f64,
+    pub(super) omega: f64,
+    pub(super) period: f64,
 }
 
 impl Bar {
-    fn load() -> Result<Self, RunError> {
+    pub(super) fn load() -> Result<Self, RunError> {
         let (scenario, path) = scenario("vibrating-bar")?;
         let l = scenario.blocks[0].upper[0];
         let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
