@@ -96,6 +96,49 @@ fn newmark_free_flight_is_exactly_ballistic() {
     }
 }
 
+/// An unstressed elastic block (one velocity field) of 4 x 4 points in uniform motion, no
+/// gravity, Newmark: the predictor `dt v` is the exact motion, its residual
+/// round-off of the block's inertia. The residual is measured against the
+/// momentum over the step `m v / dt`, so the step converges at once and
+/// the block translates exactly (to 1e-12 m over 20 steps). (Against its
+/// first residual alone, a round-off residual could never fall by the
+/// tolerance: the two disks failed at step 0 so.)
+#[test]
+fn newmark_uniform_motion_of_a_block_converges_at_once() {
+    for shape in ShapeFunction::ALL {
+        let grid = Grid::<2>::new(Vector::new([-1.0, -1.0]), 0.1, [20, 20]).unwrap();
+        let mut points = MaterialPoints::new();
+        for i in 0..4 {
+            for j in 0..4 {
+                let x = [
+                    -0.2 + 0.05 * (i as f64 + 0.5),
+                    -0.2 + 0.05 * (j as f64 + 0.5),
+                ];
+                points
+                    .push(MaterialPoint::new(x, [0.05, 0.05], 1000.0, [0.1, -0.07], 0))
+                    .unwrap();
+            }
+        }
+        let dt = 1e-3;
+        let config = SimulationConfig::new(shape, dt).with_integrator(Integrator::Newmark);
+        let mut sim =
+            Simulation::new(config, grid, vec![switch(1e5, 900.0)], points.clone()).unwrap();
+        sim.run(20).unwrap();
+        let t = sim.time();
+        for k in 0..points.len() {
+            let (x, x0) = (sim.points().position(k), points.position(k));
+            let exact = [x0[0] + 0.1 * t, x0[1] - 0.07 * t];
+            for a in 0..2 {
+                assert!(
+                    (x[a] - exact[a]).abs() <= 1e-12,
+                    "{shape:?} point {k} axis {a}"
+                );
+            }
+        }
+        assert_eq!(sim.implicit_stats().iterations, 0, "{shape:?}");
+    }
+}
+
 /// Quasi-static, linear elastic (small strain: rho g H / E = 1e-5), one
 /// load step: the stress at each point against `-rho g (H - x)`. The
 /// error is the discretisation's (the consistent mass of GIMP smears the

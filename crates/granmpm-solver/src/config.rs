@@ -61,7 +61,8 @@ impl Integrator {
 /// A step has converged when both `|R| <= residual_tolerance * R_ref` (the
 /// 2-norm of the residual over the free degrees of freedom, `R_ref` the
 /// largest of the norms of the external force, of the internal force at
-/// the start of the step and of the first residual) and `|du| <=
+/// the start of the step, of the first residual and, Newmark, of the
+/// momentum over the step `m v / dt`) and `|du| <=
 /// increment_tolerance * |Du|` (the last correction against the step's
 /// displacement increment).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -211,9 +211,22 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             ));
         }
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let internal_at_start = norm(&s.internal);
+        // Newmark: also the force that would stop the slots' motion in one
+        // step, `m v / dt`, so that a step with nothing loaded (a body in
+        // uniform motion, unstressed) is measured against its momentum and
+        // not against its first residual's round-off.
+        let momentum_rate = if newmark {
+            (0..dofs)
+                .filter(|&k| s.free[k])
+                .map(|k| (s.mass[k / D] * s.velocity[k] / dt).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        } else {
+            0.0
+        };
         let reference = norm(&s.external)
-            .max(internal_at_start)
+            .max(norm(&s.internal))
+            .max(momentum_rate)
             .max(norm(&residual));
         s.stats.steps += 1;
         self.timings.assemble += t.elapsed();
