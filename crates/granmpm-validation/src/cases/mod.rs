@@ -14,6 +14,7 @@ mod extrusion;
 mod free_flight;
 mod impact;
 mod implicit;
+mod implicit_2d;
 mod layer;
 mod mms;
 mod mms_nd;
@@ -43,6 +44,7 @@ pub fn cases() -> Vec<Case> {
         extrusion::CASE,
         paper_2d::CASE,
         disks::CASE,
+        implicit_2d::CASE,
         spinning_disk::CASE,
         mms_nd::CASE,
         chute::CASE,
