@@ -230,8 +230,9 @@ fn quasi_static_gas_is_an_error_naming_the_field() {
 
 /// Newmark on the column with original MPM: the points sit at quarter
 /// cells and sag by 1e-5 of a cell, so no support changes and the pattern
-/// holds: the symbolic LU is made once and reused for every Newton
-/// iteration of every step.
+/// holds: the symbolic factorisation (Cholesky: the 1D tangent is
+/// symmetric, and positive definite with Newmark's mass) is made once and
+/// reused for every Newton iteration of every step.
 #[test]
 fn the_symbolic_factorisation_is_reused_while_the_pattern_holds() {
     let model = MaterialModel::from(LinearElastic::new(1e9, 0.0).unwrap());
@@ -241,6 +242,7 @@ fn the_symbolic_factorisation_is_reused_while_the_pattern_holds() {
     assert_eq!(stats.steps, 20);
     assert_eq!(stats.symbolic_factorisations, 1, "{stats:?}");
     assert_eq!(stats.numeric_factorisations, stats.iterations);
+    assert_eq!(stats.cholesky_factorisations, stats.iterations);
     assert!(stats.iterations >= 20);
 }
 

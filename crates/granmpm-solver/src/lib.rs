@@ -22,8 +22,8 @@
 //! USF and MUSL are offered as [`UpdateScheme`]s. An implicit [`Integrator`]
 //! (Newmark's trapezoidal rule, or quasi-static equilibrium) replaces steps
 //! 2-6 with a Newton iteration on every slot's displacement increment,
-//! with each model's consistent tangent and faer's sparse LU (its symbolic
-//! factorisation reused while the pattern holds); see [`ImplicitStats`]. The multi-field nodal store
+//! with each model's consistent tangent and faer's sparse Cholesky or LU
+//! (their symbolic factorisations reused while the pattern holds); see [`ImplicitStats`]. The multi-field nodal store
 //! holds one set of nodal values per (grid node, velocity field) pair in use,
 //! so memory grows with those pairs, never with nodes x fields.
 //!

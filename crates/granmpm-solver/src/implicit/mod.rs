@@ -55,10 +55,15 @@ pub struct ImplicitStats {
     pub iterations: u64,
     /// Times the line search halved a Newton step.
     pub line_search_cuts: u64,
-    /// Symbolic LU factorisations made (the rest were reused: same pattern).
+    /// Symbolic factorisations made, Cholesky and LU (the rest were
+    /// reused: same pattern).
     pub symbolic_factorisations: u64,
-    /// Numeric LU factorisations made.
+    /// Numeric factorisations made, Cholesky and LU (a Cholesky that found
+    /// the tangent not positive definite counts, and so does the LU after it).
     pub numeric_factorisations: u64,
+    /// Of them, Cholesky factorisations (symmetric positive definite
+    /// tangents); the others are LU.
+    pub cholesky_factorisations: u64,
     /// Degrees of freedom of the last step's system.
     pub dofs: usize,
     /// Stored entries of the last step's tangent.
@@ -144,6 +149,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let result = self.newton(&mut scratch);
         scratch.stats.symbolic_factorisations = scratch.system.symbolic_count;
         scratch.stats.numeric_factorisations = scratch.system.numeric_count;
+        scratch.stats.cholesky_factorisations = scratch.system.cholesky_count;
         self.implicit = scratch;
         result
     }

@@ -1,11 +1,14 @@
 //! The global tangent system of an implicit step: its sparsity pattern over
 //! the (grid node, velocity field) slots, its assembly, and its solution by
-//! faer's sparse LU with the symbolic factorisation reused while the
+//! faer's sparse Cholesky when the tangent is symmetric positive definite
+//! and its sparse LU otherwise, the symbolic factorisations reused while the
 //! pattern holds.
 
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
+use faer::sparse::linalg::LltError;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::Side;
 
 /// Why the linear solve failed.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,12 +39,18 @@ pub(crate) struct TangentSystem {
     /// The values, in the order of `row_idx`.
     pub(crate) values: Vec<f64>,
     symbolic: Option<SymbolicLu<usize>>,
-    /// The pattern `symbolic` was made for.
+    symbolic_llt: Option<SymbolicLlt<usize>>,
+    /// A Cholesky factorisation failed on this pattern (the tangent is not
+    /// positive definite): LU until the pattern changes.
+    llt_failed: bool,
+    /// The pattern the symbolic factorisations were made for.
     symbolic_pattern: (Vec<usize>, Vec<usize>),
-    /// Symbolic factorisations made (the others were reused).
+    /// Symbolic factorisations made (the others were reused), LU and Cholesky.
     pub(crate) symbolic_count: u64,
-    /// Numeric factorisations made.
+    /// Numeric factorisations made, LU and Cholesky.
     pub(crate) numeric_count: u64,
+    /// Of them, Cholesky factorisations.
+    pub(crate) cholesky_count: u64,
     // Scratch of the pattern build.
     incidence_start: Vec<usize>,
     incidence: Vec<u32>,
@@ -176,32 +185,164 @@ impl TangentSystem {
         start + a * self.block_stride(s) + a
     }
 
-    /// Solve `K x = rhs` in place. The symbolic factorisation is reused when
-    /// the pattern is the one it was made for.
+    /// Whether `K` is symmetric: every entry within `1e-12` of the largest
+    /// of its transpose's (the pattern is symmetric by construction; a
+    /// symmetric tangent assembled in two orders differs by round-off, far
+    /// below this, and a non-symmetric one, such as the Jaumann rate's
+    /// rotation of a stressed point or a plastic model's finite
+    /// differences, far above it).
+    pub(crate) fn is_symmetric(&self) -> bool {
+        let largest = self.values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let tolerance = 1e-12 * largest;
+        let d = self.dim;
+        let slots = self.nbr_start.len().saturating_sub(1);
+        for j in 0..slots as u32 {
+            let stride_j = self.block_stride(j);
+            for &i in &self.nbr[self.nbr_start[j as usize]..self.nbr_start[j as usize + 1]] {
+                if i < j {
+                    continue;
+                }
+                let (Some(ij), Some(ji)) = (self.block(i, j), self.block(j, i)) else {
+                    return false;
+                };
+                let stride_i = self.block_stride(i);
+                for a in 0..d {
+                    for b in 0..d {
+                        let k_ij = self.values[ij + b * stride_j + a];
+                        let k_ji = self.values[ji + a * stride_i + b];
+                        if (k_ij - k_ji).abs() > tolerance {
+                            return false;
+                        }
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Solve `K x = rhs` in place: by Cholesky (`K = L L^T`, faer's AMD
+    /// ordering) when `K` is symmetric and positive definite, by LU
+    /// (partial pivoting, COLAMD ordering) otherwise. The symbolic
+    /// factorisations are reused while the pattern is the one they were
+    /// made for.
     pub(crate) fn solve(&mut self, rhs: &mut [f64]) -> Result<(), SolveFailure> {
         let n = self.dofs();
         let pattern =
             SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
-        let same = self.symbolic.is_some()
-            && self.symbolic_pattern.0 == self.col_ptr
-            && self.symbolic_pattern.1 == self.row_idx;
+        let same =
+            self.symbolic_pattern.0 == self.col_ptr && self.symbolic_pattern.1 == self.row_idx;
         if !same {
-            let symbolic = SymbolicLu::try_new(pattern)
-                .map_err(|e| SolveFailure::Factorisation(format!("{e:?}")))?;
-            self.symbolic = Some(symbolic);
+            self.symbolic = None;
+            self.symbolic_llt = None;
+            self.llt_failed = false;
             self.symbolic_pattern = (self.col_ptr.clone(), self.row_idx.clone());
-            self.symbolic_count += 1;
         }
-        let symbolic = self.symbolic.clone().expect("made above");
+        let factorised = |e: &dyn std::fmt::Debug| SolveFailure::Factorisation(format!("{e:?}"));
         let matrix = SparseColMatRef::new(pattern, &self.values);
-        let lu = Lu::try_new_with_symbolic(symbolic, matrix)
-            .map_err(|e| SolveFailure::Factorisation(format!("{e:?}")))?;
-        self.numeric_count += 1;
-        lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(rhs, n, 1));
+        let rhs_mat = faer::MatMut::from_column_major_slice_mut(rhs, n, 1);
+        let mut solved = false;
+        if !self.llt_failed && self.is_symmetric() {
+            if self.symbolic_llt.is_none() {
+                self.symbolic_llt =
+                    Some(SymbolicLlt::try_new(pattern, Side::Lower).map_err(|e| factorised(&e))?);
+                self.symbolic_count += 1;
+            }
+            let symbolic = self.symbolic_llt.clone().expect("made above");
+            match Llt::try_new_with_symbolic(symbolic, matrix, Side::Lower) {
+                Ok(llt) => {
+                    self.numeric_count += 1;
+                    self.cholesky_count += 1;
+                    llt.solve_in_place(rhs_mat);
+                    solved = true;
+                }
+                // Not positive definite: LU, and no more Cholesky on this pattern.
+                Err(LltError::Numeric(_)) => {
+                    self.numeric_count += 1;
+                    self.llt_failed = true;
+                }
+                Err(LltError::Generic(e)) => return Err(factorised(&e)),
+            }
+        }
+        if !solved {
+            if self.symbolic.is_none() {
+                self.symbolic = Some(SymbolicLu::try_new(pattern).map_err(|e| factorised(&e))?);
+                self.symbolic_count += 1;
+            }
+            let symbolic = self.symbolic.clone().expect("made above");
+            let lu = Lu::try_new_with_symbolic(symbolic, matrix).map_err(|e| factorised(&e))?;
+            self.numeric_count += 1;
+            lu.solve_in_place(faer::MatMut::from_column_major_slice_mut(rhs, n, 1));
+        }
         if rhs.iter().all(|x| x.is_finite()) {
             Ok(())
         } else {
             Err(SolveFailure::NonFinite)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three slots in a chain (two "points" coupling slots 0-1 and 1-2), 2
+    /// dofs each, with `value(row, col)` written into every stored entry;
+    /// the solve of `K x = K 1` against `x = 1`.
+    fn solved(value: impl Fn(usize, usize) -> f64) -> (TangentSystem, Vec<f64>) {
+        let mut system = TangentSystem::default();
+        system.build_pattern(2, 3, &[0, 2, 4], &[0, 1, 1, 2]);
+        let mut rhs = vec![0.0; 6];
+        for col in 0..6 {
+            for e in system.col_ptr[col]..system.col_ptr[col + 1] {
+                let row = system.row_idx[e];
+                system.values[e] = value(row, col);
+                rhs[row] += system.values[e];
+            }
+        }
+        system.solve(&mut rhs).unwrap();
+        (system, rhs)
+    }
+
+    /// A symmetric tridiagonal-by-blocks matrix, `4` on the diagonal and
+    /// `-1` or `-0.5` off it.
+    fn spd(row: usize, col: usize) -> f64 {
+        if row == col {
+            4.0
+        } else if (row + col).is_multiple_of(2) {
+            -1.0
+        } else {
+            -0.5
+        }
+    }
+
+    /// The solution is `1` to round-off (the matrices are well conditioned:
+    /// 1e-14 is a hundred times the unit round-off).
+    fn assert_ones(x: &[f64]) {
+        for (k, v) in x.iter().enumerate() {
+            assert!((v - 1.0).abs() < 1e-14, "dof {k}: {v}");
+        }
+    }
+
+    #[test]
+    fn a_symmetric_positive_definite_tangent_is_solved_by_cholesky() {
+        let (system, x) = solved(spd);
+        assert_ones(&x);
+        assert_eq!((system.cholesky_count, system.numeric_count), (1, 1));
+    }
+
+    #[test]
+    fn a_non_symmetric_tangent_is_solved_by_lu() {
+        let (system, x) = solved(|r, c| spd(r, c) + if r < c { 0.3 } else { 0.0 });
+        assert_ones(&x);
+        assert_eq!((system.cholesky_count, system.numeric_count), (0, 1));
+    }
+
+    #[test]
+    fn a_symmetric_indefinite_tangent_falls_back_to_lu() {
+        let (system, x) = solved(|r, c| if r == c && r == 3 { -4.0 } else { spd(r, c) });
+        assert_ones(&x);
+        // The Cholesky attempt and the LU after it.
+        assert_eq!((system.cholesky_count, system.numeric_count), (0, 2));
+        assert!(system.llt_failed);
     }
 }

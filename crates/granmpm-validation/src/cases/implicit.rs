@@ -15,7 +15,7 @@ use std::path::Path;
 pub const CASE: Case = Case {
     name: "implicit",
     title: "implicit steps: Newmark and quasi-static",
-    about: "Newton-Raphson on the nodal displacement increments, faer's sparse LU, the models' consistent \
+    about: "Newton-Raphson on the nodal displacement increments, faer's sparse Cholesky or LU, the models' consistent \
 tangents (`docs/ARCHITECTURE.md`, the implicit step).
 
 - **Newmark, vibrating bar** (`vibrating-bar.toml`, v_0 = 1e-4, 128 cells, CFL limit h / c = 0.0195 s): \
