@@ -4,8 +4,11 @@
 //!     cargo bench -p granmpm-solver --bench implicit            # 1e4, 1e5, 1e6 points
 //!     cargo bench -p granmpm-solver --bench implicit -- quick   # 1e4 and 1e5 only
 //!
-//! The column: plane strain, linear elastic (E = 10 MPa, nu = 0.3, rho =
-//! 2000), twice as tall as wide, 2 x 2 points per cell, cpGIMP, one velocity
+//! The column: plane strain, E = 10 MPa, nu = 0.3, rho = 2000, twice as
+//! tall as wide, linear elastic (hypoelastic: the Jaumann rate and the
+//! current configuration make its tangent non-symmetric once stressed, so
+//! faer's LU solves it) or neo-Hookean (hyperelastic: a symmetric positive
+//! definite tangent, faer's Cholesky), 2 x 2 points per cell, cpGIMP, one velocity
 //! field, base fixed, sides on rollers, gravity 10 m/s^2 ramped over 2
 //! quasi-static load steps (the second step starts from the first's
 //! equilibrium). Per size: the Newton iterations per step, the time per step
@@ -19,14 +22,14 @@
 //! the solve time per dof should grow no faster than `n^0.5`.
 #![allow(missing_docs, clippy::print_stdout)]
 
-use granmpm_constitutive::{LinearElastic, MaterialModel};
+use granmpm_constitutive::{LinearElastic, MaterialModel, NeoHookean};
 use granmpm_grid::{Grid, ShapeFunction};
 use granmpm_math::Vector;
 use granmpm_solver::{Integrator, MaterialPoint, MaterialPoints, Simulation, SimulationConfig};
 use std::time::Instant;
 
-/// A column of about `n` points.
-fn column(n: usize) -> Simulation<2> {
+/// A column of about `n` points of `model`.
+fn column(n: usize, model: MaterialModel) -> Simulation<2> {
     // width w cells, height 2w cells, 4 points per cell: 8 w^2 points.
     let w = ((n as f64 / 8.0).sqrt().round() as usize).max(2);
     let h = 1.0 / w as f64;
@@ -51,7 +54,6 @@ fn column(n: usize) -> Simulation<2> {
         .with_gravity(Vector::new([0.0, -10.0]))
         .with_integrator(Integrator::QuasiStatic)
         .with_gravity_ramp(2);
-    let model = MaterialModel::from(LinearElastic::new(1e7, 0.3).expect("model"));
     let mut sim = Simulation::new(config, grid, vec![model], points).expect("simulation");
     let node = |i: usize, j: usize| sim.grid().node_index([i, j]).expect("a node of the grid");
     let (mut base, mut sides) = (Vec::new(), Vec::new());
@@ -83,7 +85,8 @@ fn main() {
         "granmpm implicit: 2D quasi-static column (cpGIMP, plane strain), 2 load steps, one thread"
     );
     println!(
-        "{:>9} {:>9} {:>11} {:>11} {:>12} {:>12} {:>13} {:>10} {:>11}",
+        "{:>13} {:>9} {:>9} {:>11} {:>11} {:>12} {:>12} {:>13} {:>10} {:>11}",
+        "model, solver",
         "points",
         "dofs",
         "nonzeros",
@@ -94,34 +97,55 @@ fn main() {
         "bytes/pt",
         "stress err"
     );
+    let models = [
+        (
+            "linear, LU",
+            MaterialModel::from(LinearElastic::new(1e7, 0.3).expect("model")),
+        ),
+        (
+            "neo-Hookean",
+            MaterialModel::from(NeoHookean::new(1e7, 0.3).expect("model")),
+        ),
+    ];
     for &n in sizes {
-        let mut sim = column(n);
-        let t = Instant::now();
-        sim.run(2).expect("the column reaches equilibrium");
-        let wall = t.elapsed().as_secs_f64();
-        let stats = sim.implicit_stats();
-        let timings = sim.timings();
-        let steps = stats.steps as f64;
-        let solve = timings.solve.as_secs_f64() / steps;
-        let p = sim.points();
-        // The vertical stress against -rho g (H - y) at the reference height
-        // (rollers: uniaxial strain, equilibrium alone fixes it).
-        let worst = (0..p.len())
-            .map(|k| (p.stress(k)[(1, 1)] + 2000.0 * 10.0 * (2.0 - p.initial_position(k)[1])).abs())
-            .fold(0.0, f64::max)
-            / (2000.0 * 10.0 * 2.0);
-        println!(
-            "{:>9} {:>9} {:>11} {:>11.1} {:>12.3} {:>12.3} {:>13.3} {:>10} {:>11.2e}",
+        for (name, model) in &models {
+            let mut sim = column(n, *model);
+            let t = Instant::now();
+            sim.run(2).expect("the column reaches equilibrium");
+            let wall = t.elapsed().as_secs_f64();
+            let stats = sim.implicit_stats();
+            let timings = sim.timings();
+            let steps = stats.steps as f64;
+            let solve = timings.solve.as_secs_f64() / steps;
+            let p = sim.points();
+            // The vertical stress against -rho g (H - y) at the reference height
+            // (rollers: uniaxial strain, equilibrium alone fixes it).
+            let worst = (0..p.len())
+                .map(|k| {
+                    (p.stress(k)[(1, 1)] + 2000.0 * 10.0 * (2.0 - p.initial_position(k)[1])).abs()
+                })
+                .fold(0.0, f64::max)
+                / (2000.0 * 10.0 * 2.0);
+            println!(
+                "{:>13} {:>9} {:>9} {:>11} {:>11.1} {:>12.3} {:>12.3} {:>13.3} {:>10} {:>11.2e}",
+                name,
+                p.len(),
+                stats.dofs,
+                stats.nonzeros,
+                stats.iterations as f64 / steps,
+                timings.assemble.as_secs_f64() / steps,
+                solve,
+                1e6 * solve / stats.dofs as f64,
+                sim.allocated_bytes() / p.len(),
+                worst
+            );
+            println!(
+            "{:>13} {:>9} points: {wall:.2} s for the 2 steps in all; {} of {} factorisations Cholesky",
+            name,
             p.len(),
-            stats.dofs,
-            stats.nonzeros,
-            stats.iterations as f64 / steps,
-            timings.assemble.as_secs_f64() / steps,
-            solve,
-            1e6 * solve / stats.dofs as f64,
-            sim.allocated_bytes() / p.len(),
-            worst
+            stats.cholesky_factorisations,
+            stats.numeric_factorisations
         );
-        println!("{:>9} points: {wall:.2} s for the 2 steps in all", p.len());
+        }
     }
 }
