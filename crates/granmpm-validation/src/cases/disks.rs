@@ -51,7 +51,11 @@ struct Outcome {
     gas: usize,
 }
 
-fn centre_of_mass_velocity(sim: &Simulation<2>, points: std::ops::Range<usize>) -> Vector<2> {
+/// The centre-of-mass velocity of `points`.
+pub(super) fn centre_of_mass_velocity(
+    sim: &Simulation<2>,
+    points: std::ops::Range<usize>,
+) -> Vector<2> {
     let p = sim.points();
     let (mut m, mut mv) = (0.0, Vector::zeros());
     for k in points {
@@ -63,7 +67,7 @@ fn centre_of_mass_velocity(sim: &Simulation<2>, points: std::ops::Range<usize>) 
 
 /// Whether some velocity field holds points of both disks (the first disk
 /// is the points before `split`).
-fn shared(sim: &Simulation<2>, split: usize) -> bool {
+pub(super) fn shared(sim: &Simulation<2>, split: usize) -> bool {
     let f = sim.points().fields();
     let mut first = vec![false; sim.field_count()];
     for &g in &f[..split] {

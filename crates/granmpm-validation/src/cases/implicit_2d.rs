@@ -1,11 +1,13 @@
 //! The implicit integrators in 2D: the two disks, explicit against Newmark,
 //! and the large-deformation column in plane strain against its 1D twin.
 
+use super::disks::{centre_of_mass_velocity, shared};
 use super::{build, label, scenario, stopped};
 use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
+use granmpm_math::Vector;
 use granmpm_solver::{Integrator, Simulation};
 use std::path::{Path, PathBuf};
 
@@ -60,7 +62,7 @@ struct Pair {
     merge: [Option<u64>; 2],
     part: [Option<u64>; 2],
     /// Centre-of-mass velocity of the first disk at the end: explicit, Newmark.
-    com: [[f64; 2]; 2],
+    com: [Vector<2>; 2],
     /// (t, distance) after every step.
     history: Vec<(f64, f64)>,
 }
@@ -85,28 +87,6 @@ fn disks_at(
         .position(|o| o.starts_with("disks[1]"))
         .unwrap_or(0);
     Ok((setup.simulation, setup.steps, split))
-}
-
-fn first_disk_velocity(sim: &Simulation<2>, split: usize) -> [f64; 2] {
-    let p = sim.points();
-    let (mut m, mut mv) = (0.0, [0.0; 2]);
-    for k in 0..split {
-        m += p.mass(k);
-        for (a, s) in mv.iter_mut().enumerate() {
-            *s += p.mass(k) * p.velocity(k)[a];
-        }
-    }
-    mv.map(|s| s / m)
-}
-
-/// Whether a velocity field holds points of both disks.
-fn shared(sim: &Simulation<2>, split: usize) -> bool {
-    let f = sim.points().fields();
-    let mut first = vec![false; sim.field_count()];
-    for &g in &f[..split] {
-        first[g as usize] = true;
-    }
-    f[split..].iter().any(|&g| first[g as usize])
 }
 
 fn disk_pair(s: &Scenario, path: &Path, shape: ShapeFunction, dt: f64) -> Result<Pair, RunError> {
@@ -149,8 +129,8 @@ fn disk_pair(s: &Scenario, path: &Path, shape: ShapeFunction, dt: f64) -> Result
         merge,
         part,
         com: [
-            first_disk_velocity(&a, split),
-            first_disk_velocity(&b, split),
+            centre_of_mass_velocity(&a, 0..split),
+            centre_of_mass_velocity(&b, 0..split),
         ],
         history,
     })
