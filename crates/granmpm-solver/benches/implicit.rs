@@ -4,6 +4,8 @@
 //!     cargo bench -p granmpm-solver --bench implicit            # 1e4, 1e5, 1e6 points
 //!     cargo bench -p granmpm-solver --bench implicit -- quick   # 1e4 and 1e5 only
 //!
+//! (The LU rows stop at 1e5 points: at 1e6 faer's LU took all 24 GiB.)
+//!
 //! The column: plane strain, E = 10 MPa, nu = 0.3, rho = 2000, twice as
 //! tall as wide, linear elastic (hypoelastic: the Jaumann rate and the
 //! current configuration make its tangent non-symmetric once stressed, so
@@ -74,6 +76,10 @@ fn column(n: usize, model: MaterialModel) -> Simulation<2> {
     sim
 }
 
+/// The most points the LU rows run at: at 1e6 points (525,000 dofs)
+/// faer's LU of this column, ordered by COLAMD, did not fit in 24 GiB.
+const LU_MOST: usize = 100_000;
+
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let sizes: &[usize] = if quick {
@@ -109,6 +115,13 @@ fn main() {
     ];
     for &n in sizes {
         for (name, model) in &models {
+            if n > LU_MOST && name.ends_with("LU") {
+                println!(
+                    "{name:>13} {n:>9} points: not run (faer's LU fill at 1e6 points took the \
+                     machine's 24 GiB and the run was killed; Cholesky's fits)"
+                );
+                continue;
+            }
             let mut sim = column(n, *model);
             let t = Instant::now();
             sim.run(2).expect("the column reaches equilibrium");
