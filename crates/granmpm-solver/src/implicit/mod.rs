@@ -64,6 +64,10 @@ pub struct ImplicitStats {
     /// Of them, Cholesky factorisations (symmetric positive definite
     /// tangents); the others are LU.
     pub cholesky_factorisations: u64,
+    /// The multiplications and subtractions of one numeric Cholesky
+    /// factorisation of the last pattern factorised so (from its ordering:
+    /// the factorisation's cost), 0 before any.
+    pub cholesky_flops: u64,
     /// Degrees of freedom of the last step's system.
     pub dofs: usize,
     /// Stored entries of the last step's tangent.
@@ -150,6 +154,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         scratch.stats.symbolic_factorisations = scratch.system.symbolic_count;
         scratch.stats.numeric_factorisations = scratch.system.numeric_count;
         scratch.stats.cholesky_factorisations = scratch.system.cholesky_count;
+        scratch.stats.cholesky_flops = scratch.system.cholesky_flops as u64;
         self.implicit = scratch;
         result
     }

@@ -4,11 +4,17 @@
 //! and its sparse LU otherwise, the symbolic factorisations reused while the
 //! pattern holds.
 
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, Lu, SymbolicLlt, SymbolicLu};
-use faer::sparse::linalg::LltError;
+use faer::perm::PermRef;
+use faer::sparse::linalg::amd;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
-use faer::Side;
+use faer::{Conj, Par, Side};
 
 /// Why the linear solve failed.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,7 +45,9 @@ pub(crate) struct TangentSystem {
     /// The values, in the order of `row_idx`.
     pub(crate) values: Vec<f64>,
     symbolic: Option<SymbolicLu<usize>>,
-    symbolic_llt: Option<SymbolicLlt<usize>>,
+    symbolic_llt: Option<std::sync::Arc<SymbolicCholesky<usize>>>,
+    /// The Cholesky factor's values.
+    llt_values: Vec<f64>,
     /// A Cholesky factorisation failed on this pattern (the tangent is not
     /// positive definite): LU until the pattern changes.
     llt_failed: bool,
@@ -51,6 +59,9 @@ pub(crate) struct TangentSystem {
     pub(crate) numeric_count: u64,
     /// Of them, Cholesky factorisations.
     pub(crate) cholesky_count: u64,
+    /// Multiplications and subtractions of the last symbolic Cholesky's
+    /// numeric factorisation.
+    pub(crate) cholesky_flops: f64,
     // Scratch of the pattern build.
     incidence_start: Vec<usize>,
     incidence: Vec<u32>,
@@ -185,6 +196,31 @@ impl TangentSystem {
         start + a * self.block_stride(s) + a
     }
 
+    /// faer's approximate minimum degree ordering of `K`'s pattern (forward:
+    /// new to old; inverse), and the multiplications and subtractions of
+    /// the Cholesky factorisation in that order.
+    fn minimum_degree(
+        &self,
+        pattern: SymbolicSparseColMatRef<'_, usize>,
+    ) -> Result<(Vec<usize>, Vec<usize>, f64), SolveFailure> {
+        let n = self.dofs();
+        let (mut fwd, mut inv) = (vec![0; n], vec![0; n]);
+        let mut buffer = MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(
+            n,
+            self.row_idx.len(),
+        ))
+        .map_err(|e| SolveFailure::Factorisation(format!("{e:?}")))?;
+        let flops = amd::order_maybe_unsorted(
+            &mut fwd,
+            &mut inv,
+            pattern,
+            amd::Control::default(),
+            MemStack::new(&mut buffer),
+        )
+        .map_err(|e| SolveFailure::Factorisation(format!("{e:?}")))?;
+        Ok((fwd, inv, flops.n_mult_subs_ldl))
+    }
+
     /// Whether `K` is symmetric: every entry within `1e-12` of the largest
     /// of its transpose's (the pattern is symmetric by construction; a
     /// symmetric tangent assembled in two orders differs by round-off, far
@@ -243,24 +279,48 @@ impl TangentSystem {
         let mut solved = false;
         if !self.llt_failed && self.is_symmetric() {
             if self.symbolic_llt.is_none() {
-                self.symbolic_llt =
-                    Some(SymbolicLlt::try_new(pattern, Side::Lower).map_err(|e| factorised(&e))?);
+                // The ordering faer's own default would make; made here
+                // for its flop count.
+                let (fwd, inv, flops) = self.minimum_degree(pattern)?;
+                self.cholesky_flops = flops;
+                let ordering = SymmetricOrdering::Custom(PermRef::new_checked(&fwd, &inv, n));
+                let symbolic =
+                    factorize_symbolic_cholesky(pattern, Side::Lower, ordering, Default::default())
+                        .map_err(|e| factorised(&e))?;
+                self.symbolic_llt = Some(std::sync::Arc::new(symbolic));
                 self.symbolic_count += 1;
             }
-            let symbolic = self.symbolic_llt.clone().expect("made above");
-            match Llt::try_new_with_symbolic(symbolic, matrix, Side::Lower) {
-                Ok(llt) => {
-                    self.numeric_count += 1;
+            let symbolic = self.symbolic_llt.as_ref().expect("made above");
+            self.llt_values.clear();
+            self.llt_values.resize(symbolic.len_val(), 0.0);
+            let par = Par::Seq;
+            let scratch = symbolic
+                .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+                .or(symbolic.solve_in_place_scratch::<f64>(1, par));
+            let mut buffer = MemBuffer::try_new(scratch).map_err(|e| factorised(&e))?;
+            let stack = MemStack::new(&mut buffer);
+            self.numeric_count += 1;
+            match symbolic.factorize_numeric_llt(
+                &mut self.llt_values,
+                matrix,
+                Side::Lower,
+                LltRegularization::default(),
+                par,
+                stack,
+                Default::default(),
+            ) {
+                Ok(_) => {
                     self.cholesky_count += 1;
-                    llt.solve_in_place(rhs_mat);
+                    LltRef::new(symbolic, &self.llt_values).solve_in_place_with_conj(
+                        Conj::No,
+                        rhs_mat,
+                        par,
+                        stack,
+                    );
                     solved = true;
                 }
                 // Not positive definite: LU, and no more Cholesky on this pattern.
-                Err(LltError::Numeric(_)) => {
-                    self.numeric_count += 1;
-                    self.llt_failed = true;
-                }
-                Err(LltError::Generic(e)) => return Err(factorised(&e)),
+                Err(_) => self.llt_failed = true,
             }
         }
         if !solved {
