@@ -15,13 +15,13 @@
 //! quasi-static load steps (the second step starts from the first's
 //! equilibrium). Per size: the Newton iterations per step, the time per step
 //! in the residual and tangent (every point's update and consistent
-//! tangent, the assembly) and in faer's sparse LU (factorisations and
-//! solves), the degrees of freedom and stored entries, and the heap the
-//! simulation holds after the run (faer's factors are freed by then: they
-//! are reported as the LU's share of the solve time only). One thread (faer
-//! runs sequentially in this build). A 2D sparse LU with a fill-reducing
-//! ordering costs about `n^1.5` flops in the dofs `n` (nested dissection), so
-//! the solve time per dof should grow no faster than `n^0.5`.
+//! tangent, the assembly) and in faer's sparse Cholesky or LU
+//! (factorisations and solves), the degrees of freedom and stored entries,
+//! and the heap the simulation holds after the run (faer's factors are freed
+//! by then). One thread (faer runs sequentially in this build). Where every
+//! factorisation is a Cholesky, the flops it took (AMD's count for the
+//! ordering) and the solve time per flop: the solve's time grows no faster
+//! than its cost while that figure does not grow.
 #![allow(missing_docs, clippy::print_stdout)]
 
 use granmpm_constitutive::{LinearElastic, MaterialModel, NeoHookean};

@@ -64,9 +64,9 @@ pub struct ImplicitStats {
     /// Of them, Cholesky factorisations (symmetric positive definite
     /// tangents); the others are LU.
     pub cholesky_factorisations: u64,
-    /// The multiplications and subtractions of one numeric Cholesky
-    /// factorisation of the last pattern factorised so (from its ordering:
-    /// the factorisation's cost), 0 before any.
+    /// The multiplications and subtractions of the Cholesky factorisations,
+    /// summed (each the count of the AMD ordering of its pattern: the
+    /// factorisations' cost).
     pub cholesky_flops: u64,
     /// Degrees of freedom of the last step's system.
     pub dofs: usize,

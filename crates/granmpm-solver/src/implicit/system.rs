@@ -59,8 +59,10 @@ pub(crate) struct TangentSystem {
     pub(crate) numeric_count: u64,
     /// Of them, Cholesky factorisations.
     pub(crate) cholesky_count: u64,
-    /// Multiplications and subtractions of the last symbolic Cholesky's
-    /// numeric factorisation.
+    /// Multiplications and subtractions of a numeric Cholesky factorisation
+    /// of the current pattern (AMD's count for its ordering).
+    pattern_flops: f64,
+    /// Their sum over the Cholesky factorisations made.
     pub(crate) cholesky_flops: f64,
     // Scratch of the pattern build.
     incidence_start: Vec<usize>,
@@ -282,7 +284,7 @@ impl TangentSystem {
                 // The ordering faer's own default would make; made here
                 // for its flop count.
                 let (fwd, inv, flops) = self.minimum_degree(pattern)?;
-                self.cholesky_flops = flops;
+                self.pattern_flops = flops;
                 let ordering = SymmetricOrdering::Custom(PermRef::new_checked(&fwd, &inv, n));
                 let symbolic =
                     factorize_symbolic_cholesky(pattern, Side::Lower, ordering, Default::default())
@@ -311,6 +313,7 @@ impl TangentSystem {
             ) {
                 Ok(_) => {
                     self.cholesky_count += 1;
+                    self.cholesky_flops += self.pattern_flops;
                     LltRef::new(symbolic, &self.llt_values).solve_in_place_with_conj(
                         Conj::No,
                         rhs_mat,
