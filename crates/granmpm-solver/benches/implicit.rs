@@ -163,12 +163,12 @@ fn main() {
                 // Every solve a Cholesky: its time against its flop count.
                 let flops = stats.cholesky_flops as f64;
                 println!(
-                "{:>13} {:>9} points: {:.3} Gflop per Cholesky, solve time per factorisation / flops = {:.3} ns",
-                name,
-                p.len(),
-                flops * 1e-9,
-                1e9 * timings.solve.as_secs_f64() / stats.numeric_factorisations as f64 / flops
-            );
+                    "{:>13} {:>9} points: {:.3} Gflop per Cholesky (mean), solve time / flops = {:.3} ns",
+                    name,
+                    p.len(),
+                    flops * 1e-9 / stats.cholesky_factorisations as f64,
+                    1e9 * timings.solve.as_secs_f64() / flops
+                );
             }
         }
     }
