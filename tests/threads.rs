@@ -73,3 +73,50 @@ fn a_collapse_with_fields_gives_the_same_bits_on_one_and_two_threads() {
         "the states differ between 1 and 2 threads"
     );
 }
+
+/// Points 600 and 1500 (in different chunks of the pool's support phase)
+/// move towards the grid's edge: a later step stops with the same
+/// error on one thread and on two, naming point 600, the first by index.
+#[test]
+fn a_point_leaving_the_grid_is_named_alike_on_one_and_two_threads() {
+    use granmpm_constitutive::{LinearElastic, MaterialModel};
+    use granmpm_grid::{Grid, ShapeFunction};
+    use granmpm_math::Vector;
+    use granmpm_solver::{MaterialPoint, MaterialPoints, SimulationConfig, SolverError};
+    let error = |threads: usize| {
+        let grid = Grid::<2>::new(Vector::new([0.0, 0.0]), 0.1, [50, 50]).unwrap();
+        let mut points = MaterialPoints::new();
+        for k in 0..2000 {
+            // Half a cell a step, from 1.5 cells inside the grid's edge:
+            // a few steps on, their supports reach past it.
+            let (x, v) = if k == 600 || k == 1500 {
+                ([4.85, 1.0 + 0.05 * (k / 40) as f64], [50.0, 0.0])
+            } else {
+                (
+                    [1.0 + 0.05 * (k % 40) as f64, 1.0 + 0.05 * (k / 40) as f64],
+                    [0.0, 0.0],
+                )
+            };
+            points
+                .push(MaterialPoint::new(x, [0.05, 0.05], 1000.0, v, 0))
+                .unwrap();
+        }
+        let mut config =
+            SimulationConfig::new(ShapeFunction::Cpgimp, 1e-3).with_velocity_fields(false);
+        config.allow_dt_above_cfl = true;
+        let model = MaterialModel::from(LinearElastic::new(1e3, 0.3).unwrap());
+        let mut sim = Simulation::new(config, grid, vec![model], points).unwrap();
+        sim.set_pool_min_points(0);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| sim.run(6)).unwrap_err()
+    };
+    let (one, two) = (error(1), error(2));
+    assert!(
+        matches!(one, SolverError::PointLeftGrid { point: 600, .. }),
+        "{one:?}"
+    );
+    assert_eq!(format!("{one:?}"), format!("{two:?}"));
+}

@@ -83,6 +83,15 @@ impl<const D: usize> Supports<D> {
         &self.entries
     }
 
+    /// Append the supports of `other` after this one's, in order (the
+    /// supports of points computed in separate pieces, joined).
+    pub fn append(&mut self, other: &Supports<D>) {
+        let base = self.entries.len();
+        self.entries.extend_from_slice(&other.entries);
+        self.offsets
+            .extend(other.offsets[1..].iter().map(|&o| base + o));
+    }
+
     /// Append an entry to the point being built (see [`Supports::finish_point`]).
     #[inline]
     pub(crate) fn push_entry(&mut self, e: NodeWeight<D>) {

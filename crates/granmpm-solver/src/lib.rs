@@ -27,9 +27,9 @@
 //! holds one set of nodal values per (grid node, velocity field) pair in use,
 //! so memory grows with those pairs, never with nodes x fields.
 //!
-//! The per-point phases (gather, velocity gradient, stress update) run on
-//! rayon's pool, in chunks whose points write only their own values: the
-//! bits do not depend on the thread count.
+//! The per-point phases (supports, gather, velocity gradient, stress
+//! update) run on rayon's pool, in chunks whose points write only their own
+//! values: the bits do not depend on the thread count.
 //!
 //! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
 //! `granmpm-connectivity`, `rayon`, `faer`. Never on the I/O crate or binaries.

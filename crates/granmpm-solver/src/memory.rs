@@ -10,7 +10,8 @@ use std::mem::size_of;
 /// what its arrays take per material point and per grid node, with room
 /// for the growth of the arrays that are filled by pushing.
 ///
-/// The estimate counts the points' state, the supports (`support` nodes a
+/// The estimate counts the points' state, the supports (twice: the rayon
+/// pool builds them in chunks, then joins them; `support` nodes a
 /// point: `2^D` in original MPM, `3^D` in GIMP and CPDI for domains of at
 /// most a cell; see [`MemoryEstimate::support_nodes`]), the nodal store (one
 /// slot per support entry when every point has a field of its own), and with
@@ -48,10 +49,12 @@ impl MemoryEstimate {
             + size_of::<MaterialState<D>>()
             + 2 * size_of::<u32>();
         // Supports (entries grow by doubling: up to twice their length) and
-        // the slot of each entry; the velocity gradient; the offsets.
-        let supports = 2 * support * (size_of::<NodeWeight<D>>() + size_of::<u32>())
+        // the slot of each entry; on the rayon pool the chunks' supports
+        // again (each grows by doubling), before they are joined; the
+        // velocity gradient; the offsets.
+        let supports = 2 * support * (2 * size_of::<NodeWeight<D>>() + size_of::<u32>())
             + size_of::<Tensor<D>>()
-            + size_of::<usize>();
+            + 2 * size_of::<usize>();
         let fields = if velocity_fields {
             let pairs = 3 * 3usize.pow(D as u32) / 2 + 1;
             2 * f

@@ -63,6 +63,9 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) field_count: usize,
     // Scratch reused by every step.
     pub(crate) supports: Supports<D>,
+    /// The supports of each chunk of points, made on the rayon pool and
+    /// joined into `supports`.
+    pub(crate) support_chunks: Vec<Supports<D>>,
     pub(crate) nodal: NodalFields<D>,
     pub(crate) assigner: FieldAssigner<D>,
     /// The kernels, where 1D has a direct path of its own.
@@ -216,6 +219,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             mass_threshold: 1e-12 * max_mass,
             field_count: usize::from(n > 0),
             supports: Supports::new(),
+            support_chunks: Vec::new(),
             nodal: NodalFields::new(),
             assigner: {
                 let mut a = FieldAssigner::with_search(code_path.pair_search());
@@ -434,6 +438,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         use std::mem::size_of;
         self.points.allocated_bytes()
             + self.supports.allocated_bytes()
+            + self
+                .support_chunks
+                .iter()
+                .map(Supports::allocated_bytes)
+                .sum::<usize>()
             + self.nodal.allocated_bytes()
             + self.assigner.allocated_bytes()
             + self.fixed.capacity()
