@@ -3,6 +3,7 @@
 //!
 //!     cargo bench -p granmpm-solver --bench fields            # 1e4, 1e5, 1e6 points
 //!     cargo bench -p granmpm-solver --bench fields -- quick   # 1e4 and 1e5 only
+//!     cargo bench -p granmpm-solver --bench fields -- threads # the thread table alone
 //!
 //! Cases, in 2D and 3D, uGIMP and cpGIMP: a dense block (2 points per cell
 //! per axis, a density switch at rho_c = 1400 around a solid at 1500 kg/m3,
@@ -185,10 +186,13 @@ fn main() {
         .num_threads(1)
         .build()
         .expect("a thread pool");
-    one.install(|| {
-        table::<2>(sizes);
-        table::<3>(sizes);
-    });
+    let threads_only = std::env::args().any(|a| a == "threads");
+    if !threads_only {
+        one.install(|| {
+            table::<2>(sizes);
+            table::<3>(sizes);
+        });
+    }
     // The same step on every core: the speed-up of the phases that run on
     // the rayon pool (gather, velocity gradient, stress update), the pool
     // used at every size.
@@ -201,6 +205,9 @@ fn main() {
     for &n in sizes {
         speed_up::<2>(&one, n, threads);
         speed_up::<3>(&one, n, threads);
+    }
+    if threads_only {
+        return;
     }
     let peer_sizes = &sizes[1..];
     println!("\n2D cpgimp block, fields on, one thread, against Taichi's CPU MLS-MPM (elastic, f64, one thread)");
