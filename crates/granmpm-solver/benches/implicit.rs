@@ -17,8 +17,9 @@
 //! in the residual and tangent (every point's update and consistent
 //! tangent, the assembly) and in faer's sparse Cholesky or LU
 //! (factorisations and solves), the degrees of freedom and stored entries,
-//! and the heap the simulation holds after the run (faer's factors are freed
-//! by then). One thread (faer runs sequentially in this build). Where every
+//! and the heap the simulation holds after the run (with the Cholesky
+//! factor's values, kept for the next factorisation; faer's LU is freed
+//! after each solve). One thread (faer runs sequentially in this build). Where every
 //! factorisation is a Cholesky, the flops it took (AMD's count for the
 //! ordering) and the solve time per flop: the solve's time grows no faster
 //! than its cost while that figure does not grow.

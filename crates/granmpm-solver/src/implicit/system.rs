@@ -153,7 +153,9 @@ impl TangentSystem {
         self.row_idx.len()
     }
 
-    /// Bytes held (pattern, values, scratch; not faer's factors).
+    /// Bytes held (pattern, values, scratch, and the Cholesky factor's
+    /// values, kept for the next factorisation; not faer's symbolic
+    /// structures, nor its LU, freed after each solve).
     pub(crate) fn allocated_bytes(&self) -> usize {
         use std::mem::size_of;
         (self.nbr_start.capacity()
@@ -165,7 +167,7 @@ impl TangentSystem {
             * size_of::<usize>()
             + (self.nbr.capacity() + self.incidence.capacity() + self.mark.capacity())
                 * size_of::<u32>()
-            + self.values.capacity() * size_of::<f64>()
+            + (self.values.capacity() + self.llt_values.capacity()) * size_of::<f64>()
     }
 
     /// Zero the values.
