@@ -36,10 +36,11 @@
 //! alone in its field in free flight has `R = 0` at the predictor `Du = dt v
 //! + dt^2 a / 2` (its `a = g + b`): it moves exactly ballistically.
 
+mod assemble;
 mod system;
 
 use crate::{Integrator, Simulation, SolverError};
-use granmpm_constitutive::{ConstitutiveModel, Kinematics, MaterialState};
+use granmpm_constitutive::{ConstitutiveModel, MaterialState};
 use granmpm_math::{Tensor, Vector};
 use std::time::Instant;
 use system::SolveFailure;
@@ -259,6 +260,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                     "no convergence within the allowed iterations",
                 ));
             }
+            // The tangent at the accepted increment (from the trial states
+            // its evaluation left), only now that another correction is due.
+            let t = Instant::now();
+            self.assemble_tangent(s);
+            self.timings.assemble += t.elapsed();
             if !newmark {
                 self.check_stiffness(s)?;
             }
@@ -431,162 +437,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             }
         }
         Ok(())
-    }
-
-    /// The residual at increment `du` into `residual`, the tangent into the
-    /// system, and each point's trial state into the scratch.
-    fn evaluate(
-        &self,
-        s: &mut ImplicitScratch<D>,
-        du: &[f64],
-        residual: &mut [f64],
-    ) -> Result<(), Trial> {
-        let newmark = self.config.integrator == Integrator::Newmark;
-        let dt = self.config.dt;
-        residual.copy_from_slice(&s.external);
-        s.system.clear_values();
-        let pts = &self.points;
-        let offsets = self.supports.offsets();
-        let slot_of = &self.nodal.entry_slot;
-        for p in 0..pts.len() {
-            let range = offsets[p]..offsets[p + 1];
-            let mut h = Tensor::<D>::zeros();
-            for e in range.clone() {
-                let slot = slot_of[e] as usize;
-                for (a, g) in s.gradient[e].iter().enumerate() {
-                    for b in 0..D {
-                        h[(a, b)] += du[slot * D + a] * g[b];
-                    }
-                }
-            }
-            let a = Tensor::identity() + h;
-            let det_a = a.determinant();
-            if !(det_a > 0.0 && det_a.is_finite()) {
-                return Err(Trial::Invalid);
-            }
-            let a_inv = a.inverse().map_err(|_| Trial::Invalid)?;
-            let f = a * pts.deformation_gradient[p];
-            let volume = pts.initial_volume[p] * f.determinant();
-            let kinematics = Kinematics {
-                velocity_gradient: h * (1.0 / dt),
-                deformation_gradient: f,
-                dt,
-                density: pts.mass[p] / volume,
-            };
-            let model = &self.materials[pts.material[p] as usize];
-            let mut state = pts.state[p];
-            model.update(&kinematics, &mut state);
-            if !(state.stress.is_finite() && state.stress_zz.is_finite()) {
-                return Err(Trial::Invalid);
-            }
-            let q = state.stress * a_inv.transpose();
-            let first_pk = q * det_a;
-            let v_n = pts.volume[p];
-            for e in range.clone() {
-                let slot = slot_of[e] as usize;
-                for (a, g) in s.gradient[e].iter().enumerate() {
-                    let mut force = 0.0;
-                    for b in 0..D {
-                        force += first_pk[(a, b)] * g[b];
-                    }
-                    residual[slot * D + a] -= force * v_n;
-                }
-            }
-            s.state[p] = state;
-            s.deformation[p] = f;
-            s.volume[p] = volume;
-            s.increment[p] = h;
-            let tangent = model.tangent(&kinematics, &pts.state[p]);
-            // dP_ac / dH_bd, indexed [a][c][b][d].
-            let mut dp = [[[[0.0; D]; D]; D]; D];
-            for (ai, dp_a) in dp.iter_mut().enumerate() {
-                for (c, dp_ac) in dp_a.iter_mut().enumerate() {
-                    for (b, dp_acb) in dp_ac.iter_mut().enumerate() {
-                        for (d, out) in dp_acb.iter_mut().enumerate() {
-                            let mut x = a_inv[(d, b)] * q[(ai, c)] - q[(ai, d)] * a_inv[(c, b)];
-                            for e in 0..D {
-                                x += tangent.get(ai, e, b, d) * a_inv[(c, e)];
-                            }
-                            *out = det_a * x * v_n;
-                        }
-                    }
-                }
-            }
-            self.add_point_blocks(s, range, &dp);
-        }
-        let free = &s.free;
-        for k in 0..residual.len() {
-            if !free[k] {
-                residual[k] = 0.0;
-            } else if newmark {
-                let m = s.mass[k / D];
-                residual[k] -= m * s.newmark_acceleration(du, k, dt);
-            }
-        }
-        // The inertia on the diagonal; identity rows and columns at fixed dofs.
-        for k in 0..free.len() {
-            let (slot, a) = ((k / D) as u32, k % D);
-            let at = s.system.diagonal(slot, a);
-            if !free[k] {
-                s.system.values[at] = 1.0;
-            } else if newmark {
-                s.system.values[at] += 4.0 / (dt * dt) * s.mass[k / D];
-            }
-        }
-        Ok(())
-    }
-
-    /// Add one point's blocks `K_ij[a][b] = sum_cd G^a_i,c dP[a][c][b][d]
-    /// G^b_j,d` (the volume already in `dp`; `G^a` the entry's gradient for
-    /// axis `a`), skipping dofs that are not free.
-    fn add_point_blocks(
-        &self,
-        s: &mut ImplicitScratch<D>,
-        range: std::ops::Range<usize>,
-        dp: &[[[[f64; D]; D]; D]; D],
-    ) {
-        let slot_of = &self.nodal.entry_slot;
-        for ei in range.clone() {
-            let si = slot_of[ei];
-            if !(0..D).any(|a| s.free[si as usize * D + a]) {
-                continue;
-            }
-            let gi = &s.gradient[ei];
-            // B_i[a][b][d] = sum_c G^a_i,c dP[a][c][b][d].
-            let mut bi = [[[0.0; D]; D]; D];
-            for a in 0..D {
-                for c in 0..D {
-                    for b in 0..D {
-                        for d in 0..D {
-                            bi[a][b][d] += gi[a][c] * dp[a][c][b][d];
-                        }
-                    }
-                }
-            }
-            for ej in range.clone() {
-                let gj = &s.gradient[ej];
-                let sj = slot_of[ej];
-                let Some(start) = s.system.block(si, sj) else {
-                    continue;
-                };
-                let stride = s.system.block_stride(sj);
-                for b in 0..D {
-                    if !s.free[sj as usize * D + b] {
-                        continue;
-                    }
-                    for a in 0..D {
-                        if !s.free[si as usize * D + a] {
-                            continue;
-                        }
-                        let mut k = 0.0;
-                        for d in 0..D {
-                            k += bi[a][b][d] * gj[b][d];
-                        }
-                        s.system.values[start + b * stride + a] += k;
-                    }
-                }
-            }
-        }
     }
 
     /// Move the points by the converged increment and take their trial states.
