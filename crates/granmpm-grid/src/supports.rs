@@ -83,13 +83,39 @@ impl<const D: usize> Supports<D> {
         &self.entries
     }
 
-    /// Append the supports of `other` after this one's, in order (the
-    /// supports of points computed in separate pieces, joined).
-    pub fn append(&mut self, other: &Supports<D>) {
-        let base = self.entries.len();
-        self.entries.extend_from_slice(&other.entries);
-        self.offsets
-            .extend(other.offsets[1..].iter().map(|&o| base + o));
+    /// Make this store the supports of `parts` joined in order (the
+    /// supports of points computed in separate pieces), leaving the copy of
+    /// their entries to the caller: the offsets are set, the entries sized
+    /// (the allocation, and the length a previous join left, reused), and
+    /// each part's destination returned beside it, to be copied with
+    /// `copy_from_slice`, on any threads.
+    pub fn join_parts<'a>(
+        &'a mut self,
+        parts: &'a [Supports<D>],
+    ) -> Vec<(&'a mut [NodeWeight<D>], &'a [NodeWeight<D>])> {
+        let total = parts.iter().map(|s| s.entries.len()).sum();
+        self.offsets.clear();
+        self.offsets.push(0);
+        let mut base = 0;
+        for part in parts {
+            self.offsets
+                .extend(part.offsets[1..].iter().map(|&o| base + o));
+            base += part.entries.len();
+        }
+        let fill = NodeWeight {
+            node: 0,
+            weight: 0.0,
+            gradient: Vector::zeros(),
+        };
+        self.entries.resize(total, fill);
+        let mut rest = &mut self.entries[..];
+        let mut pieces = Vec::with_capacity(parts.len());
+        for part in parts {
+            let (piece, tail) = rest.split_at_mut(part.entries.len());
+            pieces.push((piece, &part.entries[..]));
+            rest = tail;
+        }
+        pieces
     }
 
     /// Append an entry to the point being built (see [`Supports::finish_point`]).

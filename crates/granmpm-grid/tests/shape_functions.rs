@@ -343,3 +343,42 @@ fn node_numbering_round_trips() {
     assert!(g.contains(&Vector::new([1.5, 3.0, 4.5])));
     assert!(!g.contains(&Vector::new([1.6, 3.0, 4.5])));
 }
+
+#[test]
+fn supports_joined_from_parts_equal_the_supports_made_in_one_store() {
+    // 2D cpGIMP, 30 points in 4 parts of uneven size (one empty), joined into
+    // a store that held more entries before (its length is reused and cut).
+    let grid = Grid::new(Vector::zeros(), 0.1, [12, 12]).unwrap();
+    let shape = ShapeFunction::Cpgimp;
+    let point = |p: usize| {
+        let x = Vector::new([0.2 + 0.027 * p as f64, 0.3 + 0.019 * (p % 7) as f64]);
+        let r = Tensor::from_diagonal(&Vector::new([0.02 + 0.001 * p as f64, 0.03]));
+        (x, r)
+    };
+    let mut whole = Supports::new();
+    for p in 0..30 {
+        let (x, r) = point(p);
+        shape.push_support(&grid, &x, &r, &mut whole).unwrap();
+    }
+    let mut parts = Vec::new();
+    for range in [0..4, 4..4, 4..19, 19..30] {
+        let mut part = Supports::new();
+        for p in range {
+            let (x, r) = point(p);
+            shape.push_support(&grid, &x, &r, &mut part).unwrap();
+        }
+        parts.push(part);
+    }
+    let mut joined = whole.clone();
+    for (to, from) in joined.join_parts(&parts) {
+        to.copy_from_slice(from);
+    }
+    assert_eq!(joined.offsets(), whole.offsets());
+    assert_eq!(joined.entries(), whole.entries());
+    // A shorter join leaves no entry of the longer store behind.
+    for (to, from) in joined.join_parts(&parts[..2]) {
+        to.copy_from_slice(from);
+    }
+    assert_eq!(joined.point_count(), 4);
+    assert_eq!(joined.entries(), &whole.entries()[..whole.offsets()[4]]);
+}

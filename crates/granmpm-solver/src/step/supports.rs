@@ -10,11 +10,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// The supports of every point, for the current positions and domains.
     /// On the rayon pool for a large set ([`Simulation::set_pool_min_points`]):
     /// each chunk of [`CHUNK`] points into a support store of its own, then
-    /// the stores joined in point order, so the supports are the same
+    /// the stores joined in point order (their entries copied on the pool),
+    /// so the supports are the same
     /// whatever the thread count; an error names the first point (by index)
     /// that left the grid, as on one thread.
     pub(crate) fn compute_supports(&mut self) -> Result<(), SolverError> {
-        self.supports.clear();
         let shape = self.config.shape_function;
         let pts = &self.points;
         let grid = &self.grid;
@@ -27,6 +27,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             |point: usize, cause: SupportError| SolverError::PointLeftGrid { point, step, cause };
         let n = pts.len();
         if !self.on_pool() {
+            self.supports.clear();
             for p in 0..n {
                 push(
                     shape,
@@ -58,14 +59,10 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if let Some((p, cause)) = first_error {
             return Err(left(p, cause));
         }
-        let entries = self.support_chunks[..chunks]
-            .iter()
-            .map(|s| s.entries().len())
-            .sum();
-        self.supports.reserve(n, entries);
-        for chunk in &self.support_chunks[..chunks] {
-            self.supports.append(chunk);
-        }
+        self.supports
+            .join_parts(&self.support_chunks[..chunks])
+            .into_par_iter()
+            .for_each(|(to, from)| to.copy_from_slice(from));
         Ok(())
     }
 }
