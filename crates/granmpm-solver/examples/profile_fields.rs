@@ -1,6 +1,7 @@
 //! A 2D or 3D dense block stepping with velocity fields on, for profiling
 //! the field assignment (`perf record`, `valgrind --tool=callgrind`):
-//! `cargo run --release -p granmpm-solver --example profile_fields -- 2 100000 50`.
+//! `cargo run --release -p granmpm-solver --example profile_fields -- 2 100000 50`
+//! (`RAYON_NUM_THREADS` sets the threads; the pool is used from 262,144 points).
 #![allow(missing_docs, clippy::print_stdout)]
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
 use granmpm_grid::{Grid, ShapeFunction};
@@ -33,12 +34,15 @@ fn run<const D: usize>(n: usize, steps: u64, shape: ShapeFunction) {
     let per =
         |d: std::time::Duration| 1e9 * d.as_secs_f64() / (steps as f64 * sim.points().len() as f64);
     println!(
-        "ns per point-step: fields {:.1}, supports {:.1}, scatter {:.1}, grid {:.1}, gather {:.1}, total {:.1}",
-        per(t.fields),
+        "ns per point-step on {} threads: supports {:.1}, fields {:.1}, slots {:.1}, scatter {:.1}, grid {:.1}, gather {:.1}, stress {:.1}, total {:.1}",
+        rayon::current_num_threads(),
         per(t.supports),
+        per(t.fields),
+        per(t.slots),
         per(t.scatter),
         per(t.grid),
         per(t.gather),
+        per(t.stress),
         per(t.total())
     );
 }

@@ -3,6 +3,7 @@
 
 use granmpm_grid::Supports;
 use granmpm_math::Vector;
+use rayon::prelude::*;
 
 /// The values of one (grid node, velocity field) pair, side by side in memory.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -33,6 +34,10 @@ pub struct NodalFields<const D: usize> {
     pub(crate) slot_field: Vec<u32>,
     /// Nodal mass, momentum and force of each slot.
     pub(crate) values: Vec<NodalValues<D>>,
+    /// Per chunk of points (of the chunk size the last build was given):
+    /// the least slot its entries reach and one past the greatest; made only
+    /// for a build on the pool (empty otherwise).
+    pub(crate) chunk_slots: Vec<(u32, u32)>,
     // Per grid node: the mark of the last field that reached it and that
     // field's slot there, side by side (one cache line per visit).
     last: Vec<LastField>,
@@ -84,19 +89,24 @@ impl<const D: usize> NodalFields<D> {
             + 4 * self.last.capacity()
             + self.by_field.capacity()
             + self.field_start.capacity()
-            + self.cursor.capacity())
+            + self.cursor.capacity()
+            + 2 * self.chunk_slots.capacity())
             * u
             + self.values.capacity() * size_of::<NodalValues<D>>()
     }
 
     /// Make the slots for `supports` (one support per point) and the field
-    /// labels `fields` (`field_count` fields), and zero their values.
+    /// labels `fields` (`field_count` fields), zero their values, and bound
+    /// the slots of each chunk of `chunk` points ([`NodalFields::chunk_slots`]).
+    /// With `pool`, the parts that are each point's own run on the rayon
+    /// pool; the slots are the same either way.
     pub(crate) fn build(
         &mut self,
         node_count: usize,
         supports: &Supports<D>,
         fields: &[u32],
         field_count: usize,
+        (chunk, pool): (usize, bool),
     ) {
         let entries = supports.entries();
         self.entry_slot.clear();
@@ -104,7 +114,12 @@ impl<const D: usize> NodalFields<D> {
         self.slot_field.clear();
         if field_count <= 1 {
             // One field: the slot of a grid node is the node itself.
-            self.entry_slot.extend(entries.iter().map(|e| e.node));
+            if pool {
+                self.entry_slot
+                    .par_extend(entries.par_iter().map(|e| e.node));
+            } else {
+                self.entry_slot.extend(entries.iter().map(|e| e.node));
+            }
             self.slot_node.extend(0..node_count as u32);
             self.slot_field.resize(node_count, 0);
         } else {
@@ -113,6 +128,26 @@ impl<const D: usize> NodalFields<D> {
         self.values.clear();
         self.values
             .resize(self.slot_node.len(), NodalValues::default());
+        self.chunk_slots.clear();
+        if pool {
+            self.bound_chunks(supports.offsets(), chunk);
+        }
+    }
+
+    /// [`NodalFields::chunk_slots`] for chunks of `chunk` points, on the pool.
+    fn bound_chunks(&mut self, offsets: &[usize], chunk: usize) {
+        let points = offsets.len() - 1;
+        let entry_slot = &self.entry_slot;
+        let bounds = |c: usize| {
+            let (lo, hi) = (offsets[c * chunk], offsets[((c + 1) * chunk).min(points)]);
+            entry_slot[lo..hi]
+                .iter()
+                .fold((u32::MAX, 0), |(least, end), &s| {
+                    (least.min(s), end.max(s + 1))
+                })
+        };
+        self.chunk_slots
+            .par_extend((0..points.div_ceil(chunk)).into_par_iter().map(bounds));
     }
 
     /// Several fields: visit the points grouped by field; a grid node gets a

@@ -9,7 +9,9 @@ pub struct StepTimings {
     pub fields: Duration,
     /// Shape functions: the supports of every point.
     pub supports: Duration,
-    /// The (grid node, velocity field) pairs and the scatter to them.
+    /// The (grid node, velocity field) pairs of the step: the slots.
+    pub slots: Duration,
+    /// The scatter to the slots.
     pub scatter: Duration,
     /// The nodal update and boundary conditions.
     pub grid: Duration,
@@ -29,6 +31,7 @@ impl StepTimings {
     pub fn total(&self) -> Duration {
         self.fields
             + self.supports
+            + self.slots
             + self.scatter
             + self.grid
             + self.gather

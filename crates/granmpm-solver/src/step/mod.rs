@@ -89,7 +89,8 @@ impl Phase {
         match self {
             Supports => &mut t.supports,
             Fields => &mut t.fields,
-            Slots | ScatterAll | ScatterMassMomentum | ScatterForce | Rescatter => &mut t.scatter,
+            Slots => &mut t.slots,
+            ScatterAll | ScatterMassMomentum | ScatterForce | Rescatter => &mut t.scatter,
             Integrate | FixMomentum => &mut t.grid,
             GatherMotionAndGradient | GatherMotion | GatherGradient | CheckMotion => &mut t.gather,
             UpdateStress => &mut t.stress,

@@ -1,17 +1,40 @@
 //! Phase: particle to grid, into the slots of each point's support.
+//!
+//! On the rayon pool the slots are cut into ranges, one task each, and every
+//! task adds the contributions that fall in its range, visiting the points in
+//! storage order (a chunk of points whose slots miss the range is skipped:
+//! [`NodalFields::chunk_slots`](crate::nodal::NodalFields)). Each slot so
+//! receives its contributions in the order of the points, as on one thread:
+//! the sums are the same bits at any thread count, with no colouring and no
+//! atomics.
 
+use super::CHUNK;
+use crate::nodal::NodalValues;
 use crate::Simulation;
-use granmpm_constitutive::ConstitutiveModel;
+use granmpm_constitutive::{ConstitutiveModel, MaterialState};
+use granmpm_grid::NodeWeight;
 use granmpm_math::Vector;
+use rayon::prelude::*;
+
+/// Slot ranges per thread on the pool: a few, so that a range whose points
+/// cost more does not hold the others up.
+const RANGES_PER_THREAD: usize = 4;
+
+/// Beyond this many (chunk, range) visits per chunk the points are not
+/// stored in an order that keeps a chunk's slots together (each range would
+/// read most of the points): the scatter runs on one thread.
+const MOST_VISITS_PER_CHUNK: usize = 2;
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// The slots of this step's supports and fields, their values zeroed.
     pub(super) fn build_slots(&mut self) {
+        let pool = self.on_pool();
         self.nodal.build(
             self.grid.node_count(),
             &self.supports,
             &self.points.field,
             self.field_count,
+            (CHUNK, pool),
         );
     }
 
@@ -21,27 +44,140 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// USL scatters all three; USF the mass and momentum, then the forces
     /// after the stress update; MUSL re-projects the momentum alone.
     pub(super) fn scatter<const MASS: bool, const MOMENTUM: bool, const FORCE: bool>(&mut self) {
+        let pool = self.on_pool();
         let pts = &self.points;
         let n = pts.len();
-        let (mass, velocity, volume, state) = (
-            &pts.mass[..n],
-            &pts.velocity[..n],
-            &pts.volume[..n],
-            &pts.state[..n],
-        );
-        let body = &pts.body_acceleration[..n];
-        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
-        let slots = &self.nodal.entry_slot[..entries.len()];
+        let source = Contributions {
+            mass: &pts.mass[..n],
+            velocity: &pts.velocity[..n],
+            volume: &pts.volume[..n],
+            state: &pts.state[..n],
+            body: &pts.body_acceleration[..n],
+            offsets: self.supports.offsets(),
+            entries: self.supports.entries(),
+            slots: &self.nodal.entry_slot[..self.supports.entries().len()],
+            gravity: self.config.gravity_at(self.step),
+        };
         let values = &mut self.nodal.values;
-        let g = self.config.gravity_at(self.step);
-        for p in 0..n {
-            let (lo, hi) = (offsets[p], offsets[p + 1]);
-            let m = mass[p];
-            let mv = velocity[p] * m;
-            let vs = state[p].stress * volume[p];
-            let mg = (g + body[p]) * m;
+        let chunk_slots = &self.nodal.chunk_slots;
+        let ranges = if pool {
+            slot_ranges(chunk_slots, values.len(), rayon::current_num_threads())
+        } else {
+            Vec::new()
+        };
+        if ranges.len() < 2 {
+            source.add::<MASS, MOMENTUM, FORCE, false>(0..n, values, 0);
+            return;
+        }
+        let mut rest = &mut values[..];
+        let mut pieces = Vec::with_capacity(ranges.len() - 1);
+        for w in ranges.windows(2) {
+            let (piece, tail) = rest.split_at_mut((w[1] - w[0]) as usize);
+            pieces.push((w[0], piece));
+            rest = tail;
+        }
+        pieces.into_par_iter().for_each(|(lo, piece)| {
+            let hi = lo + piece.len() as u32;
+            for (c, &(least, end)) in chunk_slots.iter().enumerate() {
+                if end <= lo || least >= hi {
+                    continue;
+                }
+                let points = c * CHUNK..((c + 1) * CHUNK).min(n);
+                if least >= lo && end <= hi {
+                    source.add::<MASS, MOMENTUM, FORCE, false>(points, piece, lo);
+                } else {
+                    source.add::<MASS, MOMENTUM, FORCE, true>(points, piece, lo);
+                }
+            }
+        });
+    }
+
+    /// MUSL: `P_if = sum S m_p v_p` from the updated point velocities.
+    pub(super) fn rescatter_momentum(&mut self) {
+        self.nodal
+            .values
+            .iter_mut()
+            .for_each(|v| v.momentum = Vector::zeros());
+        self.scatter::<false, true, false>();
+    }
+}
+
+/// The bounds of the slot ranges of a scatter on `threads` threads, from 0
+/// to `slots`, cut where a chunk of points starts (by points, so that the
+/// ranges have about as many points each); none (one thread) when the
+/// chunks' slots overlap too many ranges.
+fn slot_ranges(chunk_slots: &[(u32, u32)], slots: usize, threads: usize) -> Vec<u32> {
+    let chunks = chunk_slots.len();
+    let count = (threads * RANGES_PER_THREAD).min(chunks);
+    if count < 2 {
+        return Vec::new();
+    }
+    let mut bounds = vec![0u32];
+    for r in 1..count {
+        let cut = chunk_slots[r * chunks / count].0;
+        if cut > *bounds.last().unwrap_or(&0) && cut < slots as u32 {
+            bounds.push(cut);
+        }
+    }
+    bounds.push(slots as u32);
+    if bounds.len() < 3 {
+        return Vec::new();
+    }
+    let visits: usize = chunk_slots
+        .iter()
+        .filter(|&&(least, end)| end > least)
+        .map(|&(least, end)| {
+            let first = bounds.partition_point(|&b| b <= least);
+            let last = bounds.partition_point(|&b| b < end);
+            last - first + 1
+        })
+        .sum();
+    if visits > MOST_VISITS_PER_CHUNK * chunks {
+        return Vec::new();
+    }
+    bounds
+}
+
+/// What the points give the slots: their values, supports and entry slots.
+struct Contributions<'a, const D: usize> {
+    mass: &'a [f64],
+    velocity: &'a [Vector<D>],
+    volume: &'a [f64],
+    state: &'a [MaterialState<D>],
+    body: &'a [Vector<D>],
+    offsets: &'a [usize],
+    entries: &'a [NodeWeight<D>],
+    slots: &'a [u32],
+    gravity: Vector<D>,
+}
+
+impl<const D: usize> Contributions<'_, D> {
+    /// Add the contributions of `points`, in order, to `values`, which holds
+    /// the slots from `first` on; with `CHECK`, only those that fall in it.
+    #[inline(always)]
+    fn add<const MASS: bool, const MOMENTUM: bool, const FORCE: bool, const CHECK: bool>(
+        &self,
+        points: std::ops::Range<usize>,
+        values: &mut [NodalValues<D>],
+        first: u32,
+    ) {
+        let (entries, slots) = (self.entries, self.slots);
+        for p in points {
+            let (lo, hi) = (self.offsets[p], self.offsets[p + 1]);
+            let m = self.mass[p];
+            let mv = self.velocity[p] * m;
+            let vs = self.state[p].stress * self.volume[p];
+            let mg = (self.gravity + self.body[p]) * m;
             for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                let node = &mut values[s as usize];
+                let s = s.wrapping_sub(first) as usize;
+                let node = if CHECK {
+                    match values.get_mut(s) {
+                        Some(node) => node,
+                        None => continue,
+                    }
+                } else {
+                    &mut values[s]
+                };
                 if MASS {
                     node.mass += w.weight * m;
                 }
@@ -54,13 +190,51 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             }
         }
     }
+}
 
-    /// MUSL: `P_if = sum S m_p v_p` from the updated point velocities.
-    pub(super) fn rescatter_momentum(&mut self) {
-        self.nodal
-            .values
-            .iter_mut()
-            .for_each(|v| v.momentum = Vector::zeros());
-        self.scatter::<false, true, false>();
+#[cfg(test)]
+mod tests {
+    use super::slot_ranges;
+
+    #[test]
+    fn chunks_in_slot_order_cut_the_slots_by_points() {
+        // 8 chunks, each reaching 100 slots of its own and 10 of the next's.
+        let chunks: Vec<(u32, u32)> = (0..8).map(|c| (100 * c, 100 * c + 110)).collect();
+        let bounds = slot_ranges(&chunks, 800, 2);
+        assert_eq!(bounds, [0, 100, 200, 300, 400, 500, 600, 700, 800]);
+        // Fewer ranges than chunks: cut where every other chunk starts.
+        assert_eq!(slot_ranges(&chunks, 800, 1), [0, 200, 400, 600, 800]);
+    }
+
+    #[test]
+    fn chunks_that_each_reach_every_slot_are_left_to_one_thread() {
+        // A point order that keeps no chunk's slots together (every chunk
+        // reaching across the grid): each range would read every point.
+        let chunks = vec![(0, 800); 8];
+        assert!(slot_ranges(&chunks, 800, 2).is_empty());
+        // Chunks that start apart but each reach the last slot: the cuts are
+        // there, but every range would visit most chunks.
+        let chunks: Vec<(u32, u32)> = (0..8).map(|c| (100 * c, 800)).collect();
+        assert!(slot_ranges(&chunks, 800, 2).is_empty());
+        // One chunk, or an empty store: nothing to cut.
+        assert!(slot_ranges(&[(0, 10)], 10, 2).is_empty());
+        assert!(slot_ranges(&[], 0, 2).is_empty());
+    }
+
+    #[test]
+    fn chunks_without_entries_and_equal_cuts_give_increasing_bounds() {
+        // Chunks with no entries are (u32::MAX, 0); cuts that repeat are
+        // merged, so every range is non-empty.
+        let chunks = vec![
+            (0, 50),
+            (u32::MAX, 0),
+            (0, 60),
+            (50, 120),
+            (u32::MAX, 0),
+            (110, 200),
+        ];
+        let bounds = slot_ranges(&chunks, 200, 1);
+        assert!(bounds.windows(2).all(|w| w[0] < w[1]), "{bounds:?}");
+        assert_eq!((bounds[0], *bounds.last().unwrap()), (0, 200));
     }
 }
