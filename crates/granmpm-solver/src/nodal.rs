@@ -1,7 +1,7 @@
 //! The multi-field nodal store: one set of nodal values per (grid node,
 //! velocity field) pair in use.
 
-use granmpm_grid::Supports;
+use granmpm_grid::{NodeWeight, Supports};
 use granmpm_math::Vector;
 use rayon::prelude::*;
 
@@ -26,8 +26,12 @@ pub(crate) struct NodalValues<const D: usize> {
 /// never nodes x fields.
 #[derive(Clone, Debug, Default)]
 pub struct NodalFields<const D: usize> {
-    /// Slot of every support entry, in the order of [`Supports::entries`].
+    /// Slot of every support entry, in the order of [`Supports::entries`]:
+    /// made for several fields, or when the build is asked to list them
+    /// (the implicit step's system); empty otherwise, the slot of an entry
+    /// then being its grid node ([`NodalFields::entry_slots`]).
     pub(crate) entry_slot: Vec<u32>,
+    listed: bool,
     /// Grid node of each slot.
     pub(crate) slot_node: Vec<u32>,
     /// Velocity field of each slot.
@@ -62,6 +66,26 @@ impl<const D: usize> NodalFields<D> {
     /// The grid node and velocity field of slot `s`.
     pub fn slot(&self, s: usize) -> (usize, u32) {
         (self.slot_node[s] as usize, self.slot_field[s])
+    }
+
+    /// The slot of each support entry, as the hot loops read it.
+    #[inline]
+    pub(crate) fn entry_slots(&self) -> EntrySlots<'_> {
+        EntrySlots {
+            listed: self.listed.then_some(&self.entry_slot[..]),
+        }
+    }
+
+    /// [`NodalFields::entry_slots`] beside the values to scatter to and
+    /// [`NodalFields::chunk_slots`].
+    #[inline]
+    pub(crate) fn scatter_parts(
+        &mut self,
+    ) -> (EntrySlots<'_>, &mut [NodalValues<D>], &[(u32, u32)]) {
+        let slots = EntrySlots {
+            listed: self.listed.then_some(&self.entry_slot[..]),
+        };
+        (slots, &mut self.values, &self.chunk_slots)
     }
 
     /// Nodal mass `m_if` of slot `s`.
@@ -99,25 +123,28 @@ impl<const D: usize> NodalFields<D> {
     /// labels `fields` (`field_count` fields), zero their values, and bound
     /// the slots of each chunk of `chunk` points ([`NodalFields::chunk_slots`]).
     /// With `pool`, the parts that are each point's own run on the rayon
-    /// pool; the slots are the same either way.
+    /// pool; the slots are the same either way. With one field the slot of
+    /// an entry is its grid node, listed in [`NodalFields::entry_slot`] only
+    /// with `list`, and the chunks' bounds are `chunk_nodes`, the supports'
+    /// node bounds per chunk (made with them).
     pub(crate) fn build(
         &mut self,
         node_count: usize,
-        supports: &Supports<D>,
-        fields: &[u32],
-        field_count: usize,
-        (chunk, pool): (usize, bool),
+        (supports, chunk_nodes): (&Supports<D>, &[(u32, u32)]),
+        (fields, field_count): (&[u32], usize),
+        (chunk, pool, list): (usize, bool, bool),
     ) {
         let entries = supports.entries();
         self.entry_slot.clear();
         self.slot_node.clear();
         self.slot_field.clear();
+        self.listed = list || field_count > 1;
         if field_count <= 1 {
             // One field: the slot of a grid node is the node itself.
-            if pool {
+            if list && pool {
                 self.entry_slot
                     .par_extend(entries.par_iter().map(|e| e.node));
-            } else {
+            } else if list {
                 self.entry_slot.extend(entries.iter().map(|e| e.node));
             }
             self.slot_node.extend(0..node_count as u32);
@@ -129,12 +156,15 @@ impl<const D: usize> NodalFields<D> {
         self.values
             .resize(self.slot_node.len(), NodalValues::default());
         self.chunk_slots.clear();
-        if pool {
+        if pool && field_count <= 1 {
+            self.chunk_slots.extend_from_slice(chunk_nodes);
+        } else if pool {
             self.bound_chunks(supports.offsets(), chunk);
         }
     }
 
-    /// [`NodalFields::chunk_slots`] for chunks of `chunk` points, on the pool.
+    /// [`NodalFields::chunk_slots`] for chunks of `chunk` points, on the
+    /// pool, from the listed entry slots (several fields).
     fn bound_chunks(&mut self, offsets: &[usize], chunk: usize) {
         let points = offsets.len() - 1;
         let entry_slot = &self.entry_slot;
@@ -228,6 +258,24 @@ impl<const D: usize> NodalFields<D> {
             }
         }
         self.epoch += field_count as u64;
+    }
+}
+
+/// The slot of each support entry: listed, or (one field) the entry's grid
+/// node. `Copy`, to be handed to the threads of a phase.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct EntrySlots<'a> {
+    listed: Option<&'a [u32]>,
+}
+
+impl EntrySlots<'_> {
+    /// The slot of entry `e`, which is `w`.
+    #[inline(always)]
+    pub(crate) fn of<const D: usize>(self, e: usize, w: &NodeWeight<D>) -> usize {
+        match self.listed {
+            Some(slots) => slots[e] as usize,
+            None => w.node as usize,
+        }
     }
 }
 

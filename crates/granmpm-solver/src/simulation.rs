@@ -66,6 +66,9 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     /// The supports of each chunk of points, made on the rayon pool and
     /// joined into `supports`.
     pub(crate) support_chunks: Vec<Supports<D>>,
+    /// Per chunk of points made on the pool: the least grid node its
+    /// supports reach and one past the greatest (empty off the pool).
+    pub(crate) chunk_nodes: Vec<(u32, u32)>,
     pub(crate) nodal: NodalFields<D>,
     pub(crate) assigner: FieldAssigner<D>,
     /// The kernels, where 1D has a direct path of its own.
@@ -220,6 +223,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             field_count: usize::from(n > 0),
             supports: Supports::new(),
             support_chunks: Vec::new(),
+            chunk_nodes: Vec::new(),
             nodal: NodalFields::new(),
             assigner: {
                 let mut a = FieldAssigner::with_search(code_path.pair_search());
@@ -445,6 +449,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 .sum::<usize>()
             + self.nodal.allocated_bytes()
             + self.assigner.allocated_bytes()
+            + self.chunk_nodes.capacity() * 2 * size_of::<u32>()
             + self.fixed.capacity()
             + (self.critical_volume.capacity() + self.critical_half_side.capacity())
                 * size_of::<f64>()

@@ -19,7 +19,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let dt = self.config.dt;
         let threshold = self.mass_threshold;
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
-        let slots = &self.nodal.entry_slot[..entries.len()];
+        let slots = self.nodal.entry_slots();
         let values = &self.nodal.values;
         let (slot_node, fixed) = (&self.nodal.slot_node, &self.fixed);
         let pts = &mut self.points;
@@ -41,8 +41,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 let mut acceleration = Vector::<D>::zeros();
                 let mut nodal_velocity = Vector::<D>::zeros();
                 let mut l = VelocityGradient::new();
-                for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                    let node = &values[s as usize];
+                for (e, w) in (lo..hi).zip(&entries[lo..hi]) {
+                    let s = slots.of(e, w);
+                    let node = &values[s];
                     if node.mass > threshold {
                         let inv_m = 1.0 / node.mass;
                         acceleration += node.force * (w.weight * inv_m);
@@ -52,7 +53,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                             l.add(&v, &w.gradient);
                         }
                     } else if gradient {
-                        l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
+                        l.skip(&w.gradient, fixed[slot_node[s] as usize]);
                     }
                 }
                 velocity[i] += acceleration * dt;
@@ -89,7 +90,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pool = self.on_pool();
         let threshold = self.mass_threshold;
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
-        let slots = &self.nodal.entry_slot[..entries.len()];
+        let slots = self.nodal.entry_slots();
         let values = &self.nodal.values;
         let (slot_node, fixed) = (&self.nodal.slot_node, &self.fixed);
         let n = self.points.len();
@@ -100,12 +101,13 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 let p = c * CHUNK + i;
                 let (lo, hi) = (offsets[p], offsets[p + 1]);
                 let mut l = VelocityGradient::new();
-                for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                    let node = &values[s as usize];
+                for (e, w) in (lo..hi).zip(&entries[lo..hi]) {
+                    let s = slots.of(e, w);
+                    let node = &values[s];
                     if node.mass > threshold {
                         l.add(&(node.momentum * (1.0 / node.mass)), &w.gradient);
                     } else {
-                        l.skip(&w.gradient, fixed[slot_node[s as usize] as usize]);
+                        l.skip(&w.gradient, fixed[slot_node[s] as usize]);
                     }
                 }
                 *grad = l.finish(&velocity[p]);

@@ -9,8 +9,8 @@
 //! atomics.
 
 use super::CHUNK;
-use crate::nodal::NodalValues;
-use crate::Simulation;
+use crate::nodal::{EntrySlots, NodalValues};
+use crate::{Integrator, Simulation};
 use granmpm_constitutive::{ConstitutiveModel, MaterialState};
 use granmpm_grid::NodeWeight;
 use granmpm_math::Vector;
@@ -31,10 +31,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pool = self.on_pool();
         self.nodal.build(
             self.grid.node_count(),
-            &self.supports,
-            &self.points.field,
-            self.field_count,
-            (CHUNK, pool),
+            (&self.supports, &self.chunk_nodes),
+            (&self.points.field, self.field_count),
+            (CHUNK, pool, self.config.integrator != Integrator::Explicit),
         );
     }
 
@@ -47,6 +46,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pool = self.on_pool();
         let pts = &self.points;
         let n = pts.len();
+        let (slots, values, chunk_slots) = self.nodal.scatter_parts();
         let source = Contributions {
             mass: &pts.mass[..n],
             velocity: &pts.velocity[..n],
@@ -55,11 +55,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             body: &pts.body_acceleration[..n],
             offsets: self.supports.offsets(),
             entries: self.supports.entries(),
-            slots: &self.nodal.entry_slot[..self.supports.entries().len()],
+            slots,
             gravity: self.config.gravity_at(self.step),
         };
-        let values = &mut self.nodal.values;
-        let chunk_slots = &self.nodal.chunk_slots;
         let ranges = if pool {
             slot_ranges(chunk_slots, values.len(), rayon::current_num_threads())
         } else {
@@ -147,7 +145,7 @@ struct Contributions<'a, const D: usize> {
     body: &'a [Vector<D>],
     offsets: &'a [usize],
     entries: &'a [NodeWeight<D>],
-    slots: &'a [u32],
+    slots: EntrySlots<'a>,
     gravity: Vector<D>,
 }
 
@@ -168,8 +166,8 @@ impl<const D: usize> Contributions<'_, D> {
             let mv = self.velocity[p] * m;
             let vs = self.state[p].stress * self.volume[p];
             let mg = (self.gravity + self.body[p]) * m;
-            for (w, &s) in entries[lo..hi].iter().zip(&slots[lo..hi]) {
-                let s = s.wrapping_sub(first) as usize;
+            for (e, w) in (lo..hi).zip(&entries[lo..hi]) {
+                let s = (slots.of(e, w) as u32).wrapping_sub(first) as usize;
                 let node = if CHECK {
                     match values.get_mut(s) {
                         Some(node) => node,

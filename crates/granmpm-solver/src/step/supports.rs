@@ -12,7 +12,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// each chunk of [`CHUNK`] points into a support store of its own, then
     /// the stores joined in point order (their entries copied on the pool),
     /// so the supports are the same
-    /// whatever the thread count; an error names the first point (by index)
+    /// whatever the thread count, with each chunk's node bounds
+    /// (`chunk_nodes`, what the scatter cuts the slots of one field by); an error names the first point (by index)
     /// that left the grid, as on one thread.
     pub(crate) fn compute_supports(&mut self) -> Result<(), SolverError> {
         let shape = self.config.shape_function;
@@ -26,6 +27,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let left =
             |point: usize, cause: SupportError| SolverError::PointLeftGrid { point, step, cause };
         let n = pts.len();
+        self.chunk_nodes.clear();
         if !self.on_pool() {
             self.supports.clear();
             for p in 0..n {
@@ -42,7 +44,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         let chunks = n.div_ceil(CHUNK);
         self.support_chunks.resize_with(chunks, Supports::new);
-        let first_error = self.support_chunks[..chunks]
+        let bounds = self.support_chunks[..chunks]
             .par_iter_mut()
             .enumerate()
             .map(|(c, supports)| {
@@ -51,13 +53,20 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                     push(shape, grid, &pts.position[p], &pts.domain[p], supports)
                         .map_err(|cause| (p, cause))?;
                 }
-                Ok(())
+                // The chunk's node bounds, while its entries are in cache.
+                Ok(supports
+                    .entries()
+                    .iter()
+                    .fold((u32::MAX, 0), |(least, end), e| {
+                        (least.min(e.node), end.max(e.node + 1))
+                    }))
             })
-            .collect::<Vec<Result<(), (usize, SupportError)>>>()
-            .into_iter()
-            .find_map(Result::err);
-        if let Some((p, cause)) = first_error {
-            return Err(left(p, cause));
+            .collect::<Vec<Result<(u32, u32), (usize, SupportError)>>>();
+        for r in bounds {
+            match r {
+                Ok(nodes) => self.chunk_nodes.push(nodes),
+                Err((p, cause)) => return Err(left(p, cause)),
+            }
         }
         self.supports
             .join_parts(&self.support_chunks[..chunks])
