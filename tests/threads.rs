@@ -8,12 +8,22 @@ use granmpm_io::Scenario;
 use granmpm_solver::Simulation;
 use std::path::Path;
 
-/// The collapse scenario, stepped `steps` times on a pool of `threads`.
-fn run(threads: usize, steps: u64) -> Simulation<2> {
+/// The collapse scenario at 4 x 4 points per cell (12,800 points: 25 chunks
+/// of the pool's phases, so that the support phase runs in several waves
+/// on two threads), ready to step.
+fn collapse() -> Simulation<2> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/validation/collapse.toml");
-    let scenario = Scenario::load(&path).unwrap();
-    let mut sim = scenario.build::<2>(&path).unwrap().simulation;
-    // Its 3200 points are below the size from which the pool is used: use it
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = text.replace("points_per_cell = [2, 2]", "points_per_cell = [4, 4]");
+    assert!(text.contains("[4, 4]"), "the scenario's block has changed");
+    let scenario = Scenario::from_toml(&text, &path).unwrap();
+    scenario.build::<2>(&path).unwrap().simulation
+}
+
+/// The collapse, stepped `steps` times on a pool of `threads`.
+fn run(threads: usize, steps: u64) -> Simulation<2> {
+    let mut sim = collapse();
+    // Its points are below the size from which the pool is used: use it
     // from the first point on.
     sim.set_pool_min_points(0);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -55,12 +65,8 @@ fn a_collapse_with_fields_gives_the_same_bits_on_one_and_two_threads() {
     // below, so that the test sees fields being reassigned).
     let steps = 2000;
     let (one, two) = (run(1, steps), run(2, steps));
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/validation/collapse.toml");
-    let mut alone = Scenario::load(&path)
-        .unwrap()
-        .build::<2>(&path)
-        .unwrap()
-        .simulation;
+    assert_eq!(one.points().len(), 12_800);
+    let mut alone = collapse();
     alone.run(steps).unwrap();
     assert!(
         bits(&alone) == bits(&one),
@@ -74,26 +80,40 @@ fn a_collapse_with_fields_gives_the_same_bits_on_one_and_two_threads() {
     );
 }
 
-/// Points 600 and 1500 (in different chunks of the pool's support phase)
-/// move towards the grid's edge: a later step stops with the same
-/// error on one thread and on two, naming point 600, the first by index.
+/// Points move towards the grid's edge: 600 and 9000 (in different chunks
+/// of the pool's support phase, and in different waves of it on two
+/// threads), or 9000 alone. A later step stops with the same error on one
+/// thread and on two, naming the first by index.
 #[test]
 fn a_point_leaving_the_grid_is_named_alike_on_one_and_two_threads() {
+    for (runaways, first) in [(&[600, 9000][..], 600), (&[9000][..], 9000)] {
+        let (one, two) = (left_grid(runaways, 1), left_grid(runaways, 2));
+        assert!(
+            matches!(one, granmpm_solver::SolverError::PointLeftGrid { point, .. } if point == first),
+            "{one:?}"
+        );
+        assert_eq!(format!("{one:?}"), format!("{two:?}"));
+    }
+}
+
+/// The error of 10,000 points in a block on `threads`, those in `runaways`
+/// moving off the grid.
+fn left_grid(runaways: &[usize], threads: usize) -> granmpm_solver::SolverError {
     use granmpm_constitutive::{LinearElastic, MaterialModel};
     use granmpm_grid::{Grid, ShapeFunction};
     use granmpm_math::Vector;
-    use granmpm_solver::{MaterialPoint, MaterialPoints, SimulationConfig, SolverError};
-    let error = |threads: usize| {
+    use granmpm_solver::{MaterialPoint, MaterialPoints, SimulationConfig};
+    {
         let grid = Grid::<2>::new(Vector::new([0.0, 0.0]), 0.1, [50, 50]).unwrap();
         let mut points = MaterialPoints::new();
-        for k in 0..2000 {
+        for k in 0..10_000 {
             // Half a cell a step, from 1.5 cells inside the grid's edge:
             // a few steps on, their supports reach past it.
-            let (x, v) = if k == 600 || k == 1500 {
-                ([4.85, 1.0 + 0.05 * (k / 40) as f64], [50.0, 0.0])
+            let (x, v) = if runaways.contains(&k) {
+                ([4.85, 1.0 + 0.03 * (k / 100) as f64], [50.0, 0.0])
             } else {
                 (
-                    [1.0 + 0.05 * (k % 40) as f64, 1.0 + 0.05 * (k / 40) as f64],
+                    [1.0 + 0.03 * (k % 100) as f64, 1.0 + 0.03 * (k / 100) as f64],
                     [0.0, 0.0],
                 )
             };
@@ -112,11 +132,5 @@ fn a_point_leaving_the_grid_is_named_alike_on_one_and_two_threads() {
             .build()
             .unwrap();
         pool.install(|| sim.run(6)).unwrap_err()
-    };
-    let (one, two) = (error(1), error(2));
-    assert!(
-        matches!(one, SolverError::PointLeftGrid { point: 600, .. }),
-        "{one:?}"
-    );
-    assert_eq!(format!("{one:?}"), format!("{two:?}"));
+    }
 }

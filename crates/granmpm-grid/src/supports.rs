@@ -83,39 +83,12 @@ impl<const D: usize> Supports<D> {
         &self.entries
     }
 
-    /// Make this store the supports of `parts` joined in order (the
-    /// supports of points computed in separate pieces), leaving the copy of
-    /// their entries to the caller: the offsets are set, the entries sized
-    /// (the allocation, and the length a previous join left, reused), and
-    /// each part's destination returned beside it, to be copied with
-    /// `copy_from_slice`, on any threads.
-    pub fn join_parts<'a>(
-        &'a mut self,
-        parts: &'a [Supports<D>],
-    ) -> Vec<(&'a mut [NodeWeight<D>], &'a [NodeWeight<D>])> {
-        let total = parts.iter().map(|s| s.entries.len()).sum();
+    /// Start making this store the supports of parts joined in order (the
+    /// supports of points computed in separate pieces): see [`Join`].
+    pub fn join(&mut self) -> Join<'_, D> {
         self.offsets.clear();
         self.offsets.push(0);
-        let mut base = 0;
-        for part in parts {
-            self.offsets
-                .extend(part.offsets[1..].iter().map(|&o| base + o));
-            base += part.entries.len();
-        }
-        let fill = NodeWeight {
-            node: 0,
-            weight: 0.0,
-            gradient: Vector::zeros(),
-        };
-        self.entries.resize(total, fill);
-        let mut rest = &mut self.entries[..];
-        let mut pieces = Vec::with_capacity(parts.len());
-        for part in parts {
-            let (piece, tail) = rest.split_at_mut(part.entries.len());
-            pieces.push((piece, &part.entries[..]));
-            rest = tail;
-        }
-        pieces
+        Join { store: self }
     }
 
     /// Append an entry to the point being built (see [`Supports::finish_point`]).
@@ -142,6 +115,61 @@ impl<const D: usize> Supports<D> {
     pub(crate) fn abandon_point(&mut self) {
         let start = *self.offsets.last().unwrap_or(&0);
         self.entries.truncate(start);
+    }
+}
+
+/// A store being made from parts, appended in order ([`Supports::join`]).
+///
+/// The store's entries from its previous use are kept as room to copy
+/// into (none is rewritten twice, and none has to be written before it is
+/// copied to); what is left of them is dropped with the `Join`, so the
+/// store then holds exactly the parts appended.
+#[derive(Debug)]
+pub struct Join<'a, const D: usize> {
+    store: &'a mut Supports<D>,
+}
+
+impl<const D: usize> Join<'_, D> {
+    /// Append the supports of `parts`, in order, leaving the copy of their
+    /// entries to the caller: the offsets are set, and each part's
+    /// destination is returned beside it, to be copied with
+    /// `copy_from_slice`, on any threads.
+    pub fn append<'b>(
+        &'b mut self,
+        parts: &'b [Supports<D>],
+    ) -> Vec<(&'b mut [NodeWeight<D>], &'b [NodeWeight<D>])> {
+        let store = &mut *self.store;
+        let start = *store.offsets.last().unwrap_or(&0);
+        let mut end = start;
+        for part in parts {
+            store
+                .offsets
+                .extend(part.offsets[1..].iter().map(|&o| end + o));
+            end += part.entries.len();
+        }
+        if store.entries.len() < end {
+            let fill = NodeWeight {
+                node: 0,
+                weight: 0.0,
+                gradient: Vector::zeros(),
+            };
+            store.entries.resize(end, fill);
+        }
+        let mut rest = &mut store.entries[start..end];
+        let mut pieces = Vec::with_capacity(parts.len());
+        for part in parts {
+            let (piece, tail) = rest.split_at_mut(part.entries.len());
+            pieces.push((piece, &part.entries[..]));
+            rest = tail;
+        }
+        pieces
+    }
+}
+
+impl<const D: usize> Drop for Join<'_, D> {
+    fn drop(&mut self) {
+        let end = *self.store.offsets.last().unwrap_or(&0);
+        self.store.entries.truncate(end);
     }
 }
 

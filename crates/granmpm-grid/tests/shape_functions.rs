@@ -370,15 +370,28 @@ fn supports_joined_from_parts_equal_the_supports_made_in_one_store() {
         parts.push(part);
     }
     let mut joined = whole.clone();
-    for (to, from) in joined.join_parts(&parts) {
-        to.copy_from_slice(from);
+    {
+        // In two appends, as a caller joining in waves does.
+        let mut join = joined.join();
+        for wave in [&parts[..3], &parts[3..]] {
+            for (to, from) in join.append(wave) {
+                to.copy_from_slice(from);
+            }
+        }
     }
     assert_eq!(joined.offsets(), whole.offsets());
     assert_eq!(joined.entries(), whole.entries());
     // A shorter join leaves no entry of the longer store behind.
-    for (to, from) in joined.join_parts(&parts[..2]) {
+    for (to, from) in joined.join().append(&parts[..2]) {
         to.copy_from_slice(from);
     }
     assert_eq!(joined.point_count(), 4);
     assert_eq!(joined.entries(), &whole.entries()[..whole.offsets()[4]]);
+    // A store that held less grows to the parts.
+    let mut fresh = Supports::new();
+    for (to, from) in fresh.join().append(&parts) {
+        to.copy_from_slice(from);
+    }
+    assert_eq!(fresh.offsets(), whole.offsets());
+    assert_eq!(fresh.entries(), whole.entries());
 }

@@ -10,8 +10,7 @@ use std::mem::size_of;
 /// what its arrays take per material point and per grid node, with room
 /// for the growth of the arrays that are filled by pushing.
 ///
-/// The estimate counts the points' state, the supports (twice: the rayon
-/// pool builds them in chunks, then joins them; `support` nodes a
+/// The estimate counts the points' state, the supports (`support` nodes a
 /// point: `2^D` in original MPM, `3^D` in GIMP and CPDI for domains of at
 /// most a cell; see [`MemoryEstimate::support_nodes`]), the nodal store (one
 /// slot per support entry when every point has a field of its own), and with
@@ -49,10 +48,9 @@ impl MemoryEstimate {
             + size_of::<MaterialState<D>>()
             + 2 * size_of::<u32>();
         // Supports (entries grow by doubling: up to twice their length) and
-        // the slot of each entry; on the rayon pool the chunks' supports
-        // again (each grows by doubling), before they are joined; the
-        // velocity gradient; the offsets.
-        let supports = 2 * support * (2 * size_of::<NodeWeight<D>>() + size_of::<u32>())
+        // the slot of each entry (the rayon pool's stores hold a few chunks
+        // per thread, not per point); the velocity gradient; the offsets.
+        let supports = 2 * support * (size_of::<NodeWeight<D>>() + size_of::<u32>())
             + size_of::<Tensor<D>>()
             + 2 * size_of::<usize>();
         let fields = if velocity_fields {

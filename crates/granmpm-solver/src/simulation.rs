@@ -66,6 +66,10 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     /// The supports of each chunk of points, made on the rayon pool and
     /// joined into `supports`.
     pub(crate) support_chunks: Vec<Supports<D>>,
+    /// The support entries per point reserved at the start (the widest
+    /// initial particle domain's support, [`MemoryEstimate::support_nodes`]):
+    /// what each chunk's store on the pool is first sized for.
+    pub(crate) support_bound: usize,
     /// Per chunk of points made on the pool: the least grid node its
     /// supports reach and one past the greatest (empty off the pool).
     pub(crate) chunk_nodes: Vec<(u32, u32)>,
@@ -224,6 +228,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             supports: Supports::new(),
             support_chunks: Vec::new(),
             chunk_nodes: Vec::new(),
+            support_bound: 0,
             nodal: NodalFields::new(),
             assigner: {
                 let mut a = FieldAssigner::with_search(code_path.pair_search());
@@ -252,6 +257,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             .fold(1.0, f64::max);
         let support = MemoryEstimate::support_nodes::<D>(sim.config.shape_function, widest);
         sim.supports.reserve(n, n.saturating_mul(support));
+        sim.support_bound = support;
         sim.compute_supports()?;
         sim.assign_fields()?;
         Ok(sim)
