@@ -12,8 +12,9 @@
 //!   input makes them panic.
 //! * `bench [--quick]`: the benchmarks (`cargo bench`): the 1D step against
 //!   the C loop, velocity fields, threads and Taichi in 2D and 3D, and the
-//!   implicit step on a 2D quasi-static column; each prints its ratios or
-//!   figures, measured in the same run.
+//!   implicit step on a 2D quasi-static column, and the step's cost and
+//!   memory per point from 1e3 to 1e7 points (with a 1e7-point 2D run's peak
+//!   memory); each prints its ratios or figures, measured in the same run.
 #![allow(clippy::print_stdout)]
 
 use std::process::{Command, ExitCode};
@@ -36,7 +37,9 @@ commands:
       the benchmarks: the 1D step against the plain C loop, velocity fields in 2D and 3D, the step on
       every thread, 2D against Taichi's MLS-MPM where Python can import taichi
       ($GRANMPM_TAICHI_PYTHON), and the implicit step's Newton iterations, assembly and
-      sparse-LU time on a 2D quasi-static column; --quick: the smaller sizes (a few minutes)
+      sparse-LU time on a 2D quasi-static column, the step's cost and bytes per point as the
+      points grow (1D to 1e7, 2D and 3D to 1e6, every variant) and a 1e7-point 2D cpGIMP run's
+      peak memory; --quick: the smaller sizes (a few minutes)
   help
       this text";
 
@@ -92,12 +95,25 @@ fn bench(args: &[String]) -> ExitCode {
         }
     };
     let mut ok = true;
-    for name in ["step", "fields", "implicit"] {
+    for name in ["step", "fields", "implicit", "scaling"] {
         let mut run = vec!["bench", "-p", "granmpm-solver", "--bench", name];
         if quick {
             run.extend(["--", "quick"]);
         }
         ok &= cargo(&format!("bench {name}"), &run, &[]);
+    }
+    if !quick {
+        // The 1e7-point 2D run in a process of its own, for its peak memory.
+        let run = [
+            "bench",
+            "-p",
+            "granmpm-solver",
+            "--bench",
+            "scaling",
+            "--",
+            "large",
+        ];
+        ok &= cargo("bench scaling -- large", &run, &[]);
     }
     if ok {
         ExitCode::SUCCESS
