@@ -4,6 +4,7 @@
 //!     cargo bench -p granmpm-solver --bench fields            # 1e4, 1e5, 1e6 points
 //!     cargo bench -p granmpm-solver --bench fields -- quick   # 1e4 and 1e5 only
 //!     cargo bench -p granmpm-solver --bench fields -- threads # the thread table alone
+//!     cargo bench -p granmpm-solver --bench fields -- taichi  # the comparison with Taichi alone
 //!
 //! Cases, in 2D and 3D, uGIMP and cpGIMP: a dense block (2 points per cell
 //! per axis, a density switch at rho_c = 1400 around a solid at 1500 kg/m3,
@@ -24,7 +25,8 @@
 //! fields on is set beside Taichi's CPU MLS-MPM
 //! (`../shared/bench/taichi_mls_mpm.py`, or `$GRANMPM_TAICHI`; elastic,
 //! f64, one thread, 4 points per cell, the same sizes) measured in the same
-//! run.
+//! run, twice per size (each granmpm figure beside the Taichi figure run
+//! right after it).
 #![allow(missing_docs, clippy::print_stdout)]
 
 mod common;
@@ -127,24 +129,19 @@ fn main() {
         .build()
         .expect("a thread pool");
     let threads_only = std::env::args().any(|a| a == "threads");
-    if !threads_only {
+    let taichi_only = std::env::args().any(|a| a == "taichi");
+    if !threads_only && !taichi_only {
         one.install(|| {
             table::<2>(sizes);
             table::<3>(sizes);
         });
     }
-    // The same step on every core: the speed-up of the phases that run on
-    // the rayon pool (gather, velocity gradient, stress update), the pool
-    // used at every size.
+    // The same step on every core (the phases on the rayon pool: supports,
+    // scatter, gather, velocity gradient, stress update), the pool used at
+    // every size.
     let threads = rayon::current_num_threads();
-    println!("\nthe step on {threads} threads against one (fields on, cpgimp)");
-    println!(
-        "{:<2} {:>9} {:<6} {:>14} {:>14} {:>9}",
-        "D", "points", "layout", "1 thread", "all threads", "speed-up"
-    );
-    for &n in sizes {
-        speed_up::<2>(&one, n, threads);
-        speed_up::<3>(&one, n, threads);
+    if !taichi_only {
+        thread_table(&one, sizes, threads);
     }
     if threads_only {
         return;
@@ -155,17 +152,38 @@ fn main() {
         "{:>9} {:>14} {:>14} {:>9}",
         "points", "granmpm", "Taichi", "ratio"
     );
+    // Two rounds of (granmpm, Taichi) per size, each round's ratio printed:
+    // on a shared machine the speed drifts over minutes, and a ratio of two
+    // runs made one after the other is what can be compared.
     for &n in peer_sizes {
-        let m = one.install(|| measure::<2>(n, Layout::Block, ShapeFunction::Cpgimp));
-        let ours = m.points as f64 / m.on;
-        match taichi(m.points) {
-            Some(peer) => println!(
-                "{:>9} {ours:>14.3e} {peer:>14.3e} {:>9.2}",
-                m.points,
-                ours / peer
-            ),
-            None => println!("{:>9} {ours:>14.3e} {:>14} {:>9}", m.points, "not run", "-"),
+        for _round in 0..2 {
+            let m = one.install(|| measure::<2>(n, Layout::Block, ShapeFunction::Cpgimp));
+            let ours = m.points as f64 / m.on;
+            match taichi(m.points) {
+                Some(peer) => println!(
+                    "{:>9} {ours:>14.3e} {peer:>14.3e} {:>9.2}",
+                    m.points,
+                    ours / peer
+                ),
+                None => {
+                    println!("{:>9} {ours:>14.3e} {:>14} {:>9}", m.points, "not run", "-");
+                    break;
+                }
+            }
         }
+    }
+}
+
+/// The step on every thread against one, fields on, cpGIMP.
+fn thread_table(one: &rayon::ThreadPool, sizes: &[usize], threads: usize) {
+    println!("\nthe step on {threads} threads against one (fields on, cpgimp)");
+    println!(
+        "{:<2} {:>9} {:<6} {:>14} {:>14} {:>9}",
+        "D", "points", "layout", "1 thread", "all threads", "speed-up"
+    );
+    for &n in sizes {
+        speed_up::<2>(one, n, threads);
+        speed_up::<3>(one, n, threads);
     }
 }
 
