@@ -1,7 +1,7 @@
 //! A 2D or 3D dense block stepping with velocity fields on, for profiling
 //! the field assignment (`perf record`, `valgrind --tool=callgrind`):
 //! `cargo run --release -p granmpm-solver --example profile_fields -- 2 100000 50`
-//! (`RAYON_NUM_THREADS` sets the threads; the pool is used from 262,144 points).
+//! (`RAYON_NUM_THREADS` sets the threads; the pool is used from 65,536 points).
 #![allow(missing_docs, clippy::print_stdout)]
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
 use granmpm_grid::{Grid, ShapeFunction};
@@ -29,12 +29,26 @@ fn run<const D: usize>(n: usize, steps: u64, shape: ShapeFunction) {
         .into();
     let config = SimulationConfig::new(shape, 1e-5);
     let mut sim = Simulation::new(config, grid, vec![m], pts).unwrap();
+    sim.run(1).unwrap();
+    let (before, wall) = (sim.timings(), std::time::Instant::now());
     sim.run(steps).unwrap();
+    let wall = wall.elapsed();
     let t = sim.timings();
+    let t = granmpm_solver::StepTimings {
+        fields: t.fields - before.fields,
+        supports: t.supports - before.supports,
+        slots: t.slots - before.slots,
+        scatter: t.scatter - before.scatter,
+        grid: t.grid - before.grid,
+        gather: t.gather - before.gather,
+        stress: t.stress - before.stress,
+        assemble: t.assemble - before.assemble,
+        solve: t.solve - before.solve,
+    };
     let per =
         |d: std::time::Duration| 1e9 * d.as_secs_f64() / (steps as f64 * sim.points().len() as f64);
     println!(
-        "ns per point-step on {} threads: supports {:.1}, fields {:.1}, slots {:.1}, scatter {:.1}, grid {:.1}, gather {:.1}, stress {:.1}, total {:.1}",
+        "ns per point-step on {} threads: supports {:.1}, fields {:.1}, slots {:.1}, scatter {:.1}, grid {:.1}, gather {:.1}, stress {:.1}, total {:.1}, wall {:.1}",
         rayon::current_num_threads(),
         per(t.supports),
         per(t.fields),
@@ -43,7 +57,8 @@ fn run<const D: usize>(n: usize, steps: u64, shape: ShapeFunction) {
         per(t.grid),
         per(t.gather),
         per(t.stress),
-        per(t.total())
+        per(t.total()),
+        per(wall)
     );
 }
 

@@ -87,7 +87,7 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
 }
 
 /// See [`Simulation::set_pool_min_points`].
-const DEFAULT_POOL_MIN_POINTS: usize = 1 << 18;
+const DEFAULT_POOL_MIN_POINTS: usize = 1 << 16;
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Check the set-up and make the simulation, every point starting from
@@ -477,13 +477,13 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.code_path
     }
 
-    /// Run the per-point phases (gather, velocity gradient, stress update)
-    /// on the rayon pool from `points` material points on; below, on the
-    /// calling thread (default 262144: a second core cost more in moving
-    /// the points' data between caches than it gained, measured 0.82-1.03x
-    /// at 1e4 points and 0.89-1.05x at 1e5 in 2D and 3D, against 1.14-1.25x
-    /// at 1e6). The results are the same bits either way; this is a knob of
-    /// speed only, not part of the state.
+    /// Run the phases that go on the rayon pool (supports, scatter, gather,
+    /// velocity gradient, stress update) on it from `points` material points
+    /// on; below, on the calling thread (default 65536: with fields, cpGIMP,
+    /// two threads against one measured 0.88-1.20x at 1e4 points in 2D and
+    /// 3D, where moving the points' data between caches costs about what a
+    /// second core gains, and 1.08-1.59x at 1e5). The results are the same
+    /// bits either way; this is a knob of speed only, not part of the state.
     pub fn set_pool_min_points(&mut self, points: usize) {
         self.pool_min_points = points;
     }
