@@ -1,7 +1,9 @@
-//! A 2D or 3D dense block stepping with velocity fields on, for profiling
-//! the field assignment (`perf record`, `valgrind --tool=callgrind`):
+//! A 1D, 2D or 3D dense block stepping with velocity fields on, for
+//! profiling the step's phases (`perf record`, `valgrind --tool=callgrind`):
 //! `cargo run --release -p granmpm-solver --example profile_fields -- 2 100000 50`
-//! (`RAYON_NUM_THREADS` sets the threads; the pool is used from 65,536 points).
+//! (dimension, points, steps; `ugimp` after them for uGIMP instead of
+//! cpGIMP). `RAYON_NUM_THREADS` sets the threads; the pool is used from
+//! 65,536 points.
 #![allow(missing_docs, clippy::print_stdout)]
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
 use granmpm_grid::{Grid, ShapeFunction};
@@ -73,6 +75,7 @@ fn main() {
         ShapeFunction::Cpgimp
     };
     match d {
+        1 => run::<1>(n, steps, shape),
         2 => run::<2>(n, steps, shape),
         _ => run::<3>(n, steps, shape),
     }

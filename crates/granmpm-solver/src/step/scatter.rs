@@ -58,7 +58,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             slots,
             gravity: self.config.gravity_at(self.step),
         };
-        let ranges = if pool {
+        // The chunk bounds are made with the supports of this step; bounds of
+        // any other chunking would leave points out: then one thread.
+        let ranges = if pool && chunk_slots.len() == n.div_ceil(CHUNK) {
             slot_ranges(chunk_slots, values.len(), rayon::current_num_threads())
         } else {
             Vec::new()
