@@ -53,6 +53,8 @@ impl MemoryEstimate {
         let supports = 2 * support * (size_of::<NodeWeight<D>>() + size_of::<u32>())
             + size_of::<Tensor<D>>()
             + 2 * size_of::<usize>();
+        // A slot's mass, momentum and force, and the gather's 1/m.
+        let slot_bytes = size_of::<f64>() * (2 + 2 * D);
         let fields = if velocity_fields {
             let pairs = 3 * 3usize.pow(D as u32) / 2 + 1;
             2 * f
@@ -68,15 +70,16 @@ impl MemoryEstimate {
                 // labels, the forest, the points grouped by field, the
                 // counting sort's starts.
                 + 16 + 4 + 4 + 4 + 8 + 8 + 4
-                // Every point its own field: a slot per support entry.
-                + support * (size_of::<f64>() * (1 + 2 * D) + 2 * size_of::<u32>())
+                // Every point its own field: a slot per support entry (its
+                // values and 1/m, its node and field).
+                + support * (slot_bytes + 2 * size_of::<u32>())
         } else {
             0
         };
-        // Per node: the fixed mask, the nodal values, the node and field of
-        // each slot, the marks of the multi-field store.
-        // (a u64 mark and a u32 slot, padded to 16 bytes).
-        let per_node = 1 + size_of::<f64>() * (1 + 2 * D) + 2 * size_of::<u32>() + 16;
+        // Per node: the fixed mask, the nodal values and 1/m, the node and
+        // field of each slot, the marks of the multi-field store (a u64 mark
+        // and a u32 slot, padded to 16 bytes).
+        let per_node = 1 + slot_bytes + 2 * size_of::<u32>() + 16;
         Self {
             per_point: (points + supports + fields) as u64,
             per_node: per_node as u64,

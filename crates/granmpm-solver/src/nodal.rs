@@ -14,6 +14,9 @@ pub(crate) struct NodalValues<const D: usize> {
     pub(crate) momentum: Vector<D>,
     /// Nodal force `F_if`.
     pub(crate) force: Vector<D>,
+    /// `1 / m_if` where the mass is above the gather's threshold, NaN
+    /// elsewhere: set before each gather ([`NodalFields::prepare_inverse_mass`]).
+    pub(crate) inverse_mass: f64,
 }
 
 /// Nodal mass, momentum and force per (grid node, velocity field) pair.
@@ -160,6 +163,25 @@ impl<const D: usize> NodalFields<D> {
             self.chunk_slots.extend_from_slice(chunk_nodes);
         } else if pool {
             self.bound_chunks(supports.offsets(), chunk);
+        }
+    }
+
+    /// Each slot's [`NodalValues::inverse_mass`] from its current mass:
+    /// `1 / m_if` where `m_if > threshold` (never NaN there), NaN elsewhere;
+    /// one division a slot rather than one a support entry in the gather,
+    /// the same numbers. With `pool`, on the rayon pool.
+    pub(crate) fn prepare_inverse_mass(&mut self, threshold: f64, pool: bool) {
+        let inverse = |v: &mut NodalValues<D>| {
+            v.inverse_mass = if v.mass > threshold {
+                1.0 / v.mass
+            } else {
+                f64::NAN
+            };
+        };
+        if pool {
+            self.values.par_iter_mut().for_each(inverse);
+        } else {
+            self.values.iter_mut().for_each(inverse);
         }
     }
 

@@ -13,12 +13,15 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// above the threshold ([`VelocityGradient`]). In chunks of points, on
     /// the rayon pool for a large set ([`Simulation::set_pool_min_points`]);
     /// each point reads the grid and writes only its own values, so the bits
-    /// do not depend on the threads.
+    /// do not depend on the threads. `1/m` is taken once per slot
+    /// (`NodalFields::prepare_inverse_mass`), the same
+    /// number each point would take.
     pub(super) fn gather_motion(&mut self, gradient: bool) {
         let pool = self.on_pool();
         let dt = self.config.dt;
         let threshold = self.mass_threshold;
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        self.nodal.prepare_inverse_mass(threshold, pool);
         let slots = self.nodal.entry_slots();
         let values = &self.nodal.values;
         let (slot_node, fixed) = (&self.nodal.slot_node, &self.fixed);
@@ -44,8 +47,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 for (e, w) in (lo..hi).zip(&entries[lo..hi]) {
                     let s = slots.of(e, w);
                     let node = &values[s];
-                    if node.mass > threshold {
-                        let inv_m = 1.0 / node.mass;
+                    let inv_m = node.inverse_mass;
+                    // Not NaN: the mass is above the threshold.
+                    if !inv_m.is_nan() {
                         acceleration += node.force * (w.weight * inv_m);
                         let v = node.momentum * inv_m;
                         nodal_velocity += v * w.weight;
@@ -90,6 +94,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pool = self.on_pool();
         let threshold = self.mass_threshold;
         let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        self.nodal.prepare_inverse_mass(threshold, pool);
         let slots = self.nodal.entry_slots();
         let values = &self.nodal.values;
         let (slot_node, fixed) = (&self.nodal.slot_node, &self.fixed);
@@ -104,8 +109,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 for (e, w) in (lo..hi).zip(&entries[lo..hi]) {
                     let s = slots.of(e, w);
                     let node = &values[s];
-                    if node.mass > threshold {
-                        l.add(&(node.momentum * (1.0 / node.mass)), &w.gradient);
+                    let inv_m = node.inverse_mass;
+                    if !inv_m.is_nan() {
+                        l.add(&(node.momentum * inv_m), &w.gradient);
                     } else {
                         l.skip(&w.gradient, fixed[slot_node[s] as usize]);
                     }
