@@ -121,9 +121,10 @@ impl<const D: usize> Supports<D> {
 /// A store being made from parts, appended in order ([`Supports::join`]).
 ///
 /// The store's entries from its previous use are kept as room to copy
-/// into (none is rewritten twice, and none has to be written before it is
-/// copied to); what is left of them is dropped with the `Join`, so the
-/// store then holds exactly the parts appended.
+/// into, so that they need not be cleared and written again before the
+/// copy (only room beyond them is filled first); what is left of them is
+/// dropped with the `Join`, so the store then holds exactly the parts
+/// appended.
 #[derive(Debug)]
 pub struct Join<'a, const D: usize> {
     store: &'a mut Supports<D>,

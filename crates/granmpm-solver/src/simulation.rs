@@ -63,8 +63,8 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) field_count: usize,
     // Scratch reused by every step.
     pub(crate) supports: Supports<D>,
-    /// The supports of each chunk of points, made on the rayon pool and
-    /// joined into `supports`.
+    /// The stores of one wave of chunks of points, made on the rayon pool
+    /// and appended to `supports` (reused by the next wave).
     pub(crate) support_chunks: Vec<Supports<D>>,
     /// The support entries per point reserved at the start (the widest
     /// initial particle domain's support, [`MemoryEstimate::support_nodes`]):
