@@ -29,7 +29,9 @@
 //!
 //! The per-point phases (supports, gather, velocity gradient, stress
 //! update) run on rayon's pool, in chunks whose points write only their own
-//! values: the bits do not depend on the thread count.
+//! values; the scatter runs there too, each task summing into a range of
+//! slots with the points in storage order. The bits do not depend on the
+//! thread count.
 //!
 //! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
 //! `granmpm-connectivity`, `rayon`, `faer`. Never on the I/O crate or binaries.
