@@ -237,6 +237,14 @@ fn gimp_nodes(
     Ok((first, last))
 }
 
+/// Whether the domain `[a, b]` (in cells from a node, `a <= b`) misses
+/// the node's hat: then its weight and derivative are exactly zero (both
+/// antiderivatives 0, or both 1; both hats 0), and they need not be computed.
+#[inline(always)]
+fn beyond_hat(a: f64, b: f64) -> bool {
+    b <= -1.0 || a >= 1.0
+}
+
 /// The 1D GIMP weights along one axis, for a domain of half-length `l`: the
 /// nodes with a non-zero weight or derivative, as (node index, weight,
 /// derivative per unit length), appended to `scratch`.
@@ -261,6 +269,9 @@ fn axis_weights(
         let xk = origin + h * k as f64;
         let a = (x - l - xk) * inv_h;
         let b = (x + l - xk) * inv_h;
+        if beyond_hat(a, b) {
+            continue;
+        }
         let s = (h * inv_2l) * (hat_antiderivative(b) - hat_antiderivative(a));
         let g = (hat(b) - hat(a)) * inv_2l;
         if s != 0.0 || g != 0.0 {
@@ -408,6 +419,9 @@ fn gimp_1d<const D: usize>(
         let xk = origin + h * k as f64;
         let a = (x - l - xk) * inv_h;
         let b = (x + l - xk) * inv_h;
+        if beyond_hat(a, b) {
+            continue;
+        }
         let weight = scale * (hat_antiderivative(b) - hat_antiderivative(a));
         let g = (hat(b) - hat(a)) * inv_2l;
         if weight != 0.0 || g != 0.0 {
