@@ -1,8 +1,9 @@
 //! A 1D, 2D or 3D dense block stepping with velocity fields on, for
 //! profiling the step's phases (`perf record`, `valgrind --tool=callgrind`):
 //! `cargo run --release -p granmpm-solver --example profile_fields -- 2 100000 50`
-//! (dimension, points, steps; `ugimp` after them for uGIMP instead of
-//! cpGIMP). `RAYON_NUM_THREADS` sets the threads; the pool is used from
+//! (dimension, points, steps; then optionally the shape function, `mpm`,
+//! `ugimp`, `cpgimp` (the default) or `cpdi`, and `nofields` for velocity
+//! fields off). `RAYON_NUM_THREADS` sets the threads; the pool is used from
 //! 65,536 points.
 #![allow(missing_docs, clippy::print_stdout)]
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
@@ -10,7 +11,7 @@ use granmpm_grid::{Grid, ShapeFunction};
 use granmpm_math::Vector;
 use granmpm_solver::{MaterialPoint, MaterialPoints, Simulation, SimulationConfig};
 
-fn run<const D: usize>(n: usize, steps: u64, shape: ShapeFunction) {
+fn run<const D: usize>(n: usize, steps: u64, shape: ShapeFunction, fields: bool) {
     let side = (n as f64).powf(1.0 / D as f64).round() as usize;
     let h = 0.01;
     let mut pts = MaterialPoints::new();
@@ -29,7 +30,7 @@ fn run<const D: usize>(n: usize, steps: u64, shape: ShapeFunction) {
     let m: MaterialModel = DensitySwitch::new(1400.0, LinearElastic::new(1e5, 0.3).unwrap())
         .unwrap()
         .into();
-    let config = SimulationConfig::new(shape, 1e-5);
+    let config = SimulationConfig::new(shape, 1e-5).with_velocity_fields(fields);
     let mut sim = Simulation::new(config, grid, vec![m], pts).unwrap();
     sim.run(1).unwrap();
     let (before, wall) = (sim.timings(), std::time::Instant::now());
@@ -69,14 +70,14 @@ fn main() {
     let d: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(2);
     let n: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(100_000);
     let steps: u64 = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(20);
-    let shape = if args.get(4).is_some_and(|a| a == "ugimp") {
-        ShapeFunction::Ugimp
-    } else {
-        ShapeFunction::Cpgimp
-    };
+    let shape = args
+        .get(4)
+        .and_then(|a| ShapeFunction::ALL.into_iter().find(|s| s.name() == a))
+        .unwrap_or(ShapeFunction::Cpgimp);
+    let fields = !args.iter().any(|a| a == "nofields");
     match d {
-        1 => run::<1>(n, steps, shape),
-        2 => run::<2>(n, steps, shape),
-        _ => run::<3>(n, steps, shape),
+        1 => run::<1>(n, steps, shape, fields),
+        2 => run::<2>(n, steps, shape, fields),
+        _ => run::<3>(n, steps, shape, fields),
     }
 }
