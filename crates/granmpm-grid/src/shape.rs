@@ -245,25 +245,23 @@ fn beyond_hat(a: f64, b: f64) -> bool {
     b <= -1.0 || a >= 1.0
 }
 
-/// The 1D GIMP weights along one axis, for a domain of half-length `l`: the
-/// nodes with a non-zero weight or derivative, as (node index, weight,
-/// derivative per unit length), appended to `scratch`.
+/// The 1D GIMP weights along `axis`, for a domain of half-length `l`
+/// centred at `x`: the nodes with a non-zero weight or derivative, as
+/// (node index along the axis, wrapped on a periodic axis; weight;
+/// derivative per unit length), appended to `scratch`. The first such node
+/// beyond the grid is an error.
 #[inline]
-#[allow(clippy::too_many_arguments)]
-fn axis_weights(
+fn axis_weights<const D: usize>(
+    grid: &Grid<D>,
     x: f64,
-    origin: f64,
-    h: f64,
-    inv_h: f64,
     l: f64,
     axis: usize,
-    last_node: usize,
-    periodic: bool,
     scratch: &mut Vec<(i64, f64, f64)>,
 ) -> Result<(), SupportError> {
+    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[axis]);
     let xi = (x - origin) * inv_h;
     let lh = l * inv_h;
-    let (first, last) = gimp_nodes(xi, lh, axis, last_node, periodic)?;
+    let (first, last) = gimp_nodes(xi, lh, axis, grid.cells()[axis], grid.is_periodic(axis))?;
     let inv_2l = 0.5 / l;
     for k in first..=last {
         let xk = origin + h * k as f64;
@@ -275,7 +273,7 @@ fn axis_weights(
         let s = (h * inv_2l) * (hat_antiderivative(b) - hat_antiderivative(a));
         let g = (hat(b) - hat(a)) * inv_2l;
         if s != 0.0 || g != 0.0 {
-            scratch.push((k, s, g));
+            scratch.push((check_axis(grid, axis, k)? as i64, s, g));
         }
     }
     Ok(())
@@ -449,7 +447,6 @@ fn gimp_into<const D: usize>(
     scratch: &mut Vec<(i64, f64, f64)>,
     out: &mut Supports<D>,
 ) -> Result<(), SupportError> {
-    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin());
     let mut start = [0usize; D];
     let mut len = [0usize; D];
     scratch.clear();
@@ -459,20 +456,7 @@ fn gimp_into<const D: usize>(
             return Err(SupportError::DegenerateDomain(l));
         }
         start[axis] = scratch.len();
-        axis_weights(
-            position[axis],
-            origin[axis],
-            h,
-            inv_h,
-            l,
-            axis,
-            grid.cells()[axis],
-            grid.is_periodic(axis),
-            scratch,
-        )?;
-        for e in &mut scratch[start[axis]..] {
-            e.0 = check_axis(grid, axis, e.0)? as i64;
-        }
+        axis_weights(grid, position[axis], l, axis, scratch)?;
         if grid.is_periodic(axis) {
             merge_wrapped(scratch, start[axis]);
         }
