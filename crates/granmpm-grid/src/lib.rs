@@ -40,4 +40,4 @@ mod supports;
 pub use error::{GridError, SupportError};
 pub use grid::Grid;
 pub use shape::{hat, hat_antiderivative, ShapeFunction, MAX_DOMAIN_CELLS};
-pub use supports::{Join, NodeWeight, Supports};
+pub use supports::{NodeWeight, Supports};

@@ -83,14 +83,6 @@ impl<const D: usize> Supports<D> {
         &self.entries
     }
 
-    /// Start making this store the supports of parts joined in order (the
-    /// supports of points computed in separate pieces): see [`Join`].
-    pub fn join(&mut self) -> Join<'_, D> {
-        self.offsets.clear();
-        self.offsets.push(0);
-        Join { store: self }
-    }
-
     /// Append an entry to the point being built (see [`Supports::finish_point`]).
     #[inline]
     pub(crate) fn push_entry(&mut self, e: NodeWeight<D>) {
@@ -115,62 +107,6 @@ impl<const D: usize> Supports<D> {
     pub(crate) fn abandon_point(&mut self) {
         let start = *self.offsets.last().unwrap_or(&0);
         self.entries.truncate(start);
-    }
-}
-
-/// A store being made from parts, appended in order ([`Supports::join`]).
-///
-/// The store's entries from its previous use are kept as room to copy
-/// into, so that they need not be cleared and written again before the
-/// copy (only room beyond them is filled first); what is left of them is
-/// dropped with the `Join`, so the store then holds exactly the parts
-/// appended.
-#[derive(Debug)]
-pub struct Join<'a, const D: usize> {
-    store: &'a mut Supports<D>,
-}
-
-impl<const D: usize> Join<'_, D> {
-    /// Append the supports of `parts`, in order, leaving the copy of their
-    /// entries to the caller: the offsets are set, and each part's
-    /// destination is returned beside it, to be copied with
-    /// `copy_from_slice`, on any threads.
-    pub fn append<'b>(
-        &'b mut self,
-        parts: &'b [Supports<D>],
-    ) -> Vec<(&'b mut [NodeWeight<D>], &'b [NodeWeight<D>])> {
-        let store = &mut *self.store;
-        let start = *store.offsets.last().unwrap_or(&0);
-        let mut end = start;
-        for part in parts {
-            store
-                .offsets
-                .extend(part.offsets[1..].iter().map(|&o| end + o));
-            end += part.entries.len();
-        }
-        if store.entries.len() < end {
-            let fill = NodeWeight {
-                node: 0,
-                weight: 0.0,
-                gradient: Vector::zeros(),
-            };
-            store.entries.resize(end, fill);
-        }
-        let mut rest = &mut store.entries[start..end];
-        let mut pieces = Vec::with_capacity(parts.len());
-        for part in parts {
-            let (piece, tail) = rest.split_at_mut(part.entries.len());
-            pieces.push((piece, &part.entries[..]));
-            rest = tail;
-        }
-        pieces
-    }
-}
-
-impl<const D: usize> Drop for Join<'_, D> {
-    fn drop(&mut self) {
-        let end = *self.store.offsets.last().unwrap_or(&0);
-        self.store.entries.truncate(end);
     }
 }
 

@@ -63,6 +63,7 @@ mod nodal;
 mod points;
 mod simulation;
 mod step;
+mod support_store;
 mod timings;
 mod walls;
 

@@ -47,9 +47,9 @@ impl MemoryEstimate {
             + 3 * size_of::<Tensor<D>>()
             + size_of::<MaterialState<D>>()
             + 2 * size_of::<u32>();
-        // Supports (entries grow by doubling: up to twice their length) and
-        // the slot of each entry (the rayon pool's stores hold a few chunks
-        // per thread, not per point); the velocity gradient; the offsets.
+        // Supports (each chunk's store sized for the widest support, growing
+        // by doubling beyond it: up to twice its length) and the slot of
+        // each entry; the velocity gradient; the offsets.
         let supports = 2 * support * (size_of::<NodeWeight<D>>() + size_of::<u32>())
             + size_of::<Tensor<D>>()
             + 2 * size_of::<usize>();

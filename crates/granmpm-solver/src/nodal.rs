@@ -1,6 +1,7 @@
 //! The multi-field nodal store: one set of nodal values per (grid node,
 //! velocity field) pair in use.
 
+use crate::support_store::SupportStore;
 use granmpm_grid::{NodeWeight, Supports};
 use granmpm_math::Vector;
 use rayon::prelude::*;
@@ -133,22 +134,19 @@ impl<const D: usize> NodalFields<D> {
     pub(crate) fn build(
         &mut self,
         node_count: usize,
-        (supports, chunk_nodes): (&Supports<D>, &[(u32, u32)]),
+        (supports, chunk_nodes): (&SupportStore<D>, &[(u32, u32)]),
         (fields, field_count): (&[u32], usize),
-        (chunk, pool, list): (usize, bool, bool),
+        (pool, list): (bool, bool),
     ) {
-        let entries = supports.entries();
         self.entry_slot.clear();
         self.slot_node.clear();
         self.slot_field.clear();
         self.listed = list || field_count > 1;
         if field_count <= 1 {
             // One field: the slot of a grid node is the node itself.
-            if list && pool {
-                self.entry_slot
-                    .par_extend(entries.par_iter().map(|e| e.node));
-            } else if list {
-                self.entry_slot.extend(entries.iter().map(|e| e.node));
+            if list {
+                self.entry_slot.resize(supports.entry_count(), 0);
+                entry_nodes(supports, &mut self.entry_slot, pool);
             }
             self.slot_node.extend(0..node_count as u32);
             self.slot_field.resize(node_count, 0);
@@ -162,7 +160,7 @@ impl<const D: usize> NodalFields<D> {
         if pool && field_count <= 1 {
             self.chunk_slots.extend_from_slice(chunk_nodes);
         } else if pool {
-            self.bound_chunks(supports.offsets(), chunk);
+            self.bound_chunks(supports);
         }
     }
 
@@ -185,21 +183,19 @@ impl<const D: usize> NodalFields<D> {
         }
     }
 
-    /// [`NodalFields::chunk_slots`] for chunks of `chunk` points, on the
+    /// [`NodalFields::chunk_slots`] for the chunks of `supports`, on the
     /// pool, from the listed entry slots (several fields).
-    fn bound_chunks(&mut self, offsets: &[usize], chunk: usize) {
-        let points = offsets.len() - 1;
+    fn bound_chunks(&mut self, supports: &SupportStore<D>) {
         let entry_slot = &self.entry_slot;
         let bounds = |c: usize| {
-            let (lo, hi) = (offsets[c * chunk], offsets[((c + 1) * chunk).min(points)]);
-            entry_slot[lo..hi]
+            entry_slot[supports.chunk_range(c)]
                 .iter()
                 .fold((u32::MAX, 0), |(least, end), &s| {
                     (least.min(s), end.max(s + 1))
                 })
         };
         self.chunk_slots
-            .par_extend((0..points.div_ceil(chunk)).into_par_iter().map(bounds));
+            .par_extend((0..supports.chunks().len()).into_par_iter().map(bounds));
     }
 
     /// Several fields: visit the points grouped by field; a grid node gets a
@@ -210,7 +206,7 @@ impl<const D: usize> NodalFields<D> {
     fn build_fields(
         &mut self,
         node_count: usize,
-        supports: &Supports<D>,
+        supports: &SupportStore<D>,
         fields: &[u32],
         field_count: usize,
     ) {
@@ -229,8 +225,7 @@ impl<const D: usize> NodalFields<D> {
             );
             self.epoch = 0;
         }
-        let entries = supports.entries();
-        self.entry_slot.resize(entries.len(), 0);
+        self.entry_slot.resize(supports.entry_count(), 0);
         let mut slots = Slots {
             epoch: self.epoch,
             last: &mut self.last,
@@ -321,11 +316,11 @@ impl Slots<'_> {
     /// [`Slots::visit`] for a point that is a field of its own: each of its
     /// support entries (distinct grid nodes) is a new slot.
     #[inline(always)]
-    fn visit_alone<const D: usize>(&mut self, supports: &Supports<D>, p: usize, f: u32) {
-        let entries = supports.entries();
-        for e in supports.range(p) {
+    fn visit_alone<const D: usize>(&mut self, supports: &SupportStore<D>, p: usize, f: u32) {
+        let (first, entries) = supports.point(p);
+        for (e, w) in (first..).zip(entries) {
             self.entry_slot[e] = self.slot_node.len() as u32;
-            self.slot_node.push(entries[e].node);
+            self.slot_node.push(w.node);
             self.slot_field.push(f);
         }
     }
@@ -334,11 +329,11 @@ impl Slots<'_> {
     /// slot of `f` at the entry's node, made if `f` has none there yet
     /// (every point of `f` is visited before any point of a later field).
     #[inline(always)]
-    fn visit<const D: usize>(&mut self, supports: &Supports<D>, p: usize, f: u32) {
+    fn visit<const D: usize>(&mut self, supports: &SupportStore<D>, p: usize, f: u32) {
         let mark = self.epoch + f as u64;
-        let entries = supports.entries();
-        for e in supports.range(p) {
-            let node = entries[e].node as usize;
+        let (first, entries) = supports.point(p);
+        for (e, w) in (first..).zip(entries) {
+            let node = w.node as usize;
             let last = &mut self.last[node];
             if last.mark != mark {
                 *last = LastField {
@@ -350,5 +345,27 @@ impl Slots<'_> {
             }
             self.entry_slot[e] = last.slot;
         }
+    }
+}
+
+/// `out[e]` = the grid node of entry `e`, every entry of `supports`, chunk
+/// by chunk; with `pool`, on the rayon pool.
+fn entry_nodes<const D: usize>(supports: &SupportStore<D>, out: &mut [u32], pool: bool) {
+    let mut pieces = Vec::with_capacity(supports.chunks().len());
+    let mut rest = out;
+    for store in supports.chunks() {
+        let (piece, tail) = std::mem::take(&mut rest).split_at_mut(store.entries().len());
+        pieces.push((piece, store));
+        rest = tail;
+    }
+    let fill = |(out, store): (&mut [u32], &Supports<D>)| {
+        for (o, e) in out.iter_mut().zip(store.entries()) {
+            *o = e.node;
+        }
+    };
+    if pool {
+        pieces.into_par_iter().for_each(fill);
+    } else {
+        pieces.into_iter().for_each(fill);
     }
 }

@@ -1,6 +1,7 @@
 //! The simulation: grid, materials, material points and the scratch of the step.
 
 use crate::implicit::ImplicitScratch;
+use crate::support_store::SupportStore;
 use crate::walls::WallIndex;
 use crate::{
     CodePath, ImplicitStats, Integrator, MaterialPoints, MemoryEstimate, NodalFields,
@@ -10,7 +11,7 @@ use granmpm_connectivity::{
     critical_half_side, scaled_half_lengths, DomainOfInteraction, FieldAssigner, Periodicity,
 };
 use granmpm_constitutive::{ConstitutiveModel, Kinematics, MaterialModel};
-use granmpm_grid::{Grid, Supports};
+use granmpm_grid::Grid;
 use granmpm_math::{Tensor, Vector};
 use serde::{Deserialize, Serialize};
 
@@ -62,13 +63,10 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) mass_threshold: f64,
     pub(crate) field_count: usize,
     // Scratch reused by every step.
-    pub(crate) supports: Supports<D>,
-    /// The stores of one wave of chunks of points, made on the rayon pool
-    /// and appended to `supports` (reused by the next wave).
-    pub(crate) support_chunks: Vec<Supports<D>>,
+    pub(crate) supports: SupportStore<D>,
     /// The support entries per point reserved at the start (the widest
     /// initial particle domain's support, [`MemoryEstimate::support_nodes`]):
-    /// what each chunk's store on the pool is first sized for.
+    /// what each chunk's store is first sized for.
     pub(crate) support_bound: usize,
     /// Per chunk of points made on the pool: the least grid node its
     /// supports reach and one past the greatest (empty off the pool).
@@ -225,8 +223,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             critical_volume,
             mass_threshold: 1e-12 * max_mass,
             field_count: usize::from(n > 0),
-            supports: Supports::new(),
-            support_chunks: Vec::new(),
+            supports: SupportStore::new(),
             chunk_nodes: Vec::new(),
             support_bound: 0,
             nodal: NodalFields::new(),
@@ -256,7 +253,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             .map(|p| 2.0 * sim.points.domain[p].diagonal().max_abs() / sim.grid.spacing())
             .fold(1.0, f64::max);
         let support = MemoryEstimate::support_nodes::<D>(sim.config.shape_function, widest);
-        sim.supports.reserve(n, n.saturating_mul(support));
         sim.support_bound = support;
         sim.compute_supports()?;
         sim.assign_fields()?;
@@ -448,11 +444,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         use std::mem::size_of;
         self.points.allocated_bytes()
             + self.supports.allocated_bytes()
-            + self
-                .support_chunks
-                .iter()
-                .map(Supports::allocated_bytes)
-                .sum::<usize>()
             + self.nodal.allocated_bytes()
             + self.assigner.allocated_bytes()
             + self.chunk_nodes.capacity() * 2 * size_of::<u32>()

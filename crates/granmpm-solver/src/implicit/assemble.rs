@@ -58,10 +58,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let dt = self.config.dt;
         residual.copy_from_slice(&s.external);
         let pts = &self.points;
-        let offsets = self.supports.offsets();
         let slot_of = &self.nodal.entry_slot;
         for p in 0..pts.len() {
-            let range = offsets[p]..offsets[p + 1];
+            let range = self.supports.range(p);
             let mut h = Tensor::<D>::zeros();
             for e in range.clone() {
                 let slot = slot_of[e] as usize;
@@ -116,7 +115,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let dt = self.config.dt;
         s.system.clear_values();
         let pts = &self.points;
-        let offsets = self.supports.offsets();
         for p in 0..pts.len() {
             // The accepted trial was valid: its increment does not invert.
             let Ok(inc) = self.point_increment(p, s.increment[p]) else {
@@ -142,7 +140,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                     }
                 }
             }
-            self.add_point_blocks(s, offsets[p]..offsets[p + 1], &dp);
+            self.add_point_blocks(s, self.supports.range(p), &dp);
         }
         let free = &s.free;
         for k in 0..free.len() {

@@ -79,6 +79,8 @@ pub struct ImplicitStats {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ImplicitScratch<const D: usize> {
     pub(crate) system: TangentSystem,
+    /// Where each point's support entries start, and the end, as one array.
+    offsets: Vec<usize>,
     /// Per slot: `m_i`.
     mass: Vec<f64>,
     /// Per dof: free (an active slot, not on a fixed axis). A slot is
@@ -177,8 +179,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let dt = self.config.dt;
         let slots = self.nodal.slot_count();
         let dofs = slots * D;
+        self.supports.offsets_into(&mut s.offsets);
         s.system
-            .build_pattern(D, slots, self.supports.offsets(), &self.nodal.entry_slot);
+            .build_pattern(D, slots, &s.offsets, &self.nodal.entry_slot);
         s.stats.dofs = dofs;
         s.stats.nonzeros = s.system.nonzeros();
         self.project_to_slots(s);
@@ -349,14 +352,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         let (g_end, g_start) = (self.config.gravity_at(self.step), self.gravity_at_start());
         let pts = &self.points;
-        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let supports = &self.supports;
         let slot_of = &self.nodal.entry_slot;
         for p in 0..pts.len() {
             let m = pts.mass[p];
             let b = pts.body_acceleration[p];
             let vs = pts.state[p].stress * pts.volume[p];
-            for e in offsets[p]..offsets[p + 1] {
-                let w = &entries[e];
+            let (first, entries) = supports.point(p);
+            for (e, w) in (first..).zip(entries) {
                 let slot = slot_of[e] as usize;
                 s.mass[slot] += w.weight * m;
                 let internal = vs.mul_vector(&w.gradient);
@@ -383,24 +386,24 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             s.free.extend((0..D).map(|a| active && mask >> a & 1 == 0));
         }
         s.gradient.clear();
-        s.gradient.resize(entries.len(), [Vector::zeros(); D]);
+        s.gradient
+            .resize(supports.entry_count(), [Vector::zeros(); D]);
         for p in 0..pts.len() {
-            let range = offsets[p]..offsets[p + 1];
+            let (first, entries) = supports.point(p);
             let mut skipped = [Vector::<D>::zeros(); D];
-            for e in range.clone() {
+            for e in first..first + entries.len() {
                 let slot = slot_of[e] as usize;
                 if s.mass[slot] <= self.mass_threshold {
                     let mask = self.fixed[self.nodal.slot_node[slot] as usize];
                     for (a, sum) in skipped.iter_mut().enumerate() {
                         if mask >> a & 1 == 0 {
-                            *sum += entries[e].gradient;
+                            *sum += entries[e - first].gradient;
                         }
                     }
                 }
             }
-            for e in range {
+            for (e, w) in (first..).zip(entries) {
                 if s.mass[slot_of[e] as usize] > self.mass_threshold {
-                    let w = &entries[e];
                     s.gradient[e] = std::array::from_fn(|a| w.gradient + skipped[a] * w.weight);
                 }
             }
@@ -445,14 +448,15 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let dt = self.config.dt;
         let shape = self.config.shape_function;
         let follows = shape.domain_follows_deformation();
-        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let supports = &self.supports;
         let slot_of = &self.nodal.entry_slot;
         let pts = &mut self.points;
         for p in 0..pts.len() {
             let mut dx = Vector::<D>::zeros();
             let mut dv = Vector::<D>::zeros();
-            for e in offsets[p]..offsets[p + 1] {
-                let w = entries[e].weight;
+            let (first, entries) = supports.point(p);
+            for (e, w) in (first..).zip(entries) {
+                let w = w.weight;
                 let slot = slot_of[e] as usize;
                 for a in 0..D {
                     let k = slot * D + a;

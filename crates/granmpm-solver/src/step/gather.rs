@@ -20,7 +20,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pool = self.on_pool();
         let dt = self.config.dt;
         let threshold = self.mass_threshold;
-        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let supports = &self.supports;
         self.nodal.prepare_inverse_mass(threshold, pool);
         let slots = self.nodal.entry_slots();
         let values = &self.nodal.values;
@@ -38,13 +38,15 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             ),
         );
         let body = |(c, ((position, velocity), grad)): Chunk<'_, D>| {
+            let (base, store) = supports.chunk_parts(c);
             for i in 0..position.len() {
-                let p = c * CHUNK + i;
-                let (lo, hi) = (offsets[p], offsets[p + 1]);
+                let range = store.range(i);
+                let lo = base + range.start;
+                let entries = &store.entries()[range];
                 let mut acceleration = Vector::<D>::zeros();
                 let mut nodal_velocity = Vector::<D>::zeros();
                 let mut l = VelocityGradient::new();
-                for (e, w) in (lo..hi).zip(&entries[lo..hi]) {
+                for (e, w) in (lo..).zip(entries) {
                     let s = slots.of(e, w);
                     let node = &values[s];
                     let inv_m = node.inverse_mass;
@@ -93,7 +95,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     pub(super) fn gather_gradient(&mut self) {
         let pool = self.on_pool();
         let threshold = self.mass_threshold;
-        let (offsets, entries) = (self.supports.offsets(), self.supports.entries());
+        let supports = &self.supports;
         self.nodal.prepare_inverse_mass(threshold, pool);
         let slots = self.nodal.entry_slots();
         let values = &self.nodal.values;
@@ -102,11 +104,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let velocity = &self.points.velocity[..n];
         let grad = &mut self.velocity_gradient[..n];
         let body = |(c, grad): (usize, &mut [Tensor<D>])| {
+            let (base, store) = supports.chunk_parts(c);
             for (i, grad) in grad.iter_mut().enumerate() {
                 let p = c * CHUNK + i;
-                let (lo, hi) = (offsets[p], offsets[p + 1]);
+                let range = store.range(i);
+                let lo = base + range.start;
+                let entries = &store.entries()[range];
                 let mut l = VelocityGradient::new();
-                for (e, w) in (lo..hi).zip(&entries[lo..hi]) {
+                for (e, w) in (lo..).zip(entries) {
                     let s = slots.of(e, w);
                     let node = &values[s];
                     let inv_m = node.inverse_mass;

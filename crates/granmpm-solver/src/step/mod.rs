@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 /// Points per task of a phase that runs on the rayon pool: enough work per
 /// task (tens of microseconds) that scheduling costs little.
-const CHUNK: usize = 512;
+pub(crate) const CHUNK: usize = 512;
 
 /// A phase of the explicit step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -10,9 +10,9 @@
 
 use super::CHUNK;
 use crate::nodal::{EntrySlots, NodalValues};
+use crate::support_store::SupportStore;
 use crate::{Integrator, Simulation};
 use granmpm_constitutive::{ConstitutiveModel, MaterialState};
-use granmpm_grid::NodeWeight;
 use granmpm_math::Vector;
 use rayon::prelude::*;
 
@@ -33,7 +33,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             self.grid.node_count(),
             (&self.supports, &self.chunk_nodes),
             (&self.points.field, self.field_count),
-            (CHUNK, pool, self.config.integrator != Integrator::Explicit),
+            (pool, self.config.integrator != Integrator::Explicit),
         );
     }
 
@@ -53,8 +53,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             volume: &pts.volume[..n],
             state: &pts.state[..n],
             body: &pts.body_acceleration[..n],
-            offsets: self.supports.offsets(),
-            entries: self.supports.entries(),
+            supports: &self.supports,
             slots,
             gravity: self.config.gravity_at(self.step),
         };
@@ -145,8 +144,7 @@ struct Contributions<'a, const D: usize> {
     volume: &'a [f64],
     state: &'a [MaterialState<D>],
     body: &'a [Vector<D>],
-    offsets: &'a [usize],
-    entries: &'a [NodeWeight<D>],
+    supports: &'a SupportStore<D>,
     slots: EntrySlots<'a>,
     gravity: Vector<D>,
 }
@@ -161,14 +159,17 @@ impl<const D: usize> Contributions<'_, D> {
         values: &mut [NodalValues<D>],
         first: u32,
     ) {
-        let (entries, slots) = (self.entries, self.slots);
+        let slots = self.slots;
         for p in points {
-            let (lo, hi) = (self.offsets[p], self.offsets[p + 1]);
+            let (base, store) = self.supports.chunk_parts(p / CHUNK);
+            let range = store.range(p % CHUNK);
+            let lo = base + range.start;
+            let entries = &store.entries()[range];
             let m = self.mass[p];
             let mv = self.velocity[p] * m;
             let vs = self.state[p].stress * self.volume[p];
             let mg = (self.gravity + self.body[p]) * m;
-            for (e, w) in (lo..hi).zip(&entries[lo..hi]) {
+            for (e, w) in (lo..).zip(entries) {
                 let s = (slots.of(e, w) as u32).wrapping_sub(first) as usize;
                 let node = if CHECK {
                     match values.get_mut(s) {
