@@ -248,7 +248,7 @@ fn beyond_hat(a: f64, b: f64) -> bool {
 /// The 1D GIMP weights along `axis`, for a domain of half-length `l`
 /// centred at `x`: the nodes with a non-zero weight or derivative, as
 /// (node index along the axis, wrapped on a periodic axis; weight;
-/// derivative per unit length), appended to `scratch`. The first such node
+/// derivative per unit length), appended to `list`. The first such node
 /// beyond the grid is an error.
 #[inline]
 fn axis_weights<const D: usize>(
@@ -256,7 +256,7 @@ fn axis_weights<const D: usize>(
     x: f64,
     l: f64,
     axis: usize,
-    scratch: &mut Vec<(i64, f64, f64)>,
+    list: &mut AxisList,
 ) -> Result<(), SupportError> {
     let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[axis]);
     let xi = (x - origin) * inv_h;
@@ -273,7 +273,7 @@ fn axis_weights<const D: usize>(
         let s = (h * inv_2l) * (hat_antiderivative(b) - hat_antiderivative(a));
         let g = (hat(b) - hat(a)) * inv_2l;
         if s != 0.0 || g != 0.0 {
-            scratch.push((check_axis(grid, axis, k)? as i64, s, g));
+            list.push((check_axis(grid, axis, k)?, s, g));
         }
     }
     Ok(())
@@ -388,10 +388,92 @@ fn push_gimp<const D: usize>(
     half_lengths: &Vector<D>,
     out: &mut Supports<D>,
 ) -> Result<(), SupportError> {
-    let mut scratch = std::mem::take(&mut out.scratch);
-    let r = gimp_into(grid, position, half_lengths, &mut scratch, out);
-    out.scratch = scratch;
-    r
+    let strides = grid.strides();
+    let mut lists = [AxisList::EMPTY; D];
+    for axis in 0..D {
+        let l = half_lengths[axis];
+        if l <= 0.0 {
+            return Err(SupportError::DegenerateDomain(l));
+        }
+        let list = &mut lists[axis];
+        axis_weights(grid, position[axis], l, axis, list)?;
+        if grid.is_periodic(axis) {
+            list.merge_wrapped();
+        }
+        if list.len == 0 {
+            return Err(SupportError::WeightsLost { sum: 0.0 });
+        }
+        for e in &mut list.items[..list.len] {
+            e.0 *= strides[axis];
+        }
+    }
+    let mut idx = [0usize; D];
+    'outer: loop {
+        let node = (0..D).map(|a| lists[a].items[idx[a]].0).sum::<usize>();
+        let (weight, gradient) = tensor_product(|a| {
+            let (_, s, g) = lists[a].items[idx[a]];
+            (s, g)
+        });
+        push_nonzero(out, node, weight, gradient);
+        // Odometer over the per-axis lists.
+        for axis in 0..D {
+            idx[axis] += 1;
+            if idx[axis] < lists[axis].len {
+                continue 'outer;
+            }
+            idx[axis] = 0;
+        }
+        return Ok(());
+    }
+}
+
+/// Room for the nodes a GIMP support spans along an axis: `last - first + 1`
+/// of [`gimp_nodes`] is less than `2 lh + 5` (`ceil` and `floor` of
+/// `xi -+ (lh + 1)`, each rounded by at most a unit), with
+/// `2 lh <= MAX_DOMAIN_CELLS`; one to spare.
+const AXIS_NODES: usize = MAX_DOMAIN_CELLS as usize + 6;
+
+/// One axis's 1D GIMP weights: (node index along the axis, then its flat
+/// offset; weight; derivative), on the stack.
+#[derive(Clone, Copy)]
+struct AxisList {
+    items: [(usize, f64, f64); AXIS_NODES],
+    len: usize,
+}
+
+impl AxisList {
+    const EMPTY: Self = AxisList {
+        items: [(0, 0.0, 0.0); AXIS_NODES],
+        len: 0,
+    };
+
+    #[inline(always)]
+    fn push(&mut self, item: (usize, f64, f64)) {
+        self.items[self.len] = item;
+        self.len += 1;
+    }
+
+    /// Along a periodic axis shorter than a support, two of its (wrapped)
+    /// nodes can be one: sum their weights and derivatives into the first,
+    /// so that every node appears once.
+    fn merge_wrapped(&mut self) {
+        let mut i = 0;
+        while i < self.len {
+            let mut j = i + 1;
+            while j < self.len {
+                if self.items[j].0 == self.items[i].0 {
+                    let (_, s, g) = self.items[j];
+                    self.items.copy_within(j + 1..self.len, j);
+                    self.len -= 1;
+                    self.items[i].1 += s;
+                    self.items[i].2 += g;
+                } else {
+                    j += 1;
+                }
+            }
+            i += 1;
+        }
+    }
 }
 
 /// GIMP in 1D: the entries straight from the 1D weights, without the
@@ -438,74 +520,6 @@ fn gimp_1d<const D: usize>(
         }
     }
     Ok(())
-}
-
-fn gimp_into<const D: usize>(
-    grid: &Grid<D>,
-    position: &Vector<D>,
-    half_lengths: &Vector<D>,
-    scratch: &mut Vec<(i64, f64, f64)>,
-    out: &mut Supports<D>,
-) -> Result<(), SupportError> {
-    let mut start = [0usize; D];
-    let mut len = [0usize; D];
-    scratch.clear();
-    for axis in 0..D {
-        let l = half_lengths[axis];
-        if l <= 0.0 {
-            return Err(SupportError::DegenerateDomain(l));
-        }
-        start[axis] = scratch.len();
-        axis_weights(grid, position[axis], l, axis, scratch)?;
-        if grid.is_periodic(axis) {
-            merge_wrapped(scratch, start[axis]);
-        }
-        len[axis] = scratch.len() - start[axis];
-        if len[axis] == 0 {
-            return Err(SupportError::WeightsLost { sum: 0.0 });
-        }
-    }
-    let strides = grid.strides();
-    let mut idx = [0usize; D];
-    'outer: loop {
-        let node = (0..D)
-            .map(|a| scratch[start[a] + idx[a]].0 as usize * strides[a])
-            .sum::<usize>();
-        let (weight, gradient) = tensor_product(|a| {
-            let (_, s, g) = scratch[start[a] + idx[a]];
-            (s, g)
-        });
-        push_nonzero(out, node, weight, gradient);
-        // Odometer over the per-axis lists.
-        for axis in 0..D {
-            idx[axis] += 1;
-            if idx[axis] < len[axis] {
-                continue 'outer;
-            }
-            idx[axis] = 0;
-        }
-        return Ok(());
-    }
-}
-
-/// Along a periodic axis shorter than a support, two of its (wrapped) nodes
-/// can be one: sum their weights and derivatives into the first, so that
-/// every node appears once.
-fn merge_wrapped(scratch: &mut Vec<(i64, f64, f64)>, start: usize) {
-    let mut i = start;
-    while i < scratch.len() {
-        let mut j = i + 1;
-        while j < scratch.len() {
-            if scratch[j].0 == scratch[i].0 {
-                let (_, s, g) = scratch.remove(j);
-                scratch[i].1 += s;
-                scratch[i].2 += g;
-            } else {
-                j += 1;
-            }
-        }
-        i += 1;
-    }
 }
 
 /// CPDI: weights from the hats at the corners of the parallelepiped domain.

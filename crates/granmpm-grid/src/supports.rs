@@ -19,8 +19,6 @@ pub struct NodeWeight<const D: usize> {
 pub struct Supports<const D: usize> {
     offsets: Vec<usize>,
     entries: Vec<NodeWeight<D>>,
-    /// Per-axis 1D weights of the point being built (reused between points).
-    pub(crate) scratch: Vec<(i64, f64, f64)>,
 }
 
 impl<const D: usize> Supports<D> {
@@ -29,7 +27,6 @@ impl<const D: usize> Supports<D> {
         Self {
             offsets: vec![0],
             entries: Vec::new(),
-            scratch: Vec::new(),
         }
     }
 
@@ -53,7 +50,6 @@ impl<const D: usize> Supports<D> {
         use std::mem::size_of;
         self.offsets.capacity() * size_of::<usize>()
             + self.entries.capacity() * size_of::<NodeWeight<D>>()
-            + self.scratch.capacity() * size_of::<(i64, f64, f64)>()
     }
 
     /// Number of points stored.
