@@ -149,9 +149,10 @@ mod tests {
             let l = 0.05 + 0.1 * (p % 3) as f64 / 2.0;
             (x, Tensor::from_diagonal(&Vector::new([l, 0.05])))
         };
+        // One store refilled with fewer points each time.
+        let mut store = SupportStore::<2>::new();
         for n in [2 * CHUNK + 77, CHUNK, 5] {
             let mut whole = Supports::new();
-            let mut store = SupportStore::<2>::new();
             let chunks = store.start(n, 9);
             for p in 0..n {
                 let (x, r) = point(p);
