@@ -428,8 +428,8 @@ fn push_gimp<const D: usize>(
 }
 
 /// Room for the nodes a GIMP support spans along an axis: `last - first + 1`
-/// of [`gimp_nodes`] is less than `2 lh + 5` (`ceil` and `floor` of
-/// `xi -+ (lh + 1)`, each rounded by at most a unit), with
+/// of [`gimp_nodes`] is at most `2 lh + 5` (`ceil` and `floor` of
+/// `xi -+ (lh + 1)`, each at most a unit beyond), with
 /// `2 lh <= MAX_DOMAIN_CELLS`; one to spare.
 const AXIS_NODES: usize = MAX_DOMAIN_CELLS as usize + 6;
 

@@ -7,7 +7,7 @@
 //! (relative to the natural scale of each quantity) is above that by a wide
 //! margin and far below any real error, which is of order one.
 
-use granmpm_grid::{hat, Grid, ShapeFunction, SupportError, Supports};
+use granmpm_grid::{hat, Grid, ShapeFunction, SupportError, Supports, MAX_DOMAIN_CELLS};
 use granmpm_math::{Tensor, Vector};
 use proptest::prelude::*;
 
@@ -342,4 +342,33 @@ fn node_numbering_round_trips() {
     );
     assert!(g.contains(&Vector::new([1.5, 3.0, 4.5])));
     assert!(!g.contains(&Vector::new([1.6, 3.0, 4.5])));
+}
+
+/// The widest domain a GIMP support may have (`MAX_DOMAIN_CELLS` cells
+/// along each axis), at positions on and near nodes and cell centres, and
+/// just wider: every support within the room kept per axis, its weights
+/// summing to one; one wider is an error, never a panic.
+#[test]
+fn the_widest_gimp_domains_fit_their_supports() {
+    let h = 0.1;
+    let grid = Grid::new(Vector::zeros(), h, [60, 60]).unwrap();
+    let half = 0.5 * MAX_DOMAIN_CELLS * h;
+    for k in 0..200 {
+        // Offsets from node 30 that are exact, a unit off, and in between.
+        let f = [0.0, 0.5, 1e-16, 1.0 - 1e-16, 0.25, 0.75][k % 6] + (k / 6) as f64 * 0.0301;
+        let x = Vector::new([(30.0 + f) * h, (30.0 - f) * h]);
+        for shape in [ShapeFunction::Ugimp, ShapeFunction::Cpgimp] {
+            let mut s = Supports::new();
+            let r = Tensor::from_diagonal(&Vector::new([half, half]));
+            shape.push_support(&grid, &x, &r, &mut s).unwrap();
+            let sum: f64 = s.point(0).iter().map(|e| e.weight).sum();
+            // Round-off of a few hundred products: well within 1e-12.
+            assert!((sum - 1.0).abs() < 1e-12, "x {x:?}: sum {sum}");
+            let wider = Tensor::from_diagonal(&Vector::new([half * (1.0 + 1e-12), half]));
+            assert!(matches!(
+                shape.push_support(&grid, &x, &wider, &mut s),
+                Err(SupportError::DomainTooWide { axis: 0, .. })
+            ));
+        }
+    }
 }
