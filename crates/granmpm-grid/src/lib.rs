@@ -33,6 +33,7 @@
 //! ```
 
 mod error;
+mod gimp;
 mod grid;
 mod shape;
 mod supports;

@@ -1,5 +1,6 @@
 //! Shape functions of original MPM, uGIMP, cpGIMP and CPDI.
 
+use crate::gimp::{gimp_1d, push_gimp};
 use crate::{Grid, NodeWeight, SupportError, Supports};
 use granmpm_math::{Tensor, Vector};
 use serde::{Deserialize, Serialize};
@@ -28,7 +29,7 @@ pub fn hat_antiderivative(xi: f64) -> f64 {
 /// `floor(x)` as an integer, exact for |x| < 2^62 (saturating beyond), without a libm call
 /// (baseline x86-64 has no rounding instruction). `x` must be finite.
 #[inline(always)]
-fn floor_i64(x: f64) -> i64 {
+pub(crate) fn floor_i64(x: f64) -> i64 {
     let t = x as i64;
     if (t as f64) > x {
         t.saturating_sub(1)
@@ -188,101 +189,14 @@ const WEIGHT_SUM_TOLERANCE: f64 = 1e-9;
 /// support then spans up to `MAX_DOMAIN_CELLS + 3` nodes).
 pub const MAX_DOMAIN_CELLS: f64 = 16.0;
 
-/// The nodes `first..=last` that a GIMP domain of half-length `lh` cells
-/// centred at `xi` (in cells from the origin) may give a weight along `axis`:
-/// checked before any weight is computed, so that a domain too wide, or one
-/// that reaches beyond the grid, is an error whatever its size.
-#[inline(always)]
-fn gimp_nodes(
-    xi: f64,
-    lh: f64,
-    axis: usize,
-    last_node: usize,
-    periodic: bool,
-) -> Result<(i64, i64), SupportError> {
-    let fits = 2.0 * lh <= MAX_DOMAIN_CELLS;
-    if !fits {
-        return Err(SupportError::DomainTooWide {
-            axis,
-            cells: 2.0 * lh,
-        });
-    }
-    let on_grid = xi.abs() < 1e15;
-    if !on_grid {
-        return Err(SupportError::OutsideGrid {
-            axis,
-            node_index: if xi < 0.0 { i64::MIN } else { i64::MAX },
-            last_node,
-        });
-    }
-    // The nodes strictly inside xi -+ (lh + 1) have a weight (their hats
-    // overlap the domain); the two at the ends at most a gradient of
-    // round-off, and they are tried too (a nonzero one outside the grid is
-    // an error where it is met).
-    let first = floor_i64(xi - lh - 1.0);
-    let last = -floor_i64(-(xi + lh + 1.0));
-    if !periodic && (first + 1 < 0 || last - 1 > last_node as i64) {
-        // The first node outside, counting up.
-        let node_index = if first + 1 < 0 {
-            first + 1
-        } else {
-            (first + 1).max(last_node as i64 + 1)
-        };
-        return Err(SupportError::OutsideGrid {
-            axis,
-            node_index,
-            last_node,
-        });
-    }
-    Ok((first, last))
-}
-
-/// Whether the domain `[a, b]` (in cells from a node, `a <= b`) misses
-/// the node's hat: then its weight and derivative are exactly zero (both
-/// antiderivatives 0, or both 1; both hats 0), and they need not be computed.
-#[inline(always)]
-fn beyond_hat(a: f64, b: f64) -> bool {
-    b <= -1.0 || a >= 1.0
-}
-
-/// The 1D GIMP weights along `axis`, for a domain of half-length `l`
-/// centred at `x`: the nodes with a non-zero weight or derivative, as
-/// (node index along the axis, wrapped on a periodic axis; weight;
-/// derivative per unit length), appended to `list`. The first such node
-/// beyond the grid is an error.
-#[inline]
-fn axis_weights<const D: usize>(
-    grid: &Grid<D>,
-    x: f64,
-    l: f64,
-    axis: usize,
-    list: &mut AxisList,
-) -> Result<(), SupportError> {
-    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[axis]);
-    let xi = (x - origin) * inv_h;
-    let lh = l * inv_h;
-    let (first, last) = gimp_nodes(xi, lh, axis, grid.cells()[axis], grid.is_periodic(axis))?;
-    let inv_2l = 0.5 / l;
-    for k in first..=last {
-        let xk = origin + h * k as f64;
-        let a = (x - l - xk) * inv_h;
-        let b = (x + l - xk) * inv_h;
-        if beyond_hat(a, b) {
-            continue;
-        }
-        let s = (h * inv_2l) * (hat_antiderivative(b) - hat_antiderivative(a));
-        let g = (hat(b) - hat(a)) * inv_2l;
-        if s != 0.0 || g != 0.0 {
-            list.push((check_axis(grid, axis, k)?, s, g));
-        }
-    }
-    Ok(())
-}
-
 /// The node index along `axis` of `k`: wrapped along a periodic axis, an
 /// error beyond the ends of any other.
 #[inline]
-fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usize, SupportError> {
+pub(crate) fn check_axis<const D: usize>(
+    grid: &Grid<D>,
+    axis: usize,
+    k: i64,
+) -> Result<usize, SupportError> {
     grid.wrap_index(axis, k).ok_or(SupportError::OutsideGrid {
         axis,
         node_index: k,
@@ -293,7 +207,9 @@ fn check_axis<const D: usize>(grid: &Grid<D>, axis: usize, k: i64) -> Result<usi
 /// The weight `prod_a s_a` and gradient `(g_b prod_{a != b} s_a)_b` of a
 /// tensor-product node whose axis `a` contributes `factor(a) = (s_a, g_a)`.
 #[inline(always)]
-fn tensor_product<const D: usize>(factor: impl Fn(usize) -> (f64, f64)) -> (f64, Vector<D>) {
+pub(crate) fn tensor_product<const D: usize>(
+    factor: impl Fn(usize) -> (f64, f64),
+) -> (f64, Vector<D>) {
     let mut weight = 1.0;
     let mut gradient = Vector::splat(1.0);
     for axis in 0..D {
@@ -308,7 +224,7 @@ fn tensor_product<const D: usize>(factor: impl Fn(usize) -> (f64, f64)) -> (f64,
 
 /// Append the entry unless both its weight and its gradient are zero.
 #[inline(always)]
-fn push_nonzero<const D: usize>(
+pub(crate) fn push_nonzero<const D: usize>(
     out: &mut Supports<D>,
     node: usize,
     weight: f64,
@@ -377,147 +293,6 @@ fn push_mpm<const D: usize>(
             }
         });
         push_nonzero(out, node, weight, gradient);
-    }
-    Ok(())
-}
-
-/// GIMP: products of 1D weights over the axis-aligned domain.
-fn push_gimp<const D: usize>(
-    grid: &Grid<D>,
-    position: &Vector<D>,
-    half_lengths: &Vector<D>,
-    out: &mut Supports<D>,
-) -> Result<(), SupportError> {
-    let strides = grid.strides();
-    let mut lists = [AxisList::EMPTY; D];
-    for axis in 0..D {
-        let l = half_lengths[axis];
-        if l <= 0.0 {
-            return Err(SupportError::DegenerateDomain(l));
-        }
-        let list = &mut lists[axis];
-        axis_weights(grid, position[axis], l, axis, list)?;
-        if grid.is_periodic(axis) {
-            list.merge_wrapped();
-        }
-        if list.len == 0 {
-            return Err(SupportError::WeightsLost { sum: 0.0 });
-        }
-        for e in &mut list.items[..list.len] {
-            e.0 *= strides[axis];
-        }
-    }
-    let mut idx = [0usize; D];
-    'outer: loop {
-        let node = (0..D).map(|a| lists[a].items[idx[a]].0).sum::<usize>();
-        let (weight, gradient) = tensor_product(|a| {
-            let (_, s, g) = lists[a].items[idx[a]];
-            (s, g)
-        });
-        push_nonzero(out, node, weight, gradient);
-        // Odometer over the per-axis lists.
-        for axis in 0..D {
-            idx[axis] += 1;
-            if idx[axis] < lists[axis].len {
-                continue 'outer;
-            }
-            idx[axis] = 0;
-        }
-        return Ok(());
-    }
-}
-
-/// Room for the nodes a GIMP support spans along an axis: `last - first + 1`
-/// of [`gimp_nodes`] is at most `2 lh + 5` (`ceil` and `floor` of
-/// `xi -+ (lh + 1)`, each at most a unit beyond), with
-/// `2 lh <= MAX_DOMAIN_CELLS`; one to spare.
-const AXIS_NODES: usize = MAX_DOMAIN_CELLS as usize + 6;
-
-/// One axis's 1D GIMP weights: (node index along the axis, then its flat
-/// offset; weight; derivative), on the stack.
-#[derive(Clone, Copy)]
-struct AxisList {
-    items: [(usize, f64, f64); AXIS_NODES],
-    len: usize,
-}
-
-impl AxisList {
-    const EMPTY: Self = AxisList {
-        items: [(0, 0.0, 0.0); AXIS_NODES],
-        len: 0,
-    };
-
-    #[inline(always)]
-    fn push(&mut self, item: (usize, f64, f64)) {
-        self.items[self.len] = item;
-        self.len += 1;
-    }
-
-    /// Along a periodic axis shorter than a support, two of its (wrapped)
-    /// nodes can be one: sum their weights and derivatives into the first,
-    /// so that every node appears once.
-    fn merge_wrapped(&mut self) {
-        let mut i = 0;
-        while i < self.len {
-            let mut j = i + 1;
-            while j < self.len {
-                if self.items[j].0 == self.items[i].0 {
-                    let (_, s, g) = self.items[j];
-                    self.items.copy_within(j + 1..self.len, j);
-                    self.len -= 1;
-                    self.items[i].1 += s;
-                    self.items[i].2 += g;
-                } else {
-                    j += 1;
-                }
-            }
-            i += 1;
-        }
-    }
-}
-
-/// GIMP in 1D: the entries straight from the 1D weights, without the
-/// per-axis lists and the product over axes that `D > 1` needs.
-#[inline]
-fn gimp_1d<const D: usize>(
-    grid: &Grid<D>,
-    x: f64,
-    l: f64,
-    out: &mut Supports<D>,
-) -> Result<(), SupportError> {
-    if l <= 0.0 {
-        return Err(SupportError::DegenerateDomain(l));
-    }
-    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[0]);
-    let last_node = grid.cells()[0];
-    let xi = (x - origin) * inv_h;
-    let lh = l * inv_h;
-    let (first, last) = gimp_nodes(xi, lh, 0, last_node, false)?;
-    let inv_2l = 0.5 / l;
-    let scale = h * inv_2l;
-    for k in first..=last {
-        let xk = origin + h * k as f64;
-        let a = (x - l - xk) * inv_h;
-        let b = (x + l - xk) * inv_h;
-        if beyond_hat(a, b) {
-            continue;
-        }
-        let weight = scale * (hat_antiderivative(b) - hat_antiderivative(a));
-        let g = (hat(b) - hat(a)) * inv_2l;
-        if weight != 0.0 || g != 0.0 {
-            if k < 0 || k > last_node as i64 {
-                return Err(SupportError::OutsideGrid {
-                    axis: 0,
-                    node_index: k,
-                    last_node,
-                });
-            }
-            out.push_entry(NodeWeight {
-                node: k as u32,
-                weight,
-                gradient: Vector::splat(g),
-            });
-        }
     }
     Ok(())
 }
