@@ -63,11 +63,44 @@ fn beyond_hat(a: f64, b: f64) -> bool {
     b <= -1.0 || a >= 1.0
 }
 
-/// The 1D GIMP weights along `axis`, for a domain of half-length `l`
-/// centred at `x`: the nodes with a non-zero weight or derivative, as
-/// (node index along the axis, wrapped on a periodic axis; weight;
-/// derivative per unit length), appended to `list`. The first such node
-/// beyond the grid is an error.
+/// The 1D GIMP weights of a domain of half-length `l` centred at `x`
+/// along `axis` (`last_node` its last node, `periodic` whether it wraps):
+/// `visit(k, S, G)` for each node `k` with a non-zero weight `S` or
+/// derivative per unit length `G`, in ascending order, `S = (h / 2l)
+/// [Phi(b) - Phi(a)]`, `G = [N(b) - N(a)] / 2l` with `[a, b]` the domain in
+/// cells from the node; the first error of `visit` stops it.
+#[inline(always)]
+fn axis_nodes<const D: usize>(
+    grid: &Grid<D>,
+    x: f64,
+    l: f64,
+    axis: usize,
+    mut visit: impl FnMut(i64, f64, f64) -> Result<(), SupportError>,
+) -> Result<(), SupportError> {
+    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[axis]);
+    let xi = (x - origin) * inv_h;
+    let lh = l * inv_h;
+    let (first, last) = gimp_nodes(xi, lh, axis, grid.cells()[axis], grid.is_periodic(axis))?;
+    let inv_2l = 0.5 / l;
+    let scale = h * inv_2l;
+    for k in first..=last {
+        let xk = origin + h * k as f64;
+        let a = (x - l - xk) * inv_h;
+        let b = (x + l - xk) * inv_h;
+        if beyond_hat(a, b) {
+            continue;
+        }
+        let s = scale * (hat_antiderivative(b) - hat_antiderivative(a));
+        let g = (hat(b) - hat(a)) * inv_2l;
+        if s != 0.0 || g != 0.0 {
+            visit(k, s, g)?;
+        }
+    }
+    Ok(())
+}
+
+/// [`axis_nodes`] into `list`, each node's index wrapped on a periodic
+/// axis; the first node beyond the grid is an error.
 #[inline]
 fn axis_weights<const D: usize>(
     grid: &Grid<D>,
@@ -76,25 +109,10 @@ fn axis_weights<const D: usize>(
     axis: usize,
     list: &mut AxisList,
 ) -> Result<(), SupportError> {
-    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[axis]);
-    let xi = (x - origin) * inv_h;
-    let lh = l * inv_h;
-    let (first, last) = gimp_nodes(xi, lh, axis, grid.cells()[axis], grid.is_periodic(axis))?;
-    let inv_2l = 0.5 / l;
-    for k in first..=last {
-        let xk = origin + h * k as f64;
-        let a = (x - l - xk) * inv_h;
-        let b = (x + l - xk) * inv_h;
-        if beyond_hat(a, b) {
-            continue;
-        }
-        let s = (h * inv_2l) * (hat_antiderivative(b) - hat_antiderivative(a));
-        let g = (hat(b) - hat(a)) * inv_2l;
-        if s != 0.0 || g != 0.0 {
-            list.push((check_axis(grid, axis, k)?, s, g));
-        }
-    }
-    Ok(())
+    axis_nodes(grid, x, l, axis, |k, s, g| {
+        list.push((check_axis(grid, axis, k)?, s, g));
+        Ok(())
+    })
 }
 
 /// GIMP: products of 1D weights over the axis-aligned domain.
@@ -204,36 +222,22 @@ pub(crate) fn gimp_1d<const D: usize>(
     if l <= 0.0 {
         return Err(SupportError::DegenerateDomain(l));
     }
-    let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[0]);
+    // `push` takes this path only on a non-periodic axis: a round-off end
+    // node beyond the grid is an error.
     let last_node = grid.cells()[0];
-    let xi = (x - origin) * inv_h;
-    let lh = l * inv_h;
-    let (first, last) = gimp_nodes(xi, lh, 0, last_node, false)?;
-    let inv_2l = 0.5 / l;
-    let scale = h * inv_2l;
-    for k in first..=last {
-        let xk = origin + h * k as f64;
-        let a = (x - l - xk) * inv_h;
-        let b = (x + l - xk) * inv_h;
-        if beyond_hat(a, b) {
-            continue;
-        }
-        let weight = scale * (hat_antiderivative(b) - hat_antiderivative(a));
-        let g = (hat(b) - hat(a)) * inv_2l;
-        if weight != 0.0 || g != 0.0 {
-            if k < 0 || k > last_node as i64 {
-                return Err(SupportError::OutsideGrid {
-                    axis: 0,
-                    node_index: k,
-                    last_node,
-                });
-            }
-            out.push_entry(NodeWeight {
-                node: k as u32,
-                weight,
-                gradient: Vector::splat(g),
+    axis_nodes(grid, x, l, 0, |k, weight, g| {
+        if k < 0 || k > last_node as i64 {
+            return Err(SupportError::OutsideGrid {
+                axis: 0,
+                node_index: k,
+                last_node,
             });
         }
-    }
-    Ok(())
+        out.push_entry(NodeWeight {
+            node: k as u32,
+            weight,
+            gradient: Vector::splat(g),
+        });
+        Ok(())
+    })
 }
