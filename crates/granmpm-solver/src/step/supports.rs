@@ -45,30 +45,18 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                     (least.min(e.node), end.max(e.node + 1))
                 }))
         };
-        let bounds: Vec<Result<(u32, u32), (usize, SupportError)>> = if pool {
-            stores.par_iter_mut().enumerate().map(fill).collect()
+        // The first error in point order, on the pool as on one thread.
+        let bounds: Result<Vec<(u32, u32)>, (usize, SupportError)> = if pool {
+            let all: Vec<_> = stores.par_iter_mut().enumerate().map(fill).collect();
+            all.into_iter().collect()
         } else {
-            // One chunk after another, stopping at the first error.
-            let mut bounds = Vec::with_capacity(stores.len());
-            for chunk in stores.iter_mut().enumerate() {
-                let r = fill(chunk);
-                let failed = r.is_err();
-                bounds.push(r);
-                if failed {
-                    break;
-                }
-            }
-            bounds
+            stores.iter_mut().enumerate().map(fill).collect()
         };
+        let bounds =
+            bounds.map_err(|(point, cause)| SolverError::PointLeftGrid { point, step, cause })?;
         self.chunk_nodes.clear();
-        for r in bounds {
-            match r {
-                Ok(nodes) if pool => self.chunk_nodes.push(nodes),
-                Ok(_) => {}
-                Err((point, cause)) => {
-                    return Err(SolverError::PointLeftGrid { point, step, cause });
-                }
-            }
+        if pool {
+            self.chunk_nodes.extend(bounds);
         }
         self.supports.finish();
         Ok(())
