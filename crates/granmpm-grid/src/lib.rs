@@ -32,6 +32,7 @@
 //! assert!((total - 1.0).abs() < 1e-14);
 //! ```
 
+mod cpdi;
 mod error;
 mod gimp;
 mod grid;

@@ -1,5 +1,6 @@
 //! Shape functions of original MPM, uGIMP, cpGIMP and CPDI.
 
+use crate::cpdi::push_cpdi;
 use crate::gimp::{gimp_1d, push_gimp};
 use crate::{Grid, NodeWeight, SupportError, Supports};
 use granmpm_math::{Tensor, Vector};
@@ -293,89 +294,6 @@ fn push_mpm<const D: usize>(
             }
         });
         push_nonzero(out, node, weight, gradient);
-    }
-    Ok(())
-}
-
-/// CPDI: weights from the hats at the corners of the parallelepiped domain.
-fn push_cpdi<const D: usize>(
-    grid: &Grid<D>,
-    position: &Vector<D>,
-    half_axes: &Tensor<D>,
-    out: &mut Supports<D>,
-) -> Result<(), SupportError> {
-    let det = half_axes.determinant();
-    if det.is_nan() || det <= 0.0 {
-        return Err(SupportError::DegenerateDomain(det));
-    }
-    let inv_t = half_axes
-        .inverse()
-        .map_err(|_| SupportError::DegenerateDomain(det))?
-        .transpose();
-    let corners = 1usize << D;
-    let inv_corners = 1.0 / corners as f64;
-    let inv_h = grid.inv_spacing();
-    let origin = grid.origin();
-    let strides = grid.strides();
-    for c in 0..corners {
-        // s_k = +1 if bit k of c is set, else -1.
-        let s: Vector<D> = Vector::new(std::array::from_fn(|k| {
-            if c >> k & 1 == 1 {
-                1.0
-            } else {
-                -1.0
-            }
-        }));
-        let corner = *position + half_axes.mul_vector(&s);
-        // The hat weights at the corner: cell e, fractions f.
-        let mut cell = [0i64; D];
-        let mut frac = [0.0; D];
-        for axis in 0..D {
-            let xi = (corner[axis] - origin[axis]) * inv_h;
-            let n = grid.cells()[axis] as i64;
-            let mut e = floor_i64(xi);
-            if e == n && xi == n as f64 {
-                e -= 1;
-            }
-            cell[axis] = e;
-            frac[axis] = xi - e as f64;
-        }
-        for n in 0..corners {
-            let mut node = 0usize;
-            let mut weight = 1.0;
-            let mut outside = None;
-            for axis in 0..D {
-                let upper = n >> axis & 1 == 1;
-                weight *= if upper { frac[axis] } else { 1.0 - frac[axis] };
-                let k = cell[axis].saturating_add(upper as i64);
-                match check_axis(grid, axis, k) {
-                    Ok(k) => node += k * strides[axis],
-                    Err(e) => outside = Some(e),
-                }
-            }
-            if weight == 0.0 {
-                continue;
-            }
-            if let Some(e) = outside {
-                return Err(e);
-            }
-            let contribution = s * (weight * inv_corners);
-            let entries = out.open_entries_mut();
-            if let Some(e) = entries.iter_mut().find(|e| e.node as usize == node) {
-                e.weight += weight * inv_corners;
-                e.gradient += contribution;
-            } else {
-                out.push_entry(NodeWeight {
-                    node: node as u32,
-                    weight: weight * inv_corners,
-                    gradient: contribution,
-                });
-            }
-        }
-    }
-    // g holds 2^-D sum_c s_k N_i(x_c); the gradient is R^-T g.
-    for e in out.open_entries_mut() {
-        e.gradient = inv_t.mul_vector(&e.gradient);
     }
     Ok(())
 }
