@@ -85,8 +85,9 @@ fn corner<const D: usize>(
     (s, cell, frac)
 }
 
-/// The `2^D` nodes of corner `n`'s cell, in order: bit `a` of `n` set for
-/// the upper node along axis `a`; the hat weight there.
+/// The hat weight at node `n` of a corner's cell (bit `a` of `n` set: the
+/// upper node along axis `a`), from the corner's fractions in the cell: the
+/// product over the axes, in axis order.
 #[inline(always)]
 fn corner_weight<const D: usize>(frac: &[f64; D], n: usize) -> f64 {
     let mut weight = 1.0;
