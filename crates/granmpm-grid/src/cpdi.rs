@@ -158,18 +158,18 @@ fn by_table<const D: usize>(
     for (c, at) in at[..corners].iter_mut().enumerate() {
         *at = corner(grid, position, half_axes, c);
     }
-    // The box: nodes lowest[a]..=highest cell + 1 along each axis, place
-    // sum_a (k_a - lowest[a]) * step[a].
+    // The box: nodes lowest[a]..=highest cell + 1 along each axis (`span`
+    // of them), node k's place sum_a (k_a - lowest[a]) * step[a].
     let mut lowest = [0i64; D];
     let mut step = [0usize; D];
     let mut size = 1usize;
     for axis in 0..D {
         let cells = at[..corners].iter().map(|(_, cell, _)| cell[axis]);
         let (low, high) = cells.fold((i64::MAX, i64::MIN), |(l, h), k| (l.min(k), h.max(k)));
-        let nodes = high.checked_add(1)?.checked_sub(low)?.checked_add(1)?;
+        let span = high.checked_add(1)?.checked_sub(low)?.checked_add(1)?;
         let last = grid.cells()[axis] as i64;
         let fits = if grid.is_periodic(axis) {
-            nodes <= last
+            span <= last
         } else {
             low >= 0 && high < last
         };
@@ -178,7 +178,7 @@ fn by_table<const D: usize>(
         }
         lowest[axis] = low;
         step[axis] = size;
-        size = size.checked_mul(nodes as usize)?;
+        size = size.checked_mul(span as usize)?;
         if size > BOX_NODES {
             return None;
         }
