@@ -395,8 +395,9 @@ mod tests {
 
     #[test]
     fn the_property_tests_take_both_paths() {
-        // The proptests' draws, from a fixed sequence: most served by the
-        // table, some declined, so that the comparison covers the table.
+        // The 3D proptest's draws (on bounded axes), from a fixed sequence:
+        // most served by the table, some declined, so that the comparison
+        // covers the table.
         let mut seed = 0x2545_f491_4f6c_dd1du64;
         let mut draw = |lo: f64, hi: f64| {
             seed ^= seed << 13;
