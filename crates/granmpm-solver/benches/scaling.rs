@@ -8,11 +8,17 @@
 //!
 //! The set-up is the dense block of the fields benchmark (`common::build`:
 //! 2 points per cell per axis above the critical density, one velocity
-//! field, the field assignment run every step). Each rate is the median of
-//! 3 repetitions in point-steps per second; "vs best" is the rate over the
-//! best rate of the same variant and dimension (the cost is linear in the
-//! points where it stays near 1); "bytes/pt" is the heap the simulation
-//! holds after the run (`Simulation::allocated_bytes`) over the points.
+//! field, the field assignment run every step). The sizes of one variant
+//! and dimension are built together and timed in [`ROUNDS`] interleaved
+//! rounds (each round runs every size once, after one untimed step), so a
+//! slow stretch of a shared host falls on every size alike. Each rate is
+//! the best round's, in point-steps per second: on a host whose load only
+//! ever slows a run, the fastest round is the closest to what the code can
+//! do; "spread" is that rate over the slowest round's, how noisy the
+//! rounds were. "vs best" is the rate over the best rate of the same
+//! variant and dimension (the cost is linear in the points where it stays
+//! near 1); "bytes/pt" is the heap the simulation holds after the run
+//! (`Simulation::allocated_bytes`) over the points.
 //! `large` runs the 2D cpGIMP block at 1e7 points for 3 steps in a process
 //! of its own and reports the bytes per point held and the process's peak
 //! resident memory (`VmHWM`, Linux); on one thread unless `threads` is
@@ -26,7 +32,8 @@ use common::{build, Layout};
 use granmpm_grid::ShapeFunction;
 use std::time::Instant;
 
-const REPS: usize = 3;
+/// Interleaved timing rounds per variant and dimension.
+const ROUNDS: usize = 5;
 
 const VARIANTS: [ShapeFunction; 4] = [
     ShapeFunction::Mpm,
@@ -35,33 +42,54 @@ const VARIANTS: [ShapeFunction; 4] = [
     ShapeFunction::Cpdi,
 ];
 
-/// Point-steps per second (median of [`REPS`]) and bytes per point held.
-fn measure<const D: usize>(n: usize, shape: ShapeFunction) -> (usize, f64, f64) {
-    let mut sim = build::<D>(n, Layout::Block, true, shape);
-    let points = sim.points().len();
-    let steps = (3_000_000 / points as u64).clamp(2, 300);
-    sim.run(1).unwrap();
-    let mut rates: Vec<f64> = (0..REPS)
-        .map(|_| {
-            let t = Instant::now();
-            sim.run(steps).unwrap();
-            (points as u64 * steps) as f64 / t.elapsed().as_secs_f64()
-        })
-        .collect();
-    rates.sort_by(f64::total_cmp);
-    let bytes = sim.allocated_bytes() as f64 / points as f64;
-    (points, rates[REPS / 2], bytes)
+/// One size of a table: its simulation, steps per round and the rates of
+/// the rounds so far.
+struct Row<const D: usize> {
+    sim: granmpm_solver::Simulation<D>,
+    steps: u64,
+    rates: Vec<f64>,
+}
+
+impl<const D: usize> Row<D> {
+    fn new(n: usize, shape: ShapeFunction) -> Self {
+        let sim = build::<D>(n, Layout::Block, true, shape);
+        let steps = (3_000_000 / sim.points().len() as u64).clamp(2, 300);
+        Self {
+            sim,
+            steps,
+            rates: Vec::with_capacity(ROUNDS),
+        }
+    }
+
+    /// One round: an untimed step (the data back in cache), then the timed ones.
+    fn round(&mut self) {
+        let points = self.sim.points().len() as u64;
+        self.sim.run(1).unwrap();
+        let t = Instant::now();
+        self.sim.run(self.steps).unwrap();
+        self.rates
+            .push((points * self.steps) as f64 / t.elapsed().as_secs_f64());
+    }
 }
 
 fn table<const D: usize>(sizes: &[usize]) {
     for shape in VARIANTS {
-        let rows: Vec<_> = sizes.iter().map(|&n| measure::<D>(n, shape)).collect();
-        let best = rows.iter().map(|r| r.1).fold(0.0, f64::max);
-        for (points, rate, bytes) in rows {
+        let mut rows: Vec<Row<D>> = sizes.iter().map(|&n| Row::new(n, shape)).collect();
+        for _ in 0..ROUNDS {
+            rows.iter_mut().for_each(Row::round);
+        }
+        let fastest = |r: &Row<D>| r.rates.iter().copied().fold(0.0, f64::max);
+        let best = rows.iter().map(fastest).fold(0.0, f64::max);
+        for row in &rows {
+            let points = row.sim.points().len();
+            let rate = fastest(row);
+            let slowest = row.rates.iter().copied().fold(f64::INFINITY, f64::min);
+            let bytes = row.sim.allocated_bytes() as f64 / points as f64;
             println!(
-                "{D}D {points:>10} {:<7} {rate:>14.3e} {:>8.2} {bytes:>10.0}",
+                "{D}D {points:>10} {:<7} {rate:>14.3e} {:>8.2} {:>7.2} {bytes:>10.0}",
                 shape.name(),
-                rate / best
+                rate / best,
+                rate / slowest
             );
         }
     }
@@ -130,12 +158,12 @@ fn main() {
         )
     };
     println!(
-        "granmpm step scaling, fields on, {} logical CPUs, one thread; median of {REPS} repetitions",
+        "granmpm step scaling, fields on, {} logical CPUs, one thread; best of {ROUNDS} interleaved rounds",
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
     println!(
-        "{:<2} {:>10} {:<7} {:>14} {:>8} {:>10}",
-        "D", "points", "variant", "pt-st/s", "vs best", "bytes/pt"
+        "{:<2} {:>10} {:<7} {:>14} {:>8} {:>7} {:>10}",
+        "D", "points", "variant", "pt-st/s", "vs best", "spread", "bytes/pt"
     );
     one.install(|| {
         table::<1>(line);
