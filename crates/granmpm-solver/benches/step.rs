@@ -7,11 +7,15 @@
 //! Cases: 1e3, 1e5 and 1e6 points, 2 points per cell; a contiguous bar (the
 //! C loop's first-mode vibrating bar: E = 100, rho = 1, length 25, fixed left
 //! end, dt = 0.2 h / c) and a fully disconnected gas cloud (every point its
-//! own velocity field); velocity fields on and off. Each figure is the median
-//! of 5 repetitions, in point-steps per second, with the share of the step
-//! spent assigning velocity fields. The C loop (`../shared/bench/mpm1d_ref.c`,
-//! or `$GRANMPM_C_REF`) is compiled with `cc -O3 -march=native` and run with
-//! the same sizes; without a C compiler the ratios are left out.
+//! own velocity field); velocity fields on and off. Each figure is the best
+//! of 5 repetitions, in point-steps per second (on a shared host, whose load
+//! only ever slows a run, the fastest repetition is the closest to what the
+//! code can do), with the share of the step spent assigning velocity fields.
+//! The C loop (`../shared/bench/mpm1d_ref.c`, or `$GRANMPM_C_REF`) is
+//! compiled once with `cc -O3 -march=native` and run with the same size and
+//! steps right before each row (its own best of 5): each ratio is to the C
+//! figure beside it, so that a slow stretch of the host falls on both.
+//! Without a C compiler the ratios are left out.
 #![allow(missing_docs, clippy::print_stdout)]
 
 use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
@@ -93,7 +97,7 @@ fn build(n: usize, layout: Layout, fields: bool, shape: ShapeFunction) -> Simula
     sim
 }
 
-/// Median point-steps per second and the share of time in field assignment.
+/// The best point-steps per second of [`REPS`] and the share of time in field assignment.
 fn measure(n: usize, layout: Layout, fields: bool, shape: ShapeFunction, steps: u64) -> (f64, f64) {
     let mut sim = build(n, layout, fields, shape);
     sim.run(3).unwrap();
@@ -108,15 +112,15 @@ fn measure(n: usize, layout: Layout, fields: bool, shape: ShapeFunction, steps: 
     let after = sim.timings();
     let fields_time = (after.fields - before.fields).as_secs_f64();
     let total = (after.total() - before.total()).as_secs_f64();
-    (rates[REPS / 2], fields_time / total)
+    (rates[REPS - 1], fields_time / total)
 }
 
 fn steps_for(n: usize) -> u64 {
     (20_000_000 / n as u64).clamp(20, 20_000)
 }
 
-/// Build and run the C reference loop; its median point-steps per second.
-fn c_reference(n: usize, steps: u64) -> Option<f64> {
+/// Build the C reference loop; the path of its executable.
+fn c_reference() -> Option<PathBuf> {
     let source = std::env::var_os("GRANMPM_C_REF")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
@@ -133,16 +137,22 @@ fn c_reference(n: usize, steps: u64) -> Option<f64> {
         .arg("-lm")
         .status()
         .ok()?;
-    if !built.success() {
-        return None;
-    }
-    let out = Command::new(&exe)
+    built.success().then_some(exe)
+}
+
+/// Run the C reference loop; its best point-steps per second of [`REPS`].
+fn c_rate(exe: &std::path::Path, n: usize, steps: u64) -> Option<f64> {
+    let out = Command::new(exe)
         .args([n.to_string(), steps.to_string(), REPS.to_string()])
         .output()
         .ok()?;
     let text = String::from_utf8_lossy(&out.stdout);
-    let median = text.split("\"median\":").nth(1)?;
-    median.trim().trim_end_matches('}').trim().parse().ok()
+    // `"rates": [r1, r2, ...]`
+    let rates = text.split("\"rates\": [").nth(1)?.split(']').next()?;
+    rates
+        .split(',')
+        .map(|r| r.trim().parse::<f64>().ok())
+        .try_fold(0.0, |best: f64, r| Some(best.max(r?)))
 }
 
 fn main() {
@@ -163,29 +173,33 @@ fn table() {
         &[1_000, 100_000, 1_000_000]
     };
     println!(
-        "granmpm 1D step, {} logical CPUs, one thread; median of {REPS} repetitions",
+        "granmpm 1D step, {} logical CPUs, one thread; best of {REPS} repetitions",
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
     println!(
-        "{:>9} {:<6} {:<7} {:<6} {:>14} {:>9} {:>13}",
-        "points", "layout", "variant", "fields", "point-steps/s", "vs C loop", "fields share"
+        "{:>9} {:<6} {:<7} {:<6} {:>14} {:>14} {:>9} {:>13}",
+        "points",
+        "layout",
+        "variant",
+        "fields",
+        "point-steps/s",
+        "C loop beside",
+        "vs C loop",
+        "fields share"
     );
+    let exe = c_reference();
     for &n in sizes {
         let steps = steps_for(n);
-        let c = c_reference(n, steps);
-        if let Some(c) = c {
-            println!(
-                "{n:>9} {:<6} {:<7} {:<6} {:>14.3e} {:>9} {:>13}",
-                "bar", "C loop", "-", c, "1.00", "-"
-            );
-        }
         for (layout, name) in [(Layout::Bar, "bar"), (Layout::Cloud, "cloud")] {
             for shape in [ShapeFunction::Mpm, ShapeFunction::Cpgimp] {
                 for fields in [false, true] {
+                    let c = exe.as_deref().and_then(|exe| c_rate(exe, n, steps));
                     let (rate, share) = measure(n, layout, fields, shape, steps);
-                    let ratio = c.map_or("-".to_string(), |c| format!("{:.2}", rate / c));
+                    let (c_text, ratio) = c.map_or(("-".to_string(), "-".to_string()), |c| {
+                        (format!("{c:.3e}"), format!("{:.2}", rate / c))
+                    });
                     println!(
-                        "{n:>9} {name:<6} {:<7} {:<6} {rate:>14.3e} {ratio:>9} {:>12.1}%",
+                        "{n:>9} {name:<6} {:<7} {:<6} {rate:>14.3e} {c_text:>14} {ratio:>9} {:>12.1}%",
                         shape.name(),
                         if fields { "on" } else { "off" },
                         100.0 * share
