@@ -10,7 +10,8 @@ use std::path::Path;
 
 /// The collapse scenario at 4 x 4 points per cell (12,800 points: 25 chunks
 /// of the pool's phases, so that the support phase runs in several waves
-/// on two threads), ready to step.
+/// on two threads, and four ranges of the proof that the last velocity
+/// fields hold), ready to step.
 fn collapse() -> Simulation<2> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/validation/collapse.toml");
     let text = std::fs::read_to_string(&path).unwrap();

@@ -84,6 +84,16 @@ impl<const D: usize> FieldAssigner<D> {
         self.periodicity = periodicity;
     }
 
+    /// Let the proof that the last fields still hold (the cost of a step
+    /// whose fields do not change) run in ranges of points on the rayon
+    /// pool, where the pool has more than one thread and the points make at
+    /// least two ranges of 4096; the fields are the same either way (the
+    /// proof is exact). Where the proof fails, the pass in storage order is
+    /// made after it, as without the pool. Off by default.
+    pub fn set_pool(&mut self, on: bool) {
+        self.pairs.set_pool(on);
+    }
+
     /// The periodic axes.
     pub fn periodicity(&self) -> &Periodicity<D> {
         &self.periodicity
@@ -157,11 +167,12 @@ impl<const D: usize> FieldAssigner<D> {
 
     /// [`FieldAssigner::assign_boxes`] for the `n` boxes `bound(0..n)`, made
     /// as the search reads them (so that the caller keeps no array of them:
-    /// a step then reads each point's data once).
+    /// a step then reads each point's data once); `bound` may be called on
+    /// several threads ([`FieldAssigner::set_pool`]).
     pub fn assign_boxes_with(
         &mut self,
         n: usize,
-        bound: impl Fn(usize) -> Bounds<D>,
+        bound: impl Fn(usize) -> Bounds<D> + Sync,
         fields: &mut Vec<u32>,
     ) -> Result<usize, ConnectivityError> {
         if n >= u32::MAX as usize {

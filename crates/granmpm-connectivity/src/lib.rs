@@ -26,8 +26,10 @@
 //! segments ([`PairSearch`] picks the method). Along periodic axes
 //! ([`Periodicity`]) domains interact across the seams too.
 //!
-//! **Depends on:** `granmpm-math`, `serde`, `thiserror`; no other granmpm crate
-//! (a downstream crate may use this one alone).
+//! **Depends on:** `granmpm-math`, `rayon` (the proof that the last fields
+//! hold, in ranges of points on the pool: [`FieldAssigner::set_pool`]),
+//! `serde`, `thiserror`; no other granmpm crate (a downstream crate may use
+//! this one alone).
 //!
 //! ```
 //! use granmpm_connectivity::{critical_volume, DomainOfInteraction, FieldAssigner};

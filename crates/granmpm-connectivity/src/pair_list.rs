@@ -49,6 +49,10 @@ pub(crate) struct PairList<const D: usize> {
     /// The last labelling and its number of fields, if it is current.
     fields: Vec<u32>,
     count: Option<usize>,
+    /// Whether the proof that the last fields hold is tried on the rayon
+    /// pool first, and the ring of each range of boxes it tests.
+    pool: bool,
+    rings: Vec<Vec<Bounds<D>>>,
     /// What the calls so far did.
     work: AssignWork,
 }
@@ -71,6 +75,10 @@ pub struct AssignWork {
 /// within a core's second-level cache, and more than a 3D block of 1e6
 /// points holds in one layer.
 const RING: usize = 1 << 14;
+
+/// Boxes tested at least per task on the rayon pool: some 40 us of work,
+/// against a task's few microseconds of scheduling.
+const MIN_RANGE: usize = 1 << 12;
 
 /// The pad, as a share of the boxes' mean largest side.
 const PAD: f64 = 0.125;
@@ -141,6 +149,16 @@ impl<const D: usize> PairList<D> {
                 + self.forest.capacity()
                 + self.apart.capacity())
             + 4 * (self.fields.capacity() + self.starts.capacity())
+            + self
+                .rings
+                .iter()
+                .map(|r| r.capacity() * std::mem::size_of::<Bounds<D>>())
+                .sum::<usize>()
+    }
+
+    /// Whether [`PairList::assign`] tries [`PairList::holds_on_pool`] first.
+    pub(crate) fn set_pool(&mut self, on: bool) {
+        self.pool = on;
     }
 
     /// What the calls so far did.
@@ -225,6 +243,70 @@ impl<const D: usize> PairList<D> {
         state
     }
 
+    /// Whether the last fields provably hold for the `n` boxes of `bound`:
+    /// the test of [`PairList::refresh`] (every box inside its reach, every
+    /// forest edge overlapping, no pair apart overlapping), made in ranges
+    /// of boxes on the rayon pool, each with a ring of its own, stopping at
+    /// the first box that fails. An exact test, so the answer is the same
+    /// on any threads; `false` leaves it to the pass in storage order.
+    fn holds_on_pool(
+        &mut self,
+        n: usize,
+        bound: &(impl Fn(usize) -> Bounds<D> + Sync),
+        overlaps: &(impl Fn(u32, &Bounds<D>, u32, &Bounds<D>) -> bool + Sync),
+    ) -> bool {
+        use rayon::prelude::*;
+        if self.inner.len() != n || self.count.is_none() || n == 0 {
+            return false;
+        }
+        let ranges = (2 * rayon::current_num_threads()).min(n.div_ceil(MIN_RANGE));
+        if ranges < 2 {
+            return false;
+        }
+        self.rings.resize_with(ranges, Vec::new);
+        let (inner, forest, apart) = (&self.inner, &self.forest, &self.apart);
+        self.rings.par_iter_mut().enumerate().all(|(r, ring)| {
+            let (lo, hi) = (r * n / ranges, (r + 1) * n / ranges);
+            let zero = Bounds {
+                lower: Vector::zeros(),
+                upper: Vector::zeros(),
+            };
+            ring.resize(RING.min(hi - lo), zero);
+            let len = ring.len();
+            // The edges of a box are in order of their larger index.
+            let start = |pairs: &[(u32, u32)]| pairs.partition_point(|&(_, b)| (b as usize) < lo);
+            let mut forest = forest[start(forest)..].iter().peekable();
+            let mut apart = apart[start(apart)..].iter().peekable();
+            for k in lo..hi {
+                let b = bound(k);
+                if !inner[k].contains(&b) {
+                    return false;
+                }
+                let c = k as u32;
+                let smaller = |a: u32, ring: &[Bounds<D>]| {
+                    let a = a as usize;
+                    if a >= lo && k - a < len {
+                        ring[(a - lo) % len]
+                    } else {
+                        bound(a)
+                    }
+                };
+                while let Some(&(a, _)) = forest.next_if(|&&(_, d)| d == c) {
+                    if !overlaps(a, &smaller(a, ring), c, &b) {
+                        return false;
+                    }
+                }
+                while let Some(&(a, _)) = apart.next_if(|&&(_, d)| d == c) {
+                    if overlaps(a, &smaller(a, ring), c, &b) {
+                        return false;
+                    }
+                }
+                ring[(k - lo) % len] = b;
+            }
+            true
+        })
+    }
+
     /// Make the list anew for the current boxes, with the broad phase; a box
     /// that is not finite is an error naming its point.
     fn rebuild(&mut self, broad: &mut BroadPhase<D>) -> Result<(), ConnectivityError> {
@@ -272,15 +354,23 @@ impl<const D: usize> PairList<D> {
     /// test of a pair, given the boxes) into `fields`, and their number: the
     /// last ones when they provably still hold, otherwise joined anew from
     /// the candidates. A box that is not finite is an error naming its point.
+    /// With the pool set ([`PairList::set_pool`]), the proof that the last
+    /// fields hold is first tried in ranges of boxes on the rayon pool
+    /// ([`PairList::holds_on_pool`]).
     pub(crate) fn assign(
         &mut self,
         n: usize,
-        bound: impl Fn(usize) -> Bounds<D>,
-        overlaps: impl Fn(u32, &Bounds<D>, u32, &Bounds<D>) -> bool,
+        bound: impl Fn(usize) -> Bounds<D> + Sync,
+        overlaps: impl Fn(u32, &Bounds<D>, u32, &Bounds<D>) -> bool + Sync,
         broad: &mut BroadPhase<D>,
         sets: &mut UnionFind,
         fields: &mut Vec<u32>,
     ) -> Result<usize, ConnectivityError> {
+        if self.pool && self.holds_on_pool(n, &bound, &overlaps) {
+            self.work.kept += 1;
+            fields.clone_from(&self.fields);
+            return Ok(self.count.unwrap_or(0));
+        }
         let count = match (self.refresh(n, bound, &overlaps), self.count) {
             (Coherence::Unchanged, Some(count)) => {
                 self.work.kept += 1;

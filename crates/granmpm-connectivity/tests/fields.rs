@@ -512,6 +512,17 @@ fn a_large_gas_cloud_is_one_field_per_point() {
 
 #[test]
 fn fields_that_still_hold_are_found_for_points_far_apart_in_storage() {
+    // In storage order on one thread, and in ranges on a pool of two (four
+    // ranges of the 40,000 boxes, forest edges that cross them).
+    far_apart_in_storage(false);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| far_apart_in_storage(true));
+}
+
+fn far_apart_in_storage(pool: bool) {
     // A chain of 40,000 overlapping boxes along x stored in a scrambled
     // order (storage index k at place 7919 k mod n), so that the pairs of
     // the spanning forest join points far apart in storage, beyond the
@@ -519,49 +530,66 @@ fn fields_that_still_hold_are_found_for_points_far_apart_in_storage() {
     // the last fields, must agree with a fresh one at every call.
     let n = 40_000usize;
     let place = |k: usize| (7919 * k) % n;
-    let make = |shrunk: Option<usize>| -> Vec<DomainOfInteraction<2>> {
+    #[derive(Clone, Copy, PartialEq)]
+    enum Change {
+        None,
+        // The box at place j0 with its upper face moved in by 0.12: it
+        // parts from its right neighbour (they overlapped by 0.1) and stays
+        // inside its reach (no new list is made).
+        Shrunk(usize),
+        // The box at place j0 taller by 0.2 each way: beyond its reach
+        // (the pad is 1/8 of the mean side, 0.125), the fields unchanged.
+        Grown(usize),
+    }
+    let make = |change: Change| -> Vec<DomainOfInteraction<2>> {
         (0..n)
             .map(|k| {
                 let j = place(k);
                 let mut half = Vector::new([0.5, 0.5]);
-                // The box at place j0 with its upper face moved in by 0.12:
-                // it parts from its right neighbour (they overlapped by
-                // 0.1) and stays inside its reach (no new list is made).
                 let mut centre = Vector::new([0.9 * j as f64, 0.0]);
-                if shrunk == Some(j) {
+                if change == Change::Shrunk(j) {
                     half[0] -= 0.06;
                     centre[0] -= 0.06;
+                }
+                if change == Change::Grown(j) {
+                    half[1] += 0.2;
                 }
                 DomainOfInteraction::aligned_box(centre, half)
             })
             .collect()
     };
     let mut reused = FieldAssigner::<2>::new();
+    reused.set_pool(pool);
     let (mut f, mut fresh) = (Vec::new(), Vec::new());
-    // Each call's shrunk box, its number of fields, and whether the reused
-    // assigner keeps its last fields (a join when they may have changed;
-    // the first call makes the list).
+    // Each call's change, its number of fields, whether the reused assigner
+    // keeps its last fields (a join when they may have changed: a split, a
+    // merge) and the lists made so far (the first call makes one; a box
+    // beyond its reach, another).
+    let j0 = n / 2;
     let calls = [
-        (None, 1, false),
-        (None, 1, true),
-        (Some(n / 2), 2, false),
-        (Some(n / 2), 2, true),
-        (None, 1, false),
+        (Change::None, 1, false, 1),
+        (Change::None, 1, true, 1),
+        (Change::Shrunk(j0), 2, false, 1),
+        (Change::Shrunk(j0), 2, true, 1),
+        (Change::None, 1, false, 1),
+        (Change::None, 1, true, 1),
+        (Change::Grown(j0), 1, false, 2),
+        (Change::Grown(j0), 1, true, 2),
     ];
-    for (shrunk, expected, kept) in calls {
-        let domains = make(shrunk);
+    for (change, expected, kept, rebuilt) in calls {
+        let domains = make(change);
         let before = reused.work();
         assert_eq!(reused.assign(&domains, &mut f), Ok(expected));
         let after = reused.work();
         assert_eq!(after.kept - before.kept, u64::from(kept));
         assert_eq!(after.joined - before.joined, u64::from(!kept));
-        assert_eq!(after.rebuilt, 1);
+        assert_eq!(after.rebuilt, rebuilt);
         assert_eq!(
             FieldAssigner::new().assign(&domains, &mut fresh),
             Ok(expected)
         );
         assert_eq!(f, fresh);
-        if let Some(j0) = shrunk {
+        if let Change::Shrunk(j0) = change {
             // The points at places up to j0 form one field, the rest the
             // other; fields are numbered by their first point in storage.
             let first = usize::from(place(0) > j0);

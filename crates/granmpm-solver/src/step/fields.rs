@@ -16,6 +16,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             self.field_count = usize::from(n > 0);
             return Ok(());
         }
+        // On the pool, the proof that the last fields hold (the whole cost
+        // of a step whose fields do not change) runs in ranges of points; it
+        // is exact, so the fields are those of the pass in storage order.
+        let pool = self.on_pool();
+        self.assigner.set_pool(pool);
         let pts = &self.points;
         let on_error = |cause| SolverError::Connectivity {
             step: self.step,
