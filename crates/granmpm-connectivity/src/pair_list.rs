@@ -256,10 +256,11 @@ impl<const D: usize> PairList<D> {
         overlaps: &(impl Fn(u32, &Bounds<D>, u32, &Bounds<D>) -> bool + Sync),
     ) -> bool {
         use rayon::prelude::*;
-        if self.inner.len() != n || self.count.is_none() || n == 0 {
+        let threads = rayon::current_num_threads();
+        if self.inner.len() != n || self.count.is_none() || threads < 2 {
             return false;
         }
-        let ranges = (2 * rayon::current_num_threads()).min(n.div_ceil(MIN_RANGE));
+        let ranges = (2 * threads).min(n.div_ceil(MIN_RANGE));
         if ranges < 2 {
             return false;
         }
