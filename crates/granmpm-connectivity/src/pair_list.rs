@@ -138,6 +138,43 @@ enum Coherence {
     Unchanged,
 }
 
+/// The pairs of the forest or of those left apart, in order of their larger
+/// box, from the next one to test.
+type Pairs<'a> = std::iter::Peekable<std::slice::Iter<'a, (u32, u32)>>;
+
+/// What box `k` (`b`) shows of the last fields: [`Coherence::Stale`] if it
+/// is not inside its widened bounds `inner`; [`Coherence::Changed`] if a
+/// forest edge ending at it no longer overlaps or a pair left apart ending at
+/// it does; else [`Coherence::Unchanged`]. Its pairs are taken from the two
+/// lists (up to the first that fails), each pair's smaller box from
+/// `smaller`. The one test of the pass in storage order and of the ranges on
+/// the pool.
+#[inline(always)]
+fn box_coherence<const D: usize>(
+    inner: &InnerReach<D>,
+    k: usize,
+    b: &Bounds<D>,
+    (forest, apart): (&mut Pairs<'_>, &mut Pairs<'_>),
+    smaller: impl Fn(u32) -> Bounds<D>,
+    overlaps: &impl Fn(u32, &Bounds<D>, u32, &Bounds<D>) -> bool,
+) -> Coherence {
+    if !inner.contains(b) {
+        return Coherence::Stale;
+    }
+    let c = k as u32;
+    while let Some(&(a, _)) = forest.next_if(|&&(_, d)| d == c) {
+        if !overlaps(a, &smaller(a), c, b) {
+            return Coherence::Changed;
+        }
+    }
+    while let Some(&(a, _)) = apart.next_if(|&&(_, d)| d == c) {
+        if overlaps(a, &smaller(a), c, b) {
+            return Coherence::Changed;
+        }
+    }
+    Coherence::Unchanged
+}
+
 impl<const D: usize> PairList<D> {
     /// Heap memory held (bytes).
     pub(crate) fn allocated_bytes(&self) -> usize {
@@ -213,21 +250,14 @@ impl<const D: usize> PairList<D> {
                 }
                 continue;
             }
-            if !self.inner[k].contains(&b) {
-                state = Coherence::Stale;
-            } else {
-                let c = k as u32;
-                while let Some(&(a, _)) = forest.next_if(|&&(_, d)| d == c) {
-                    if !overlaps(a, &smaller(a, k, ring), c, &b) {
-                        state = Coherence::Changed;
-                    }
-                }
-                while let Some(&(a, _)) = apart.next_if(|&&(_, d)| d == c) {
-                    if overlaps(a, &smaller(a, k, ring), c, &b) {
-                        state = Coherence::Changed;
-                    }
-                }
-            }
+            state = box_coherence(
+                &self.inner[k],
+                k,
+                &b,
+                (&mut forest, &mut apart),
+                |a| smaller(a, k, &ring[..]),
+                overlaps,
+            );
             if state == Coherence::Unchanged {
                 ring[k % RING] = b;
             } else {
@@ -280,11 +310,7 @@ impl<const D: usize> PairList<D> {
             let mut apart = apart[start(apart)..].iter().peekable();
             for k in lo..hi {
                 let b = bound(k);
-                if !inner[k].contains(&b) {
-                    return false;
-                }
-                let c = k as u32;
-                let smaller = |a: u32, ring: &[Bounds<D>]| {
+                let smaller = |a: u32| {
                     let a = a as usize;
                     if a >= lo && k - a < len {
                         ring[(a - lo) % len]
@@ -292,15 +318,10 @@ impl<const D: usize> PairList<D> {
                         bound(a)
                     }
                 };
-                while let Some(&(a, _)) = forest.next_if(|&&(_, d)| d == c) {
-                    if !overlaps(a, &smaller(a, ring), c, &b) {
-                        return false;
-                    }
-                }
-                while let Some(&(a, _)) = apart.next_if(|&&(_, d)| d == c) {
-                    if overlaps(a, &smaller(a, ring), c, &b) {
-                        return false;
-                    }
+                let pairs = (&mut forest, &mut apart);
+                if box_coherence(&inner[k], k, &b, pairs, smaller, overlaps) != Coherence::Unchanged
+                {
+                    return false;
                 }
                 ring[(k - lo) % len] = b;
             }
