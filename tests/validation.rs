@@ -1,5 +1,5 @@
 //! The validation suite's quick subset, as `cargo test` runs it: every
-//! check must pass, and the table (rounded to the digits that carry meaning;
+//! asserted check must pass, and the table (with each row's kind) (rounded to the digits that carry meaning;
 //! round-off values only as within their bound) is an insta snapshot, so a
 //! real change in any measured figure fails until reviewed
 //! (`cargo insta review`). `cargo xtask validate` runs the full suite.
@@ -12,7 +12,7 @@ fn quick_suite_passes_and_matches_its_snapshot() {
     let failed: Vec<String> = runs
         .iter()
         .flat_map(|r| r.result.checks.iter().map(move |c| (r.name, c)))
-        .filter(|(_, c)| !c.pass)
+        .filter(|(_, c)| c.failed())
         .map(|(case, c)| {
             format!(
                 "{case} | {} | {} | {} | expected {}",

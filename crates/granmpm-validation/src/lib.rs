@@ -25,9 +25,9 @@ pub mod paper;
 mod report;
 
 pub use cases::cases;
-pub use check::{Check, Measured};
+pub use check::{shortest, Check, Kind, Measured};
 pub use granmpm_plot::{significant, Legend, Plot, Series, Style};
-pub use report::{markdown, snapshot_table, table, CaseResult, CaseRun};
+pub use report::{known_gaps, markdown, snapshot_table, table, CaseResult, CaseRun, Counts};
 
 /// One validation case.
 #[derive(Clone, Copy, Debug)]

@@ -7,7 +7,7 @@
 //! progress of every run inside a case.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
-use granmpm_validation::{cases, markdown, table, CaseRun, Context};
+use granmpm_validation::{cases, known_gaps, markdown, table, CaseRun, Context, Counts};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -154,26 +154,25 @@ fn main() -> ExitCode {
         );
         let mut ctx = Context::with_progress(options.quick, |m| tracing::info!("{m}"));
         let run = case.execute(&mut ctx);
-        let failed = run.result.checks.iter().filter(|c| !c.pass).count();
+        let n = Counts::of_checks(&run.result.checks);
         eprintln!(
-            "      {} checks, {} in {:.1} s",
-            run.result.checks.len(),
-            if failed == 0 {
+            "      {} asserted ({} reference, {} consistency), {}; {} recorded, {} known gaps; {:.1} s",
+            n.reference + n.consistency,
+            n.reference,
+            n.consistency,
+            if n.failed() == 0 {
                 "all pass".to_string()
             } else {
-                format!("{failed} FAILED")
+                format!("{} FAILED", n.failed())
             },
+            n.recorded,
+            n.gaps,
             run.seconds
         );
         runs.push(run);
     }
     println!("\n{}", table(&runs));
-    let failed: usize = runs
-        .iter()
-        .flat_map(|r| &r.result.checks)
-        .filter(|c| !c.pass)
-        .count();
-    let total: usize = runs.iter().map(|r| r.result.checks.len()).sum();
+    let counts = Counts::of(&runs);
     if let Err(e) = write_report(&runs, &options.out, mode) {
         eprintln!(
             "granmpm-validate: cannot write the report to {}: {e}",
@@ -189,13 +188,22 @@ fn main() -> ExitCode {
         }
         println!("recorded: docs/validation.md, docs/validation/*.svg");
     }
+    let gaps = known_gaps(&runs);
+    if !gaps.is_empty() {
+        println!("\nknown gaps (measured beside the reference they miss; not counted as passed):");
+        for g in &gaps {
+            println!("- {g}");
+        }
+    }
+    println!("\n{}", counts.headline());
+    // The closing line counts the asserted rows only.
     println!(
         "{} passed, {} failed ({:.1} s)",
-        total - failed,
-        failed,
+        counts.passed(),
+        counts.failed(),
         start.elapsed().as_secs_f64()
     );
-    if failed == 0 {
+    if counts.failed() == 0 {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE

@@ -4,7 +4,7 @@
 use super::layer::{depth, incline, mean_velocity, regrid, slope_of};
 use super::{build, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_io::Scenario;
 
 /// The case.
@@ -206,6 +206,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                 ));
             }
             out.checks.push(Check::at_most(
+                Kind::Reference,
                 &variant,
                 "RMS of u - u_Bagnold over u(H)",
                 o.rms,
@@ -220,6 +221,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                 "",
             ));
             out.checks.push(Check::at_most(
+                Kind::Reference,
                 &variant,
                 "change of the mean velocity over the last 0.5 s (relative)",
                 o.unsteady,
@@ -246,6 +248,7 @@ fn run(ctx: &mut Context) -> CaseResult {
         if hs.len() == asserted.len() {
             let falls = errors.windows(2).all(|w| w[1] < w[0]);
             out.checks.push(Check::holds(
+                Kind::Consistency,
                 &format!("{theta} deg"),
                 "RMS error on refinement",
                 format!(
@@ -311,6 +314,7 @@ fn stop(ctx: &mut Context, out: &mut CaseResult) {
                 &stopped_at.map_or("never".into(), |t| format!("{t:.3} s")),
             ));
             out.checks.push(Check::at_most(
+                Kind::Reference,
                 variant,
                 "|mean velocity| at t* over its initial value",
                 at_star.map_or(f64::INFINITY, |u| u.abs() / u0),
@@ -318,6 +322,7 @@ fn stop(ctx: &mut Context, out: &mut CaseResult) {
                 2,
             ));
             out.checks.push(Check::at_most(
+                Kind::Reference,
                 variant,
                 "fastest point after t* over the initial surface speed",
                 after / top0,

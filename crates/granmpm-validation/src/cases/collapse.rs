@@ -3,7 +3,7 @@
 
 use super::{build, scenario};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_constitutive::Phase;
 use granmpm_io::Scenario;
 
@@ -260,6 +260,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             let slope = small.iter().map(|(a, r)| a * r).sum::<f64>()
                 / small.iter().map(|(a, _)| a * a).sum::<f64>();
             out.checks.push(Check::between(
+                Kind::Reference,
                 &variant,
                 "run-out slope against a, a <= 2 (through the origin)",
                 slope,
@@ -269,6 +270,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             ));
             if let Some((_, o)) = set.iter().find(|(s, _)| s.a == 0.5) {
                 out.checks.push(Check::within(
+                    Kind::Reference,
                     &variant,
                     "a = 0.5: top at the wall / H0",
                     o.height,

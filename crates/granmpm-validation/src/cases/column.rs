@@ -2,7 +2,7 @@
 
 use super::{build, regrid, scenario, stopped};
 use crate::paper::RunError;
-use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
 
@@ -193,6 +193,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                         ));
                     } else {
                         out.checks.push(Check::at_most(
+                            Kind::Reference,
                             &variant,
                             "profile RMS error (% of rho g H)",
                             err,
@@ -289,6 +290,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                     &format!("1D with E: {err_1d:.2}"),
                 ));
                 out.checks.push(Check::at_most(
+                    Kind::Consistency,
                     &variant,
                     "at most the 1D twin's (with M), +1e-9 for round-off",
                     err,
@@ -296,6 +298,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                     3,
                 ));
                 out.checks.push(Check::roundoff(
+                    Kind::Reference,
                     &variant,
                     "max |sigma_xx - nu/(1-nu) sigma_zz| / (rho g H)",
                     o.lateral / o.rho_g_h,

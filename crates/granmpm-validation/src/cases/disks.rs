@@ -2,7 +2,7 @@
 
 use super::{build, label, scenario, stopped};
 use crate::paper::RunError;
-use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_constitutive::Phase;
 use granmpm_grid::ShapeFunction;
 use granmpm_math::Vector;
@@ -38,6 +38,9 @@ and the most rim points that turned gas.",
 
 /// What one run measured.
 struct Outcome {
+    /// The step at which the disks' domains of interaction first overlap,
+    /// from their initial positions in free flight (see [`geometric_merge`]).
+    geometric: Option<u64>,
     /// Steps at which the disks first share a field, and first no longer do after that.
     merge: Option<u64>,
     part: Option<u64>,
@@ -76,6 +79,52 @@ pub(super) fn shared(sim: &Simulation<2>, split: usize) -> bool {
     f[split..].iter().any(|&g| first[g as usize])
 }
 
+/// The first step at which a domain of interaction of the first disk (the
+/// points before `split`) overlaps one of the second, were every point to fly
+/// on at its initial velocity: the case's own geometry, not the library's
+/// connectivity. A domain of interaction is the initial particle domain (an
+/// axis-aligned box of half-widths `domain(p)`'s diagonal) scaled by
+/// `(rho / rho_c)^(1 / 2)` per axis in 2D, so that its area is `m / rho_c`.
+/// Two boxes overlap when, along both axes, their centres are closer than
+/// the sum of their half-widths (open intervals: touching is not
+/// overlapping). The fields of step `n` are assigned from the positions at
+/// `t = n dt`, so the step is the first `n` with `n dt` past the first time
+/// of overlap. `None` when they never meet.
+fn geometric_merge(sim: &Simulation<2>, split: usize, rho_c: f64) -> Option<u64> {
+    let p = sim.points();
+    let dt = sim.config().dt;
+    let half = |k: usize| {
+        let scale = (p.density(k) / rho_c).sqrt();
+        let d = p.domain(k);
+        [d[(0, 0)].abs() * scale, d[(1, 1)].abs() * scale]
+    };
+    let mut first = f64::INFINITY;
+    for a in 0..split {
+        let (xa, va, ha) = (p.position(a), p.velocity(a), half(a));
+        for b in split..p.len() {
+            let (xb, vb, hb) = (p.position(b), p.velocity(b), half(b));
+            // Along each axis: the open interval of t with |d + w t| < s.
+            let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+            for k in 0..2 {
+                let (d, w, s) = (xb[k] - xa[k], vb[k] - va[k], ha[k] + hb[k]);
+                if w == 0.0 {
+                    if d.abs() >= s {
+                        hi = f64::NEG_INFINITY;
+                    }
+                } else {
+                    let (t0, t1) = ((-s - d) / w, (s - d) / w);
+                    lo = lo.max(t0.min(t1));
+                    hi = hi.min(t0.max(t1));
+                }
+            }
+            if lo < hi && hi > 0.0 {
+                first = first.min(lo.max(0.0));
+            }
+        }
+    }
+    first.is_finite().then(|| (first / dt).floor() as u64 + 1)
+}
+
 /// The run in `shape`, fields on or off, with the scenario's dt divided by
 /// `refine`, and with `scheme` instead of the scenario's when given.
 fn simulate(
@@ -98,6 +147,8 @@ fn simulate(
         .position(|o| o.starts_with("disks[1]"))
         .unwrap_or(0);
     let (steps, mut sim) = (setup.steps, setup.simulation);
+    let rho_c = s.materials[0].critical_density.unwrap_or(f64::NAN);
+    let geometric = geometric_merge(&sim, split, rho_c);
     let n = sim.points().len();
     let v0: Vec<Vector<2>> = sim.points().velocities().to_vec();
     let com0 = [
@@ -143,6 +194,7 @@ fn simulate(
         energy.push((sim.time(), sim.kinetic_energy(), work, sim.strain_energy()));
     }
     Ok(Outcome {
+        geometric,
         merge: if fields { merge } else { None },
         part: if fields { part } else { None },
         drift_before_merge: drift,
@@ -155,8 +207,29 @@ fn simulate(
     })
 }
 
+/// The bound on the energy balance with the stress work (see `about`).
+const ENERGY_TOLERANCE: f64 = 0.03;
+
+/// The bound on the rebound speed's change when dt halves (see `about`).
+const REBOUND_DT_TOLERANCE: f64 = 0.01;
+
 fn run(ctx: &mut Context) -> CaseResult {
     let mut out = CaseResult::default();
+    // The closed-form strain energy departs from the energy the rate form
+    // stores by terms of the order of the strain: at most the approach speed
+    // over the bar speed sqrt(E / rho), |v0| / c (see `about`).
+    let closed_form_bound = match scenario("two-disks") {
+        Ok((s, _)) => {
+            let m = &s.materials[0];
+            let c = (m.youngs_modulus.unwrap_or(f64::NAN) / s.disks[0].density).sqrt();
+            let v0 = s.disks[0].velocity.as_deref().unwrap_or(&[]);
+            v0.iter().map(|v| v * v).sum::<f64>().sqrt() / c
+        }
+        Err(e) => {
+            out.checks.push(stopped("all", "scenario", &e));
+            return out;
+        }
+    };
     let mut kinetic = Plot::new(
         "two-disks-kinetic",
         "Two disks: kinetic energy",
@@ -205,20 +278,23 @@ fn run(ctx: &mut Context) -> CaseResult {
             let (t_end, k_end, w_end, _) = *o.energy.last().unwrap_or(&(0.0, 0.0, 0.0, 0.0));
             let k_min = o.energy.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
             if fields {
+                let step = |s: Option<u64>| s.map_or("never".into(), |m| format!("step {m}"));
                 out.checks.push(Check::holds(
+                    Kind::Reference,
                     &variant,
                     "step the disks first share a field",
-                    o.merge.map_or("never".into(), |m| format!("step {m}")),
-                    "within the run",
-                    o.merge.is_some(),
+                    step(o.merge),
+                    &format!("{}: their domains of interaction meet", step(o.geometric)),
+                    o.merge.is_some() && o.merge == o.geometric,
                 ));
                 out.checks.push(Check::roundoff(
+                    Kind::Reference,
                     &variant,
                     "max |v - v0| of any point before then (m/s)",
                     o.drift_before_merge,
                     1e-12,
                 ));
-                out.checks.push(Check::holds(
+                out.checks.push(Check::record_text(
                     &variant,
                     "velocities before then, bit for bit",
                     if o.drift_before_merge == 0.0 {
@@ -226,10 +302,10 @@ fn run(ctx: &mut Context) -> CaseResult {
                     } else {
                         "equal to round-off"
                     },
-                    "recorded",
-                    true,
+                    "",
                 ));
                 out.checks.push(Check::holds(
+                    Kind::Reference,
                     &variant,
                     "step they part (no field holds both)",
                     o.part.map_or("never".into(), |m| format!("step {m}")),
@@ -239,6 +315,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             }
             let rebound = o.com.iter().all(|(a, b)| a.dot(b) < 0.0);
             out.checks.push(Check::holds(
+                Kind::Reference,
                 &variant,
                 "each disk's centre-of-mass velocity at 3 s",
                 format!(
@@ -248,14 +325,43 @@ fn run(ctx: &mut Context) -> CaseResult {
                 "reversed (rebound)",
                 rebound,
             ));
+            // The rebound speed over the approach speed, each disk: the
+            // centre-of-mass kinetic energy cannot exceed the total, so with
+            // the energy kept within ENERGY_TOLERANCE it is at most
+            // sqrt(1 + ENERGY_TOLERANCE).
+            let restitution = |o: &Outcome| {
+                o.com
+                    .iter()
+                    .map(|(a, b)| b.norm() / a.norm())
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let (e_coarse, e_fine) = (restitution(&o), restitution(&fine));
             out.checks.push(Check::at_most(
+                Kind::Reference,
+                &variant,
+                "rebound speed / approach speed, slower disk (energy bound)",
+                e_coarse,
+                (1.0 + ENERGY_TOLERANCE).sqrt(),
+                3,
+            ));
+            out.checks.push(Check::at_most(
+                Kind::Consistency,
+                &variant,
+                "its change when dt halves (relative)",
+                (e_coarse - e_fine).abs() / e_fine,
+                REBOUND_DT_TOLERANCE,
+                2,
+            ));
+            out.checks.push(Check::at_most(
+                Kind::Reference,
                 &variant,
                 "largest |E - E0| / E0, dt = 1e-3 (E = kinetic + stress work)",
                 coarse_error,
-                0.03,
+                ENERGY_TOLERANCE,
                 2,
             ));
             out.checks.push(Check::at_least(
+                Kind::Consistency,
                 &variant,
                 "its fall when dt halves (first order: 2)",
                 coarse_error / fine_error,
@@ -269,12 +375,13 @@ fn run(ctx: &mut Context) -> CaseResult {
                 2,
                 "",
             ));
-            out.checks.push(Check::record(
+            out.checks.push(Check::at_most(
+                Kind::Reference,
                 &variant,
                 "largest |E - E0| / E0 with the closed-form strain energy, dt = 1e-3",
                 error(&o, with_closed_form),
+                closed_form_bound,
                 2,
-                "",
             ));
             out.checks.push(Check::record(
                 &variant,

@@ -3,7 +3,7 @@
 
 use super::{build, regrid, scenario, stopped};
 use crate::paper::{scenario_dir, RunError};
-use crate::{Case, CaseResult, Check, Context};
+use crate::{Case, CaseResult, Check, Context, Kind};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::{FixedSpec, Scenario};
 use granmpm_math::Vector;
@@ -229,12 +229,14 @@ fn compare<const D: usize>(
         match simulation::<D>(source, &s, axis).and_then(|sim| history(sim, axis, source.steps)) {
             Ok((h, lateral_zero)) => {
                 out.checks.push(Check::roundoff(
+                    Kind::Consistency,
                     &variant,
                     "largest difference from the 1D run (relative)",
                     worst_difference(reference, &h),
                     1e-12,
                 ));
                 out.checks.push(Check::holds(
+                    Kind::Consistency,
                     &variant,
                     "lateral velocity",
                     if lateral_zero { "exactly 0" } else { "not 0" },

@@ -2,7 +2,7 @@
 
 use super::{build, scenario, stopped};
 use crate::paper::RunError;
-use crate::{Case, CaseResult, Check, Context, Plot, Series};
+use crate::{Case, CaseResult, Check, Context, Kind, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Setup;
 use granmpm_math::Vector;
@@ -82,12 +82,14 @@ fn run(ctx: &mut Context) -> CaseResult {
             fields = fields.min(cloud.field_count());
         }
         out.checks.push(Check::roundoff(
+            Kind::Reference,
             shape.name(),
             "max relative error of x_n",
             worst,
             1e-12,
         ));
         out.checks.push(Check::holds(
+            Kind::Consistency,
             shape.name(),
             "cloud point flies the same path",
             format!(
@@ -151,12 +153,14 @@ fn cloud<const D: usize>(ctx: &mut Context, name: &str, out: &mut CaseResult, pl
             errors.push((kf, step_worst.max(1e-18)));
         }
         out.checks.push(Check::roundoff(
+            Kind::Reference,
             &variant,
             "max relative error of x_n, every point",
             worst,
             1e-12,
         ));
         out.checks.push(Check::equal(
+            Kind::Reference,
             &variant,
             "fewest velocity fields in a step",
             fewest as i64,

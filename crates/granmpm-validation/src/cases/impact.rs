@@ -2,7 +2,7 @@
 
 use super::{build, label, scenario, stopped};
 use crate::paper::RunError;
-use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 
 /// The case.
@@ -113,6 +113,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                 }
             };
             out.checks.push(Check::roundoff(
+                Kind::Reference,
                 &variant,
                 "max |total momentum| / sum m |v|",
                 o.momentum / o.scale,
@@ -130,6 +131,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                     ));
                 } else {
                     out.checks.push(Check::between(
+                        Kind::Reference,
                         &variant,
                         "fields split (s)",
                         split,
@@ -187,6 +189,7 @@ fn run(ctx: &mut Context) -> CaseResult {
         }
         let (with, without) = (peaks[0], peaks[1]);
         out.checks.push(Check::holds(
+            Kind::Reference,
             shape.name(),
             "peak stress with fields closer to -100 Pa",
             format!("{with:.0} vs {without:.0} Pa"),

@@ -4,7 +4,7 @@
 use super::vibrating_bar::Bar;
 use super::{build, l2_error, regrid, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
 use granmpm_math::Vector;
@@ -40,10 +40,18 @@ error (% of rho g H) asserted at most the explicit run's with local damping 0.05
 (which the `column` case bounds).
 - **Large-deformation column** (`large-deformation-column.toml`; Coombs & Augarde 2020): H0 = 50 m, rho0 = \
 80, E = 10 kPa, nu = 0, neo-Hookean, g = 10 ramped over 40 quasi-static steps; 4 to 64 cells, 2 points \
-per cell. The base shortens to 12 % of its length (F = 0.123). Error: the RMS over the points of sigma - \
-(-rho0 g (H0 - Y)) at the reference height Y, over rho0 g H0; the fitted order is reported per variant and \
-asserted positive (the error falls with the grid), as is the top's displacement against the exact \
-integral of the stretch, and the largest number of Newton iterations of a load step.",
+per cell. The base shortens to 12 % of its length (F = 0.123). In 1D the Cauchy stress at a reference \
+height is fixed by equilibrium alone (sigma = -rho0 g (H0 - Y), whatever the law), so its error cannot tell \
+a wrong constitutive law; the top point's displacement, the integral of the stretch F - 1 over the \
+column, can: a wrong law moves it by tens of percent. Asserted against the exact integral (Simpson's rule \
+on the neo-Hookean stretch, 1e-10 m): the top point's displacement for cpGIMP and CPDI within 0.5 % on the \
+finest grid of the quick subset (16 cells) and 0.05 % on the full suite's (64 cells). When these bounds were \
+set, cpGIMP's error fell 1.5, 0.75, 0.3, 0.1, 0.03 % from 4 to 64 cells and CPDI's was at most 0.14 %; \
+original MPM's and uGIMP's, whose cell-crossing errors spoil the stretch, are recorded. Error of the \
+stress: the RMS over the points of sigma - (-rho0 g (H0 - Y)) at the reference height Y, over rho0 g H0; its \
+fitted order asserted at least 1.3 for cpGIMP and CPDI (measured 1.46 and 1.48 over 4 to 64 cells), at \
+least 0.3 for uGIMP (0.48); original MPM's does not fall (cell crossing: an expected failure). The largest \
+number of Newton iterations of a load step is recorded.",
     dimensions: &[1],
     run,
 };
@@ -151,6 +159,7 @@ fn newmark_bar(ctx: &mut Context, out: &mut CaseResult) {
         }
         let order = fit::order(&dts, &errors).unwrap_or(f64::NAN);
         out.checks.push(Check::at_least(
+            Kind::Consistency,
             &variant,
             "fitted order in dt (Newmark, second order)",
             order,
@@ -196,6 +205,7 @@ fn newmark_bar(ctx: &mut Context, out: &mut CaseResult) {
             Ok(history) => {
                 let worst = history.iter().map(|h| h.1.abs()).fold(0.0, f64::max);
                 out.checks.push(Check::at_most(
+                    Kind::Reference,
                     &variant,
                     "max |E - E0| / E0 over 5 periods",
                     worst,
@@ -271,6 +281,7 @@ fn explicit_against_implicit(ctx: &mut Context, out: &mut CaseResult) {
     }
     for pair in gaps.windows(2) {
         out.checks.push(Check::at_least(
+            Kind::Consistency,
             &format!("usl vs newmark, {} -> {} h/c", pair[0].0, pair[1].0),
             "distance ratio when dt halves",
             pair[0].1 / pair[1].1,
@@ -334,6 +345,7 @@ fn quasi_static_column(ctx: &mut Context, out: &mut CaseResult) {
             };
             match (run(Integrator::QuasiStatic), run(Integrator::Explicit)) {
                 (Ok(implicit), Ok(explicit)) => out.checks.push(Check::at_most(
+                    Kind::Consistency,
                     &variant,
                     "profile RMS error (% of rho g H), at most damped explicit",
                     implicit,
@@ -467,13 +479,23 @@ fn large_deformation_column(ctx: &mut Context, out: &mut CaseResult) {
                         3,
                         "",
                     ));
-                    out.checks.push(Check::record(
-                        &variant,
-                        "top point's displacement (m)",
-                        c.top,
-                        4,
-                        &format!("exact {exact:.3}"),
-                    ));
+                    let metric = "top point's displacement, relative to the exact";
+                    let relative = (c.top - exact).abs() / exact.abs();
+                    let finest = cells == grids[grids.len() - 1];
+                    let bound = if cells >= 64 { 5e-4 } else { 5e-3 };
+                    out.checks.push(
+                        if finest && matches!(shape, ShapeFunction::Cpgimp | ShapeFunction::Cpdi) {
+                            Check::at_most(Kind::Reference, &variant, metric, relative, bound, 2)
+                        } else {
+                            Check::record(
+                                &variant,
+                                metric,
+                                relative,
+                                2,
+                                &format!("{:.3} m against {exact:.3} m", c.top),
+                            )
+                        },
+                    );
                     out.checks.push(Check::record_count(
                         &variant,
                         "most Newton iterations in a load step",
@@ -496,6 +518,7 @@ fn large_deformation_column(ctx: &mut Context, out: &mut CaseResult) {
             // its height: original MPM's cell-crossing error does not fall
             // with h.
             out.checks.push(Check::expected_failure(
+                Kind::Consistency,
                 &variant,
                 metric,
                 format!("{order:.3}"),
@@ -503,8 +526,19 @@ fn large_deformation_column(ctx: &mut Context, out: &mut CaseResult) {
                 order < 0.5,
             ));
         } else {
-            out.checks
-                .push(Check::at_least(&variant, metric, order, 0.0, 3));
+            let least = if shape == ShapeFunction::Ugimp {
+                0.3
+            } else {
+                1.3
+            };
+            out.checks.push(Check::at_least(
+                Kind::Consistency,
+                &variant,
+                metric,
+                order,
+                least,
+                3,
+            ));
         }
     }
     out.plots.push(profile_plot);

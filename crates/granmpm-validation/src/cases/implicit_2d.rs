@@ -4,7 +4,7 @@
 use super::disks::{centre_of_mass_velocity, shared};
 use super::{build, label, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
 use granmpm_math::Vector;
@@ -29,7 +29,8 @@ above 1). The distance is taken until the first step at which either run's disks
 parting is an event in the positions (the domains of interaction cease to overlap), the two runs part a few \
 steps apart (recorded), and in between a rim point moves with the other disk in one run only, a jump in its \
 velocity of the disks' relative speed; the largest distance over the whole 3 s is recorded beside, as are the \
-steps of merging and parting and disk 1's velocity at 3 s in both runs.
+steps of parting and disk 1's velocity at 3 s in both runs. Asserted: both runs merge at the same step (both \
+move the disks in free flight until their domains of interaction meet).
 - **Plane-strain large-deformation column** (`large-deformation-column-2d.toml`): the `implicit` case's \
 column (H0 = 50 m, rho0 = 80, E = 10 kPa, nu = 0, neo-Hookean, g = 10 ramped over 40 quasi-static steps) two \
 cells wide, the sides on rollers, 2 x 2 points per cell, 16 cells tall. With nu = 0 and rollers nothing moves \
@@ -181,25 +182,27 @@ fn disks(ctx: &mut Context, out: &mut CaseResult) {
                         "",
                     ));
                     let step = |s: Option<u64>| s.map_or("never".to_string(), |s| s.to_string());
+                    // Both integrators move the disks in free flight until
+                    // their domains of interaction meet: the same step.
                     out.checks.push(Check::holds(
+                        Kind::Consistency,
                         &variant,
-                        "steps the disks merge, part: musl; newmark",
-                        format!(
-                            "{}, {}; {}, {}",
-                            step(p.merge[0]),
-                            step(p.part[0]),
-                            step(p.merge[1]),
-                            step(p.part[1])
-                        ),
-                        "recorded",
-                        true,
+                        "step the disks merge: musl; newmark",
+                        format!("{}; {}", step(p.merge[0]), step(p.merge[1])),
+                        "the same step",
+                        p.merge[0].is_some() && p.merge[0] == p.merge[1],
                     ));
-                    out.checks.push(Check::holds(
+                    out.checks.push(Check::record_text(
+                        &variant,
+                        "step the disks part: musl; newmark",
+                        format!("{}; {}", step(p.part[0]), step(p.part[1])),
+                        "",
+                    ));
+                    out.checks.push(Check::record_text(
                         &variant,
                         "disk 1's v_x at 3 s (m/s): musl; newmark",
                         format!("{:.4}; {:.4}", p.com[0][0], p.com[1][0]),
-                        "recorded",
-                        true,
+                        "",
                     ));
                     if dt == dts[dts.len() - 1] {
                         plot.push(Series::line(
@@ -220,6 +223,7 @@ fn disks(ctx: &mut Context, out: &mut CaseResult) {
         };
         for pair in gaps.windows(2) {
             out.checks.push(Check::at_least(
+                Kind::Consistency,
                 &format!(
                     "{} dt {:e} -> {:e}",
                     label(shape, true),
@@ -336,24 +340,28 @@ fn plane_strain_column(ctx: &mut Context, out: &mut CaseResult) {
         // node columns, so both runs take the same Newton iterations (checked)
         // and differ by the order of their sums, over 40 load steps.
         out.checks.push(Check::roundoff(
+            Kind::Consistency,
             &variant,
             "max |sigma_yy - 1D sigma| / (rho0 g H0)",
             stress / (rho * g * height),
             1e-12,
         ));
         out.checks.push(Check::roundoff(
+            Kind::Consistency,
             &variant,
             "max |u_y - 1D u| / H0",
             displacement / height,
             1e-12,
         ));
         out.checks.push(Check::roundoff(
+            Kind::Reference,
             &variant,
             "max |u_x| / H0 (rollers, nu = 0: none)",
             sideways / height,
             1e-12,
         ));
         out.checks.push(Check::equal(
+            Kind::Consistency,
             &variant,
             "Newton iterations, all load steps (= the 1D run's)",
             sim2.implicit_stats().iterations as i64,

@@ -2,7 +2,7 @@
 
 use super::{build, l2_error, regrid, scenario};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_constitutive::NeoHookean;
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
@@ -17,7 +17,7 @@ pub const CASE: Case = Case {
     about: "u = G sin(pi X) sin(c pi t), E = 1e7, nu = 0, rho = 1000 (c = 100), length 1, both ends fixed, the \
 neo-Hookean solid sigma = lambda ln F / F + mu (F - 1/F). The body force that makes u exact, \
 b = (pi^2 u / rho) [lambda (1 - ln F) / F^2 + mu (1 + 1/F^2) - E], is evaluated at each point's reference \
-position at the start of each step (`tests/scenarios/validation/mms.toml`). 2 points per cell, dt = 0.2 h / c, one period (0.02 s). Error: the largest \
+position at the start of each step, with the case's own Lame constants from E and nu (`tests/scenarios/validation/mms.toml`). 2 points per cell, dt = 0.2 h / c, one period (0.02 s). Error: the largest \
 over time of sqrt(sum_p V_p0 (u_p - u_exact(X_p, t))^2); order by least squares of log error on log h.
 
 An independent implementation of the reference step measures, at G = 1e-4, order 2.0 at every refinement for \
@@ -36,8 +36,8 @@ Every other order is recorded, and a run that breaks must stop with an error nam
 pub(super) struct Mms {
     pub(super) scenario: Scenario,
     pub(super) path: PathBuf,
-    pub(super) model: NeoHookean,
     pub(super) e: f64,
+    pub(super) nu: f64,
     pub(super) rho: f64,
     pub(super) c: f64,
 }
@@ -48,7 +48,9 @@ impl Mms {
         let (scenario, path) = scenario(name)?;
         let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
         let nu = scenario.materials[0].poisson_ratio.unwrap_or(0.0);
-        let model = NeoHookean::new(e, nu).map_err(|err| {
+        // The library's model refuses an E or nu it cannot take; the body
+        // force below uses the case's own Lame constants, not its.
+        NeoHookean::new(e, nu).map_err(|err| {
             RunError::Scenario(granmpm_io::ScenarioError::Key {
                 path: path.clone(),
                 key: "materials[0]".into(),
@@ -59,11 +61,21 @@ impl Mms {
         Ok(Self {
             scenario,
             path,
-            model,
             e,
+            nu,
             rho,
             c: (e / rho).sqrt(),
         })
+    }
+
+    /// The Lame constants from the scenario's E and nu, by the case's own
+    /// formula: `lambda = E nu / ((1 + nu) (1 - 2 nu))`, `mu = E / (2 (1 + nu))`.
+    pub(super) fn lame(&self) -> (f64, f64) {
+        let (e, nu) = (self.e, self.nu);
+        (
+            e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
+            e / (2.0 * (1.0 + nu)),
+        )
     }
 
     fn exact_u(&self, g: f64, x: f64, t: f64) -> f64 {
@@ -72,7 +84,7 @@ impl Mms {
 
     /// The manufactured body acceleration at reference position `x` and time `t`.
     fn body(&self, g: f64, x: f64, t: f64) -> f64 {
-        let (lambda, mu) = self.model.lame();
+        let (lambda, mu) = self.lame();
         let u = self.exact_u(g, x, t);
         let f = 1.0 + g * PI * (PI * x).cos() * (self.c * PI * t).sin();
         PI * PI * u / self.rho
@@ -141,13 +153,10 @@ fn run(ctx: &mut Context) -> CaseResult {
                         errs.push(e);
                     }
                     Err(e) => {
-                        let clean = e.is_breakdown();
-                        out.checks.push(Check::holds(
+                        out.checks.push(super::stopped(
                             &format!("{variant}, {cells} cells"),
                             "run",
-                            format!("stops: {}", e.summary()),
-                            "runs, or stops naming the point and step",
-                            clean,
+                            &e,
                         ));
                         broke.get_or_insert(cells);
                     }
@@ -160,6 +169,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                     let k = hs.iter().filter(|&&h| h >= 1.0 / 128.0 - 1e-15).count();
                     let o = fit::order(&hs[..k], &errs[..k]).unwrap_or(f64::NAN);
                     out.checks.push(Check::at_least(
+                        Kind::Consistency,
                         &variant,
                         "fitted order, 8 to 128 cells",
                         o,
@@ -178,10 +188,17 @@ fn run(ctx: &mut Context) -> CaseResult {
                 hs.last().map_or(0, |h| (1.0 / h).round() as usize)
             );
             if asserted && broke.is_none() {
-                out.checks
-                    .push(Check::at_least(&variant, &range, all, 1.9, 3));
+                out.checks.push(Check::at_least(
+                    Kind::Consistency,
+                    &variant,
+                    &range,
+                    all,
+                    1.9,
+                    3,
+                ));
             } else if asserted {
                 out.checks.push(Check::holds(
+                    Kind::Consistency,
                     &variant,
                     &range,
                     format!("run broke at {} cells", broke.unwrap_or(0)),

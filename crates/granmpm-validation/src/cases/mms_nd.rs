@@ -3,7 +3,7 @@
 use super::build;
 use super::mms::Mms;
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_math::{Tensor, Vector};
 use granmpm_solver::Simulation;
@@ -22,9 +22,13 @@ E = 1e7, nu = 0.3, rho = 1000 (c = 100), each face fixed in its normal direction
 dt = 0.2 h / c, one period (0.02 s), the points set at the initial deformation (V and W are not zero at t = 0) with \
 the exact initial velocity. Error: the largest over time of sqrt(sum_p V_p0 |u_p - u_exact(X_p, t)|^2); order by \
 least squares of log error on log h, over 4 to 64 cells in 2D and 4 to 16 in 3D (4 to 32 and 4 to 8 in the quick \
-subset), at A = 1e-4 and A = 0.05. Asserted: order >= 1.8 for cpGIMP and CPDI at A = 1e-4 in 2D (the 1D case \
-measures 2.0 for them); every other order recorded. A run that breaks must stop with an error naming the point \
-and step.",
+subset), at A = 1e-4 and A = 0.05. The body force's Lame constants are the case's own, lambda = E nu / ((1 + nu) \
+(1 - 2 nu)) and mu = E / (2 (1 + nu)) from the scenario's E and nu, not the library's. Asserted for cpGIMP and \
+CPDI, in 2D and 3D, at both amplitudes (the methods are second order; the 1D case measures 2.0 for them): the \
+fitted order >= 1.8, and the error's fall at each halving of h at least 3.0 (a local order of 1.58: second order \
+gives 4, and the coarsest pair, 4 to 8 cells, is the least asymptotic; when this bound was set the falls were \
+3.3 to 4.1). Original MPM and uGIMP, whose cell-crossing errors spoil the order at A = 0.05, are recorded. A \
+run that breaks fails its row, naming the point and step.",
     dimensions: &[2, 3],
     run,
 };
@@ -56,7 +60,7 @@ impl Mms {
     }
 
     fn body_nd<const D: usize>(&self, a: f64, x: &Vector<D>, t: f64) -> Vector<D> {
-        let (lambda, mu) = self.model.lame();
+        let (lambda, mu) = self.lame();
         let u = self.u(a, x, t);
         let f = self.deformation(a, x, t).diagonal();
         let ln_j = f.product().ln();
@@ -146,12 +150,10 @@ fn convergence<const D: usize>(ctx: &mut Context, out: &mut CaseResult) {
                         errs.push(e);
                     }
                     Err(e) => {
-                        out.checks.push(Check::holds(
+                        out.checks.push(super::stopped(
                             &format!("{variant}, {cells} cells"),
                             "run",
-                            format!("stops: {}", e.summary()),
-                            "runs, or stops naming the point and step",
-                            e.is_breakdown(),
+                            &e,
                         ));
                         broke.get_or_insert(cells);
                         break;
@@ -164,13 +166,34 @@ fn convergence<const D: usize>(ctx: &mut Context, out: &mut CaseResult) {
                 grids[0],
                 hs.last().map_or(0, |h| (1.0 / h).round() as usize)
             );
-            let asserted =
-                D == 2 && a < 1e-3 && matches!(shape, ShapeFunction::Cpgimp | ShapeFunction::Cpdi);
+            let asserted = matches!(shape, ShapeFunction::Cpgimp | ShapeFunction::Cpdi);
+            if asserted && broke.is_none() {
+                for (pair, h) in errs.windows(2).zip(&hs) {
+                    out.checks.push(Check::at_least(
+                        Kind::Consistency,
+                        &variant,
+                        &format!(
+                            "error's fall, {} to {} cells",
+                            (1.0 / h).round(),
+                            (2.0 / h).round()
+                        ),
+                        pair[0] / pair[1],
+                        3.0,
+                        3,
+                    ));
+                }
+            }
             match (asserted, broke) {
-                (true, None) => out
-                    .checks
-                    .push(Check::at_least(&variant, &range, order, 1.8, 3)),
+                (true, None) => out.checks.push(Check::at_least(
+                    Kind::Consistency,
+                    &variant,
+                    &range,
+                    order,
+                    1.8,
+                    3,
+                )),
                 (true, Some(at)) => out.checks.push(Check::holds(
+                    Kind::Consistency,
                     &variant,
                     &range,
                     format!("run broke at {at} cells"),

@@ -1,7 +1,7 @@
 //! The validation cases, in the order of the report.
 
 use crate::paper::{scenario_dir, RunError};
-use crate::{Case, Check};
+use crate::{Case, Check, Kind};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::{Scenario, Setup};
 use std::path::PathBuf;
@@ -125,6 +125,7 @@ impl Stop for granmpm_solver::SolverError {
 /// A run that should not have stopped, as a failed row.
 pub(crate) fn stopped(variant: &str, metric: &str, error: &impl Stop) -> Check {
     Check::holds(
+        Kind::Reference,
         variant,
         metric,
         format!("run stopped: {}", error.summary()),

@@ -2,7 +2,7 @@
 
 use super::{build, label, stopped};
 use crate::paper::{first_shared_field_step, scenario_dir, RunError, Sample};
-use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
 
@@ -68,6 +68,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             if fields {
                 let merge = first_shared_field_step(&samples);
                 out.checks.push(Check::holds(
+                    Kind::Reference,
                     &variant,
                     "first step point 3 shares a field",
                     merge.map_or("never".to_string(), |m| format!("step {m}")),
@@ -81,6 +82,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                     .map(|(x, vy)| (x.velocity - 0.5).abs().max(*vy))
                     .fold(0.0, f64::max);
                 out.checks.push(Check::roundoff(
+                    Kind::Reference,
                     &variant,
                     "max |v3 - (0.5, 0)| before then (m/s)",
                     dv,
@@ -98,6 +100,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                 ));
             }
             out.checks.push(Check::roundoff(
+                Kind::Reference,
                 &variant,
                 "max |v3_y| over the run (m/s; by symmetry about the row)",
                 lateral.iter().fold(0.0, |m: f64, v| m.max(*v)),

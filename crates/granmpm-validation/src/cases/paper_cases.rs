@@ -2,7 +2,7 @@
 
 use super::{drift, label, stopped};
 use crate::paper::*;
-use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_solver::Simulation;
 
@@ -89,6 +89,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
         let variant = label(shape, true);
         let merge = first_shared_field_step(s);
         out.checks.push(Check::equal(
+            Kind::Reference,
             &variant,
             "first step point 3 shares a field",
             merge.map_or(-1, |m| m as i64),
@@ -100,6 +101,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
             .map(|x| (x.velocity - 0.5).abs())
             .fold(0.0, f64::max);
         out.checks.push(Check::roundoff(
+            Kind::Reference,
             &variant,
             "max |v3 - 0.5| before then (m/s)",
             dv,
@@ -122,6 +124,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
         let next = changes.iter().copied().find(|&k| k >= 500);
         let rel = (s[60].velocity - 0.5).abs() / 0.5;
         out.checks.push(Check::between(
+            Kind::Reference,
             &variant,
             "relative change of v3 by step 60",
             rel,
@@ -130,6 +133,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
             3,
         ));
         out.checks.push(Check::holds(
+            Kind::Reference,
             &variant,
             "last step of the early changes",
             format!("step {last_early}"),
@@ -137,6 +141,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
             last_early <= 60,
         ));
         out.checks.push(Check::equal(
+            Kind::Reference,
             &variant,
             "next step v3 changes",
             next.map_or(-1, |k| k as i64),
@@ -155,6 +160,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
             .count();
         let step0 = s[1].velocity == s[0].velocity;
         out.checks.push(Check::holds(
+            Kind::Reference,
             &label(shape, false),
             "v3 changes at every step after step 0",
             format!(
@@ -180,6 +186,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
                 if fields { "fields" } else { "no fields" }
             );
             out.checks.push(Check::within(
+                Kind::Reference,
                 &variant,
                 "max |d3 difference| (m)",
                 d,
@@ -197,6 +204,7 @@ fn experiment_1_case(ctx: &mut Context) -> CaseResult {
         })
         .fold(0.0, f64::max);
     out.checks.push(Check::roundoff(
+        Kind::Reference,
         "all",
         "momentum drift (relative)",
         worst,
@@ -296,6 +304,7 @@ fn experiment_2_case(ctx: &mut Context) -> CaseResult {
             }
             let coarse: Vec<&Vec<Sample>> = runs[..3].iter().map(|r| &r.1).collect();
             out.checks.push(Check::within(
+                Kind::Reference,
                 &variant,
                 "grid spread, 2/1/0.8 cm (m)",
                 spread(&coarse),
@@ -311,6 +320,7 @@ fn experiment_2_case(ctx: &mut Context) -> CaseResult {
                     .map(|m| m.map_or("never".into(), |k| k.to_string()))
                     .collect();
                 out.checks.push(Check::holds(
+                    Kind::Reference,
                     &variant,
                     "step the domains first overlap, each grid",
                     seen.join(", "),
@@ -323,6 +333,7 @@ fn experiment_2_case(ctx: &mut Context) -> CaseResult {
                     .map(|(k, r)| (r.1[k].displacement - runs[0].1[k].displacement).abs())
                     .fold(0.0, f64::max);
                 out.checks.push(Check::roundoff(
+                    Kind::Consistency,
                     &variant,
                     "grids differ before step 979 (m)",
                     d,
@@ -337,6 +348,7 @@ fn experiment_2_case(ctx: &mut Context) -> CaseResult {
                 })
                 .fold(0.0, f64::max);
             out.checks.push(Check::roundoff(
+                Kind::Reference,
                 &variant,
                 "momentum drift (relative)",
                 worst,
@@ -382,8 +394,14 @@ fn experiment_3_case(ctx: &mut Context) -> CaseResult {
                 experiment(EXPERIMENT_3, shape, fields, None, Some(EXPERIMENT_3_B)),
             );
             let (Ok(both), Ok(a), Ok(b)) = setups else {
-                out.checks
-                    .push(Check::holds(&variant, "set-up", "failed", "ok", false));
+                out.checks.push(Check::holds(
+                    Kind::Reference,
+                    &variant,
+                    "set-up",
+                    "failed",
+                    "ok",
+                    false,
+                ));
                 continue;
             };
             let steps = both.steps;
@@ -413,6 +431,7 @@ fn experiment_3_case(ctx: &mut Context) -> CaseResult {
             if fields {
                 let limit = merged.unwrap_or(steps);
                 out.checks.push(Check::holds(
+                    Kind::Consistency,
                     &variant,
                     "A+B equals A and B alone, bit for bit",
                     format!(
@@ -444,6 +463,7 @@ fn experiment_3_case(ctx: &mut Context) -> CaseResult {
                 }
             } else {
                 out.checks.push(Check::holds(
+                    Kind::Consistency,
                     &variant,
                     "A+B differs from A and B alone",
                     if identical < steps {

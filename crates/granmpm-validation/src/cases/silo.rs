@@ -2,7 +2,7 @@
 
 use super::{build, parallel, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_constitutive::Phase;
 use granmpm_io::Scenario;
 
@@ -139,6 +139,7 @@ fn run(ctx: &mut Context) -> CaseResult {
         let (d0, b, _) =
             fit::shifted_power(&widths, &rates).unwrap_or((f64::NAN, f64::NAN, f64::NAN));
         out.checks.push(Check::between(
+            Kind::Reference,
             "all D",
             "fitted exponent b of W = C' (D - D0)^b",
             b,

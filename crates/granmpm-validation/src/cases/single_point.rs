@@ -2,7 +2,7 @@
 
 use super::{build, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 
 /// The case.
 pub const CASE: Case = Case {
@@ -178,8 +178,14 @@ fn run(ctx: &mut Context) -> CaseResult {
         ),
     ] {
         let order = fit::order(&dt, &values).unwrap_or(f64::NAN);
-        out.checks
-            .push(Check::at_least("mpm", metric, order, 0.9, 3));
+        out.checks.push(Check::at_least(
+            Kind::Consistency,
+            "mpm",
+            metric,
+            order,
+            0.9,
+            3,
+        ));
     }
     let closed_order = fit::order(
         &dt,

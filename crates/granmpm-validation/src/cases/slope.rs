@@ -4,7 +4,7 @@
 use super::layer::{along, depth, incline, mean_velocity, period, regrid, slope_of};
 use super::{build, scenario, stopped};
 use crate::paper::RunError;
-use crate::{Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_io::Scenario;
 
 /// The case.
@@ -22,14 +22,22 @@ lies outside the cone (sqrt(J2) = 0.57 sigma_zz against eta p = 0.30 sigma_zz), 
 transient, building up the lateral stress plastically, and then locks. Recorded: that slip and the plastic \
 strain it leaves. Asserted: after the first half of the run it is at rest, every point moving by at most the \
 layer's elastic displacement scale rho g sin theta H^2 / (2 G) (what is left is elastic ringing) from t = 0.5 s \
-to 1 s.\n\nAt theta = phi + 5 = 35 degrees it flows and keeps accelerating (no rate dependence). Rigid-plastic \
-theory of a non-associated plane-strain flow gives the base a strength tau / sigma_n = sin phi cos psi / (1 - \
-sin phi sin psi) (Davis 1968; sin phi = 0.5 for psi = 0), so the layer's mean velocity grows at a = g (sin \
-theta - mu_eff cos theta). Asserted: mu_eff measured from the mean velocity at 0.5 s and 1 s within 5 % of \
-Davis's value (the top of the flowing layer, where p is near zero, dilates into gas and leaves the base \
-carrying a little less). On H/40 (full suite) the flowing layer is recorded, not asserted: a point \
-in the fifth row above the base inverts at 0.78 s. Perfectly plastic flow has no length scale, so nothing \
-keeps its shear from concentrating next to the base as the cells shrink.",
+to 1 s.\n\nAt theta = phi + 5 = 35 degrees it flows and keeps accelerating (no rate dependence), so the layer's mean \
+velocity grows at a = g (sin theta - mu_eff cos theta), mu_eff the base's strength tau / sigma_n. The model's \
+own value, derived here: in steady plane-strain shear parallel to the base the strain rate is a pure shear \
+d_xz; with psi = 0 the plastic flow is along the deviatoric stress s (the potential is g = tau = sqrt(J2)), so \
+once the elastic strain rate has died away s_xx = s_yy = s_zz = 0 and the only deviatoric stress is s_xz: \
+tau = |s_xz|, sigma_n = -p, and the yield condition tau = eta p gives mu_eff = eta = 3 tan phi / sqrt(9 + 12 \
+tan^2 phi) = 3 sin phi / sqrt(9 + 3 sin^2 phi), 0.4804 for phi = 30 degrees (the cone's own slope, computed \
+here from phi, not read from the library). Mohr-Coulomb's rigid-plastic strength of a non-associated \
+plane-strain flow, sin phi cos psi / (1 - sin phi sin psi) (Davis 1968; 0.5 for psi = 0), is a different \
+model's and is shown beside, not asserted. Asserted: mu_eff measured from the mean velocity at 0.5 s and 1 s \
+against the model's value, within 2 % on H/20 and 3 % on H/10: the excess over the model's value falls with \
+the cells (0.0116 on H/10, 0.0076 on H/20 when this bound was set, about h^0.6: the top of the flowing layer, \
+where p is near zero, dilates into gas and leaves the base carrying a little less), and in the full suite \
+asserted to fall from H/10 to H/20. On H/40 (full suite) the flowing layer is a known gap: a point in the \
+fifth row above the base inverts at 0.78 s. Perfectly plastic flow has no length scale, so nothing keeps its \
+shear from concentrating next to the base as the cells shrink.",
     dimensions: &[2],
     run,
 };
@@ -129,6 +137,10 @@ fn run(ctx: &mut Context) -> CaseResult {
     let (_, g) = slope_of(&base);
     let (sp, cp) = (phi.to_radians().sin(), psi.to_radians());
     let davis = sp * cp.cos() / (1.0 - sp * cp.sin());
+    // The cone's own base friction in steady plane-strain shear with psi = 0
+    // (derived in `about`).
+    let model_friction = 3.0 * sp / (9.0 + 3.0 * sp * sp).sqrt();
+    let mut excess = Vec::new();
     let specs: Vec<(usize, f64)> = grids
         .iter()
         .flat_map(|&n| [(n, phi - 5.0), (n, phi + 5.0)])
@@ -154,12 +166,12 @@ fn run(ctx: &mut Context) -> CaseResult {
         let o = match result.unwrap_or(Err(RunError::Worker)) {
             Ok(o) => o,
             Err(e) if localised => {
-                out.checks.push(Check::holds(
+                out.checks.push(Check::gap(
                     &variant,
-                    "run (not asserted)",
-                    format!("stops: {}", e.summary()),
-                    "recorded",
-                    true,
+                    "run to 1 s (perfectly plastic flow localises next to the base)",
+                    crate::Measured::Text(format!("stops: {}", e.summary())),
+                    "runs to the end",
+                    false,
                 ));
                 continue;
             }
@@ -181,6 +193,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                 &format!("{:.2}", o.plastic),
             ));
             out.checks.push(Check::at_most(
+                Kind::Reference,
                 &variant,
                 "largest slip from 0.5 s to 1 s (m)",
                 o.creep,
@@ -198,15 +211,44 @@ fn run(ctx: &mut Context) -> CaseResult {
                 &format!("{} gas points", o.gas),
             ));
             let metric = "base friction mu_eff = (sin theta - a / g) / cos theta";
+            let tolerance = if n >= 20 { 0.02 } else { 0.03 };
             out.checks.push(if localised {
-                Check::record(&variant, metric, mu_eff, 3, "not asserted")
+                Check::gap(
+                    &variant,
+                    metric,
+                    crate::Measured::Number {
+                        value: mu_eff,
+                        digits: 3,
+                    },
+                    &format!("{model_friction:.4} +- 2 % (the model's)"),
+                    (mu_eff - model_friction).abs() <= 0.02 * model_friction,
+                )
             } else {
-                Check::within(&variant, metric, mu_eff, davis, 0.05 * davis, 3)
+                excess.push((n, mu_eff - model_friction));
+                Check::within(
+                    Kind::Reference,
+                    &variant,
+                    &format!("{metric}, the model's (Davis's Mohr-Coulomb: {davis:.3})"),
+                    mu_eff,
+                    model_friction,
+                    tolerance * model_friction,
+                    4,
+                )
             });
         }
         if n == 20 {
             plot.push(Series::line(format!("{theta} deg, H/20"), o.history));
         }
+    }
+    if let [(n0, e0), (n1, e1)] = excess[..] {
+        out.checks.push(Check::holds(
+            Kind::Consistency,
+            &format!("{} deg, H/{n0} -> H/{n1}", phi + 5.0),
+            "excess of mu_eff over the model's on refinement",
+            format!("{e0:.4} -> {e1:.4}"),
+            "falls in magnitude",
+            e1.abs() < e0.abs(),
+        ));
     }
     out.plots.push(plot);
     out

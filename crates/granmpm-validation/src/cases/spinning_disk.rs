@@ -2,7 +2,7 @@
 
 use super::{build, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_math::Vector;
 
@@ -142,6 +142,7 @@ fn run(ctx: &mut Context) -> CaseResult {
         let variant = shape.name();
         if hs.len() == grids.len() {
             out.checks.push(Check::at_least(
+                Kind::Consistency,
                 variant,
                 "order of the angular-momentum drift in h",
                 fit::order(&hs, &drifts).unwrap_or(f64::NAN),
@@ -150,6 +151,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             ));
             let falls = rms.windows(2).all(|w| w[1] < w[0]);
             out.checks.push(Check::holds(
+                Kind::Consistency,
                 variant,
                 "RMS stress on refinement",
                 rms.iter()
@@ -188,6 +190,7 @@ fn run(ctx: &mut Context) -> CaseResult {
         }
     };
     out.checks.push(Check::expected_failure(
+        Kind::Reference,
         &format!("cpgimp h = {h}"),
         "run",
         seen,
@@ -204,13 +207,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             3,
             "",
         )),
-        Err(e) => out.checks.push(Check::holds(
-            &variant,
-            "run",
-            format!("stops: {}", e.summary()),
-            "recorded",
-            e.is_breakdown(),
-        )),
+        Err(e) => out.checks.push(stopped(&variant, "run", &e)),
     }
     out.plots.push(plot);
     out

@@ -2,7 +2,7 @@
 
 use super::{build, regrid, scenario, stopped};
 use crate::paper::RunError;
-use crate::{Case, CaseResult, Check, Context, Plot, Series};
+use crate::{Case, CaseResult, Check, Context, Kind, Plot, Series};
 use granmpm_constitutive::Phase;
 use granmpm_grid::ShapeFunction;
 
@@ -113,6 +113,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             let consistent = (0..o.x0.len())
                 .all(|p| o.first_gas[p].is_none() || o.first_gas[p] == o.first_over[p]);
             out.checks.push(Check::holds(
+                Kind::Reference,
                 &variant,
                 "each point turns gas when its V/V0 first exceeds 1.0714",
                 if consistent {
@@ -131,6 +132,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                 let same = steps.iter().all(|&s| s == steps[0]);
                 let step = steps[0].map_or(-1, |s| s as i64);
                 out.checks.push(Check::holds(
+                    Kind::Reference,
                     &variant,
                     "middle half turns gas at one step",
                     if same {
@@ -142,6 +144,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                     same,
                 ));
                 out.checks.push(Check::equal(
+                    Kind::Reference,
                     &variant,
                     "step the middle half turns gas",
                     step,
@@ -152,6 +155,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                     .map(|&p| o.ratio_at_gas[p])
                     .fold(0.0, f64::max);
                 out.checks.push(Check::within(
+                    Kind::Reference,
                     &variant,
                     "V/V0 at that step",
                     r,
@@ -161,6 +165,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                 ));
                 let split = middle.iter().all(|&p| o.alone_next[p]);
                 out.checks.push(Check::holds(
+                    Kind::Reference,
                     &variant,
                     "middle points alone in their fields at the next step",
                     if split { "all" } else { "not all" },

@@ -2,7 +2,7 @@
 
 use super::{build, l2_error, regrid, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
 use granmpm_math::Vector;
@@ -178,18 +178,11 @@ fn run(ctx: &mut Context) -> CaseResult {
                             // The independent implementation throws points
                             // off the grid here too (cell crossing).
                             out.checks.push(Check::expected_failure(
+                                Kind::Reference,
                                 &format!("{variant}, {cells} cells"),
                                 metric,
                                 format!("stops: {}", e.summary()),
                                 "stops, naming the point and step",
-                                clean,
-                            ));
-                        } else if v0 > 1e-3 {
-                            out.checks.push(Check::holds(
-                                &format!("{variant}, {cells} cells"),
-                                metric,
-                                format!("stops: {}", e.summary()),
-                                "runs, or stops naming the point and step",
                                 clean,
                             ));
                         } else {
@@ -205,6 +198,7 @@ fn run(ctx: &mut Context) -> CaseResult {
             if v0 < 1e-3 {
                 let order = fit::order(&hs, &errs).unwrap_or(f64::NAN);
                 out.checks.push(Check::at_least(
+                    Kind::Consistency,
                     &variant,
                     "fitted order of the displacement error",
                     order,
