@@ -347,12 +347,12 @@ impl Check {
     }
 
     /// The result column: `pass`, `FAIL`, `fails, as expected`, `recorded`,
-    /// or for a gap `known gap` (`meets its reference` once it does).
+    /// or for a gap `known gap` (`meets it in this run` where it does).
     pub fn result(&self) -> &'static str {
         match (self.kind, self.pass, self.expected_failure) {
             (Kind::Recorded, _, _) => "recorded",
             (Kind::Gap, false, _) => "known gap",
-            (Kind::Gap, true, _) => "meets its reference: assert it",
+            (Kind::Gap, true, _) => "meets it in this run",
             (_, true, true) => "fails, as expected",
             (_, true, false) => "pass",
             (_, false, _) => "FAIL",

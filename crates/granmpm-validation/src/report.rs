@@ -128,7 +128,7 @@ pub fn known_gaps(runs: &[CaseRun]) -> Vec<String> {
                 c.measured,
                 c.expected,
                 if c.pass {
-                    " (now meets it: make the row asserted)"
+                    " (meets it in this run)"
                 } else {
                     ""
                 }
@@ -241,7 +241,8 @@ pub fn markdown(runs: &[CaseRun], mode: &str) -> String {
         s,
         "{} of the passes are expected failures (a run the literature expects to break, shown as \"fails, as \
          expected\"). Every case below says what it checks and where each bound and each expected figure comes \
-         from.\n",
+         from; where a case cites \"an independent implementation\", it is a reference step written apart from \
+         granmpm, whose figures the project's issues 2 and 3 quote.\n",
         counts.expected_failures
     );
     let gaps = known_gaps(runs);

@@ -4,7 +4,7 @@
 use super::layer::{depth, incline, mean_velocity, regrid, slope_of};
 use super::{build, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
+use crate::{fit, significant, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_io::Scenario;
 
 /// The case.
@@ -26,7 +26,7 @@ grid, a first-order bound (the free surface, where the profile's curvature is un
 cell; the coarsest grid measures 0.042 and 0.054 h / H, so the bound has a factor of about 2), and that \
 it falls with h. The elastic compression \
 (rho g H / M = 0.1 %) shortens the layer, which alone puts u(H) 0.1 % low: the error cannot fall below about \
-that. On H/40 (the full suite runs it, recorded, not asserted) the steady flow does not last: at 23 \
+that. On H/40 (the full suite runs it; a known gap) the steady flow does not last: at 23 \
 degrees the profile error grows past 1 % before 3 s; at 24 degrees it stays within 0.2 % until 3.6 s, then \
 perturbations grow from about a quarter of the depth, points dilate below rho_c, and by 4.8 s the profile is \
 lost (21 %; `granmpm run` on this file with the grid refined and end_time = 6). At 22 degrees (I_theta = \
@@ -187,12 +187,22 @@ fn run(ctx: &mut Context) -> CaseResult {
             };
             let h = 1.0 / n as f64;
             if finer.contains(&n) {
-                out.checks.push(Check::record(
+                out.checks.push(Check::gap(
                     &variant,
-                    "RMS of u - u_Bagnold over u(H), not asserted (the flow does not stay steady)",
-                    o.rms,
-                    2,
-                    &format!("mean velocity changed {:.1e} in the last 0.5 s", o.unsteady),
+                    &format!(
+                        "RMS of u - u_Bagnold over u(H), the flow steady (mean velocity changed {:.1e} \
+                         in the last 0.5 s)",
+                        o.unsteady
+                    ),
+                    crate::Measured::Number {
+                        value: o.rms,
+                        digits: 2,
+                    },
+                    &format!(
+                        "<= {} with the mean velocity steady to {UNSTEADY} (as on H/10 and H/20)",
+                        significant(BOUND * h, 2)
+                    ),
+                    o.rms <= BOUND * h && o.unsteady <= UNSTEADY,
                 ));
                 continue;
             }

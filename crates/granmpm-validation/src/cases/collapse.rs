@@ -3,7 +3,7 @@
 
 use super::{build, scenario};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Measured, Plot, Series};
 use granmpm_constitutive::Phase;
 use granmpm_io::Scenario;
 
@@ -20,15 +20,53 @@ L_inf as the position behind which 99 % of the points lie (a splash of a few poi
 final height is the top of the material at the wall. Plotted with Lube et al. 2005 (1.2 a; 1.9 a^(2/3)), \
 Lajeunesse et al. 2005 (1.8 a; 2.3 a^(2/3)) and the mu(I) continuum of Lagree, Staron & Popinet 2011 \
 (about 2.2 a). Asserted, for each grid and fields setting: for a <= 2 the run-out's slope against a (least \
-squares through the origin) lies in [1, 3], the experiments' range; at a = 0.5 the top at the wall stays at \
-H0 within 2 % (the column's corner region never moves, as in the experiments). Recorded: the large-a \
-exponent (a least-squares fit of log run-out against log a for a >= 2; the experiments give 2/3), how the \
-run-out changes from L0/10 to L0/20 and with fields, the share of the final deposit's points below rho_c \
-(stress-free although at rest: the flow dilates them and nothing compacts them again), the gas points over time (the \
-splash; plotted) and the most velocity fields.",
+squares through the origin) lies in [1, 3], the experiments' range, and each run-out lies in the laws' band: \
+from 20 % below the lower of Lube's and Lajeunesse's laws at that a to 20 % above the higher (the two \
+experiments differ by half at small a; 20 % is their scatter about either law); at a = 0.5 the top at the \
+wall stays at H0 within 2 % (the column's corner region never moves, as in the experiments). Known gaps, \
+until the granular-fidelity work makes them true: the run-out at the largest a against the same band \
+(a = 8: 7.6 by Lube's law, 9.2 by Lajeunesse's); the large-a exponent (a least-squares fit of log run-out \
+against log a for a >= 2) against 2/3 +- 0.08 (the experiments, and Staron & Hinch 2005's 2D \
+discrete-element columns); the share of gas points in the deposit at rest at a >= 4 against 5 % (below \
+rho_c, stress-free although at rest: the flow dilates the points and nothing compacts them again); and the \
+kinetic energy at the end (from the points' velocities) against 1 % of its peak (points on the no-slip \
+floor keep FLIP velocities while they do not move). Recorded: each run-out at a > 2, the final height, how \
+the run-out changes from L0/10 to L0/20 and with fields, the gas points over time (the splash; plotted) and \
+the most velocity fields.",
     dimensions: &[2],
     run,
 };
+
+/// Lube et al. 2005's run-out law: 1.2 a below a = 1.8, 1.9 a^(2/3) above.
+fn lube(a: f64) -> f64 {
+    if a < 1.8 {
+        1.2 * a
+    } else {
+        1.9 * a.powf(2.0 / 3.0)
+    }
+}
+
+/// Lajeunesse et al. 2005's run-out law: 1.8 a below a = 3, 2.3 a^(2/3) above.
+fn lajeunesse(a: f64) -> f64 {
+    if a < 3.0 {
+        1.8 * a
+    } else {
+        2.3 * a.powf(2.0 / 3.0)
+    }
+}
+
+/// The band a run-out is held to: from 20 % below the lower of the two laws
+/// to 20 % above the higher (see `about`).
+fn band(a: f64) -> (f64, f64) {
+    let (l, j) = (lube(a), lajeunesse(a));
+    (0.8 * l.min(j), 1.2 * l.max(j))
+}
+
+/// The largest share of gas points a dense deposit at rest may hold.
+const DENSE_DEPOSIT: f64 = 0.05;
+
+/// The largest kinetic energy at the end, over its peak, of a deposit at rest.
+const AT_REST: f64 = 0.01;
 
 /// One run's parameters: aspect ratio, cells across L0, fields.
 #[derive(Clone, Copy)]
@@ -54,6 +92,9 @@ struct Outcome {
     gas_history: Vec<(f64, f64)>,
     /// (x / L0, z / L0) of the deposit's surface at the end, one per cell.
     deposit: Vec<(f64, f64)>,
+    /// Kinetic energy (from the points' velocities) at the end over its
+    /// largest at a sampled step.
+    rest: f64,
 }
 
 /// The column of `s` with aspect ratio `a` on cells of `L0 / n`.
@@ -99,9 +140,11 @@ fn simulate(base: &Scenario, path: &std::path::Path, spec: Spec) -> Result<Outco
     let offset = height - top(&sim);
     let every = ((end / s.dt) as u64 / 200).max(1);
     let (mut splash, mut fields, mut gas_history) = (0, 0, Vec::new());
+    let mut peak: f64 = 0.0;
     while sim.time() < end - 0.5 * s.dt {
         sim.step()?;
         if sim.step_count() % every == 0 {
+            peak = peak.max(sim.kinetic_energy());
             let p = sim.points();
             let gas = (0..p.len()).filter(|&k| p.phase(k) == Phase::Gas).count();
             splash = splash.max(gas);
@@ -135,6 +178,7 @@ fn simulate(base: &Scenario, path: &std::path::Path, spec: Spec) -> Result<Outco
         fields,
         gas_history,
         deposit,
+        rest: sim.kinetic_energy() / peak.max(f64::MIN_POSITIVE),
     })
 }
 
@@ -186,23 +230,10 @@ fn run(ctx: &mut Context) -> CaseResult {
             })
             .collect::<Vec<_>>()
     };
-    // An experimental law: `slope a` below `from`, `coefficient a^(2/3)` above.
-    let two_regimes = |slope: f64, from: f64, coefficient: f64| {
-        move |a: f64| {
-            if a < from {
-                slope * a
-            } else {
-                coefficient * a.powf(2.0 / 3.0)
-            }
-        }
-    };
-    runout.push(Series::dashed(
-        "Lube 2005: 1.2 a; 1.9 a^(2/3)",
-        law(&two_regimes(1.2, 1.8, 1.9)),
-    ));
+    runout.push(Series::dashed("Lube 2005: 1.2 a; 1.9 a^(2/3)", law(&lube)));
     runout.push(Series::dashed(
         "Lajeunesse 2005: 1.8 a; 2.3 a^(2/3)",
-        law(&two_regimes(1.8, 3.0, 2.3)),
+        law(&lajeunesse),
     ));
     runout.push(Series::dashed(
         "Lagree 2011, mu(I): 2.2 a",
@@ -226,12 +257,25 @@ fn run(ctx: &mut Context) -> CaseResult {
         );
         match r {
             Ok(o) => {
+                let (lo, hi) = band(spec.a);
+                let metric = "run-out, within the laws' band";
+                out.checks.push(if spec.a <= 2.0 {
+                    Check::between(Kind::Reference, &variant, metric, o.runout, lo, hi, 3)
+                } else {
+                    Check::record(
+                        &variant,
+                        "run-out (a > 2: a known gap, below)",
+                        o.runout,
+                        3,
+                        &format!("band {lo:.2} to {hi:.2}"),
+                    )
+                });
                 out.checks.push(Check::record(
                     &variant,
-                    "run-out; final height at the wall / H0",
-                    o.runout,
+                    "final height at the wall / H0; kinetic energy at the end / its peak",
+                    o.height,
                     3,
-                    &format!("H = {:.3} H0", o.height),
+                    &format!("{:.2e}", o.rest),
                 ));
                 out.checks.push(Check::record(
                     &variant,
@@ -286,12 +330,63 @@ fn run(ctx: &mut Context) -> CaseResult {
                 .collect();
             if large.len() >= 3 {
                 let (a, r): (Vec<f64>, Vec<f64>) = large.into_iter().unzip();
-                out.checks.push(Check::record(
+                let exponent = fit::order(&a, &r).unwrap_or(f64::NAN);
+                out.checks.push(Check::gap(
                     &variant,
-                    "run-out exponent for a >= 2 (experiments: 0.67)",
-                    fit::order(&a, &r).unwrap_or(f64::NAN),
-                    3,
-                    "",
+                    "run-out exponent for a >= 2",
+                    Measured::Number {
+                        value: exponent,
+                        digits: 3,
+                    },
+                    "2/3 +- 0.08 (Lube 2005, Lajeunesse 2005; Staron & Hinch 2005, 2D DEM)",
+                    (exponent - 2.0 / 3.0).abs() <= 0.08,
+                ));
+            }
+            if let Some((s, o)) = set.iter().filter(|(s, _)| s.a > 2.0).last() {
+                let (lo, hi) = band(s.a);
+                out.checks.push(Check::gap(
+                    &variant,
+                    &format!("run-out at a = {}", s.a),
+                    Measured::Number {
+                        value: o.runout,
+                        digits: 3,
+                    },
+                    &format!(
+                        "{lo:.2} to {hi:.2} (Lube {:.1}, Lajeunesse {:.1}, +-20 %)",
+                        lube(s.a),
+                        lajeunesse(s.a)
+                    ),
+                    (lo..=hi).contains(&o.runout),
+                ));
+            }
+            let dilated = set
+                .iter()
+                .filter(|(s, _)| s.a >= 4.0)
+                .map(|(_, o)| o.gas_share)
+                .fold(f64::NAN, f64::max);
+            if dilated.is_finite() {
+                out.checks.push(Check::gap(
+                    &variant,
+                    "largest share of gas points in the deposit at rest, a >= 4",
+                    Measured::Number {
+                        value: dilated,
+                        digits: 2,
+                    },
+                    &format!("<= {DENSE_DEPOSIT} (a deposit at rest is dense)"),
+                    dilated <= DENSE_DEPOSIT,
+                ));
+            }
+            let moving = set.iter().map(|(_, o)| o.rest).fold(f64::NAN, f64::max);
+            if moving.is_finite() {
+                out.checks.push(Check::gap(
+                    &variant,
+                    "largest kinetic energy at the end over its peak, every a",
+                    Measured::Number {
+                        value: moving,
+                        digits: 2,
+                    },
+                    &format!("<= {AT_REST} (the deposit at rest)"),
+                    moving <= AT_REST,
                 ));
             }
             runout.push(Series::markers(

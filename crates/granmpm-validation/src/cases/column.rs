@@ -16,11 +16,11 @@ reference height Y (-1765.8 Pa at the base); `tests/scenarios/validation/column.
 period 4 H / c = 17 ms), so the case uses local (Cundall) damping: every nodal force is reduced by \
 alpha |f| sign(v), alpha = 0.05.
 
-An independent implementation of the reference step gets, at 0.2 s, a profile RMS error of about 3.3, 2.4 \
+An independent implementation of the reference step (its figures as issue 3 quotes them) gets, at 0.2 s, a profile RMS error of about 3.3, 2.4 \
 and 2.2 % of rho g H on the three grids (uGIMP/cpGIMP). Asserted: the damped profile error at most 4, 3 and \
 3 % on the three grids for uGIMP, cpGIMP and CPDI. Original MPM is reported, as is the undamped run, which \
 still swings by hundreds of Pa. The lowest-point stress stands beside the exact value at that point \
-(-1748, -1757, -1761 Pa) and beside one published MPM code (-1680.2, -1724.6, -1746.8 Pa).
+(-1748, -1757, -1761 Pa) and beside one published MPM code (-1680.2, -1724.6, -1746.8 Pa, as issue 3 quotes them).
 
 In 3D (`column-3d.toml`): the same column as a box one cell across with 2 x 2 x 5 points per cell, now with \
 nu = 0.3, on roller sides (each side face fixed in its normal direction), damped as above, on the same grids. \

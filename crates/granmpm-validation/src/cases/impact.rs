@@ -14,7 +14,7 @@ pub const CASE: Case = Case {
 elastic answer: contact at 2.5 s, stress -rho c v = -100 Pa in contact, separation at 3.0 s with the velocities \
 reversed (`tests/scenarios/validation/impact.toml`).
 
-An independent implementation of the reference step gives, with fields, a merge of the bars' fields at contact \
+An independent implementation of the reference step (its figures as issue 3 quotes them) gives, with fields, a merge of the bars' fields at contact \
 and a split at 3.03 s (uGIMP, cpGIMP, CPDI; 3.15 s for original MPM), a rebound speed of about 0.090-0.092 \
 (restitution about 0.9) and a peak compressive stress of about -143 to -157 Pa. Without fields it gives a \
 rebound of about 0.097-0.099 but a peak stress of about -330 Pa, because the bars push each other through \

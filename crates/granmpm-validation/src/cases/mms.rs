@@ -20,7 +20,7 @@ b = (pi^2 u / rho) [lambda (1 - ln F) / F^2 + mu (1 + 1/F^2) - E], is evaluated 
 position at the start of each step, with the case's own Lame constants from E and nu (`tests/scenarios/validation/mms.toml`). 2 points per cell, dt = 0.2 h / c, one period (0.02 s). Error: the largest \
 over time of sqrt(sum_p V_p0 (u_p - u_exact(X_p, t))^2); order by least squares of log error on log h.
 
-An independent implementation of the reference step measures, at G = 1e-4, order 2.0 at every refinement for \
+An independent implementation of the reference step (its figures as issue 3 quotes them) measures, at G = 1e-4, order 2.0 at every refinement for \
 all four variants up to 128 cells, original MPM losing it at 256 (fitted 1.76 over all six grids; the others \
 1.98). At G = 0.05, original MPM diverges (fitted -0.6, cell crossing), uGIMP degrades past 64 cells (fitted \
 0.7), cpGIMP gives 2.00 and CPDI 1.98. Asserted: at G = 1e-4 an order >= 1.9 for uGIMP, cpGIMP and CPDI over \

@@ -16,7 +16,7 @@ and off.
 
 - With fields, point 3 is alone in its field and stress-free, so its nodal force is exactly zero: its \
 velocity must stay 0.5 to 1e-12 until its field first holds another point. The step at which that \
-happens is compared with an independent implementation of the reference step (1352; 1351 in CPDI).
+happens is compared with an independent implementation of the reference step, whose figures issue 2 quotes (1352; 1351 in CPDI).
 - Original MPM without fields: point 3 shares a node with point 2 for the first ~50 steps and is pushed \
 by about 0.1 %. It is then constant and changes again at step 1053. Both are the independent \
 implementation's figures.

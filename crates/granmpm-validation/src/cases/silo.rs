@@ -2,7 +2,7 @@
 
 use super::{build, parallel, scenario, stopped};
 use crate::paper::RunError;
-use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
+use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Measured, Plot, Series};
 use granmpm_constitutive::Phase;
 use granmpm_io::Scenario;
 
@@ -18,9 +18,15 @@ metre of silo depth) is the least-squares slope of the mass below the floor agai
 end], after the start-up; the fill height stays above about 2 D (the widest orifice at 0.7 s), where the rate hardly depends on it. \
 Fitted to W = C' (D - D0)^b by least squares in the logarithms with D0 free, and, with b = 3/2, to W = C rho \
 sqrt(g) (D - k d)^(3/2) (W^(2/3) is then linear in D). Asserted: the fitted exponent b in [1.3, 1.7] (Beverloo's \
-3/2 in 2D). Recorded: C and k d. The orifice's edge nodes are wall nodes without slip, which stop the grains \
-about a cell in from each edge: k d comes out near 2 h, a property of the grid rather than of the 0.5 mm grains \
-(Beverloo's k of about 1.5 would give 0.75 mm). Recorded too: the most velocity fields and gas points during \
+3/2 in 2D); for each D, the discharge steady, as Beverloo's law has it (the rate does not depend on the fill \
+height while it stays above about 2 D): the discharged mass at every sample of the window within 2 / sqrt(N) \
+of the window's discharge from its fitted line, N the points discharged in the window (points of equal mass \
+leave one by one, so a steady discharge departs from its line by the order of 1 / sqrt(N) of it; a rate that \
+doubled across the window would depart by 1/18 of it, 5.6 %, more than the bound for the widest orifice); and the total mass of the points the same at the end as at the start, to \
+round-off (1e-12: no point is lost or made). Recorded: C and k d. A known gap: Beverloo's k (1 to 3 grain \
+diameters). The orifice's edge nodes are wall nodes without slip, which stop the grains about a cell in from \
+each edge: k d comes out near 2 h, a property of the grid rather than of the 0.5 mm grains (Beverloo's k of \
+about 1.5 would give 0.75 mm). Recorded too: the most velocity fields and gas points during \
 the discharge (the jet below the orifice is the gaseous state, its disconnected groups each a field).",
     dimensions: &[2],
     run,
@@ -42,6 +48,13 @@ struct Outcome {
     fields: usize,
     /// Most gas points at a sampled step.
     gas: usize,
+    /// The largest distance of the discharged mass from its fitted line over
+    /// the measuring window, over the mass discharged in the window.
+    nonlinearity: f64,
+    /// The points discharged in the window (its discharge over a point's mass).
+    discharged_points: f64,
+    /// |sum of the point masses at the end - at the start| / at the start.
+    mass_change: f64,
 }
 
 /// The silo of `s` with an orifice of width `d` in the middle of its floor
@@ -70,6 +83,12 @@ fn simulate(
     let end = s.end_time.unwrap_or(0.7);
     let below = -0.5 * s.grid.spacing;
     let mut sim = build::<2>(&s, path)?.simulation;
+    let total = |sim: &granmpm_solver::Simulation<2>| {
+        let p = sim.points();
+        (0..p.len()).map(|k| p.mass(k)).sum::<f64>()
+    };
+    let initial_mass = total(&sim);
+    let point_mass = sim.points().mass(0);
     let every = ((end / s.dt) as u64 / 100).max(1);
     let (mut history, mut fields, mut gas) = (Vec::new(), 0, 0);
     while sim.time() < end - 0.5 * s.dt {
@@ -86,12 +105,22 @@ fn simulate(
         }
     }
     let (t, m): (Vec<f64>, Vec<f64>) = history.iter().filter(|(t, _)| *t >= START).copied().unzip();
-    let rate = fit::line(&t, &m).map_or(f64::NAN, |(slope, _)| slope);
+    let (rate, intercept) = fit::line(&t, &m).unwrap_or((f64::NAN, f64::NAN));
+    let window = rate * (t.last().unwrap_or(&START) - t.first().unwrap_or(&START));
+    let nonlinearity = t
+        .iter()
+        .zip(&m)
+        .map(|(t, m)| (m - (intercept + rate * t)).abs())
+        .fold(0.0, f64::max)
+        / window;
     Ok(Outcome {
         rate,
         history,
         fields,
         gas,
+        nonlinearity,
+        discharged_points: window / point_mass,
+        mass_change: (total(&sim) - initial_mass).abs() / initial_mass,
     })
 }
 
@@ -127,6 +156,21 @@ fn run(ctx: &mut Context) -> CaseResult {
                     o.rate,
                     3,
                     &format!("{} fields, {} gas points", o.fields, o.gas),
+                ));
+                out.checks.push(Check::at_most(
+                    Kind::Reference,
+                    &variant,
+                    "discharged mass's largest distance from its line, over the window's discharge",
+                    o.nonlinearity,
+                    2.0 / o.discharged_points.sqrt(),
+                    2,
+                ));
+                out.checks.push(Check::roundoff(
+                    Kind::Reference,
+                    &variant,
+                    "total point mass at the end against the start (relative)",
+                    o.mass_change,
+                    1e-12,
                 ));
                 discharged.push(Series::line(variant, o.history));
                 widths.push(d);
@@ -166,6 +210,16 @@ fn run(ctx: &mut Context) -> CaseResult {
                     kd / base.grid.spacing,
                     kd / grain
                 ),
+            ));
+            out.checks.push(Check::gap(
+                "all D, b = 3/2",
+                "Beverloo's k (k d over the grain diameter d)",
+                Measured::Number {
+                    value: kd / grain,
+                    digits: 3,
+                },
+                "1 to 3 (Beverloo 1961; the orifice's edge nodes set k d near 2 h)",
+                (1.0..=3.0).contains(&(kd / grain)),
             ));
         }
     }

@@ -15,7 +15,7 @@ cell, dt = 2e-5 s) given v = 10 x (1/s): `tests/scenarios/validation/stretch.tom
 reached its middle half when it disconnects, near t = 7.1 ms.
 
 - cpGIMP keeps the stretch uniform: every point of the middle half must turn gas at the same step on the \
-2, 1 and 0.5 cm grids. An independent implementation of the reference step gives step 357, at \
+2, 1 and 0.5 cm grids. An independent implementation of the reference step (issue 3 quotes it) gives step 357, at \
 V/V_0 = 1.0716, just past rho_0/rho_c = 1.0714. Its velocity field must split off at the next step: \
 every middle point alone in its field.
 - In the other variants the first disconnections relieve the tension and the break localises. Every point \

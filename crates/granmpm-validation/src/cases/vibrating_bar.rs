@@ -19,7 +19,7 @@ exact u = (v_0 / omega) sin(omega t) sin(beta X), omega = beta c, period 10 s (`
 Error: the largest over one period of sqrt(sum_p V_p0 (u_p - u_exact(X_p, t))^2); fitted order by least squares \
 of log error on log h.
 
-- v_0 = 1e-4 (linear regime), 8 to 128 cells: order >= 1.8 for every variant. An independent implementation of \
+- v_0 = 1e-4 (linear regime), 8 to 128 cells: order >= 1.8 for every variant. An independent implementation (quoted in issue 3) of \
 the reference step measures 2.0 for all four, and 1.8 leaves room for the pre-asymptotic coarsest grid.
 - v_0 = 0.1, as published examples run it (1 % strain): the linear solution itself is only good to a few 1e-3 \
 there, so the errors are recorded, not bounded. The independent implementation sees uGIMP, cpGIMP and CPDI \
