@@ -7,8 +7,13 @@
 //! The scenario target starts from every file of `tests/scenarios/` (the
 //! bad-file catalog, the paper's experiments, the validation set-ups) and
 //! mutates numbers, strings, arrays, lines and tables (`mutate.rs`); each
-//! input is parsed and, when it parses, built in its own dimension, with a
-//! memory limit of 256 MB so that no input can exhaust the machine. The
+//! input is parsed and, when it parses, written back and read again (the
+//! same scenario, the same text), then built in its own dimension, with a
+//! memory limit of 256 MB so that no input can exhaust the machine; a
+//! scenario that builds with at most 2000 points is stepped three steps, its
+//! mass (the same bits) and, where nothing acts from outside, its momentum
+//! (to round-off) checked, and its checkpoint encoded, decoded and encoded
+//! again to the same bytes (`oracle.rs`). The
 //! checkpoint target starts from checkpoints of a few of those scenarios
 //! after some steps and flips bits, edits the length fields, cuts and
 //! inserts bytes, half the time setting the checksum right again; each input
@@ -21,6 +26,7 @@
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod mutate;
+mod oracle;
 mod rng;
 
 use granmpm_io::checkpoint::{self, Checkpoint};
@@ -67,20 +73,28 @@ fn scenario_seeds() -> Vec<(String, String)> {
     out
 }
 
-/// Parse and build a scenario in its dimension, and write it back as TOML.
+/// Parse a scenario, check its text round trip, build it in its dimension
+/// and, when it builds, step it and check its mass, momentum and
+/// checkpoint (`oracle.rs`).
 fn scenario_target(text: &str) {
     let path = scenario_dir().join("fuzz.toml");
     let Ok(s) = Scenario::from_toml(text, &path) else {
         return;
     };
-    let _ = s.to_toml();
+    oracle::text_round_trip(&s, &path);
     let Ok(d) = s.check_dimension(&path) else {
         return;
     };
     match d {
-        1 => drop(s.build_within::<1>(&path, Some(MEMORY_LIMIT))),
-        2 => drop(s.build_within::<2>(&path, Some(MEMORY_LIMIT))),
-        _ => drop(s.build_within::<3>(&path, Some(MEMORY_LIMIT))),
+        1 => build_and_step::<1>(&s, &path),
+        2 => build_and_step::<2>(&s, &path),
+        _ => build_and_step::<3>(&s, &path),
+    }
+}
+
+fn build_and_step<const D: usize>(s: &Scenario, path: &Path) {
+    if let Ok(setup) = s.build_within::<D>(path, Some(MEMORY_LIMIT)) {
+        oracle::step_and_check(s, path, setup);
     }
 }
 

@@ -155,6 +155,45 @@ fn checkpoints_round_trip_bit_for_bit() {
     assert_eq!(resumed.state(), setup.simulation.state());
 }
 
+/// A scenario with a spin (`angular_velocity`, a bare number in 2D, an
+/// array in 3D: an untagged choice in TOML) writes a checkpoint that reads
+/// back to the same scenario and the same bytes. The fuzzer found that it
+/// did not decode (bincode cannot read an untagged choice).
+#[test]
+fn checkpoints_of_spinning_bodies_round_trip() {
+    fn round_trip<const D: usize>(text: &str) {
+        let scenario = parse(text);
+        let setup = scenario.build::<D>(Path::new("t.toml")).unwrap();
+        let cp = Checkpoint {
+            scenario: scenario.clone(),
+            scenario_path: "t.toml".into(),
+            total_steps: 10,
+            state: setup.simulation.state(),
+            outputs: OutputLengths::default(),
+        };
+        let bytes = checkpoint::encode(&cp).unwrap();
+        let back = checkpoint::decode::<D>(Path::new("c.bin"), &bytes).unwrap();
+        assert_eq!(back, cp);
+        assert_eq!(checkpoint::encode(&back).unwrap(), bytes);
+        // The text form is still the bare number or array.
+        let toml = scenario.to_toml();
+        assert!(toml.contains("angular_velocity = "), "{toml}");
+        assert_eq!(
+            Scenario::from_toml(&toml, Path::new("t.toml")).unwrap(),
+            scenario
+        );
+    }
+    round_trip::<2>(&format!(
+        "{HEAD_2D}\n[[disks]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nradius = 0.02\npoints_per_cell = [2, 2]\ndensity = 1500\nangular_velocity = 2.0\n"
+    ));
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/scenarios/validation/free-flight-3d.toml"),
+    )
+    .unwrap();
+    round_trip::<3>(&text);
+}
+
 /// A disk of radius 0.02 centred on a grid node, 2 x 2 points per 1 cm
 /// cell: the sub-cell centres (0.0025 + 0.005 j) inside the circle. They
 /// are symmetric about the centre, and a spin gives `v0 + omega x (x - c)`.

@@ -234,13 +234,66 @@ pub struct BlockSpec {
 }
 
 /// `angular_velocity`: a number about z (2D), or a vector (3D).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+///
+/// In TOML (a human-readable format) it is written as the bare number or
+/// array; in a checkpoint (bincode, which cannot read an untagged choice) as
+/// a tagged one, so that a scenario with a spin can be resumed.
+#[derive(Clone, Debug, PartialEq)]
 pub enum AngularVelocity {
     /// About the z axis (2D).
     AboutZ(f64),
     /// Components `[wx, wy, wz]` (3D).
     Vector(Vec<f64>),
+}
+
+/// [`AngularVelocity`] as a human-readable format writes it.
+#[derive(Serialize, Deserialize)]
+#[serde(untagged)]
+enum BareAngularVelocity {
+    AboutZ(f64),
+    Vector(Vec<f64>),
+}
+
+/// [`AngularVelocity`] as a binary format writes it.
+#[derive(Serialize, Deserialize)]
+enum TaggedAngularVelocity {
+    AboutZ(f64),
+    Vector(Vec<f64>),
+}
+
+impl Serialize for AngularVelocity {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match (self, serializer.is_human_readable()) {
+            (AngularVelocity::AboutZ(w), true) => {
+                BareAngularVelocity::AboutZ(*w).serialize(serializer)
+            }
+            (AngularVelocity::Vector(v), true) => {
+                BareAngularVelocity::Vector(v.clone()).serialize(serializer)
+            }
+            (AngularVelocity::AboutZ(w), false) => {
+                TaggedAngularVelocity::AboutZ(*w).serialize(serializer)
+            }
+            (AngularVelocity::Vector(v), false) => {
+                TaggedAngularVelocity::Vector(v.clone()).serialize(serializer)
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for AngularVelocity {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        Ok(if deserializer.is_human_readable() {
+            match BareAngularVelocity::deserialize(deserializer)? {
+                BareAngularVelocity::AboutZ(w) => AngularVelocity::AboutZ(w),
+                BareAngularVelocity::Vector(v) => AngularVelocity::Vector(v),
+            }
+        } else {
+            match TaggedAngularVelocity::deserialize(deserializer)? {
+                TaggedAngularVelocity::AboutZ(w) => AngularVelocity::AboutZ(w),
+                TaggedAngularVelocity::Vector(v) => AngularVelocity::Vector(v),
+            }
+        })
+    }
 }
 
 /// `[[disks]]` (2D) and `[[spheres]]` (3D): the sub-cells of the grid's

@@ -22,7 +22,8 @@ grid: the largest over time of the RMS over points of |sigma| (Frobenius norm, s
 angular-momentum drift falls at order >= 1.5 with h (the transfers' error; measured near 2), and the RMS stress \
 falls with every refinement. cpGIMP's domain, half-lengths r0_i F_ii, shrinks to nothing as the rotation nears a \
 quarter turn (F_xx = cos theta): it must stop with a degenerate-domain error before the half turn, as expected. \
-Original MPM is recorded: its cell-crossing noise in so stiff a disk inverts a point early.",
+Original MPM is an expected failure: its cell-crossing noise in so stiff a disk inverts a point early, and the \
+run must stop with an error naming the point and step (were it to run, its stress is recorded).",
     dimensions: &[2],
     run,
 };
@@ -207,7 +208,15 @@ fn run(ctx: &mut Context) -> CaseResult {
             3,
             "",
         )),
-        Err(e) => out.checks.push(stopped(&variant, "run", &e)),
+        // Cell crossing in so stiff a disk inverts a point early (see `about`).
+        Err(e) => out.checks.push(Check::expected_failure(
+            Kind::Reference,
+            &variant,
+            "run",
+            format!("stops: {}", e.summary()),
+            "stops, naming the point and step (cell crossing)",
+            e.is_breakdown(),
+        )),
     }
     out.plots.push(plot);
     out
