@@ -39,7 +39,7 @@ and the most rim points that turned gas.",
 /// What one run measured.
 struct Outcome {
     /// The step at which the disks' domains of interaction first overlap,
-    /// from their initial positions in free flight (see [`geometric_merge`]).
+    /// from their initial positions in free flight (`first_overlap_step`).
     geometric: Option<u64>,
     /// Steps at which the disks first share a field, and first no longer do after that.
     merge: Option<u64>,
@@ -79,52 +79,6 @@ pub(super) fn shared(sim: &Simulation<2>, split: usize) -> bool {
     f[split..].iter().any(|&g| first[g as usize])
 }
 
-/// The first step at which a domain of interaction of the first disk (the
-/// points before `split`) overlaps one of the second, were every point to fly
-/// on at its initial velocity: the case's own geometry, not the library's
-/// connectivity. A domain of interaction is the initial particle domain (an
-/// axis-aligned box of half-widths `domain(p)`'s diagonal) scaled by
-/// `(rho / rho_c)^(1 / 2)` per axis in 2D, so that its area is `m / rho_c`.
-/// Two boxes overlap when, along both axes, their centres are closer than
-/// the sum of their half-widths (open intervals: touching is not
-/// overlapping). The fields of step `n` are assigned from the positions at
-/// `t = n dt`, so the step is the first `n` with `n dt` past the first time
-/// of overlap. `None` when they never meet.
-fn geometric_merge(sim: &Simulation<2>, split: usize, rho_c: f64) -> Option<u64> {
-    let p = sim.points();
-    let dt = sim.config().dt;
-    let half = |k: usize| {
-        let scale = (p.density(k) / rho_c).sqrt();
-        let d = p.domain(k);
-        [d[(0, 0)].abs() * scale, d[(1, 1)].abs() * scale]
-    };
-    let mut first = f64::INFINITY;
-    for a in 0..split {
-        let (xa, va, ha) = (p.position(a), p.velocity(a), half(a));
-        for b in split..p.len() {
-            let (xb, vb, hb) = (p.position(b), p.velocity(b), half(b));
-            // Along each axis: the open interval of t with |d + w t| < s.
-            let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-            for k in 0..2 {
-                let (d, w, s) = (xb[k] - xa[k], vb[k] - va[k], ha[k] + hb[k]);
-                if w == 0.0 {
-                    if d.abs() >= s {
-                        hi = f64::NEG_INFINITY;
-                    }
-                } else {
-                    let (t0, t1) = ((-s - d) / w, (s - d) / w);
-                    lo = lo.max(t0.min(t1));
-                    hi = hi.min(t0.max(t1));
-                }
-            }
-            if lo < hi && hi > 0.0 {
-                first = first.min(lo.max(0.0));
-            }
-        }
-    }
-    first.is_finite().then(|| (first / dt).floor() as u64 + 1)
-}
-
 /// The run in `shape`, fields on or off, with the scenario's dt divided by
 /// `refine`, and with `scheme` instead of the scenario's when given.
 fn simulate(
@@ -148,8 +102,8 @@ fn simulate(
         .unwrap_or(0);
     let (steps, mut sim) = (setup.steps, setup.simulation);
     let rho_c = s.materials[0].critical_density.unwrap_or(f64::NAN);
-    let geometric = geometric_merge(&sim, split, rho_c);
     let n = sim.points().len();
+    let geometric = super::first_overlap_step(&sim, 0..split, split..n, rho_c);
     let v0: Vec<Vector<2>> = sim.points().velocities().to_vec();
     let com0 = [
         centre_of_mass_velocity(&sim, 0..split),

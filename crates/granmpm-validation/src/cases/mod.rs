@@ -183,3 +183,56 @@ pub(crate) fn l2_error(sim: &granmpm_solver::Simulation<1>, exact: impl Fn(f64) 
         .sum::<f64>()
         .sqrt()
 }
+
+/// The first step at which a domain of interaction of a point of `a`
+/// overlaps one of a point of `b`, were every point to fly on at its
+/// initial velocity: the case's own geometry, not the library's
+/// connectivity, for groups that move as rigid, unstressed bodies until they
+/// meet. A domain of interaction is the initial particle domain (an
+/// axis-aligned box of half-widths `domain(p)`'s diagonal) scaled by
+/// `(rho / rho_c)^(1 / D)` per axis, so that its volume is `m / rho_c`. Two
+/// boxes overlap when, along every axis, their centres are closer than the
+/// sum of their half-widths (open intervals: touching is not overlapping).
+/// The fields of step `n` are assigned from the positions at `t = n dt`, so
+/// the step is the first `n` with `n dt` past the first time of overlap.
+/// `None` when they never meet.
+pub(crate) fn first_overlap_step<const D: usize>(
+    sim: &granmpm_solver::Simulation<D>,
+    a: std::ops::Range<usize>,
+    b: std::ops::Range<usize>,
+    rho_c: f64,
+) -> Option<u64> {
+    let p = sim.points();
+    let half = |k: usize| -> [f64; D] {
+        let scale = (p.density(k) / rho_c).powf(1.0 / D as f64);
+        let d = p.domain(k);
+        std::array::from_fn(|i| d[(i, i)].abs() * scale)
+    };
+    let mut first = f64::INFINITY;
+    for i in a {
+        let (xi, vi, hi_) = (p.position(i), p.velocity(i), half(i));
+        for j in b.clone() {
+            let (xj, vj, hj) = (p.position(j), p.velocity(j), half(j));
+            // Along each axis: the open interval of t with |d + w t| < s.
+            let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+            for k in 0..D {
+                let (d, w, s) = (xj[k] - xi[k], vj[k] - vi[k], hi_[k] + hj[k]);
+                if w == 0.0 {
+                    if d.abs() >= s {
+                        hi = f64::NEG_INFINITY;
+                    }
+                } else {
+                    let (t0, t1) = ((-s - d) / w, (s - d) / w);
+                    lo = lo.max(t0.min(t1));
+                    hi = hi.min(t0.max(t1));
+                }
+            }
+            if lo < hi && hi > 0.0 {
+                first = first.min(lo.max(0.0));
+            }
+        }
+    }
+    first
+        .is_finite()
+        .then(|| (first / sim.config().dt).floor() as u64 + 1)
+}
