@@ -25,7 +25,8 @@ pub fn text_round_trip(s: &Scenario, path: &Path) {
         Ok(a) => a,
         Err(e) => panic!("to_toml wrote a scenario from_toml refuses: {e}\n{text}"),
     };
-    if s == s {
+    let holds_nan = s.clone() != *s;
+    if !holds_nan {
         assert!(again == *s, "from_toml(to_toml(s)) != s:\n{text}");
     }
     assert_eq!(again.to_toml(), text, "to_toml is not a fixed point");

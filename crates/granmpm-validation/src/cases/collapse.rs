@@ -342,7 +342,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                     (exponent - 2.0 / 3.0).abs() <= 0.08,
                 ));
             }
-            if let Some((s, o)) = set.iter().filter(|(s, _)| s.a > 2.0).last() {
+            if let Some((s, o)) = set.iter().rfind(|(s, _)| s.a > 2.0) {
                 let (lo, hi) = band(s.a);
                 out.checks.push(Check::gap(
                     &variant,
