@@ -86,8 +86,9 @@ enum Command {
         /// Override whether velocity fields are on.
         #[arg(long, value_enum)]
         velocity_fields: Option<OnOff>,
-        /// Remove a previous run's files from the output folder first
-        /// (without it, a folder that holds them is refused).
+        /// Remove a previous run's files from the output folder, once the
+        /// new run's set-up has passed every check (without it, a folder
+        /// that holds them is refused); an input of the run is never removed.
         #[arg(long)]
         overwrite: bool,
         /// Refuse a set-up whose estimated memory exceeds this many MB
@@ -251,8 +252,13 @@ fn run_scenario(path: &Path, options: RunOptions, stop: &AtomicI32) -> Result<En
     let d = scenario
         .check_dimension(path)
         .map_err(|e| Failure::Input(e.into()))?;
-    // The folder first: an unusable one is an error before any set-up.
-    let folder = RunFolder::for_new_run(&out, path, options.overwrite)
+    // The folder first: an unusable one is an error before any set-up; but
+    // nothing in it is removed or written until the set-up has passed.
+    let base = path.parent().unwrap_or(Path::new("."));
+    let inputs: Vec<PathBuf> = std::iter::once(path.to_path_buf())
+        .chain(scenario.points_csv.iter().map(|c| base.join(&c.file)))
+        .collect();
+    let folder = RunFolder::for_new_run(&out, &inputs, options.overwrite)
         .map_err(|e| Failure::Input(e.into()))?;
     let max_memory = options
         .max_memory
@@ -263,7 +269,7 @@ fn run_scenario(path: &Path, options: RunOptions, stop: &AtomicI32) -> Result<En
 fn start<const D: usize>(
     scenario: Scenario,
     path: &Path,
-    folder: RunFolder,
+    mut folder: RunFolder,
     max_memory: Option<u64>,
     stop: &AtomicI32,
 ) -> Result<Ended, Failure> {
@@ -271,6 +277,9 @@ fn start<const D: usize>(
     let granmpm_io::Setup {
         simulation, steps, ..
     } = set_up::<D>(&scenario, path, max_memory)?;
+    // Everything that can refuse the run has been checked: only now does
+    // --overwrite remove the previous run's files.
+    folder.begin(path).map_err(|e| Failure::Input(e.into()))?;
     let job = Job {
         total_steps: steps,
         scenario,

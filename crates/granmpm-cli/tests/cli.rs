@@ -832,3 +832,87 @@ fn a_killed_run_leaves_whole_steps_and_resumes() {
             .success();
     }
 }
+
+/// The names of the files in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut n: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    n.sort();
+    n
+}
+
+/// `--overwrite` removes nothing until everything that can refuse the new
+/// run has been checked: a scenario over the CFL limit, or a set-up over
+/// `--max-memory`, leaves the previous run's files as they were (before,
+/// both deleted them all and then exited 2).
+#[test]
+fn overwrite_touches_nothing_when_the_new_run_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let e1 = scenarios().join("paper/experiment-1.toml");
+    let out = dir.path().join("ov");
+    run_to(&e1, &out);
+    let before = names(&out);
+    let points = read(&out.join("points.csv"));
+    let over_cfl = dir.path().join("over-cfl.toml");
+    std::fs::write(&over_cfl, read(&e1).replace("dt = 2e-5", "dt = 2e-3")).unwrap();
+    for (scenario, extra) in [(&over_cfl, None), (&e1, Some(["--max-memory", "0"]))] {
+        let mut args = vec![
+            "run".to_string(),
+            scenario.to_str().unwrap().into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+            "--overwrite".into(),
+        ];
+        args.extend(extra.into_iter().flatten().map(String::from));
+        let refused = granmpm().args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(2), "{stderr}");
+        assert_eq!(
+            names(&out),
+            before,
+            "{args:?}: the previous run's files are kept"
+        );
+        assert_eq!(read(&out.join("points.csv")), points);
+    }
+}
+
+/// An input of the run in its output folder, under a name the run writes
+/// (a `[[points_csv]]` file called `points.csv` beside the scenario, run
+/// with `--out .`): refused by name before anything is touched, with or
+/// without `--overwrite` (before, `--overwrite` deleted it and the set-up
+/// then failed on the missing file).
+#[test]
+fn an_input_of_the_run_is_never_overwritten_or_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let cloud = scenarios().join("validation");
+    std::fs::write(
+        dir.path().join("s.toml"),
+        read(&cloud.join("free-flight-cloud.toml"))
+            .replace("file = \"free-flight-cloud.csv\"", "file = \"points.csv\""),
+    )
+    .unwrap();
+    let csv = read(&cloud.join("free-flight-cloud.csv"));
+    std::fs::write(dir.path().join("points.csv"), &csv).unwrap();
+    for overwrite in [false, true] {
+        let mut cmd = granmpm();
+        cmd.current_dir(dir.path())
+            .args(["run", "s.toml", "--out", "."]);
+        if overwrite {
+            cmd.arg("--overwrite");
+        }
+        let refused = cmd.output().unwrap();
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains("points.csv") && stderr.contains("is an input of this run"),
+            "{stderr}"
+        );
+        assert_eq!(
+            read(&dir.path().join("points.csv")),
+            csv,
+            "the input is kept"
+        );
+    }
+}

@@ -103,6 +103,13 @@ pub enum FolderError {
         /// The run files found.
         files: Vec<String>,
     },
+    /// An input of the run lies in the output folder under a name the run
+    /// writes: the run would overwrite (or `--overwrite` remove) it.
+    #[error("{}: is an input of this run, in its output folder under a name the run writes; move it, or choose another --out", path.display())]
+    InputInFolder {
+        /// The input file.
+        path: PathBuf,
+    },
     /// The folder holds another run's outputs than the checkpoint's.
     #[error("{}: holds the outputs of another run than this checkpoint's; resume into its own folder, or give --out a new one", path.display())]
     OtherRun {

@@ -62,6 +62,10 @@ pub struct RunFolder {
     run_id: u64,
     /// The manifest, held locked (the lock goes with the process).
     _lock: File,
+    /// A previous run's files that `--overwrite` removes, but only at
+    /// [`RunFolder::begin`], once everything that can refuse the run has
+    /// been checked.
+    pending: Vec<String>,
 }
 
 impl RunFolder {
@@ -145,29 +149,54 @@ impl RunFolder {
         self._lock.sync_all().map_err(io)
     }
 
-    /// The folder for a new run of `scenario`: made if missing, locked
-    /// (another run in it is an error), and empty of run files: a previous
-    /// run's files are an error naming them, unless `overwrite`, which
-    /// removes them (and only them).
-    pub fn for_new_run(dir: &Path, scenario: &Path, overwrite: bool) -> Result<Self, FolderError> {
+    /// The folder for a new run of `scenario`, whose input files (the
+    /// scenario and the files it reads) are `inputs`: made if missing and
+    /// locked (another run in it is an error). Nothing in it is removed or
+    /// written here: an input of the run under a name the run writes is an
+    /// error naming it; a previous run's files are an error naming them,
+    /// unless `overwrite`, which removes them (only them, never an input)
+    /// at [`RunFolder::begin`], once the run's set-up has passed every check.
+    pub fn for_new_run(
+        dir: &Path,
+        inputs: &[PathBuf],
+        overwrite: bool,
+    ) -> Result<Self, FolderError> {
         let (lock, _) = Self::lock(dir)?;
-        let mut folder = Self {
+        let here = dir.canonicalize().map_err(|source| FolderError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        for input in inputs {
+            let Ok(input) = input.canonicalize() else {
+                continue; // A missing input is the set-up's error to name.
+            };
+            let name = input.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            if input.parent() == Some(here.as_path()) && is_run_file(name) {
+                return Err(FolderError::InputInFolder { path: input });
+            }
+        }
+        let old = Self::run_files(dir)?;
+        if !old.is_empty() && !overwrite {
+            return Err(FolderError::Used {
+                path: dir.to_path_buf(),
+                files: old,
+            });
+        }
+        Ok(Self {
             dir: dir.to_path_buf(),
             run_id: new_run_id(),
             _lock: lock,
-        };
-        let old = Self::run_files(dir)?;
-        if !old.is_empty() {
-            if !overwrite {
-                return Err(FolderError::Used {
-                    path: dir.to_path_buf(),
-                    files: old,
-                });
-            }
-            folder.remove(&old)?;
-        }
-        folder.write_manifest(scenario)?;
-        Ok(folder)
+            pending: old,
+        })
+    }
+
+    /// Start the new run of `scenario` in the folder: remove the previous
+    /// run's files (`--overwrite`) and record the run's identity. Call it
+    /// when nothing can refuse the run any more.
+    pub fn begin(&mut self, scenario: &Path) -> Result<(), FolderError> {
+        let pending = std::mem::take(&mut self.pending);
+        self.remove(&pending)?;
+        self.write_manifest(scenario)
     }
 
     /// The folder for resuming run `run_id`, whose outputs had reached
@@ -186,6 +215,7 @@ impl RunFolder {
             dir: dir.to_path_buf(),
             run_id,
             _lock: lock,
+            pending: Vec::new(),
         };
         let old = Self::run_files(dir)?;
         let outputs: Vec<&String> = old
