@@ -279,7 +279,9 @@ fn start<const D: usize>(
     } = set_up::<D>(&scenario, path, max_memory)?;
     // Everything that can refuse the run has been checked: only now does
     // --overwrite remove the previous run's files.
-    folder.begin(path).map_err(|e| Failure::Input(e.into()))?;
+    folder
+        .begin(path, &scenario.output.files)
+        .map_err(|e| Failure::Input(e.into()))?;
     let job = Job {
         total_steps: steps,
         scenario,
@@ -348,8 +350,14 @@ fn continue_from<const D: usize>(
     stop: &AtomicI32,
 ) -> Result<Ended, Failure> {
     let cp = checkpoint::read::<D>(path).map_err(|e| Failure::Input(e.into()))?;
-    let folder = RunFolder::for_resume(&out, &cp.scenario_path, cp.outputs.run_id, &cp.outputs)
-        .map_err(|e| Failure::Input(e.into()))?;
+    let folder = RunFolder::for_resume(
+        &out,
+        &cp.scenario_path,
+        &cp.scenario.output.files,
+        cp.outputs.run_id,
+        &cp.outputs,
+    )
+    .map_err(|e| Failure::Input(e.into()))?;
     let simulation = granmpm_solver::Simulation::from_state(cp.state)
         .with_context(|| format!("{}: the saved state is not valid", path.display()))
         .map_err(Failure::Input)?;

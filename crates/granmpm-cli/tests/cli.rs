@@ -916,3 +916,55 @@ fn an_input_of_the_run_is_never_overwritten_or_removed() {
         );
     }
 }
+
+/// `--overwrite` removes only what a granmpm run wrote, as its manifest
+/// records it: a `summary.csv` of the user's in a folder no run used, or a
+/// `points.csv` added beside a run that wrote only its summary, is refused
+/// by name and kept.
+#[test]
+fn overwrite_removes_only_what_a_run_wrote() {
+    let dir = tempfile::tempdir().unwrap();
+    let e1 = scenarios().join("paper/experiment-1.toml");
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("summary.csv"), "my own table").unwrap();
+    let only_summary = dir.path().join("summary-only.toml");
+    std::fs::write(
+        &only_summary,
+        read(&e1).replace(
+            "files = [\"points\", \"summary\", \"vtk\"]",
+            "files = [\"summary\"]",
+        ),
+    )
+    .unwrap();
+    assert!(read(&only_summary).contains("files = [\"summary\"]"));
+    let used = dir.path().join("used");
+    run_to(&only_summary, &used);
+    std::fs::write(used.join("points.csv"), "my own points").unwrap();
+    for (folder, file) in [(&mine, "summary.csv"), (&used, "points.csv")] {
+        let before = read(&folder.join(file));
+        let refused = granmpm()
+            .args(["run", e1.to_str().unwrap(), "--out"])
+            .arg(folder)
+            .arg("--overwrite")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(file) && stderr.contains("no granmpm run here wrote"),
+            "{stderr}"
+        );
+        assert_eq!(read(&folder.join(file)), before, "{file} is kept");
+    }
+    // The run's own files alone go: the summary is replaced.
+    std::fs::remove_file(used.join("points.csv")).unwrap();
+    ok(&[
+        "run",
+        e1.to_str().unwrap(),
+        "--out",
+        used.to_str().unwrap(),
+        "--overwrite",
+    ]);
+    assert!(used.join("points.csv").exists());
+}

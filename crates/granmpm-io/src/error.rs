@@ -110,6 +110,15 @@ pub enum FolderError {
         /// The input file.
         path: PathBuf,
     },
+    /// Files with a run's names that no granmpm run's manifest names:
+    /// `--overwrite` never removes a file granmpm did not write.
+    #[error("{}: holds files with the names of a run's outputs that no granmpm run here wrote ({}); --overwrite removes only a previous run's own files: move them, or choose another --out", path.display(), files.join(", "))]
+    NotARunsFiles {
+        /// The folder.
+        path: PathBuf,
+        /// The files.
+        files: Vec<String>,
+    },
     /// The folder holds another run's outputs than the checkpoint's.
     #[error("{}: holds the outputs of another run than this checkpoint's; resume into its own folder, or give --out a new one", path.display())]
     OtherRun {

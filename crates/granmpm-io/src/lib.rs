@@ -54,5 +54,5 @@ mod scenario;
 pub use atomic::{write_atomically, AtomicFile};
 pub use error::{CheckpointError, FolderError, OutputError, ScenarioError};
 pub use output::{OutputLengths, Outputs};
-pub use run_folder::{is_run_file, RunFolder, MANIFEST};
+pub use run_folder::{is_run_file, written_by, RunFolder, MANIFEST};
 pub use scenario::*;

@@ -1,7 +1,7 @@
 //! An output folder holds one run: locked while it runs, refused when it
 //! holds another run's files, checked before a resume touches them.
 
-use crate::{FolderError, OutputLengths};
+use crate::{FolderError, OutputFile, OutputLengths};
 use std::fs::{File, OpenOptions};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -19,6 +19,34 @@ pub fn is_run_file(name: &str) -> bool {
         || name == "points.pvd"
         || (name.starts_with("points_") && name.ends_with(".vtp"))
         || (name.starts_with("checkpoint_") && name.ends_with(".bin"))
+}
+
+/// The names (with `*` for a step number) of the files a run with the
+/// outputs `files` writes: what its manifest records, and all that a later
+/// `--overwrite` may remove. Checkpoints are always written.
+pub fn written_by(files: &[OutputFile]) -> Vec<&'static str> {
+    let mut names = Vec::new();
+    for f in files {
+        names.extend_from_slice(match f {
+            OutputFile::Points => &["points.csv"][..],
+            OutputFile::Summary => &["summary.csv"][..],
+            OutputFile::Vtk => &["points.pvd", "points_*.vtp"][..],
+        });
+    }
+    names.push("checkpoint_*.bin");
+    names
+}
+
+/// Whether `name` (or the file whose temporary it is) matches one of
+/// `patterns`, each a name with at most one `*`.
+fn matches(name: &str, patterns: &[String]) -> bool {
+    let name = name.strip_suffix(".tmp").unwrap_or(name);
+    patterns.iter().any(|p| match p.split_once('*') {
+        Some((head, tail)) => {
+            name.len() >= head.len() + tail.len() && name.starts_with(head) && name.ends_with(tail)
+        }
+        None => name == p,
+    })
 }
 
 /// A fresh run identity: the time and the process, mixed (SplitMix64).
@@ -70,8 +98,10 @@ pub struct RunFolder {
 
 impl RunFolder {
     /// The folder, made if missing, and its manifest, locked: an error if
-    /// another run holds it.
-    fn lock(dir: &Path) -> Result<(File, Option<u64>), FolderError> {
+    /// another run holds it. Also what the manifest says of the previous
+    /// run: its identity and the names it recorded writing (`None` for a
+    /// manifest older than that record).
+    fn lock(dir: &Path) -> Result<(File, Option<u64>, Option<Vec<String>>), FolderError> {
         let io = |source| FolderError::Io {
             path: dir.to_path_buf(),
             source,
@@ -104,7 +134,11 @@ impl RunFolder {
             .lines()
             .find_map(|l| l.strip_prefix("run = "))
             .and_then(|v| u64::from_str_radix(v.trim(), 16).ok());
-        Ok((file, id))
+        let writes = text
+            .lines()
+            .find_map(|l| l.strip_prefix("writes = "))
+            .map(|v| v.split_whitespace().map(String::from).collect());
+        Ok((file, id, writes))
     }
 
     /// The run files already in `dir`, sorted, the manifest aside.
@@ -130,8 +164,12 @@ impl RunFolder {
         Ok(())
     }
 
-    /// Record the run's identity in the manifest.
-    fn write_manifest(&mut self, scenario: &Path) -> Result<(), FolderError> {
+    /// Record the run's identity, and the names it writes, in the manifest.
+    fn write_manifest(
+        &mut self,
+        scenario: &Path,
+        writes: &[OutputFile],
+    ) -> Result<(), FolderError> {
         let path = self.dir.join(MANIFEST);
         let io = |source| FolderError::Io {
             path: path.clone(),
@@ -141,9 +179,11 @@ impl RunFolder {
         std::io::Seek::rewind(&mut self._lock).map_err(io)?;
         writeln!(
             self._lock,
-            "# granmpm's run in this folder; locked while it runs\nrun = {:016x}\nscenario = {}",
+            "# granmpm's run in this folder; locked while it runs\nrun = {:016x}\nscenario = {}\n\
+             writes = {}",
             self.run_id,
-            scenario.display()
+            scenario.display(),
+            written_by(writes).join(" ")
         )
         .map_err(io)?;
         self._lock.sync_all().map_err(io)
@@ -156,12 +196,15 @@ impl RunFolder {
     /// error naming it; a previous run's files are an error naming them,
     /// unless `overwrite`, which removes them (only them, never an input)
     /// at [`RunFolder::begin`], once the run's set-up has passed every check.
+    /// Only files the previous run's manifest names are its files: with
+    /// `overwrite`, files with a run's names that no manifest names (no
+    /// granmpm run wrote them) are an error naming them, never removed.
     pub fn for_new_run(
         dir: &Path,
         inputs: &[PathBuf],
         overwrite: bool,
     ) -> Result<Self, FolderError> {
-        let (lock, _) = Self::lock(dir)?;
+        let (lock, id, writes) = Self::lock(dir)?;
         let here = dir.canonicalize().map_err(|source| FolderError::Io {
             path: dir.to_path_buf(),
             source,
@@ -182,6 +225,20 @@ impl RunFolder {
                 files: old,
             });
         }
+        let (old, foreign): (Vec<String>, Vec<String>) =
+            old.into_iter().partition(|n| match (id, &writes) {
+                (None, _) => false,
+                // A manifest from before it recorded its names: a granmpm
+                // run's, whose files are those with a run's names.
+                (Some(_), None) => true,
+                (Some(_), Some(w)) => matches(n, w),
+            });
+        if !foreign.is_empty() {
+            return Err(FolderError::NotARunsFiles {
+                path: dir.to_path_buf(),
+                files: foreign,
+            });
+        }
         Ok(Self {
             dir: dir.to_path_buf(),
             run_id: new_run_id(),
@@ -190,13 +247,14 @@ impl RunFolder {
         })
     }
 
-    /// Start the new run of `scenario` in the folder: remove the previous
-    /// run's files (`--overwrite`) and record the run's identity. Call it
-    /// when nothing can refuse the run any more.
-    pub fn begin(&mut self, scenario: &Path) -> Result<(), FolderError> {
+    /// Start the new run of `scenario`, which writes the outputs `writes`,
+    /// in the folder: remove the previous run's files (`--overwrite`) and
+    /// record the run's identity and the names it writes. Call it when
+    /// nothing can refuse the run any more.
+    pub fn begin(&mut self, scenario: &Path, writes: &[OutputFile]) -> Result<(), FolderError> {
         let pending = std::mem::take(&mut self.pending);
         self.remove(&pending)?;
-        self.write_manifest(scenario)
+        self.write_manifest(scenario, writes)
     }
 
     /// The folder for resuming run `run_id`, whose outputs had reached
@@ -207,10 +265,11 @@ impl RunFolder {
     pub fn for_resume(
         dir: &Path,
         scenario: &Path,
+        writes: &[OutputFile],
         run_id: u64,
         lengths: &OutputLengths,
     ) -> Result<Self, FolderError> {
-        let (lock, id) = Self::lock(dir)?;
+        let (lock, id, _) = Self::lock(dir)?;
         let mut folder = Self {
             dir: dir.to_path_buf(),
             run_id,
@@ -247,7 +306,7 @@ impl RunFolder {
         }
         let stale: Vec<String> = old.into_iter().filter(|n| n.ends_with(".tmp")).collect();
         folder.remove(&stale)?;
-        folder.write_manifest(scenario)?;
+        folder.write_manifest(scenario, writes)?;
         Ok(folder)
     }
 
