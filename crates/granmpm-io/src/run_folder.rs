@@ -83,6 +83,15 @@ pub(crate) fn prefix_hasher(
     Ok(Some(hasher))
 }
 
+/// What a folder's manifest says of the run that last used it.
+struct Previous {
+    /// Its identity.
+    id: Option<u64>,
+    /// The names it recorded writing (`None` for a manifest older than
+    /// that record).
+    writes: Option<Vec<String>>,
+}
+
 /// An output folder, locked for one run for as long as this lives.
 #[derive(Debug)]
 pub struct RunFolder {
@@ -101,7 +110,7 @@ impl RunFolder {
     /// another run holds it. Also what the manifest says of the previous
     /// run: its identity and the names it recorded writing (`None` for a
     /// manifest older than that record).
-    fn lock(dir: &Path) -> Result<(File, Option<u64>, Option<Vec<String>>), FolderError> {
+    fn lock(dir: &Path) -> Result<(File, Previous), FolderError> {
         let io = |source| FolderError::Io {
             path: dir.to_path_buf(),
             source,
@@ -138,7 +147,7 @@ impl RunFolder {
             .lines()
             .find_map(|l| l.strip_prefix("writes = "))
             .map(|v| v.split_whitespace().map(String::from).collect());
-        Ok((file, id, writes))
+        Ok((file, Previous { id, writes }))
     }
 
     /// The run files already in `dir`, sorted, the manifest aside.
@@ -204,7 +213,7 @@ impl RunFolder {
         inputs: &[PathBuf],
         overwrite: bool,
     ) -> Result<Self, FolderError> {
-        let (lock, id, writes) = Self::lock(dir)?;
+        let (lock, Previous { id, writes }) = Self::lock(dir)?;
         let here = dir.canonicalize().map_err(|source| FolderError::Io {
             path: dir.to_path_buf(),
             source,
@@ -269,7 +278,7 @@ impl RunFolder {
         run_id: u64,
         lengths: &OutputLengths,
     ) -> Result<Self, FolderError> {
-        let (lock, id, _) = Self::lock(dir)?;
+        let (lock, Previous { id, .. }) = Self::lock(dir)?;
         let mut folder = Self {
             dir: dir.to_path_buf(),
             run_id,
