@@ -144,14 +144,26 @@ impl Check {
         bound: f64,
         digits: usize,
     ) -> Self {
-        let expected = format!("<= {}", shortest(bound, digits.max(4)));
-        Self::number(
-            kind,
-            (variant, metric),
-            (value, digits),
-            expected,
-            value <= bound,
-        )
+        Self::bounded(kind, (variant, metric), (value, digits), "<=", bound)
+    }
+
+    /// A row that holds when `value` is on the side `relation` (`<=` or
+    /// `>=`) of `bound`, the bound shown as it is (to at most
+    /// `digits.max(4)` significant digits).
+    fn bounded(
+        kind: Kind,
+        names: (&str, &str),
+        (value, digits): (f64, usize),
+        relation: &str,
+        bound: f64,
+    ) -> Self {
+        let holds = if relation == "<=" {
+            value <= bound
+        } else {
+            value >= bound
+        };
+        let expected = format!("{relation} {}", shortest(bound, digits.max(4)));
+        Self::number(kind, names, (value, digits), expected, holds)
     }
 
     /// Passes when `value >= bound`.
@@ -163,14 +175,7 @@ impl Check {
         bound: f64,
         digits: usize,
     ) -> Self {
-        let expected = format!(">= {}", shortest(bound, digits.max(4)));
-        Self::number(
-            kind,
-            (variant, metric),
-            (value, digits),
-            expected,
-            value >= bound,
-        )
+        Self::bounded(kind, (variant, metric), (value, digits), ">=", bound)
     }
 
     /// Passes when `|value - expected| <= tolerance` (the tolerance shown as

@@ -359,36 +359,42 @@ fn run(ctx: &mut Context) -> CaseResult {
                     (lo..=hi).contains(&o.runout),
                 ));
             }
-            let dilated = set
-                .iter()
-                .filter(|(s, _)| s.a >= 4.0)
-                .map(|(_, o)| o.gas_share)
-                .fold(f64::NAN, f64::max);
-            if dilated.is_finite() {
-                out.checks.push(Check::gap(
-                    &variant,
-                    "largest share of gas points in the deposit at rest, a >= 4",
-                    Measured::Number {
-                        value: dilated,
-                        digits: 2,
-                    },
-                    &format!("<= {DENSE_DEPOSIT} (a deposit at rest is dense)"),
-                    dilated <= DENSE_DEPOSIT,
-                ));
-            }
-            let moving = set.iter().map(|(_, o)| o.rest).fold(f64::NAN, f64::max);
-            if moving.is_finite() {
-                out.checks.push(Check::gap(
-                    &variant,
-                    "largest kinetic energy at the end over its peak, every a",
-                    Measured::Number {
-                        value: moving,
-                        digits: 2,
-                    },
-                    &format!("<= {AT_REST} (the deposit at rest)"),
-                    moving <= AT_REST,
-                ));
-            }
+            // The largest of `value` over the runs with a >= `from`, a gap
+            // against `bound` (none when there are no such runs).
+            let mut largest_gap =
+                |metric: &str, from: f64, value: fn(&Outcome) -> f64, bound: f64, why: &str| {
+                    let largest = set
+                        .iter()
+                        .filter(|(s, _)| s.a >= from)
+                        .map(|(_, o)| value(o))
+                        .fold(f64::NAN, f64::max);
+                    if largest.is_finite() {
+                        out.checks.push(Check::gap(
+                            &variant,
+                            metric,
+                            Measured::Number {
+                                value: largest,
+                                digits: 2,
+                            },
+                            &format!("<= {bound} ({why})"),
+                            largest <= bound,
+                        ));
+                    }
+                };
+            largest_gap(
+                "largest share of gas points in the deposit at rest, a >= 4",
+                4.0,
+                |o| o.gas_share,
+                DENSE_DEPOSIT,
+                "a deposit at rest is dense",
+            );
+            largest_gap(
+                "largest kinetic energy at the end over its peak, every a",
+                0.0,
+                |o| o.rest,
+                AT_REST,
+                "the deposit at rest",
+            );
             runout.push(Series::markers(
                 variant,
                 set.iter().map(|(s, o)| (s.a, o.runout)).collect(),
