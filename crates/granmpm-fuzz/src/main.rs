@@ -285,6 +285,14 @@ fn main() -> ExitCode {
             |input| scenario_target(&String::from_utf8_lossy(input)),
         );
         report("scenario", f, t.elapsed().as_secs_f64(), "toml");
+        let n = |c: &std::sync::atomic::AtomicU64| c.load(std::sync::atomic::Ordering::Relaxed);
+        println!(
+            "  of those, {} built and stepped (mass checked), {} with momentum checked, {} checkpoints \
+             round-tripped",
+            n(&oracle::STEPPED),
+            n(&oracle::MOMENTUM_CHECKED),
+            n(&oracle::CHECKPOINTS)
+        );
     }
     if target == "checkpoint" || target == "all" {
         let seeds: Vec<Vec<u8>> = checkpoint_seeds(&scenarios)

@@ -8,6 +8,16 @@ use granmpm_io::{OutputLengths, Scenario, Setup};
 use granmpm_math::Vector;
 use granmpm_solver::Simulation;
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// How many inputs were stepped, had their momentum checked, and had their
+/// checkpoint round-tripped: the fuzzer prints them, so that an oracle that
+/// no input reaches is seen.
+pub static STEPPED: AtomicU64 = AtomicU64::new(0);
+/// See [`STEPPED`].
+pub static MOMENTUM_CHECKED: AtomicU64 = AtomicU64::new(0);
+/// See [`STEPPED`].
+pub static CHECKPOINTS: AtomicU64 = AtomicU64::new(0);
 
 /// The most points a built scenario may have to be stepped: the fuzzer runs
 /// a hundred thousand inputs in CI's few minutes.
@@ -76,12 +86,14 @@ pub fn step_and_check<const D: usize>(s: &Scenario, path: &Path, setup: Setup<D>
     if simulation.run(steps.min(STEPS)).is_err() {
         return; // A run that stops with an error is a refusal, not a finding.
     }
+    STEPPED.fetch_add(1, Ordering::Relaxed);
     let (m1, (p1, scale1)) = (mass(&simulation), momentum(&simulation));
     assert!(
         m1 == m0 || (m0.is_nan() && m1.is_nan()),
         "the points' mass changed: {m0} -> {m1}"
     );
     if conserves_momentum(s) && scale0.is_finite() && scale1.is_finite() {
+        MOMENTUM_CHECKED.fetch_add(1, Ordering::Relaxed);
         let drift = (p1 - p0).norm();
         let scale = scale0.max(scale1).max(f64::MIN_POSITIVE);
         assert!(
@@ -103,6 +115,7 @@ pub fn step_and_check<const D: usize>(s: &Scenario, path: &Path, setup: Setup<D>
         Ok(d) => d,
         Err(e) => panic!("a checkpoint granmpm wrote does not decode: {e}"),
     };
+    CHECKPOINTS.fetch_add(1, Ordering::Relaxed);
     match checkpoint::encode(&decoded) {
         Ok(again) => assert!(
             again == bytes,
