@@ -106,6 +106,10 @@ impl Ctx<'_> {
 
 pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// The most steps a run may take: 2^53, beyond which `t = n dt` no longer
+/// counts every step exactly in a double.
+pub(super) const MAX_STEPS: u64 = 1 << 53;
+
 impl Scenario {
     /// Check the scenario and make its simulation in dimension `D` (which
     /// must be the scenario's). `path` names the file in messages; CSV point
@@ -148,10 +152,33 @@ impl Scenario {
             }
             (None, None) => return Err(ctx.key("steps", "missing: give steps or end_time")),
             (Some(0), None) => return Err(ctx.key("steps", "must be >= 1")),
+            (Some(n), None) if n > MAX_STEPS => {
+                return Err(ctx.key(
+                    "steps",
+                    format!("is {n}, more than the {MAX_STEPS} steps a time t = n dt counts exactly"),
+                ))
+            }
             (Some(n), None) => n,
             (None, Some(t)) => {
                 let t = ctx.positive("end_time", t)?;
-                (t / dt).round().max(1.0) as u64
+                let steps = (t / dt).round();
+                if steps < 1.0 {
+                    return Err(ctx.key(
+                        "end_time",
+                        format!("is {t:e}, less than half a step (dt = {dt:e}): it would run no step"),
+                    ));
+                }
+                if steps > MAX_STEPS as f64 {
+                    return Err(ctx.key(
+                        "end_time",
+                        format!(
+                            "is {t:e}, {:e} steps of dt = {dt:e}: more than the {MAX_STEPS} steps a time \
+                             t = n dt counts exactly",
+                            t / dt
+                        ),
+                    ));
+                }
+                steps as u64
             }
         };
         let gravity = match &self.gravity {
