@@ -155,7 +155,9 @@ impl Scenario {
             (Some(n), None) if n > MAX_STEPS => {
                 return Err(ctx.key(
                     "steps",
-                    format!("is {n}, more than the {MAX_STEPS} steps a time t = n dt counts exactly"),
+                    format!(
+                        "is {n}, more than the {MAX_STEPS} steps a time t = n dt counts exactly"
+                    ),
                 ))
             }
             (Some(n), None) => n,
@@ -165,7 +167,9 @@ impl Scenario {
                 if steps < 1.0 {
                     return Err(ctx.key(
                         "end_time",
-                        format!("is {t:e}, less than half a step (dt = {dt:e}): it would run no step"),
+                        format!(
+                            "is {t:e}, less than half a step (dt = {dt:e}): it would run no step"
+                        ),
                     ));
                 }
                 if steps > MAX_STEPS as f64 {
