@@ -45,8 +45,9 @@ height is fixed by equilibrium alone (sigma = -rho0 g (H0 - Y), whatever the law
 a wrong constitutive law; the top point's displacement, the integral of the stretch F - 1 over the \
 column, can: a wrong law moves it by tens of percent. Asserted against the exact integral (Simpson's rule \
 on the neo-Hookean stretch, 1e-10 m): the top point's displacement for cpGIMP and CPDI within 0.5 % on the \
-finest grid of the quick subset (16 cells) and 0.05 % on the full suite's (64 cells). When these bounds were \
-set, cpGIMP's error fell 1.5, 0.75, 0.3, 0.1, 0.03 % from 4 to 64 cells and CPDI's was at most 0.14 %; \
+finest grid of the quick subset (16 cells) and 0.05 % on the full suite's (64 cells): at least first order \
+from the grid before (when these bounds were set, cpGIMP's error fell 1.5, 0.75, 0.31, 0.10, 0.046 % from 4 to \
+64 cells, and CPDI's was at most 0.15 %); \
 original MPM's and uGIMP's, whose cell-crossing errors spoil the stretch, are recorded. Error of the \
 stress: the RMS over the points of sigma - (-rho0 g (H0 - Y)) at the reference height Y, over rho0 g H0; its \
 fitted order asserted at least 1.3 for cpGIMP and CPDI (measured 1.46 and 1.48 over 4 to 64 cells), at \
