@@ -12,7 +12,6 @@
 //! (Ctrl-C), 143 for SIGTERM (`kill`, a scheduler's time limit), 129 for
 //! SIGHUP (a closed terminal). `RUST_LOG` controls the log on standard error;
 //! `RAYON_NUM_THREADS` the threads of the step (the same bits at any count).
-#![allow(clippy::print_stderr)]
 
 /// Print a line to standard output. A closed reader (`granmpm check f | head`)
 /// drops the rest of the output instead of panicking as `println!` does: the
@@ -21,6 +20,16 @@ macro_rules! say {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
         let _ = writeln!(std::io::stdout().lock(), $($arg)*);
+    }};
+}
+
+/// Print a line to standard error. A closed reader (`granmpm run f 2>&1 |
+/// head -c 0`) drops the message instead of panicking as `eprintln!` does:
+/// a progress line nobody reads must not stop a run or lose its checkpoint.
+macro_rules! tell {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($arg)*);
     }};
 }
 
@@ -127,6 +136,9 @@ fn main() -> ExitCode {
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
         )
         .with_writer(std::io::stderr)
+        // A closed standard error must not stop a run: the subscriber's own
+        // report of a failed write would itself be written there.
+        .log_internal_errors(false)
         .init();
     let cli = Cli::parse();
     let stop = Arc::new(AtomicI32::new(0));
@@ -162,18 +174,18 @@ fn main() -> ExitCode {
     match result {
         Ok(Ended::Finished) => ExitCode::SUCCESS,
         Ok(Ended::Interrupted { checkpoint, signal }) => {
-            eprintln!(
+            tell!(
                 "granmpm: stopped; resume with `granmpm resume {}`",
                 checkpoint.display()
             );
             ExitCode::from((128 + signal) as u8)
         }
         Err(Failure::Input(e)) => {
-            eprintln!("granmpm: error: {e:#}");
+            tell!("granmpm: error: {e:#}");
             ExitCode::from(2)
         }
         Err(Failure::Run(e)) => {
-            eprintln!("granmpm: run failed: {e:#}");
+            tell!("granmpm: run failed: {e:#}");
             ExitCode::from(1)
         }
     }
@@ -198,10 +210,10 @@ fn watch_signals(stop: Arc<AtomicI32>) {
                 _ => "SIGHUP",
             };
             if stop.swap(signal, Ordering::SeqCst) != 0 {
-                eprintln!("granmpm: {name} again, stopping now");
+                tell!("granmpm: {name} again, stopping now");
                 std::process::exit(128 + signal);
             }
-            eprintln!("granmpm: {name}; writing a checkpoint and stopping after this step (again to stop at once)");
+            tell!("granmpm: {name}; writing a checkpoint and stopping after this step (again to stop at once)");
         }
     });
 }
@@ -304,12 +316,12 @@ fn set_up<const D: usize>(
     let start = std::time::Instant::now();
     let mut progress = |stage: granmpm_io::SetupStage| match stage {
         granmpm_io::SetupStage::Planned { points, bytes, .. } if points >= LARGE_SET_UP => {
-            eprintln!(
+            tell!(
                 "granmpm: setting up {points} material points (about {:.1} MB)...",
                 bytes as f64 / 1e6
             )
         }
-        granmpm_io::SetupStage::PointsMade if start.elapsed().as_secs_f64() > 1.0 => eprintln!(
+        granmpm_io::SetupStage::PointsMade if start.elapsed().as_secs_f64() > 1.0 => tell!(
             "granmpm: points made and checked for overlaps in {:.1} s; computing their supports...",
             start.elapsed().as_secs_f64()
         ),
@@ -320,7 +332,7 @@ fn set_up<const D: usize>(
         .map_err(|e| Failure::Input(e.into()))?;
     let seconds = start.elapsed().as_secs_f64();
     if seconds > 1.0 {
-        eprintln!(
+        tell!(
             "granmpm: set up {} material points and {} grid nodes in {seconds:.1} s",
             setup.simulation.points().len(),
             setup.simulation.grid().node_count()
@@ -361,7 +373,7 @@ fn continue_from<const D: usize>(
     let simulation = granmpm_solver::Simulation::from_state(cp.state)
         .with_context(|| format!("{}: the saved state is not valid", path.display()))
         .map_err(Failure::Input)?;
-    eprintln!(
+    tell!(
         "granmpm: resuming at step {} of {}",
         simulation.step_count(),
         cp.total_steps

@@ -64,7 +64,7 @@ impl Progress {
             self.last_line = Instant::now();
             let rate = (step - self.first) as f64 / self.start.elapsed().as_secs_f64().max(1e-9);
             let eta = (self.total - step) as f64 / rate.max(1e-9);
-            eprintln!(
+            tell!(
                 "step {step}/{} ({:.0} %), {rate:.0} steps/s, ETA {eta:.0} s",
                 self.total,
                 100.0 * step as f64 / self.total.max(1) as f64

@@ -968,3 +968,43 @@ fn overwrite_removes_only_what_a_run_wrote() {
     ]);
     assert!(used.join("points.csv").exists());
 }
+
+/// A closed standard error is not a crash either: a run whose stderr pipe
+/// has no reader (`granmpm run f 2>&1 | head -c 0`) runs to its end and
+/// writes its last outputs and checkpoint; before, its first progress line
+/// panicked (exit 101) and the final checkpoint was lost.
+#[test]
+fn a_closed_error_pipe_does_not_stop_a_run() {
+    let dir = tempfile::tempdir().unwrap();
+    // Long enough (about two seconds) to print progress lines.
+    let scenario = dir.path().join("longer.toml");
+    std::fs::write(
+        &scenario,
+        read(&long_scenario(dir.path()))
+            .replace("steps = 20000", "steps = 40000")
+            .replace("velocity = [0.02]", "velocity = [0.005]"),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_granmpm"))
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env("RUST_LOG", "info")
+        .stdout(std::process::Stdio::null())
+        .stderr(writer)
+        .status()
+        .unwrap();
+    assert!(status.success(), "{status:?}");
+    let last = read(&out.join("summary.csv"));
+    assert!(
+        last.lines().last().unwrap().starts_with("40000,"),
+        "the run reached its last step: {last}"
+    );
+    assert!(out.join("checkpoint_00040000.bin").exists());
+}
