@@ -1008,3 +1008,36 @@ fn a_closed_error_pipe_does_not_stop_a_run() {
     );
     assert!(out.join("checkpoint_00040000.bin").exists());
 }
+
+/// A resume into a new folder starts the ParaView series anew: its
+/// `points.pvd` lists only `.vtp` files that are there (before, it listed
+/// the earlier steps' files, left in the first run's folder).
+#[test]
+fn a_resume_into_a_new_folder_lists_only_its_own_vtk_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let e1 = scenarios().join("paper/experiment-1.toml");
+    let first = dir.path().join("first");
+    run_to(&e1, &first);
+    let second = dir.path().join("second");
+    ok(&[
+        "resume",
+        first.join("checkpoint_00001000.bin").to_str().unwrap(),
+        "--out",
+        second.to_str().unwrap(),
+    ]);
+    let pvd = read(&second.join("points.pvd"));
+    let listed: Vec<&str> = pvd
+        .split("file=\"")
+        .skip(1)
+        .filter_map(|s| s.split('"').next())
+        .collect();
+    assert!(!listed.is_empty(), "{pvd}");
+    for name in &listed {
+        assert!(
+            second.join(name).is_file(),
+            "{name} is listed but not there"
+        );
+    }
+    assert!(listed.contains(&"points_00002000.vtp"), "{pvd}");
+    assert!(!listed.contains(&"points_00000950.vtp"), "{pvd}");
+}

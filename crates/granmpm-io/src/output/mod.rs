@@ -112,7 +112,7 @@ impl<const D: usize> Outputs<D> {
     /// columns). With `resume`, the existing files must begin with what a
     /// checkpoint recorded (their lengths and checksums) and are cut back to
     /// it; in a folder without them, the outputs start anew from the resumed
-    /// step.
+    /// step (the ParaView series lists only the steps whose files are there).
     pub fn create(
         dir: &Path,
         run_id: u64,
@@ -166,8 +166,17 @@ impl<const D: usize> Outputs<D> {
                 )
             })
             .transpose()?;
-        let vtk =
-            has(OutputFile::Vtk).then(|| resume.map(|r| r.vtk_steps.clone()).unwrap_or_default());
+        // The series lists the steps before the resumed one whose files are
+        // in this folder: none when the outputs start anew in a new one.
+        let vtk = has(OutputFile::Vtk).then(|| {
+            resume.map_or_else(Vec::new, |r| {
+                r.vtk_steps
+                    .iter()
+                    .copied()
+                    .filter(|(s, _)| dir.join(format!("points_{s:08}.vtp")).is_file())
+                    .collect()
+            })
+        });
         Ok(Self {
             dir: dir.to_path_buf(),
             run_id,
