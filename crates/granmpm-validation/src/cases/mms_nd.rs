@@ -25,8 +25,9 @@ least squares of log error on log h, over 4 to 64 cells in 2D and 4 to 16 in 3D 
 subset), at A = 1e-4 and A = 0.05. The body force's Lame constants are the case's own, lambda = E nu / ((1 + nu) \
 (1 - 2 nu)) and mu = E / (2 (1 + nu)) from the scenario's E and nu, not the library's. Asserted for cpGIMP and \
 CPDI, in 2D and 3D, at both amplitudes (the methods are second order in space; the 1D case measures 2.0 for \
-them): the fitted order >= 1.8, and the error's fall at each halving of h at least 2 (first order). The body \
-force is taken at the start of each step, a first-order error in dt = 0.2 h / c, so the error falls at second \
+them): the fitted order >= 1.8, and the error's fall at each halving of h at least 2 (first order). The \
+explicit step is first order in dt (the `single-point` case measures 0.98) and the body force is taken at the \
+start of each step; with dt = 0.2 h / c that time error is first order in h, so the error falls at second \
 order while the spatial error dominates and tends to first order as h shrinks: every halving must fall at \
 least at first order, which a wrong law or a wrong body force (no convergence, a fall near 1) does not. In the \
 quick subset the falls were 3.4 to 4.5 when this bound was set, less on 32 to 64 cells in 2D at A = 1e-4. Original MPM and uGIMP, whose cell-crossing errors spoil the order at A = 0.05, are recorded. A \
