@@ -63,6 +63,45 @@ fn save<const D: usize>(
     Ok(path)
 }
 
+/// What is not finite in `sim`'s state or energies, named: the first point
+/// whose velocity, stress or kinetic energy is not finite, or else the total
+/// that is not (a sum that overflows, or an energy of points whose state is
+/// finite). `None` when everything an output writes is finite.
+fn non_finite<const D: usize>(sim: &Simulation<D>) -> Option<String> {
+    let p = sim.points();
+    for k in 0..p.len() {
+        let v = p.velocity(k);
+        let quantity = if !(0..D).all(|a| v[a].is_finite()) {
+            Some("velocity")
+        } else if !p.stress(k).is_finite() || !p.stress_zz(k).is_finite() {
+            Some("stress")
+        } else if !(0.5 * p.mass(k) * v.dot(&v)).is_finite() {
+            Some("kinetic energy")
+        } else {
+            None
+        };
+        if let Some(q) = quantity {
+            return Some(format!(
+                "material point {k} at step {}: its {q} is not finite",
+                sim.step_count()
+            ));
+        }
+    }
+    for (name, value) in [
+        ("kinetic energy", sim.kinetic_energy()),
+        ("strain energy", sim.strain_energy()),
+    ] {
+        if !value.is_finite() {
+            return Some(format!(
+                "at step {}: the total {name} is {value} (out of the range of a double: are the \
+                 material's parameters, its Young's modulus or density, physically meaningful?)",
+                sim.step_count()
+            ));
+        }
+    }
+    None
+}
+
 /// Take `sim` to the job's last step, writing outputs and checkpoints; stop
 /// early (with a checkpoint) when a signal has set `stop`.
 pub fn execute<const D: usize>(
@@ -84,7 +123,20 @@ pub fn execute<const D: usize>(
     let mut writing = Duration::ZERO;
     // The run's wall time includes every output it writes, the first too.
     let start = Instant::now();
+    // The last step written: none yet for a new run, the resumed one's for a resume.
+    let checked = |sim: &Simulation<D>, written: Option<u64>| match non_finite(sim) {
+        Some(what) => Err(Failure::Run(anyhow::anyhow!(
+            "the run stopped before writing a value that is not finite ({}): {what}",
+            written.map_or("no output step written".into(), |w| format!(
+                "outputs up to step {w} are in {}",
+                out.display()
+            ))
+        ))),
+        None => Ok(()),
+    };
+    let mut written = job.resume.is_some().then_some(first);
     if job.resume.is_none() {
+        checked(&sim, None)?;
         let t = Instant::now();
         outputs.write(&sim).map_err(|e| Failure::Run(e.into()))?;
         writing += t.elapsed();
@@ -112,8 +164,13 @@ pub fn execute<const D: usize>(
         let step = sim.step_count();
         let last = step == job.total_steps;
         if step.is_multiple_of(spec.every) || last {
+            if let Err(e) = checked(&sim, written) {
+                progress.finish();
+                return Err(e);
+            }
             let t = Instant::now();
             outputs.write(&sim).map_err(|e| Failure::Run(e.into()))?;
+            written = Some(step);
             writing += t.elapsed();
             scale = scale.max(momentum_scale(&sim));
         }

@@ -1041,3 +1041,43 @@ fn a_resume_into_a_new_folder_lists_only_its_own_vtk_files() {
     assert!(listed.contains(&"points_00002000.vtp"), "{pvd}");
     assert!(!listed.contains(&"points_00000950.vtp"), "{pvd}");
 }
+
+/// A run never writes a value that is not finite under exit 0: a subnormal
+/// Young's modulus makes the strain energy NaN from step 0 (before, every
+/// summary row held NaN and the run exited 0); the run stops with exit 1,
+/// naming the step and the quantity, and writes no row.
+#[test]
+fn a_non_finite_energy_stops_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("subnormal.toml");
+    std::fs::write(
+        &scenario,
+        read(&scenarios().join("paper/experiment-1-2d.toml"))
+            .replace("youngs_modulus = 1e5", "youngs_modulus = 1e-310"),
+    )
+    .unwrap();
+    assert!(read(&scenario).contains("1e-310"));
+    let out = dir.path().join("out");
+    let run = granmpm()
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("not finite")
+            && stderr.contains("strain energy")
+            && stderr.contains("step 0"),
+        "{stderr}"
+    );
+    assert_eq!(
+        read(&out.join("summary.csv")).lines().count(),
+        1,
+        "the header only"
+    );
+}
