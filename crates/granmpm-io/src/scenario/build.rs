@@ -198,6 +198,13 @@ impl Scenario {
         if self.output.every == 0 {
             return Err(ctx.key("output.every", "must be >= 1"));
         }
+        if self.output.files.is_empty() {
+            return Err(ctx.key(
+                "output.files",
+                "is empty: the run would write nothing but checkpoints (give \"points\", \"summary\" \
+                 or \"vtk\", or leave it out for all three)",
+            ));
+        }
         let grid = self.grid::<D>(&ctx)?;
         let materials = super::materials::materials::<D>(&self.materials, &ctx)?;
         let plan = self.plan_points::<D>(&ctx, &grid)?;
@@ -271,6 +278,9 @@ impl Scenario {
                     ),
                 )
             })?;
+            if periodic[a] {
+                return Err(ctx.key("grid.periodic", format!("names \"{name}\" twice")));
+            }
             periodic[a] = true;
         }
         let grid_error = |e| match e {
@@ -320,6 +330,12 @@ impl Scenario {
             let key = |k: &str| format!("fixed[{i}].{k}");
             let mut axes = [true; D];
             if let Some(list) = &f.axes {
+                if list.is_empty() {
+                    return Err(ctx.key(
+                        key("axes"),
+                        "is empty: it would fix no axis (leave it out to fix them all)",
+                    ));
+                }
                 axes = [false; D];
                 for name in list {
                     let a = AXES[..D].iter().position(|x| x == name).ok_or_else(|| {
@@ -331,6 +347,9 @@ impl Scenario {
                             ),
                         )
                     })?;
+                    if axes[a] {
+                        return Err(ctx.key(key("axes"), format!("names \"{name}\" twice")));
+                    }
                     axes[a] = true;
                 }
             }
