@@ -42,12 +42,28 @@ pub fn text_round_trip(s: &Scenario, path: &Path) {
     assert_eq!(again.to_toml(), text, "to_toml is not a fixed point");
 }
 
+/// The smallest point mass, over the largest, at which momentum is checked.
+/// The gather treats a node lighter than 1e-12 of the largest point mass as
+/// empty (it has no velocity to speak of) and drops its force: with masses
+/// within a factor 100, only nodes where a point's weight is below 1e-10
+/// are dropped, a change of momentum far below the 1e-9 checked; a point
+/// 1e14 times heavier than its neighbours (a fuzzed `density = 1e17`) makes
+/// their nodes empty, and momentum is not conserved by design.
+const MASS_RATIO: f64 = 1e-2;
+
 /// Whether momentum must be conserved: no gravity (or zero), no fixed or wall
-/// nodes, no damping, the explicit step.
-fn conserves_momentum(s: &Scenario) -> bool {
-    s.gravity
-        .as_deref()
-        .is_none_or(|g| g.iter().all(|&c| c == 0.0))
+/// nodes, no damping, the explicit step, masses within [`MASS_RATIO`].
+fn conserves_momentum<const D: usize>(s: &Scenario, sim: &Simulation<D>) -> bool {
+    let p = sim.points();
+    let (lightest, heaviest) = (0..p.len())
+        .map(|k| p.mass(k))
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), m| {
+            (lo.min(m), hi.max(m))
+        });
+    lightest >= MASS_RATIO * heaviest
+        && s.gravity
+            .as_deref()
+            .is_none_or(|g| g.iter().all(|&c| c == 0.0))
         && s.fixed.is_empty()
         && s.local_damping == 0.0
         && s.integrator == granmpm_solver::Integrator::Explicit
@@ -69,8 +85,9 @@ fn mass<const D: usize>(sim: &Simulation<D>) -> f64 {
 }
 
 /// Step a built scenario a few steps (if it is small): the points' total
-/// mass stays the same bits; where nothing acts from outside, momentum is
-/// conserved to round-off of the sums (1e-9 of the largest sum of m |v|,
+/// mass stays the same bits; where nothing acts from outside and the point
+/// masses are within [`MASS_RATIO`] of each other, momentum is conserved to
+/// round-off of the sums (1e-9 of the largest sum of m |v|,
 /// or of the impulse scale where that is zero); and a checkpoint of the
 /// stepped state encodes, decodes and encodes again to the same bytes.
 pub fn step_and_check<const D: usize>(s: &Scenario, path: &Path, setup: Setup<D>) {
@@ -92,7 +109,7 @@ pub fn step_and_check<const D: usize>(s: &Scenario, path: &Path, setup: Setup<D>
         m1 == m0 || (m0.is_nan() && m1.is_nan()),
         "the points' mass changed: {m0} -> {m1}"
     );
-    if conserves_momentum(s) && scale0.is_finite() && scale1.is_finite() {
+    if conserves_momentum(s, &simulation) && scale0.is_finite() && scale1.is_finite() {
         MOMENTUM_CHECKED.fetch_add(1, Ordering::Relaxed);
         let drift = (p1 - p0).norm();
         let scale = scale0.max(scale1).max(f64::MIN_POSITIVE);
