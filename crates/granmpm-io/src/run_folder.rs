@@ -12,13 +12,11 @@ pub const MANIFEST: &str = "granmpm-run.lock";
 /// Whether `name` is one of the files a run writes into its folder (or the
 /// temporary file of one of them).
 pub fn is_run_file(name: &str) -> bool {
-    let name = name.strip_suffix(".tmp").unwrap_or(name);
-    name == MANIFEST
-        || name == "points.csv"
-        || name == "summary.csv"
-        || name == "points.pvd"
-        || (name.starts_with("points_") && name.ends_with(".vtp"))
-        || (name.starts_with("checkpoint_") && name.ends_with(".bin"))
+    name.strip_suffix(".tmp").unwrap_or(name) == MANIFEST
+        || matches(
+            name,
+            &written_by(&[OutputFile::Points, OutputFile::Summary, OutputFile::Vtk]),
+        )
 }
 
 /// The names (with `*` for a step number) of the files a run with the
@@ -39,13 +37,13 @@ pub fn written_by(files: &[OutputFile]) -> Vec<&'static str> {
 
 /// Whether `name` (or the file whose temporary it is) matches one of
 /// `patterns`, each a name with at most one `*`.
-fn matches(name: &str, patterns: &[String]) -> bool {
+fn matches(name: &str, patterns: &[impl AsRef<str>]) -> bool {
     let name = name.strip_suffix(".tmp").unwrap_or(name);
-    patterns.iter().any(|p| match p.split_once('*') {
+    patterns.iter().any(|p| match p.as_ref().split_once('*') {
         Some((head, tail)) => {
             name.len() >= head.len() + tail.len() && name.starts_with(head) && name.ends_with(tail)
         }
-        None => name == p,
+        None => name == p.as_ref(),
     })
 }
 

@@ -173,7 +173,7 @@ impl<const D: usize> Outputs<D> {
                 r.vtk_steps
                     .iter()
                     .copied()
-                    .filter(|(s, _)| dir.join(format!("points_{s:08}.vtp")).is_file())
+                    .filter(|(s, _)| dir.join(vtk::vtp_name(*s)).is_file())
                     .collect()
             })
         });
@@ -233,7 +233,7 @@ impl<const D: usize> Outputs<D> {
             file.append(row.as_bytes())?;
         }
         if let Some(list) = &mut self.vtk {
-            let path = self.dir.join(format!("points_{step:08}.vtp"));
+            let path = self.dir.join(vtk::vtp_name(step));
             let io = |source| OutputError {
                 path: path.clone(),
                 source,

@@ -180,6 +180,11 @@ pub(super) fn write_vtp<const D: usize, W: Write>(
     out.write_all(b"      </Verts>\n    </Piece>\n  </PolyData>\n</VTKFile>\n")
 }
 
+/// The name of the ParaView file of output step `step`.
+pub(super) fn vtp_name(step: u64) -> String {
+    format!("points_{step:08}.vtp")
+}
+
 /// The ParaView collection of the steps written so far.
 pub(super) fn pvd(steps: &[(u64, f64)]) -> String {
     let mut s = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n");
@@ -187,7 +192,8 @@ pub(super) fn pvd(steps: &[(u64, f64)]) -> String {
         let mut t = String::new();
         num(&mut t, time);
         s += &format!(
-            "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"points_{step:08}.vtp\"/>\n"
+            "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
+            vtp_name(step)
         );
     }
     s += "  </Collection>\n</VTKFile>\n";
