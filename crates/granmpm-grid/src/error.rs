@@ -87,6 +87,10 @@ pub enum SupportError {
         /// The sum of the weights.
         sum: f64,
     },
+    /// CPDI's support is not a tensor product of 1D weights: it has no
+    /// per-axis factors ([`ShapeFunction::push_factors`](crate::ShapeFunction::push_factors)).
+    #[error("CPDI's support is not a tensor product; store its entries instead")]
+    NotTensorProduct,
     /// The particle domain has no volume (or an inverted one), so CPDI's gradient is undefined.
     #[error("particle domain is degenerate (determinant of its half-axes {0} is not > 0)")]
     DegenerateDomain(f64),

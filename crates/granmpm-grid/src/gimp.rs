@@ -2,6 +2,7 @@
 //! axis-aligned particle domain, per axis in 1D, as products over the axes
 //! in 2D and 3D.
 
+use crate::factors::{AxisFactor, FactorSupports};
 use crate::shape::{check_axis, floor_i64, push_nonzero, tensor_product, MAX_DOMAIN_CELLS};
 use crate::{hat, hat_antiderivative, Grid, NodeWeight, SupportError, Supports};
 use granmpm_math::Vector;
@@ -159,6 +160,61 @@ pub(crate) fn push_gimp<const D: usize>(
         }
         return Ok(());
     }
+}
+
+/// GIMP as per-axis factors ([`FactorSupports`]): each axis's 1D weights,
+/// with the flat offsets of their nodes; along a periodic axis two wrapped
+/// nodes that are one are merged, as in [`push_gimp`]. The point is left
+/// open (the caller checks and closes it); `counts` gets the nodes per axis.
+pub(crate) fn push_gimp_factors<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    half_lengths: &Vector<D>,
+    out: &mut FactorSupports<D>,
+    counts: &mut [usize; D],
+) -> Result<(), SupportError> {
+    let strides = grid.strides();
+    for axis in 0..D {
+        let l = half_lengths[axis];
+        if l <= 0.0 {
+            return Err(SupportError::DegenerateDomain(l));
+        }
+        let stride = strides[axis] as u32;
+        let periodic = grid.is_periodic(axis);
+        // Only a periodic axis needs the list (to merge wrapped nodes).
+        let mut list = periodic.then_some(AxisList::EMPTY);
+        let mut count = 0;
+        axis_nodes(grid, position[axis], l, axis, |k, s, g| {
+            let index = check_axis(grid, axis, k)?;
+            if let Some(list) = &mut list {
+                list.push((index, s, g));
+            } else {
+                out.push_factor(AxisFactor {
+                    offset: index as u32 * stride,
+                    weight: s,
+                    derivative: g,
+                });
+                count += 1;
+            }
+            Ok(())
+        })?;
+        if let Some(mut list) = list {
+            list.merge_wrapped();
+            for &(index, s, g) in &list.items[..list.len] {
+                out.push_factor(AxisFactor {
+                    offset: index as u32 * stride,
+                    weight: s,
+                    derivative: g,
+                });
+            }
+            count = list.len;
+        }
+        if count == 0 {
+            return Err(SupportError::WeightsLost { sum: 0.0 });
+        }
+        counts[axis] = count;
+    }
+    Ok(())
 }
 
 /// Room for the nodes a GIMP support spans along an axis: `last - first + 1`

@@ -34,12 +34,14 @@
 
 mod cpdi;
 mod error;
+mod factors;
 mod gimp;
 mod grid;
 mod shape;
 mod supports;
 
 pub use error::{GridError, SupportError};
+pub use factors::{EntryVisitor, FactorSupports, PointSupports};
 pub use grid::Grid;
 pub use shape::{hat, hat_antiderivative, ShapeFunction, MAX_DOMAIN_CELLS};
 pub use supports::{NodeWeight, Supports};

@@ -1,7 +1,8 @@
 //! Shape functions of original MPM, uGIMP, cpGIMP and CPDI.
 
 use crate::cpdi::push_cpdi;
-use crate::gimp::{gimp_1d, push_gimp};
+use crate::factors::{visit_products, AxisFactor, FactorSupports};
+use crate::gimp::{gimp_1d, push_gimp, push_gimp_factors};
 use crate::{Grid, NodeWeight, SupportError, Supports};
 use granmpm_math::{Tensor, Vector};
 use serde::{Deserialize, Serialize};
@@ -142,23 +143,9 @@ impl ShapeFunction {
             Self::Ugimp | Self::Cpgimp => push_gimp(grid, position, &half_axes.diagonal(), out),
             Self::Cpdi => push_cpdi(grid, position, half_axes, out),
         };
-        // The whole support: its weights sum to one (the partition of unity
-        // of every variant), or the point has lost it (its domain too small
-        // for the coordinates to resolve, or its position beyond them).
         let r = r.and_then(|()| {
             let sum: f64 = out.open_entries_mut().iter().map(|e| e.weight).sum();
-            // Far from the origin the cell coordinate itself carries round-off
-            // of about eps (|x| + |origin|) / h cells.
-            let magnitude = (0..D)
-                .map(|k| position[k].abs() + grid.origin()[k].abs())
-                .fold(0.0, f64::max);
-            let tolerance =
-                WEIGHT_SUM_TOLERANCE + 16.0 * f64::EPSILON * magnitude * grid.inv_spacing();
-            if (sum - 1.0).abs() <= tolerance {
-                Ok(())
-            } else {
-                Err(SupportError::WeightsLost { sum })
-            }
+            check_weight_sum(grid, position, sum)
         });
         match r {
             Ok(()) => {
@@ -170,6 +157,79 @@ impl ShapeFunction {
                 Err(e)
             }
         }
+    }
+}
+
+impl ShapeFunction {
+    /// Whether the support is a tensor product of 1D weights (original MPM,
+    /// uGIMP, cpGIMP), which [`ShapeFunction::push_factors`] stores as its
+    /// per-axis factors; CPDI's is not.
+    pub fn is_tensor_product(self) -> bool {
+        self != Self::Cpdi
+    }
+
+    /// [`ShapeFunction::push_support`] into a [`FactorSupports`]: the same
+    /// support, with the same checks and errors, as its per-axis factors
+    /// (visited, it gives the same entries bit for bit). CPDI's support is
+    /// not a tensor product: [`SupportError::NotTensorProduct`].
+    pub fn push_factors<const D: usize>(
+        self,
+        grid: &Grid<D>,
+        position: &Vector<D>,
+        half_axes: &Tensor<D>,
+        out: &mut FactorSupports<D>,
+    ) -> Result<(), SupportError> {
+        if !position.is_finite() || !half_axes.is_finite() {
+            return Err(SupportError::NotFinite);
+        }
+        let mut counts = [0usize; D];
+        let r = match self {
+            Self::Mpm => push_mpm_factors(grid, position, out, &mut counts),
+            Self::Ugimp | Self::Cpgimp => {
+                push_gimp_factors(grid, position, &half_axes.diagonal(), out, &mut counts)
+            }
+            Self::Cpdi => Err(SupportError::NotTensorProduct),
+        };
+        let r = r.and_then(|()| {
+            let (offsets, factors) = out.open_factors();
+            let mut sum = 0.0;
+            let mut add = |_, w: &NodeWeight<D>| sum += w.weight;
+            visit_products::<D>(counts.map(|c| c as u8), offsets, factors, 0, &mut add);
+            check_weight_sum(grid, position, sum)
+        });
+        match r {
+            Ok(()) if out.finish_point(counts) => Ok(()),
+            Ok(()) => Err(SupportError::DomainTooWide {
+                axis: (0..D).find(|&a| counts[a] > u8::MAX as usize).unwrap_or(0),
+                cells: 2.0 * half_axes.diagonal().max_abs() * grid.inv_spacing(),
+            }),
+            Err(e) => {
+                out.abandon_point();
+                Err(e)
+            }
+        }
+    }
+}
+
+/// The whole support: its weights sum to one (the partition of unity of
+/// every variant), or the point has lost it (its domain too small for the
+/// coordinates to resolve, or its position beyond them).
+#[inline(always)]
+fn check_weight_sum<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    sum: f64,
+) -> Result<(), SupportError> {
+    // Far from the origin the cell coordinate itself carries round-off
+    // of about eps (|x| + |origin|) / h cells.
+    let magnitude = (0..D)
+        .map(|k| position[k].abs() + grid.origin()[k].abs())
+        .fold(0.0, f64::max);
+    let tolerance = WEIGHT_SUM_TOLERANCE + 16.0 * f64::EPSILON * magnitude * grid.inv_spacing();
+    if (sum - 1.0).abs() <= tolerance {
+        Ok(())
+    } else {
+        Err(SupportError::WeightsLost { sum })
     }
 }
 
@@ -240,17 +300,17 @@ pub(crate) fn push_nonzero<const D: usize>(
     }
 }
 
-/// Original MPM: the hats of the `2^D` nodes of the point's cell, directly.
-#[inline]
-fn push_mpm<const D: usize>(
+/// Original MPM: per axis, the flat offsets of the lower and upper node of
+/// the point's cell and the point's fraction across it.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn mpm_cell<const D: usize>(
     grid: &Grid<D>,
     position: &Vector<D>,
-    out: &mut Supports<D>,
-) -> Result<(), SupportError> {
+) -> Result<([usize; D], [usize; D], [f64; D]), SupportError> {
     let inv_h = grid.inv_spacing();
     let origin = grid.origin();
     let strides = grid.strides();
-    // Per axis, the flat offsets of the cell's lower and upper node.
     let mut lower = [0usize; D];
     let mut upper = [0usize; D];
     let mut frac = [0.0; D];
@@ -281,6 +341,18 @@ fn push_mpm<const D: usize>(
         lower[axis] = e as usize * strides[axis];
         upper[axis] = lower[axis] + strides[axis];
     }
+    Ok((lower, upper, frac))
+}
+
+/// Original MPM: the hats of the `2^D` nodes of the point's cell, directly.
+#[inline]
+fn push_mpm<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    out: &mut Supports<D>,
+) -> Result<(), SupportError> {
+    let inv_h = grid.inv_spacing();
+    let (lower, upper, frac) = mpm_cell(grid, position)?;
     for corner in 0..1usize << D {
         let up = |axis: usize| corner >> axis & 1 == 1;
         let node = (0..D)
@@ -294,6 +366,34 @@ fn push_mpm<const D: usize>(
             }
         });
         push_nonzero(out, node, weight, gradient);
+    }
+    Ok(())
+}
+
+/// Original MPM as per-axis factors: the lower node `(1 - f, -1/h)` and
+/// the upper `(f, 1/h)` of each axis (the products in the order of
+/// [`push_mpm`]'s corners).
+#[inline]
+fn push_mpm_factors<const D: usize>(
+    grid: &Grid<D>,
+    position: &Vector<D>,
+    out: &mut FactorSupports<D>,
+    counts: &mut [usize; D],
+) -> Result<(), SupportError> {
+    let inv_h = grid.inv_spacing();
+    let (lower, upper, frac) = mpm_cell(grid, position)?;
+    for axis in 0..D {
+        out.push_factor(AxisFactor {
+            offset: lower[axis] as u32,
+            weight: 1.0 - frac[axis],
+            derivative: -inv_h,
+        });
+        out.push_factor(AxisFactor {
+            offset: upper[axis] as u32,
+            weight: frac[axis],
+            derivative: inv_h,
+        });
+        counts[axis] = 2;
     }
     Ok(())
 }

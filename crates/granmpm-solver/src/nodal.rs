@@ -1,8 +1,8 @@
 //! The multi-field nodal store: one set of nodal values per (grid node,
 //! velocity field) pair in use.
 
-use crate::support_store::SupportStore;
-use granmpm_grid::{NodeWeight, Supports};
+use crate::support_store::{with_chunks, Chunks, SupportStore};
+use granmpm_grid::{NodeWeight, PointSupports};
 use granmpm_math::Vector;
 use rayon::prelude::*;
 
@@ -146,12 +146,22 @@ impl<const D: usize> NodalFields<D> {
             // One field: the slot of a grid node is the node itself.
             if list {
                 self.entry_slot.resize(supports.entry_count(), 0);
-                entry_nodes(supports, &mut self.entry_slot, pool);
+                with_chunks!(supports, |chunks| entry_nodes(
+                    chunks,
+                    &mut self.entry_slot,
+                    pool
+                ));
             }
             self.slot_node.extend(0..node_count as u32);
             self.slot_field.resize(node_count, 0);
         } else {
-            self.build_fields(node_count, supports, fields, field_count);
+            self.entry_slot.resize(supports.entry_count(), 0);
+            with_chunks!(supports, |chunks| self.build_fields(
+                node_count,
+                chunks,
+                fields,
+                field_count
+            ));
         }
         self.values.clear();
         self.values
@@ -160,7 +170,7 @@ impl<const D: usize> NodalFields<D> {
         if pool && field_count <= 1 {
             self.chunk_slots.extend_from_slice(chunk_nodes);
         } else if pool {
-            self.bound_chunks(supports);
+            with_chunks!(supports, |chunks| self.bound_chunks(chunks));
         }
     }
 
@@ -185,7 +195,7 @@ impl<const D: usize> NodalFields<D> {
 
     /// [`NodalFields::chunk_slots`] for the chunks of `supports`, on the
     /// pool, from the listed entry slots (several fields).
-    fn bound_chunks(&mut self, supports: &SupportStore<D>) {
+    fn bound_chunks<S: PointSupports<D> + Sync>(&mut self, supports: Chunks<'_, D, S>) {
         let entry_slot = &self.entry_slot;
         let bounds = |c: usize| {
             entry_slot[supports.chunk_range(c)]
@@ -195,7 +205,7 @@ impl<const D: usize> NodalFields<D> {
                 })
         };
         self.chunk_slots
-            .par_extend((0..supports.chunks().len()).into_par_iter().map(bounds));
+            .par_extend((0..supports.count()).into_par_iter().map(bounds));
     }
 
     /// Several fields: visit the points grouped by field; a grid node gets a
@@ -203,10 +213,10 @@ impl<const D: usize> NodalFields<D> {
     /// When every field's points are contiguous in storage order (a cloud of
     /// one point per field, a few separate bodies) the storage order is
     /// already grouped, and the points are visited in it.
-    fn build_fields(
+    fn build_fields<S: PointSupports<D>>(
         &mut self,
         node_count: usize,
-        supports: &SupportStore<D>,
+        supports: Chunks<'_, D, S>,
         fields: &[u32],
         field_count: usize,
     ) {
@@ -225,7 +235,6 @@ impl<const D: usize> NodalFields<D> {
             );
             self.epoch = 0;
         }
-        self.entry_slot.resize(supports.entry_count(), 0);
         let mut slots = Slots {
             epoch: self.epoch,
             last: &mut self.last,
@@ -237,9 +246,9 @@ impl<const D: usize> NodalFields<D> {
             for (p, &f) in fields.iter().enumerate() {
                 let alone = (p == 0 || fields[p - 1] != f) && fields.get(p + 1) != Some(&f);
                 if alone {
-                    slots.visit_alone(supports, p, f);
+                    slots.visit_alone(&supports, p, f);
                 } else {
-                    slots.visit(supports, p, f);
+                    slots.visit(&supports, p, f);
                 }
             }
         } else {
@@ -270,7 +279,7 @@ impl<const D: usize> NodalFields<D> {
                     self.field_start[f + 1] as usize,
                 );
                 for &p in &self.by_field[lo..hi] {
-                    slots.visit(supports, p as usize, f as u32);
+                    slots.visit(&supports, p as usize, f as u32);
                 }
             }
         }
@@ -316,23 +325,31 @@ impl Slots<'_> {
     /// [`Slots::visit`] for a point that is a field of its own: each of its
     /// support entries (distinct grid nodes) is a new slot.
     #[inline(always)]
-    fn visit_alone<const D: usize>(&mut self, supports: &SupportStore<D>, p: usize, f: u32) {
-        let (first, entries) = supports.point(p);
-        for (e, w) in (first..).zip(entries) {
+    fn visit_alone<const D: usize, S: PointSupports<D>>(
+        &mut self,
+        supports: &Chunks<'_, D, S>,
+        p: usize,
+        f: u32,
+    ) {
+        supports.visit(p, &mut |e, w: &NodeWeight<D>| {
             self.entry_slot[e] = self.slot_node.len() as u32;
             self.slot_node.push(w.node);
             self.slot_field.push(f);
-        }
+        });
     }
 
     /// Give each support entry of point `p`, of field `f`, its slot: the
     /// slot of `f` at the entry's node, made if `f` has none there yet
     /// (every point of `f` is visited before any point of a later field).
     #[inline(always)]
-    fn visit<const D: usize>(&mut self, supports: &SupportStore<D>, p: usize, f: u32) {
+    fn visit<const D: usize, S: PointSupports<D>>(
+        &mut self,
+        supports: &Chunks<'_, D, S>,
+        p: usize,
+        f: u32,
+    ) {
         let mark = self.epoch + f as u64;
-        let (first, entries) = supports.point(p);
-        for (e, w) in (first..).zip(entries) {
+        supports.visit(p, &mut |e, w: &NodeWeight<D>| {
             let node = w.node as usize;
             let last = &mut self.last[node];
             if last.mark != mark {
@@ -344,23 +361,29 @@ impl Slots<'_> {
                 self.slot_field.push(f);
             }
             self.entry_slot[e] = last.slot;
-        }
+        });
     }
 }
 
 /// `out[e]` = the grid node of entry `e`, every entry of `supports`, chunk
 /// by chunk; with `pool`, on the rayon pool.
-fn entry_nodes<const D: usize>(supports: &SupportStore<D>, out: &mut [u32], pool: bool) {
-    let mut pieces = Vec::with_capacity(supports.chunks().len());
+fn entry_nodes<const D: usize, S: PointSupports<D> + Sync>(
+    supports: Chunks<'_, D, S>,
+    out: &mut [u32],
+    pool: bool,
+) {
+    let mut pieces = Vec::with_capacity(supports.count());
     let mut rest = out;
-    for store in supports.chunks() {
-        let (piece, tail) = std::mem::take(&mut rest).split_at_mut(store.entries().len());
-        pieces.push((piece, store));
+    for c in 0..supports.count() {
+        let (piece, tail) = std::mem::take(&mut rest).split_at_mut(supports.chunk_range(c).len());
+        pieces.push((c, piece));
         rest = tail;
     }
-    let fill = |(out, store): (&mut [u32], &Supports<D>)| {
-        for (o, e) in out.iter_mut().zip(store.entries()) {
-            *o = e.node;
+    let fill = |(c, out): (usize, &mut [u32])| {
+        // The store numbers its entries from 0, as `out` is cut.
+        let (_, store) = supports.chunk(c);
+        for p in 0..store.point_count() {
+            store.visit(p, &mut |e, w: &NodeWeight<D>| out[e] = w.node);
         }
     };
     if pool {

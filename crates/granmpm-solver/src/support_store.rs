@@ -1,26 +1,108 @@
-//! The supports of every material point, held in chunks of points.
+//! The supports of every material point, held in chunks of points, as
+//! entries or as per-axis factors.
 
 use crate::step::CHUNK;
-use granmpm_grid::{NodeWeight, Supports};
+use granmpm_grid::{EntryVisitor, FactorSupports, NodeWeight, PointSupports, Supports};
 use std::ops::Range;
 
+/// How the supports are held.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Layout {
+    /// Every entry (node, weight, gradient): CPDI, the implicit step, the
+    /// generic code path.
+    Entries,
+    /// The per-axis factors of the tensor-product variants, the products
+    /// formed by the phases that read them (`granmpm_grid::FactorSupports`).
+    Factors,
+}
+
 /// The supports of the points, chunk `c` holding points
-/// `c * CHUNK..(c + 1) * CHUNK` in a [`Supports`] of its own.
+/// `c * CHUNK..(c + 1) * CHUNK` in a store of its own.
 ///
 /// Each chunk's store is filled by one task of the support phase and read
 /// where it is, by the scatter, the gather and the slots: the supports are
 /// written once a step and never copied into one array (on two threads a
 /// copy doubled the phase's memory traffic). The entries are numbered
 /// across the chunks in point order, as if they were one array: point `p`'s
-/// are [`SupportStore::range`], the numbers the per-entry lists are keyed by.
+/// are [`Chunks::range`], the numbers the per-entry lists are keyed by.
 #[derive(Clone, Debug)]
 pub(crate) struct SupportStore<const D: usize> {
     /// Points held.
     points: usize,
-    /// The chunks' stores (more may be kept, empty, for reuse).
-    chunks: Vec<Supports<D>>,
+    layout: Layout,
+    /// The chunks' stores in the entries layout (more may be kept, empty, for reuse).
+    entries: Vec<Supports<D>>,
+    /// The chunks' stores in the factors layout.
+    factors: Vec<FactorSupports<D>>,
     /// The entries before each chunk, and the total: `chunks_in_use + 1`.
     base: Vec<usize>,
+}
+
+/// The chunks of a [`SupportStore`] in one layout, read as one store.
+pub(crate) struct Chunks<'a, const D: usize, S> {
+    chunks: &'a [S],
+    base: &'a [usize],
+}
+
+impl<const D: usize, S> Clone for Chunks<'_, D, S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<const D: usize, S> Copy for Chunks<'_, D, S> {}
+
+/// A [`SupportStore`]'s chunks, in the layout it holds.
+pub(crate) enum View<'a, const D: usize> {
+    /// [`Layout::Entries`].
+    Entries(Chunks<'a, D, Supports<D>>),
+    /// [`Layout::Factors`].
+    Factors(Chunks<'a, D, FactorSupports<D>>),
+}
+
+/// Run `$body` with `$chunks` bound to the store's [`Chunks`] in its layout:
+/// the body is compiled once per layout, so every hot loop is monomorphic.
+macro_rules! with_chunks {
+    ($store:expr, |$chunks:ident| $body:expr) => {
+        match $store.view() {
+            $crate::support_store::View::Entries($chunks) => $body,
+            $crate::support_store::View::Factors($chunks) => $body,
+        }
+    };
+}
+pub(crate) use with_chunks;
+
+impl<'a, const D: usize, S: PointSupports<D>> Chunks<'a, D, S> {
+    /// The number of chunk `c`'s first entry, and its store (whose point
+    /// `i` is point `c * CHUNK + i`).
+    #[inline(always)]
+    pub(crate) fn chunk(&self, c: usize) -> (usize, &'a S) {
+        (self.base[c], &self.chunks[c])
+    }
+
+    /// The chunks in use.
+    pub(crate) fn count(&self) -> usize {
+        self.chunks.len()
+    }
+
+    /// `f(number, entry)` for the entries of point `p`, numbered across the chunks.
+    #[inline(always)]
+    pub(crate) fn visit(&self, p: usize, v: &mut impl EntryVisitor<D>) {
+        let (base, store) = self.chunk(p / CHUNK);
+        store.visit_from(p % CHUNK, base, v);
+    }
+
+    /// The numbers of point `p`'s entries.
+    #[cfg(test)]
+    pub(crate) fn range(&self, p: usize) -> Range<usize> {
+        let (base, store) = self.chunk(p / CHUNK);
+        let r = store.entry_range(p % CHUNK);
+        base + r.start..base + r.end
+    }
+
+    /// The numbers of chunk `c`'s entries.
+    pub(crate) fn chunk_range(&self, c: usize) -> Range<usize> {
+        self.base[c]..self.base[c + 1]
+    }
 }
 
 impl<const D: usize> SupportStore<D> {
@@ -28,45 +110,115 @@ impl<const D: usize> SupportStore<D> {
     pub(crate) fn new() -> Self {
         Self {
             points: 0,
-            chunks: Vec::new(),
+            layout: Layout::Entries,
+            entries: Vec::new(),
+            factors: Vec::new(),
             base: vec![0],
         }
     }
 
-    /// The chunk stores for `points` points, cleared, to be filled in
-    /// order (chunk `c` with points `c * CHUNK..`), each with room for
-    /// `per_point` entries a point; [`SupportStore::finish`] then numbers
-    /// the entries.
-    pub(crate) fn start(&mut self, points: usize, per_point: usize) -> &mut [Supports<D>] {
-        let chunks = points.div_ceil(CHUNK);
-        if self.chunks.len() < chunks {
-            self.chunks.resize_with(chunks, Supports::new);
+    /// The layout in use.
+    #[cfg(test)]
+    pub(crate) fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// The chunks, in the layout in use.
+    #[inline]
+    pub(crate) fn view(&self) -> View<'_, D> {
+        let chunks = self.base.len() - 1;
+        match self.layout {
+            Layout::Entries => View::Entries(Chunks {
+                chunks: &self.entries[..chunks],
+                base: &self.base,
+            }),
+            Layout::Factors => View::Factors(Chunks {
+                chunks: &self.factors[..chunks],
+                base: &self.base,
+            }),
         }
-        self.points = points;
-        self.base.clear();
-        self.base.push(0);
-        for (c, store) in self.chunks[..chunks].iter_mut().enumerate() {
+    }
+
+    /// The chunk stores for `points` points in the entries layout, cleared,
+    /// to be filled in order (chunk `c` with points `c * CHUNK..`), each
+    /// with room for `per_point` entries a point; [`SupportStore::finish`]
+    /// then numbers the entries.
+    pub(crate) fn start_entries(&mut self, points: usize, per_point: usize) -> &mut [Supports<D>] {
+        let chunks = self.start(points, Layout::Entries);
+        for (c, store) in self.entries[..chunks].iter_mut().enumerate() {
             store.clear();
             let held = CHUNK.min(points - c * CHUNK);
             store.reserve(held, held.saturating_mul(per_point));
         }
-        &mut self.chunks[..chunks]
+        &mut self.entries[..chunks]
     }
 
-    /// Number the entries across the chunks filled since
-    /// [`SupportStore::start`]; chunks beyond them keep their memory.
+    /// [`SupportStore::start_entries`] in the factors layout, with room for
+    /// `per_axis` nodes along each axis a point.
+    pub(crate) fn start_factors(
+        &mut self,
+        points: usize,
+        per_axis: usize,
+    ) -> &mut [FactorSupports<D>] {
+        let chunks = self.start(points, Layout::Factors);
+        for (c, store) in self.factors[..chunks].iter_mut().enumerate() {
+            store.clear();
+            store.reserve(CHUNK.min(points - c * CHUNK), per_axis);
+        }
+        &mut self.factors[..chunks]
+    }
+
+    /// Size the chunk list of `layout` for `points`; the other layout's
+    /// stores are dropped. The number of chunks.
+    fn start(&mut self, points: usize, layout: Layout) -> usize {
+        let chunks = points.div_ceil(CHUNK);
+        match layout {
+            Layout::Entries => {
+                self.factors = Vec::new();
+                if self.entries.len() < chunks {
+                    self.entries.resize_with(chunks, Supports::new);
+                }
+            }
+            Layout::Factors => {
+                self.entries = Vec::new();
+                if self.factors.len() < chunks {
+                    self.factors.resize_with(chunks, FactorSupports::new);
+                }
+            }
+        }
+        self.layout = layout;
+        self.points = points;
+        self.base.clear();
+        self.base.push(0);
+        chunks
+    }
+
+    /// Number the entries across the chunks filled since the start; chunks
+    /// beyond them keep nothing.
     pub(crate) fn finish(&mut self) {
         let chunks = self.points.div_ceil(CHUNK);
         self.base.clear();
         self.base.push(0);
         let mut total = 0;
-        for store in &self.chunks[..chunks] {
-            total += store.entries().len();
-            self.base.push(total);
-        }
-        // Stores for points no longer held keep nothing.
-        for store in &mut self.chunks[chunks..] {
-            *store = Supports::new();
+        match self.layout {
+            Layout::Entries => {
+                for store in &self.entries[..chunks] {
+                    total += store.entries().len();
+                    self.base.push(total);
+                }
+                for store in &mut self.entries[chunks..] {
+                    *store = Supports::new();
+                }
+            }
+            Layout::Factors => {
+                for store in &self.factors[..chunks] {
+                    total += store.entry_count();
+                    self.base.push(total);
+                }
+                for store in &mut self.factors[chunks..] {
+                    *store = FactorSupports::new();
+                }
+            }
         }
     }
 
@@ -75,44 +227,36 @@ impl<const D: usize> SupportStore<D> {
         *self.base.last().unwrap_or(&0)
     }
 
-    /// The number of point `p`'s first entry, and its entries.
+    /// The entries layout's chunks (empty in the factors layout): what the
+    /// implicit step, which always stores entries, reads.
+    fn entry_chunks(&self) -> &[Supports<D>] {
+        match self.layout {
+            Layout::Entries => &self.entries[..self.base.len() - 1],
+            Layout::Factors => &[],
+        }
+    }
+
+    /// The entries layout: the number of point `p`'s first entry, and its entries.
     #[inline(always)]
     pub(crate) fn point(&self, p: usize) -> (usize, &[NodeWeight<D>]) {
         let (c, local) = (p / CHUNK, p % CHUNK);
-        let store = &self.chunks[c];
+        let store = &self.entry_chunks()[c];
         (self.base[c] + store.offsets()[local], store.point(local))
     }
 
-    /// The number of chunk `c`'s first entry, and its store (whose point
-    /// `i` is point `c * CHUNK + i`).
-    #[inline(always)]
-    pub(crate) fn chunk_parts(&self, c: usize) -> (usize, &Supports<D>) {
-        (self.base[c], &self.chunks[c])
-    }
-
-    /// The numbers of point `p`'s entries.
+    /// The entries layout: the numbers of point `p`'s entries.
     #[inline(always)]
     pub(crate) fn range(&self, p: usize) -> Range<usize> {
         let (first, entries) = self.point(p);
         first..first + entries.len()
     }
 
-    /// The numbers of chunk `c`'s entries.
-    pub(crate) fn chunk_range(&self, c: usize) -> Range<usize> {
-        self.base[c]..self.base[c + 1]
-    }
-
-    /// The chunks in use.
-    pub(crate) fn chunks(&self) -> &[Supports<D>] {
-        &self.chunks[..self.base.len() - 1]
-    }
-
-    /// Where each point's entries start, and the end, as one array (for the
-    /// implicit step's pattern).
+    /// The entries layout: where each point's entries start, and the end,
+    /// as one array (for the implicit step's pattern).
     pub(crate) fn offsets_into(&self, out: &mut Vec<usize>) {
         out.clear();
         out.reserve(self.points + 1);
-        for (c, store) in self.chunks().iter().enumerate() {
+        for (c, store) in self.entry_chunks().iter().enumerate() {
             let base = self.base[c];
             let offsets = store.offsets();
             out.extend(offsets[..offsets.len() - 1].iter().map(|&o| base + o));
@@ -122,24 +266,31 @@ impl<const D: usize> SupportStore<D> {
 
     /// Heap memory held (bytes).
     pub(crate) fn allocated_bytes(&self) -> usize {
-        self.chunks
+        self.entries
             .iter()
             .map(Supports::allocated_bytes)
             .sum::<usize>()
-            + self.chunks.capacity() * std::mem::size_of::<Supports<D>>()
+            + self
+                .factors
+                .iter()
+                .map(FactorSupports::allocated_bytes)
+                .sum::<usize>()
+            + self.entries.capacity() * std::mem::size_of::<Supports<D>>()
+            + self.factors.capacity() * std::mem::size_of::<FactorSupports<D>>()
             + self.base.capacity() * std::mem::size_of::<usize>()
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{SupportStore, CHUNK};
-    use granmpm_grid::{Grid, ShapeFunction, Supports};
+    use super::{Layout, SupportStore, CHUNK};
+    use granmpm_grid::{Grid, NodeWeight, ShapeFunction, Supports};
     use granmpm_math::{Tensor, Vector};
 
     /// The store's entries, numbered across its chunks, are those of one
-    /// store holding every point, in order; after a refill with fewer
-    /// points nothing of the longer fill is left.
+    /// store holding every point, in order, in both layouts; after a refill
+    /// with fewer points (or in the other layout) nothing of the earlier
+    /// fill is left.
     #[test]
     fn chunks_number_their_entries_as_one_array() {
         let grid = Grid::new(Vector::zeros(), 0.1, [40, 40]).unwrap();
@@ -149,33 +300,66 @@ mod tests {
             let l = 0.05 + 0.1 * (p % 3) as f64 / 2.0;
             (x, Tensor::from_diagonal(&Vector::new([l, 0.05])))
         };
-        // One store refilled with fewer points each time.
+        // One store refilled with fewer points each time, in turn in each layout.
         let mut store = SupportStore::<2>::new();
-        for n in [2 * CHUNK + 77, CHUNK, 5] {
+        for (n, layout) in [
+            (2 * CHUNK + 77, Layout::Entries),
+            (2 * CHUNK + 77, Layout::Factors),
+            (CHUNK, Layout::Factors),
+            (5, Layout::Entries),
+        ] {
             let mut whole = Supports::new();
-            let chunks = store.start(n, 9);
             for p in 0..n {
                 let (x, r) = point(p);
                 ShapeFunction::Cpgimp
                     .push_support(&grid, &x, &r, &mut whole)
                     .unwrap();
-                ShapeFunction::Cpgimp
-                    .push_support(&grid, &x, &r, &mut chunks[p / CHUNK])
-                    .unwrap();
+            }
+            match layout {
+                Layout::Entries => {
+                    let chunks = store.start_entries(n, 9);
+                    for p in 0..n {
+                        let (x, r) = point(p);
+                        ShapeFunction::Cpgimp
+                            .push_support(&grid, &x, &r, &mut chunks[p / CHUNK])
+                            .unwrap();
+                    }
+                }
+                Layout::Factors => {
+                    let chunks = store.start_factors(n, 3);
+                    for p in 0..n {
+                        let (x, r) = point(p);
+                        ShapeFunction::Cpgimp
+                            .push_factors(&grid, &x, &r, &mut chunks[p / CHUNK])
+                            .unwrap();
+                    }
+                }
             }
             store.finish();
+            assert_eq!(store.layout(), layout);
             assert_eq!(store.entry_count(), whole.entries().len());
-            assert_eq!(store.chunks().len(), n.div_ceil(CHUNK));
-            for p in 0..n {
-                let (first, entries) = store.point(p);
-                assert_eq!(first..first + entries.len(), whole.range(p));
-                assert_eq!(entries, whole.point(p));
+            with_chunks!(store, |chunks| {
+                assert_eq!(chunks.count(), n.div_ceil(CHUNK));
+                for p in 0..n {
+                    let mut seen: Vec<(usize, NodeWeight<2>)> = Vec::new();
+                    chunks.visit(p, &mut |e, w: &NodeWeight<2>| seen.push((e, *w)));
+                    let expected: Vec<_> = whole.range(p).zip(whole.point(p).to_vec()).collect();
+                    assert_eq!(seen, expected);
+                    assert_eq!(chunks.range(p), whole.range(p));
+                }
+                let c = n.div_ceil(CHUNK) - 1;
+                assert_eq!(chunks.chunk_range(c).end, whole.entries().len());
+            });
+            if layout == Layout::Entries {
+                for p in 0..n {
+                    let (first, entries) = store.point(p);
+                    assert_eq!(first..first + entries.len(), whole.range(p));
+                    assert_eq!(entries, whole.point(p));
+                }
+                let mut offsets = Vec::new();
+                store.offsets_into(&mut offsets);
+                assert_eq!(offsets, whole.offsets());
             }
-            let mut offsets = Vec::new();
-            store.offsets_into(&mut offsets);
-            assert_eq!(offsets, whole.offsets());
-            let c = n.div_ceil(CHUNK) - 1;
-            assert_eq!(store.chunk_range(c).end, whole.entries().len());
         }
     }
 }

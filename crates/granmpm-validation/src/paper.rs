@@ -111,6 +111,7 @@ impl RunError {
                         format!("its particle domain is too wide along axis {axis}")
                     }
                     SupportError::WeightsLost { .. } => "its support's weights are lost".into(),
+                    SupportError::NotTensorProduct => "its support has no per-axis factors".into(),
                 };
                 format!("material point {point} at step {step}: {what}")
             }

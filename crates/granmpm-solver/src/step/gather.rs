@@ -1,10 +1,74 @@
 //! Phase: grid to particle (velocity, position, velocity gradient).
 
 use super::CHUNK;
+use crate::nodal::{EntrySlots, NodalValues};
+use crate::support_store::{with_chunks, Chunks};
 use crate::Simulation;
 use granmpm_constitutive::ConstitutiveModel;
+use granmpm_grid::{EntryVisitor, Grid, NodeWeight, PointSupports};
 use granmpm_math::{Tensor, Vector};
 use rayon::prelude::*;
+
+/// What the gather reads of the grid: each entry's slot, the slots' values
+/// (with their inverse masses prepared), each slot's grid node and each
+/// grid node's fixed axes.
+#[derive(Clone, Copy)]
+struct NodalView<'a, const D: usize> {
+    slots: EntrySlots<'a>,
+    values: &'a [NodalValues<D>],
+    slot_node: &'a [u32],
+    fixed: &'a [u8],
+}
+
+impl<const D: usize> NodalView<'_, D> {
+    /// Point `p`'s sums over its support: the acceleration `sum S F/m`, the
+    /// velocity `sum S P/m` and, with `GRADIENT`, `L_p` ([`VelocityGradient`],
+    /// finished with the velocity `point_velocity` gives it).
+    #[inline(always)]
+    fn point<const GRADIENT: bool, S: PointSupports<D>>(
+        &self,
+        supports: &Chunks<'_, D, S>,
+        p: usize,
+    ) -> (Vector<D>, Vector<D>, VelocityGradient<D>) {
+        let mut sums = PointSums::<D, GRADIENT> {
+            nodal: self,
+            acceleration: Vector::zeros(),
+            velocity: Vector::zeros(),
+            gradient: VelocityGradient::new(),
+        };
+        supports.visit(p, &mut sums);
+        (sums.acceleration, sums.velocity, sums.gradient)
+    }
+}
+
+/// One point's sums over its support, added to as the support is visited.
+struct PointSums<'n, const D: usize, const GRADIENT: bool> {
+    nodal: &'n NodalView<'n, D>,
+    acceleration: Vector<D>,
+    velocity: Vector<D>,
+    gradient: VelocityGradient<D>,
+}
+
+impl<const D: usize, const GRADIENT: bool> EntryVisitor<D> for PointSums<'_, D, GRADIENT> {
+    #[inline(always)]
+    fn entry(&mut self, e: usize, w: &NodeWeight<D>) {
+        let s = self.nodal.slots.of(e, w);
+        let node = &self.nodal.values[s];
+        let inv_m = node.inverse_mass;
+        // Not NaN: the mass is above the threshold.
+        if !inv_m.is_nan() {
+            self.acceleration += node.force * (w.weight * inv_m);
+            let v = node.momentum * inv_m;
+            self.velocity += v * w.weight;
+            if GRADIENT {
+                self.gradient.add(&v, &w.gradient);
+            }
+        } else if GRADIENT {
+            let fixed = self.nodal.fixed[self.nodal.slot_node[s] as usize];
+            self.gradient.skip(&w.gradient, fixed);
+        }
+    }
+}
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt` (brought back
@@ -19,17 +83,81 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     pub(super) fn gather_motion(&mut self, gradient: bool) {
         let pool = self.on_pool();
         let dt = self.config.dt;
-        let threshold = self.mass_threshold;
-        let supports = &self.supports;
-        self.nodal.prepare_inverse_mass(threshold, pool);
-        let slots = self.nodal.entry_slots();
-        let values = &self.nodal.values;
-        let (slot_node, fixed) = (&self.nodal.slot_node, &self.fixed);
+        self.nodal.prepare_inverse_mass(self.mass_threshold, pool);
+        let nodal = NodalView {
+            slots: self.nodal.entry_slots(),
+            values: &self.nodal.values,
+            slot_node: &self.nodal.slot_node,
+            fixed: &self.fixed,
+        };
         let pts = &mut self.points;
         let n = pts.len();
-        let (position, velocity) = (&mut pts.position[..n], &mut pts.velocity[..n]);
+        let motion = Motion {
+            position: &mut pts.position[..n],
+            velocity: &mut pts.velocity[..n],
+            gradient: &mut self.velocity_gradient[..n],
+        };
+        let grid = &self.grid;
+        with_chunks!(self.supports, |supports| {
+            if gradient {
+                motion.gather::<true, _>(&nodal, &supports, grid, dt, pool);
+            } else {
+                motion.gather::<false, _>(&nodal, &supports, grid, dt, pool);
+            }
+        });
+    }
+
+    /// `L_p = sum (P_if / m_if) (x) G` from the current nodal momentum
+    /// ([`VelocityGradient`]), in chunks of points as
+    /// [`Simulation::gather_motion`].
+    pub(super) fn gather_gradient(&mut self) {
+        let pool = self.on_pool();
+        self.nodal.prepare_inverse_mass(self.mass_threshold, pool);
+        let nodal = NodalView {
+            slots: self.nodal.entry_slots(),
+            values: &self.nodal.values,
+            slot_node: &self.nodal.slot_node,
+            fixed: &self.fixed,
+        };
+        let n = self.points.len();
+        let velocity = &self.points.velocity[..n];
         let grad = &mut self.velocity_gradient[..n];
-        let (grid, periodic) = (&self.grid, self.grid.periodic().contains(&true));
+        with_chunks!(self.supports, |supports| {
+            let body = |(c, grad): (usize, &mut [Tensor<D>])| {
+                for (i, grad) in grad.iter_mut().enumerate() {
+                    let p = c * CHUNK + i;
+                    let (_, _, l) = nodal.point::<true, _>(&supports, p);
+                    *grad = l.finish(&velocity[p]);
+                }
+            };
+            if pool {
+                grad.par_chunks_mut(CHUNK).enumerate().for_each(body);
+            } else {
+                grad.chunks_mut(CHUNK).enumerate().for_each(body);
+            }
+        });
+    }
+}
+
+/// What the motion gather writes: each point's position, velocity and
+/// velocity gradient.
+struct Motion<'a, const D: usize> {
+    position: &'a mut [Vector<D>],
+    velocity: &'a mut [Vector<D>],
+    gradient: &'a mut [Tensor<D>],
+}
+
+impl<const D: usize> Motion<'_, D> {
+    /// [`Simulation::gather_motion`] over these points.
+    fn gather<const GRADIENT: bool, S: PointSupports<D> + Sync>(
+        self,
+        nodal: &NodalView<'_, D>,
+        supports: &Chunks<'_, D, S>,
+        grid: &Grid<D>,
+        dt: f64,
+        pool: bool,
+    ) {
+        let periodic = grid.periodic().contains(&true);
         type Chunk<'a, const D: usize> = (
             usize,
             (
@@ -38,96 +166,38 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             ),
         );
         let body = |(c, ((position, velocity), grad)): Chunk<'_, D>| {
-            let (base, store) = supports.chunk_parts(c);
             for i in 0..position.len() {
-                let range = store.range(i);
-                let lo = base + range.start;
-                let entries = &store.entries()[range];
-                let mut acceleration = Vector::<D>::zeros();
-                let mut nodal_velocity = Vector::<D>::zeros();
-                let mut l = VelocityGradient::new();
-                for (e, w) in (lo..).zip(entries) {
-                    let s = slots.of(e, w);
-                    let node = &values[s];
-                    let inv_m = node.inverse_mass;
-                    // Not NaN: the mass is above the threshold.
-                    if !inv_m.is_nan() {
-                        acceleration += node.force * (w.weight * inv_m);
-                        let v = node.momentum * inv_m;
-                        nodal_velocity += v * w.weight;
-                        if gradient {
-                            l.add(&v, &w.gradient);
-                        }
-                    } else if gradient {
-                        l.skip(&w.gradient, fixed[slot_node[s] as usize]);
-                    }
-                }
+                let (acceleration, nodal_velocity, l) =
+                    nodal.point::<GRADIENT, _>(supports, c * CHUNK + i);
                 velocity[i] += acceleration * dt;
                 position[i] += nodal_velocity * dt;
                 if periodic {
                     grid.wrap_position(&mut position[i]);
                 }
-                if gradient {
+                if GRADIENT {
                     grad[i] = l.finish(&velocity[i]);
                 }
             }
         };
+        let Motion {
+            position,
+            velocity,
+            gradient,
+        } = self;
         if pool {
             position
                 .par_chunks_mut(CHUNK)
                 .zip(velocity.par_chunks_mut(CHUNK))
-                .zip(grad.par_chunks_mut(CHUNK))
+                .zip(gradient.par_chunks_mut(CHUNK))
                 .enumerate()
                 .for_each(body);
         } else {
             position
                 .chunks_mut(CHUNK)
                 .zip(velocity.chunks_mut(CHUNK))
-                .zip(grad.chunks_mut(CHUNK))
+                .zip(gradient.chunks_mut(CHUNK))
                 .enumerate()
                 .for_each(body);
-        }
-    }
-
-    /// `L_p = sum (P_if / m_if) (x) G` from the current nodal momentum
-    /// ([`VelocityGradient`]), in chunks of points as
-    /// [`Simulation::gather_motion`].
-    pub(super) fn gather_gradient(&mut self) {
-        let pool = self.on_pool();
-        let threshold = self.mass_threshold;
-        let supports = &self.supports;
-        self.nodal.prepare_inverse_mass(threshold, pool);
-        let slots = self.nodal.entry_slots();
-        let values = &self.nodal.values;
-        let (slot_node, fixed) = (&self.nodal.slot_node, &self.fixed);
-        let n = self.points.len();
-        let velocity = &self.points.velocity[..n];
-        let grad = &mut self.velocity_gradient[..n];
-        let body = |(c, grad): (usize, &mut [Tensor<D>])| {
-            let (base, store) = supports.chunk_parts(c);
-            for (i, grad) in grad.iter_mut().enumerate() {
-                let p = c * CHUNK + i;
-                let range = store.range(i);
-                let lo = base + range.start;
-                let entries = &store.entries()[range];
-                let mut l = VelocityGradient::new();
-                for (e, w) in (lo..).zip(entries) {
-                    let s = slots.of(e, w);
-                    let node = &values[s];
-                    let inv_m = node.inverse_mass;
-                    if !inv_m.is_nan() {
-                        l.add(&(node.momentum * inv_m), &w.gradient);
-                    } else {
-                        l.skip(&w.gradient, fixed[slot_node[s] as usize]);
-                    }
-                }
-                *grad = l.finish(&velocity[p]);
-            }
-        };
-        if pool {
-            grad.par_chunks_mut(CHUNK).enumerate().for_each(body);
-        } else {
-            grad.chunks_mut(CHUNK).enumerate().for_each(body);
         }
     }
 }

@@ -10,9 +10,10 @@
 
 use super::CHUNK;
 use crate::nodal::{EntrySlots, NodalValues};
-use crate::support_store::SupportStore;
+use crate::support_store::{with_chunks, Chunks};
 use crate::{Integrator, Simulation};
 use granmpm_constitutive::{ConstitutiveModel, MaterialState};
+use granmpm_grid::{EntryVisitor, NodeWeight, PointSupports};
 use granmpm_math::Vector;
 use rayon::prelude::*;
 
@@ -47,47 +48,19 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let pts = &self.points;
         let n = pts.len();
         let (slots, values, chunk_slots) = self.nodal.scatter_parts();
-        let source = Contributions {
-            mass: &pts.mass[..n],
-            velocity: &pts.velocity[..n],
-            volume: &pts.volume[..n],
-            state: &pts.state[..n],
-            body: &pts.body_acceleration[..n],
-            supports: &self.supports,
-            slots,
-            gravity: self.config.gravity_at(self.step),
-        };
-        // The chunk bounds are made with the supports of this step; bounds of
-        // any other chunking would leave points out: then one thread.
-        let ranges = if pool && chunk_slots.len() == n.div_ceil(CHUNK) {
-            slot_ranges(chunk_slots, values.len(), rayon::current_num_threads())
-        } else {
-            Vec::new()
-        };
-        if ranges.len() < 2 {
-            source.add::<MASS, MOMENTUM, FORCE, false>(0..n, values, 0);
-            return;
-        }
-        let mut rest = &mut values[..];
-        let mut pieces = Vec::with_capacity(ranges.len() - 1);
-        for w in ranges.windows(2) {
-            let (piece, tail) = rest.split_at_mut((w[1] - w[0]) as usize);
-            pieces.push((w[0], piece));
-            rest = tail;
-        }
-        pieces.into_par_iter().for_each(|(lo, piece)| {
-            let hi = lo + piece.len() as u32;
-            for (c, &(least, end)) in chunk_slots.iter().enumerate() {
-                if end <= lo || least >= hi {
-                    continue;
-                }
-                let points = c * CHUNK..((c + 1) * CHUNK).min(n);
-                if least >= lo && end <= hi {
-                    source.add::<MASS, MOMENTUM, FORCE, false>(points, piece, lo);
-                } else {
-                    source.add::<MASS, MOMENTUM, FORCE, true>(points, piece, lo);
-                }
-            }
+        let gravity = self.config.gravity_at(self.step);
+        with_chunks!(self.supports, |supports| {
+            let source = Contributions {
+                mass: &pts.mass[..n],
+                velocity: &pts.velocity[..n],
+                volume: &pts.volume[..n],
+                state: &pts.state[..n],
+                body: &pts.body_acceleration[..n],
+                supports,
+                slots,
+                gravity,
+            };
+            source.scatter::<MASS, MOMENTUM, FORCE>(values, chunk_slots, pool);
         });
     }
 
@@ -138,18 +111,62 @@ fn slot_ranges(chunk_slots: &[(u32, u32)], slots: usize, threads: usize) -> Vec<
 }
 
 /// What the points give the slots: their values, supports and entry slots.
-struct Contributions<'a, const D: usize> {
+struct Contributions<'a, const D: usize, S> {
     mass: &'a [f64],
     velocity: &'a [Vector<D>],
     volume: &'a [f64],
     state: &'a [MaterialState<D>],
     body: &'a [Vector<D>],
-    supports: &'a SupportStore<D>,
+    supports: Chunks<'a, D, S>,
     slots: EntrySlots<'a>,
     gravity: Vector<D>,
 }
 
-impl<const D: usize> Contributions<'_, D> {
+impl<const D: usize, S: PointSupports<D> + Sync> Contributions<'_, D, S> {
+    /// Add every point's contributions to `values`: on the pool (`pool`)
+    /// cut into slot ranges by `chunk_slots`, each range visiting the
+    /// points in storage order; on one thread otherwise.
+    fn scatter<const MASS: bool, const MOMENTUM: bool, const FORCE: bool>(
+        &self,
+        values: &mut [NodalValues<D>],
+        chunk_slots: &[(u32, u32)],
+        pool: bool,
+    ) {
+        let n = self.mass.len();
+        // The chunk bounds are made with the supports of this step; bounds of
+        // any other chunking would leave points out: then one thread.
+        let ranges = if pool && chunk_slots.len() == n.div_ceil(CHUNK) {
+            slot_ranges(chunk_slots, values.len(), rayon::current_num_threads())
+        } else {
+            Vec::new()
+        };
+        if ranges.len() < 2 {
+            self.add::<MASS, MOMENTUM, FORCE, false>(0..n, values, 0);
+            return;
+        }
+        let mut rest = values;
+        let mut pieces = Vec::with_capacity(ranges.len() - 1);
+        for w in ranges.windows(2) {
+            let (piece, tail) = rest.split_at_mut((w[1] - w[0]) as usize);
+            pieces.push((w[0], piece));
+            rest = tail;
+        }
+        pieces.into_par_iter().for_each(|(lo, piece)| {
+            let hi = lo + piece.len() as u32;
+            for (c, &(least, end)) in chunk_slots.iter().enumerate() {
+                if end <= lo || least >= hi {
+                    continue;
+                }
+                let points = c * CHUNK..((c + 1) * CHUNK).min(n);
+                if least >= lo && end <= hi {
+                    self.add::<MASS, MOMENTUM, FORCE, false>(points, piece, lo);
+                } else {
+                    self.add::<MASS, MOMENTUM, FORCE, true>(points, piece, lo);
+                }
+            }
+        });
+    }
+
     /// Add the contributions of `points`, in order, to `values`, which holds
     /// the slots from `first` on; with `CHECK`, only those that fall in it.
     #[inline(always)]
@@ -159,36 +176,70 @@ impl<const D: usize> Contributions<'_, D> {
         values: &mut [NodalValues<D>],
         first: u32,
     ) {
-        let slots = self.slots;
         for p in points {
-            let (base, store) = self.supports.chunk_parts(p / CHUNK);
-            let range = store.range(p % CHUNK);
-            let lo = base + range.start;
-            let entries = &store.entries()[range];
             let m = self.mass[p];
-            let mv = self.velocity[p] * m;
-            let vs = self.state[p].stress * self.volume[p];
-            let mg = (self.gravity + self.body[p]) * m;
-            for (e, w) in (lo..).zip(entries) {
-                let s = (slots.of(e, w) as u32).wrapping_sub(first) as usize;
-                let node = if CHECK {
-                    match values.get_mut(s) {
-                        Some(node) => node,
-                        None => continue,
-                    }
-                } else {
-                    &mut values[s]
-                };
-                if MASS {
-                    node.mass += w.weight * m;
-                }
-                if MOMENTUM {
-                    node.momentum += mv * w.weight;
-                }
-                if FORCE {
-                    node.force += mg * w.weight - vs.mul_vector(&w.gradient);
-                }
+            let mut point = PointToSlots::<D, MASS, MOMENTUM, FORCE, CHECK> {
+                values: &mut *values,
+                first,
+                slots: self.slots,
+                m,
+                mv: self.velocity[p] * m,
+                vs: self.state[p].stress * self.volume[p],
+                mg: (self.gravity + self.body[p]) * m,
+            };
+            self.supports.visit(p, &mut point);
+        }
+    }
+}
+
+/// One point's contributions, added to each slot of its support as the
+/// support is visited: `m_if += S m`, `P_if += S m v`, `F_if += S m (g +
+/// b) - V sigma G`, as the flags ask; with `CHECK`, only to the slots that
+/// fall in `values` (which holds the slots from `first` on).
+struct PointToSlots<
+    'v,
+    const D: usize,
+    const MASS: bool,
+    const MOMENTUM: bool,
+    const FORCE: bool,
+    const CHECK: bool,
+> {
+    values: &'v mut [NodalValues<D>],
+    first: u32,
+    slots: EntrySlots<'v>,
+    m: f64,
+    mv: Vector<D>,
+    vs: granmpm_math::Tensor<D>,
+    mg: Vector<D>,
+}
+
+impl<
+        const D: usize,
+        const MASS: bool,
+        const MOMENTUM: bool,
+        const FORCE: bool,
+        const CHECK: bool,
+    > EntryVisitor<D> for PointToSlots<'_, D, MASS, MOMENTUM, FORCE, CHECK>
+{
+    #[inline(always)]
+    fn entry(&mut self, e: usize, w: &NodeWeight<D>) {
+        let s = (self.slots.of(e, w) as u32).wrapping_sub(self.first) as usize;
+        let node = if CHECK {
+            match self.values.get_mut(s) {
+                Some(node) => node,
+                None => return,
             }
+        } else {
+            &mut self.values[s]
+        };
+        if MASS {
+            node.mass += w.weight * self.m;
+        }
+        if MOMENTUM {
+            node.momentum += self.mv * w.weight;
+        }
+        if FORCE {
+            node.force += self.mg * w.weight - self.vs.mul_vector(&w.gradient);
         }
     }
 }

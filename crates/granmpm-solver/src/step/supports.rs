@@ -1,9 +1,10 @@
 //! Phase: the supports (shape function weights and gradients) of every point.
 
 use super::CHUNK;
-use crate::{CodePath, Simulation, SolverError};
+use crate::support_store::Layout;
+use crate::{CodePath, Integrator, Simulation, SolverError};
 use granmpm_constitutive::ConstitutiveModel;
-use granmpm_grid::{ShapeFunction, SupportError, Supports};
+use granmpm_grid::{PointSupports, ShapeFunction, SupportError};
 use rayon::prelude::*;
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
@@ -18,40 +19,40 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// grid, as on one thread.
     pub(crate) fn compute_supports(&mut self) -> Result<(), SolverError> {
         let shape = self.config.shape_function;
-        let pts = &self.points;
-        let grid = &self.grid;
-        let push = match self.code_path {
-            CodePath::Fastest => ShapeFunction::push_support::<D>,
-            CodePath::Generic => ShapeFunction::push_support_generic::<D>,
+        let n = self.points.len();
+        let pool = self.on_pool();
+        // Per-axis factors where the support is a tensor product and only
+        // the explicit phases read it; every entry otherwise (CPDI, the
+        // implicit step's system, the generic path the tests compare with).
+        let layout = if shape.is_tensor_product()
+            && self.config.integrator == Integrator::Explicit
+            && self.code_path == CodePath::Fastest
+        {
+            Layout::Factors
+        } else {
+            Layout::Entries
+        };
+        let (pts, grid) = (&self.points, &self.grid);
+        let bounds = match layout {
+            Layout::Entries => {
+                let push = match self.code_path {
+                    CodePath::Fastest => ShapeFunction::push_support::<D>,
+                    CodePath::Generic => ShapeFunction::push_support_generic::<D>,
+                };
+                let stores = self.supports.start_entries(n, self.support_bound);
+                fill_chunks(stores, n, pool, |p, out| {
+                    push(shape, grid, &pts.position[p], &pts.domain[p], out)
+                })
+            }
+            Layout::Factors => {
+                let per_axis = per_axis_bound::<D>(self.support_bound);
+                let stores = self.supports.start_factors(n, per_axis);
+                fill_chunks(stores, n, pool, |p, out| {
+                    shape.push_factors(grid, &pts.position[p], &pts.domain[p], out)
+                })
+            }
         };
         let step = self.step;
-        let n = pts.len();
-        let pool = self.on_pool();
-        let stores = self.supports.start(n, self.support_bound);
-        let fill = |(c, supports): (usize, &mut Supports<D>)| {
-            for p in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                push(shape, grid, &pts.position[p], &pts.domain[p], supports)
-                    .map_err(|cause| (p, cause))?;
-            }
-            // The chunk's node bounds (used on the pool), while its entries
-            // are in cache.
-            if !pool {
-                return Ok((u32::MAX, 0));
-            }
-            Ok(supports
-                .entries()
-                .iter()
-                .fold((u32::MAX, 0), |(least, end), e| {
-                    (least.min(e.node), end.max(e.node + 1))
-                }))
-        };
-        // The first error in point order, on the pool as on one thread.
-        let bounds: Result<Vec<(u32, u32)>, (usize, SupportError)> = if pool {
-            let all: Vec<_> = stores.par_iter_mut().enumerate().map(fill).collect();
-            all.into_iter().collect()
-        } else {
-            stores.iter_mut().enumerate().map(fill).collect()
-        };
         let bounds =
             bounds.map_err(|(point, cause)| SolverError::PointLeftGrid { point, step, cause })?;
         self.chunk_nodes.clear();
@@ -60,5 +61,39 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         self.supports.finish();
         Ok(())
+    }
+}
+
+/// Nodes along an axis to reserve for supports of `entries` entries.
+fn per_axis_bound<const D: usize>(entries: usize) -> usize {
+    ((entries.max(1) as f64).powf(1.0 / D as f64).ceil() as usize).max(2)
+}
+
+/// Fill chunk `c` of `stores` with points `c * CHUNK..` by `push`, on the
+/// pool with `pool`; per chunk its node bounds (on the pool only, else
+/// none), or the first point, in point order, whose support failed.
+fn fill_chunks<const D: usize, S: PointSupports<D> + Send>(
+    stores: &mut [S],
+    n: usize,
+    pool: bool,
+    push: impl Fn(usize, &mut S) -> Result<(), SupportError> + Sync,
+) -> Result<Vec<(u32, u32)>, (usize, SupportError)> {
+    let fill = |(c, store): (usize, &mut S)| {
+        for p in c * CHUNK..((c + 1) * CHUNK).min(n) {
+            push(p, store).map_err(|cause| (p, cause))?;
+        }
+        // The chunk's node bounds (used on the pool), while its supports
+        // are in cache.
+        Ok(if pool {
+            store.node_bounds()
+        } else {
+            (u32::MAX, 0)
+        })
+    };
+    if pool {
+        let all: Vec<_> = stores.par_iter_mut().enumerate().map(fill).collect();
+        all.into_iter().collect()
+    } else {
+        stores.iter_mut().enumerate().map(fill).collect()
     }
 }
