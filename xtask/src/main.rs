@@ -3,8 +3,9 @@
 //! for every build, so it compiles in a second.
 //!
 //! Commands:
-//! * `validate [--quick] [--case PATTERN] [--record]`: build (the optimised
-//!   dev profile that `cargo test` shares), run the validation suite, then
+//! * `validate [--full] [--case PATTERN] [--record]`: build (the optimised
+//!   dev profile that `cargo test` shares), run the validation suite (its
+//!   quick subset unless `--full`; `--record` runs the full suite), then
 //!   every insta snapshot test; non-zero exit if anything fails.
 //! * `fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]`: the
 //!   structure-aware fuzzer of the scenario and checkpoint readers (the
@@ -24,11 +25,13 @@ const USAGE: &str = "\
 usage: cargo xtask <command>
 
 commands:
-  validate [--quick] [--case PATTERN] [--record]
-      run the validation suite and the snapshot tests (one optimised build, shared with cargo test)
-      --quick          the coarse subset (a couple of minutes; what CI runs)
+  validate [--full] [--case PATTERN] [--record]
+      run the validation suite and the snapshot tests (one optimised build, shared with cargo test);
+      by default the quick subset: every case on its coarse grids (a few minutes; what CI runs)
+      --full           every resolution (about 20 minutes on 2 cores; the validation record)
       --case PATTERN   only the cases whose name contains PATTERN
-      --record         also copy the table and plots into docs/validation.md and docs/validation/
+      --record         run the full suite and copy its table and plots into docs/validation.md and
+                       docs/validation/
   fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]
       fuzz the scenario reader and builder and the checkpoint reader (optimised, overflow checks on);
       N inputs per target (default 1000000, about three minutes each); crashes go
@@ -159,10 +162,17 @@ fn fuzz(args: &[String]) -> ExitCode {
 
 fn validate(args: &[String]) -> ExitCode {
     let mut pass_on: Vec<&str> = Vec::new();
+    let mut full = false;
     let mut i = 0;
     while i < args.len() {
         match args[i].as_str() {
-            flag @ ("--quick" | "--record") => pass_on.push(flag),
+            // The default; kept so that older scripts still run.
+            "--quick" => {}
+            "--full" => full = true,
+            "--record" => {
+                full = true;
+                pass_on.push("--record");
+            }
             "--case" if i + 1 < args.len() => {
                 pass_on.extend(["--case", args[i + 1].as_str()]);
                 i += 1;
@@ -173,6 +183,9 @@ fn validate(args: &[String]) -> ExitCode {
             }
         }
         i += 1;
+    }
+    if !full {
+        pass_on.push("--quick");
     }
     let start = Instant::now();
     let mut suite_args = vec![
@@ -205,7 +218,8 @@ fn validate(args: &[String]) -> ExitCode {
         &[("INSTA_UPDATE", "no"), ("INSTA_FORCE_PASS", "0")],
     );
     println!(
-        "==> validate: suite {}, snapshots {} ({:.1} s); report in target/validation/report.md",
+        "==> validate ({} suite): suite {}, snapshots {} ({:.1} s); report in target/validation/report.md",
+        if full { "full" } else { "quick" },
         if suite { "passed" } else { "FAILED" },
         if snapshots {
             "match"

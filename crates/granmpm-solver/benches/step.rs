@@ -12,9 +12,10 @@
 //! only ever slows a run, the fastest repetition is the closest to what the
 //! code can do), with the share of the step spent assigning velocity fields.
 //! The C loop (`../shared/bench/mpm1d_ref.c`, or `$GRANMPM_C_REF`) is
-//! compiled once with `cc -O3 -march=native` and run with the same size and
-//! steps right before each row (its own best of 5): each ratio is to the C
-//! figure beside it, so that a slow stretch of the host falls on both.
+//! compiled once with `cc -O3 -march=native` and run with the same size,
+//! steps and layout (the bar, or its `cloud` layout for the cloud rows) right
+//! before each row (its own best of 5): each ratio is to the C figure beside
+//! it, so that a slow stretch of the host falls on both.
 //! Without a C compiler the ratios are left out.
 #![allow(missing_docs, clippy::print_stdout)]
 
@@ -140,12 +141,14 @@ fn c_reference() -> Option<PathBuf> {
     built.success().then_some(exe)
 }
 
-/// Run the C reference loop; its best point-steps per second of [`REPS`].
-fn c_rate(exe: &std::path::Path, n: usize, steps: u64) -> Option<f64> {
-    let out = Command::new(exe)
-        .args([n.to_string(), steps.to_string(), REPS.to_string()])
-        .output()
-        .ok()?;
+/// Run the C reference loop on `layout` (the bar, or the all-gas cloud,
+/// its fourth argument `cloud`); its best point-steps per second of [`REPS`].
+fn c_rate(exe: &std::path::Path, n: usize, steps: u64, layout: Layout) -> Option<f64> {
+    let mut args = vec![n.to_string(), steps.to_string(), REPS.to_string()];
+    if layout == Layout::Cloud {
+        args.push("cloud".into());
+    }
+    let out = Command::new(exe).args(args).output().ok()?;
     let text = String::from_utf8_lossy(&out.stdout);
     // `"rates": [r1, r2, ...]`
     let rates = text.split("\"rates\": [").nth(1)?.split(']').next()?;
@@ -193,7 +196,7 @@ fn table() {
         for (layout, name) in [(Layout::Bar, "bar"), (Layout::Cloud, "cloud")] {
             for shape in [ShapeFunction::Mpm, ShapeFunction::Cpgimp] {
                 for fields in [false, true] {
-                    let c = exe.as_deref().and_then(|exe| c_rate(exe, n, steps));
+                    let c = exe.as_deref().and_then(|exe| c_rate(exe, n, steps, layout));
                     let (rate, share) = measure(n, layout, fields, shape, steps);
                     let (c_text, ratio) = c.map_or(("-".to_string(), "-".to_string()), |c| {
                         (format!("{c:.3e}"), format!("{:.2}", rate / c))

@@ -7,7 +7,9 @@
 //! progress of every run inside a case.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
-use granmpm_validation::{cases, known_gaps, markdown, table, CaseRun, Context, Counts};
+use granmpm_validation::{
+    cases, execute_all, known_gaps, markdown, table, CaseRun, Context, Counts,
+};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -143,34 +145,34 @@ fn main() -> ExitCode {
     let mode = if options.quick { "quick" } else { "full" };
     eprintln!("granmpm validation, {mode} suite: {} cases", selected.len());
     let start = Instant::now();
-    let mut runs = Vec::new();
-    for (k, case) in selected.iter().enumerate() {
-        eprintln!(
-            "[{}/{}] {}: {}",
-            k + 1,
-            selected.len(),
-            case.name,
-            case.title
-        );
-        let mut ctx = Context::with_progress(options.quick, |m| tracing::info!("{m}"));
-        let run = case.execute(&mut ctx);
-        let n = Counts::of_checks(&run.result.checks);
-        eprintln!(
-            "      {} asserted ({} reference, {} consistency), {}; {} recorded, {} known gaps; {:.1} s",
-            n.reference + n.consistency,
-            n.reference,
-            n.consistency,
-            if n.failed() == 0 {
-                "all pass".to_string()
-            } else {
-                format!("{} FAILED", n.failed())
-            },
-            n.recorded,
-            n.gaps,
-            run.seconds
-        );
-        runs.push(run);
-    }
+    // The cases run side by side, one per core (each on one thread).
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let total = selected.len();
+    let runs = execute_all(
+        &selected,
+        threads,
+        |_| Context::with_progress(options.quick, |m| tracing::info!("{m}")),
+        |k, run| {
+            let n = Counts::of_checks(&run.result.checks);
+            eprintln!(
+                "[{}/{total}] {}: {}\n      {} asserted ({} reference, {} consistency), {}; {} recorded, {} known gaps; {:.1} s",
+                k + 1,
+                run.name,
+                run.title,
+                n.reference + n.consistency,
+                n.reference,
+                n.consistency,
+                if n.failed() == 0 {
+                    "all pass".to_string()
+                } else {
+                    format!("{} FAILED", n.failed())
+                },
+                n.recorded,
+                n.gaps,
+                run.seconds
+            );
+        },
+    );
     println!("\n{}", table(&runs));
     let counts = Counts::of(&runs);
     if let Err(e) = write_report(&runs, &options.out, mode) {
