@@ -188,35 +188,74 @@ fn validate(args: &[String]) -> ExitCode {
         pass_on.push("--quick");
     }
     let start = Instant::now();
-    let mut suite_args = vec![
-        "run",
-        "--quiet",
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace");
+    // One build of the suite and of the snapshot tests together: built
+    // apart, the tests' dev-dependencies unify the features of shared
+    // crates differently (bitflags, regex-automata) and faer's chain is
+    // built twice (measured: 130 s more from a fresh clone).
+    let snapshot_tests = [
+        "--test",
+        "paper",
+        "--test",
+        "validation",
+        "--test",
+        "scenarios",
+    ];
+    let mut build = vec![
+        "build",
         "-p",
         "granmpm-validation",
+        "-p",
+        "granmpm-tests",
         "--bin",
         "granmpm-validate",
-        "--",
     ];
-    suite_args.extend(&pass_on);
-    let suite = cargo("validation suite", &suite_args, &[]);
-    // Every insta snapshot, which must match as committed (never written
-    // here). The suite, the tests and `cargo run` share one optimised build
-    // (the dev profile, which the test profile inherits).
-    let snapshots = cargo(
-        "snapshot tests",
-        &[
-            "test",
-            "-p",
-            "granmpm-tests",
-            "--test",
-            "paper",
-            "--test",
-            "validation",
-            "--test",
-            "scenarios",
-        ],
-        &[("INSTA_UPDATE", "no"), ("INSTA_FORCE_PASS", "0")],
+    build.extend(snapshot_tests);
+    if !cargo("build", &build, &[]) {
+        return ExitCode::FAILURE;
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| root.join("target"));
+    let exe = target.join("debug").join("granmpm-validate");
+    // A table left by an earlier run is never compared.
+    let report_dir = target.join("validation");
+    let table = report_dir.join("quick_table.txt");
+    let _ = std::fs::remove_file(&table);
+    let report_text = report_dir.to_string_lossy().into_owned();
+    if args.iter().all(|a| a != "--case") {
+        pass_on.extend(["--out", report_text.as_str()]);
+    }
+    println!(
+        "==> validation suite: {} {}",
+        exe.display(),
+        pass_on.join(" ")
     );
+    let t = Instant::now();
+    let suite = Command::new(&exe)
+        .args(&pass_on)
+        .current_dir(root)
+        .status()
+        .is_ok_and(|s| s.success());
+    println!(
+        "==> validation suite: {} in {:.1} s",
+        if suite { "ok" } else { "FAILED" },
+        t.elapsed().as_secs_f64()
+    );
+    // Every insta snapshot, which must match as committed (never written
+    // here). The quick suite's table is the one the suite just wrote (so
+    // that the suite runs once); after the full suite the test runs the
+    // quick one itself.
+    let mut envs = vec![("INSTA_UPDATE", "no"), ("INSTA_FORCE_PASS", "0")];
+    let table_text = table.to_string_lossy().into_owned();
+    if !full && args.iter().all(|a| a != "--case") {
+        envs.push(("GRANMPM_VALIDATION_TABLE", table_text.as_str()));
+    }
+    let mut test = vec!["test", "-p", "granmpm-tests"];
+    test.extend(snapshot_tests);
+    let snapshots = cargo("snapshot tests", &test, &envs);
     println!(
         "==> validate ({} suite): suite {}, snapshots {} ({:.1} s); report in target/validation/report.md",
         if full { "full" } else { "quick" },

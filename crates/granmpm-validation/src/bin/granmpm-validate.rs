@@ -183,6 +183,15 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     println!("report: {}", options.out.join("report.md").display());
+    // The quick suite's snapshot table, for `tests/validation.rs` to compare
+    // without running the suite again (`cargo xtask validate`).
+    if options.quick && options.patterns.is_empty() {
+        let path = options.out.join("quick_table.txt");
+        if let Err(e) = std::fs::write(&path, granmpm_validation::snapshot_table(&runs)) {
+            eprintln!("granmpm-validate: cannot write {}: {e}", path.display());
+            return ExitCode::FAILURE;
+        }
+    }
     if options.record {
         if let Err(e) = record(&options.out) {
             eprintln!("granmpm-validate: cannot record into docs/: {e}");
