@@ -1,8 +1,10 @@
 //! Results do not depend on the thread count: a 2D granular collapse with
 //! velocity fields (mu(I) in the density switch, points turning gas, fields
-//! splitting and merging), stepped on a rayon pool of one thread and of two,
-//! gives the same bits in every state the points carry; and the same as on
-//! the calling thread alone (the path of a small set of points).
+//! splitting and merging) and a 3D block beside a cloud of gas points
+//! (cpGIMP, fields merging and splitting), stepped on rayon pools of one,
+//! two and three threads, give the same bits in every state the points
+//! carry; and the same as on the calling thread alone (the path of a small
+//! set of points).
 
 use granmpm_io::Scenario;
 use granmpm_solver::Simulation;
@@ -21,9 +23,9 @@ fn collapse() -> Simulation<2> {
     scenario.build::<2>(&path).unwrap().simulation
 }
 
-/// The collapse, stepped `steps` times on a pool of `threads`.
-fn run(threads: usize, steps: u64) -> Simulation<2> {
-    let mut sim = collapse();
+/// `make()`, stepped `steps` times on a pool of `threads`.
+fn run<const D: usize>(make: fn() -> Simulation<D>, threads: usize, steps: u64) -> Simulation<D> {
+    let mut sim = make();
     // Its points are below the size from which the pool is used: use it
     // from the first point on.
     sim.set_pool_min_points(0);
@@ -35,8 +37,48 @@ fn run(threads: usize, steps: u64) -> Simulation<2> {
     sim
 }
 
+/// A 3D cpGIMP block (10 x 10 x 10 points, 2 per cell per axis, above the
+/// critical density) beside a cloud of 12 x 12 x 6 gas points (one in every
+/// other cell, a quarter of the critical density) moving into it and apart,
+/// with gravity: 1864 points, four chunks of the pool's phases; fields
+/// merge where the cloud meets the block and split where it leaves.
+fn block_and_cloud() -> Simulation<3> {
+    use granmpm_constitutive::{DensitySwitch, LinearElastic, MaterialModel};
+    use granmpm_grid::{Grid, ShapeFunction};
+    use granmpm_math::Vector;
+    use granmpm_solver::{MaterialPoint, MaterialPoints, SimulationConfig};
+    let h = 0.01;
+    let mut points = MaterialPoints::new();
+    for k in 0..1000 {
+        let x: [f64; 3] = [k % 10, k / 10 % 10, k / 100].map(|j| 0.1 + (j as f64 + 0.5) * h / 2.0);
+        points
+            .push(MaterialPoint::new(x, [h / 2.0; 3], 1500.0, [0.0; 3], 0))
+            .unwrap();
+    }
+    for k in 0..864 {
+        let j = [k % 12, k / 12 % 12, k / 144];
+        let x = [
+            0.07 + 2.0 * h * j[0] as f64,
+            0.07 + 2.0 * h * j[1] as f64,
+            0.17 + 2.0 * h * j[2] as f64,
+        ];
+        let v = [if k % 2 == 0 { 0.3 } else { -0.3 }, 0.0, -0.5];
+        points
+            .push(MaterialPoint::new(x, [0.2 * h; 3], 350.0, v, 0))
+            .unwrap();
+    }
+    let grid = Grid::new(Vector::zeros(), h, [40, 40, 45]).unwrap();
+    let material: MaterialModel = DensitySwitch::new(1400.0, LinearElastic::new(1e5, 0.3).unwrap())
+        .unwrap()
+        .into();
+    let dt = 0.2 * h / (2.0 * 1e5 / 1500.0_f64).sqrt();
+    let mut config = SimulationConfig::new(ShapeFunction::Cpgimp, dt).with_velocity_fields(true);
+    config.gravity = Vector::new([0.0, 0.0, -9.81]);
+    Simulation::new(config, grid, vec![material], points).unwrap()
+}
+
 /// Every number a point carries, as bits.
-fn bits(sim: &Simulation<2>) -> Vec<u64> {
+fn bits<const D: usize>(sim: &Simulation<D>) -> Vec<u64> {
     let p = sim.points();
     let mut out = Vec::new();
     for k in 0..p.len() {
@@ -60,25 +102,46 @@ fn bits(sim: &Simulation<2>) -> Vec<u64> {
     out
 }
 
-#[test]
-fn a_collapse_with_fields_gives_the_same_bits_on_one_and_two_threads() {
-    // 2000 steps: the column has begun to spread and shed gas points (checked
-    // below, so that the test sees fields being reassigned).
-    let steps = 2000;
-    let (one, two) = (run(1, steps), run(2, steps));
-    assert_eq!(one.points().len(), 12_800);
-    let mut alone = collapse();
+/// `make()` stepped `steps` times alone and on pools of 1, 2 and 3 threads:
+/// the same bits every time. The field counts seen, for the caller to check
+/// that fields were reassigned.
+fn same_bits_on_any_pool<const D: usize>(make: fn() -> Simulation<D>, steps: u64) -> usize {
+    let mut alone = make();
     alone.run(steps).unwrap();
+    let one = run(make, 1, steps);
     assert!(
         bits(&alone) == bits(&one),
         "the pool's path differs from the calling thread's"
     );
-    assert!(one.field_count() > 1, "fields: {}", one.field_count());
-    assert_eq!(one.field_count(), two.field_count());
-    assert!(
-        bits(&one) == bits(&two),
-        "the states differ between 1 and 2 threads"
-    );
+    for threads in [2, 3] {
+        let many = run(make, threads, steps);
+        assert_eq!(one.field_count(), many.field_count());
+        assert!(
+            bits(&one) == bits(&many),
+            "the states differ between 1 and {threads} threads"
+        );
+    }
+    one.field_count()
+}
+
+#[test]
+fn a_collapse_with_fields_gives_the_same_bits_on_one_two_and_three_threads() {
+    // 2000 steps: the column has begun to spread and shed gas points (checked
+    // below, so that the test sees fields being reassigned).
+    assert_eq!(collapse().points().len(), 12_800);
+    let fields = same_bits_on_any_pool(collapse, 2000);
+    assert!(fields > 1, "fields: {fields}");
+}
+
+#[test]
+fn a_3d_block_and_cloud_with_fields_gives_the_same_bits_on_one_two_and_three_threads() {
+    let sim = block_and_cloud();
+    // Every cloud point its own field, the block one.
+    assert_eq!(sim.field_count(), 865);
+    // 300 steps: the cloud's lower layers have reached the block (fields
+    // merged) while the rest still fly apart.
+    let fields = same_bits_on_any_pool(block_and_cloud, 300);
+    assert!(fields > 1 && fields < 865, "fields: {fields}");
 }
 
 /// Points move towards the grid's edge: 600 and 9000 (in different chunks

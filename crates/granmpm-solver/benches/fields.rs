@@ -149,8 +149,14 @@ fn main() {
     let peer_sizes = &sizes[1..];
     println!("\n2D cpgimp block, fields on, one thread, against Taichi's CPU MLS-MPM (elastic, f64, one thread)");
     println!(
-        "{:>9} {:>14} {:>14} {:>9}",
-        "points", "granmpm", "Taichi", "ratio"
+        "like for like: the lattice layout on both sides and the same extent (the block plus its margins);"
+    );
+    println!(
+        "beside it Taichi's default: random positions on a grid of four times the block's area"
+    );
+    println!(
+        "{:>9} {:>14} {:>14} {:>9} {:>14} {:>9} {:>14}",
+        "points", "granmpm", "Taichi lattice", "ratio", "target", "Taichi random", "ratio"
     );
     // Two rounds of (granmpm, Taichi) per size, each round's ratio printed:
     // on a shared machine the speed drifts over minutes, and a ratio of two
@@ -159,16 +165,23 @@ fn main() {
         for _round in 0..2 {
             let m = one.install(|| measure::<2>(n, Layout::Block, ShapeFunction::Cpgimp));
             let ours = m.points as f64 / m.on;
-            match taichi(m.points) {
-                Some(peer) => println!(
-                    "{:>9} {ours:>14.3e} {peer:>14.3e} {:>9.2}",
-                    m.points,
-                    ours / peer
-                ),
-                None => {
-                    println!("{:>9} {ours:>14.3e} {:>14} {:>9}", m.points, "not run", "-");
-                    break;
-                }
+            let lattice = taichi(m.points, true);
+            let random = taichi(m.points, false);
+            let cell = |peer: Option<f64>| {
+                peer.map_or(("not run".to_string(), "-".to_string()), |p| {
+                    (format!("{p:.3e}"), format!("{:.2}", ours / p))
+                })
+            };
+            let ((lt, lr), (rt, rr)) = (cell(lattice), cell(random));
+            let verdict = lattice.map_or("not measured".to_string(), |p| {
+                format!(">= 1.5: {}", if ours / p >= 1.5 { "met" } else { "missed" })
+            });
+            println!(
+                "{:>9} {ours:>14.3e} {lt:>14} {lr:>9} {verdict:>14} {rt:>14} {rr:>9}",
+                m.points
+            );
+            if lattice.is_none() {
+                break;
             }
         }
     }
@@ -187,8 +200,13 @@ fn thread_table(one: &rayon::ThreadPool, sizes: &[usize], threads: usize) {
     }
 }
 
-/// Taichi's median point-steps per second at `n` points, if it can run here.
-fn taichi(n: usize) -> Option<f64> {
+/// Taichi's median point-steps per second at `n` points, if it can run
+/// here: with `lattice`, the points on a regular lattice stored row by row
+/// on a grid of the block plus the script's margins (`--grid` of the block's
+/// cells and 12: the extent granmpm's block is given, like for like);
+/// otherwise its default random positions on a grid of four times the
+/// block's area.
+fn taichi(n: usize, lattice: bool) -> Option<f64> {
     let script = std::env::var_os("GRANMPM_TAICHI")
         .map(PathBuf::from)
         .unwrap_or_else(|| {
@@ -199,10 +217,12 @@ fn taichi(n: usize) -> Option<f64> {
     if !script.exists() {
         return None;
     }
-    // The block fills a quarter of the grid's area at 4 points per cell.
-    let grid = 2 * ((n as f64 / 4.0).sqrt().ceil() as usize);
+    // At 4 points per cell the block is sqrt(n / 4) cells on a side.
+    let block = (n as f64 / 4.0).sqrt().ceil() as usize;
+    let grid = if lattice { block + 12 } else { 2 * block };
     let steps = (2_000_000 / n).clamp(10, 200);
-    let out = Command::new(python)
+    let mut command = Command::new(python);
+    command
         .arg(&script)
         .args([
             "--model",
@@ -215,9 +235,11 @@ fn taichi(n: usize) -> Option<f64> {
             "4",
         ])
         .args(["--n", &n.to_string(), "--grid", &grid.to_string()])
-        .args(["--steps", &steps.to_string(), "--reps", &REPS.to_string()])
-        .output()
-        .ok()?;
+        .args(["--steps", &steps.to_string(), "--reps", &REPS.to_string()]);
+    if lattice {
+        command.args(["--layout", "lattice"]);
+    }
+    let out = command.output().ok()?;
     if !out.status.success() {
         return None;
     }
@@ -249,8 +271,17 @@ fn speed_up<const D: usize>(one: &rayon::ThreadPool, n: usize, threads: usize) {
         t.sort_by(f64::total_cmp);
         (points as u64 * steps) as f64 / t[REPS / 2]
     });
+    // The target: 2 threads at least 1.8x one at 1e5 and 1e6 points.
+    let verdict = if threads == 2 && points >= 90_000 {
+        format!(
+            ">= 1.8x: {}",
+            if all / single >= 1.8 { "met" } else { "missed" }
+        )
+    } else {
+        "-".into()
+    };
     println!(
-        "{D}D {points:>9} {:<6} {single:>14.3e} {all:>14.3e} {:>8.2}x ({threads} threads)",
+        "{D}D {points:>9} {:<6} {single:>14.3e} {all:>14.3e} {:>8.2}x ({threads} threads) {verdict}",
         "block",
         all / single
     );

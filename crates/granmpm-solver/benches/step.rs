@@ -116,6 +116,19 @@ fn measure(n: usize, layout: Layout, fields: bool, shape: ShapeFunction, steps: 
     (rates[REPS - 1], fields_time / total)
 }
 
+/// The ratio to the C loop the step redesign issue sets for a row, if any:
+/// MPM bar fields off 0.6, on 0.5; cpGIMP bar on 0.4; the all-gas cloud
+/// (MPM, fields on, against the C loop's cloud) 0.4.
+fn target(layout: Layout, shape: ShapeFunction, fields: bool) -> Option<f64> {
+    match (layout, shape, fields) {
+        (Layout::Bar, ShapeFunction::Mpm, false) => Some(0.6),
+        (Layout::Bar, ShapeFunction::Mpm, true) => Some(0.5),
+        (Layout::Bar, ShapeFunction::Cpgimp, true) => Some(0.4),
+        (Layout::Cloud, ShapeFunction::Mpm, true) => Some(0.4),
+        _ => None,
+    }
+}
+
 fn steps_for(n: usize) -> u64 {
     (20_000_000 / n as u64).clamp(20, 20_000)
 }
@@ -180,7 +193,7 @@ fn table() {
         std::thread::available_parallelism().map_or(1, |n| n.get())
     );
     println!(
-        "{:>9} {:<6} {:<7} {:<6} {:>14} {:>14} {:>9} {:>13}",
+        "{:>9} {:<6} {:<7} {:<6} {:>14} {:>14} {:>9} {:>13} {:>8}",
         "points",
         "layout",
         "variant",
@@ -188,7 +201,8 @@ fn table() {
         "point-steps/s",
         "C loop beside",
         "vs C loop",
-        "fields share"
+        "fields share",
+        "target"
     );
     let exe = c_reference();
     for &n in sizes {
@@ -201,8 +215,15 @@ fn table() {
                     let (c_text, ratio) = c.map_or(("-".to_string(), "-".to_string()), |c| {
                         (format!("{c:.3e}"), format!("{:.2}", rate / c))
                     });
+                    let verdict = match (target(layout, shape, fields), c) {
+                        (Some(t), Some(c)) => {
+                            format!(">= {t}: {}", if rate / c >= t { "met" } else { "missed" })
+                        }
+                        (Some(t), None) => format!(">= {t}: not measured"),
+                        (None, _) => "-".into(),
+                    };
                     println!(
-                        "{n:>9} {name:<6} {:<7} {:<6} {rate:>14.3e} {c_text:>14} {ratio:>9} {:>12.1}%",
+                        "{n:>9} {name:<6} {:<7} {:<6} {rate:>14.3e} {c_text:>14} {ratio:>9} {:>12.1}% {verdict}",
                         shape.name(),
                         if fields { "on" } else { "off" },
                         100.0 * share
