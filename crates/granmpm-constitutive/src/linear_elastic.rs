@@ -20,6 +20,9 @@ use serde::{Deserialize, Serialize};
 pub struct LinearElastic {
     youngs_modulus: f64,
     poisson_ratio: f64,
+    /// Lamé's `(lambda, mu)`, formed once from the two above (the update
+    /// took them every point-step: four divisions in 2D).
+    lame: (f64, f64),
 }
 
 /// The serialised form, checked on the way in.
@@ -61,9 +64,14 @@ impl LinearElastic {
         if !(poisson_ratio > -1.0 && poisson_ratio < 0.5) {
             return Err(ModelError::PoissonRatio(poisson_ratio));
         }
+        let (e, nu) = (youngs_modulus, poisson_ratio);
         Ok(Self {
             youngs_modulus,
             poisson_ratio,
+            lame: (
+                e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
+                e / (2.0 * (1.0 + nu)),
+            ),
         })
     }
 
@@ -78,12 +86,9 @@ impl LinearElastic {
     }
 
     /// Lamé's parameters `(lambda, mu)`.
+    #[inline]
     pub fn lame(&self) -> (f64, f64) {
-        let (e, nu) = (self.youngs_modulus, self.poisson_ratio);
-        (
-            e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
-            e / (2.0 * (1.0 + nu)),
-        )
+        self.lame
     }
 
     /// The stress increment for a strain increment `d_eps`, with the Jaumann

@@ -81,7 +81,11 @@ fn axis_nodes<const D: usize>(
     let (h, inv_h, origin) = (grid.spacing(), grid.inv_spacing(), grid.origin()[axis]);
     let xi = (x - origin) * inv_h;
     let lh = l * inv_h;
-    let (first, last) = gimp_nodes(xi, lh, axis, grid.cells()[axis], grid.is_periodic(axis))?;
+    let periodic = grid.is_periodic(axis);
+    let (first, last) = gimp_nodes(xi, lh, axis, grid.cells()[axis], periodic)?;
+    if !periodic && 2.0 * lh <= 1.0 {
+        return short_domain(xi, lh, l, visit);
+    }
     let inv_2l = 0.5 / l;
     let scale = h * inv_2l;
     for k in first..=last {
@@ -95,6 +99,54 @@ fn axis_nodes<const D: usize>(
         let g = (hat(b) - hat(a)) * inv_2l;
         if s != 0.0 || g != 0.0 {
             visit(k, s, g)?;
+        }
+    }
+    Ok(())
+}
+
+/// [`axis_nodes`] for a domain of at most a cell (`2 lh <= 1`) on a bounded
+/// axis, in closed form: with `e` the cell of the domain's lower end and
+/// `[A, B]` the domain in cells from node `e` (`0 <= A < 1`, `B = A + 2 lh`,
+/// `q = max(0, B - 1)` the part past node `e + 1`, `B' = min(B, 1)`), the
+/// hats integrated over it give
+///
+/// - node `e`: `S = [(1 - A)^2 - (1 - B')^2] / (4 lh)`, `G = [max(0, 1 - B) - (1 - A)] / 2l`;
+/// - node `e + 1`: `S = [B'^2 - A^2 + 1 - (1 - q)^2] / (4 lh)`, `G = [1 - |B - 1| - A] / 2l`;
+/// - node `e + 2`: `S = q^2 / (4 lh)`, `G = q / 2l`;
+///
+/// (the weights sum to `(B - A) / 2 lh = 1`), the nodes with a non-zero
+/// weight or gradient visited in order. The same values as the loop over
+/// candidate nodes to round-off, without its per-node branches (which
+/// piece of the antiderivative a node falls in changes from point to point,
+/// and the mispredicted branches were most of the support phase's time).
+#[inline(always)]
+fn short_domain(
+    xi: f64,
+    lh: f64,
+    l: f64,
+    mut visit: impl FnMut(i64, f64, f64) -> Result<(), SupportError>,
+) -> Result<(), SupportError> {
+    let lower = xi - lh;
+    let e = floor_i64(lower);
+    let a = lower - e as f64;
+    let b = a + 2.0 * lh;
+    let (inv_4lh, inv_2l) = (0.25 / lh, 0.5 / l);
+    let q = (b - 1.0).max(0.0);
+    let b1 = b.min(1.0);
+    let weights = [
+        ((1.0 - a) * (1.0 - a) - (1.0 - b1) * (1.0 - b1)) * inv_4lh,
+        (b1 * b1 - a * a + (1.0 - (1.0 - q) * (1.0 - q))) * inv_4lh,
+        q * q * inv_4lh,
+    ];
+    let gradients = [
+        ((1.0 - b).max(0.0) - (1.0 - a)) * inv_2l,
+        (1.0 - (b - 1.0).abs() - a) * inv_2l,
+        q * inv_2l,
+    ];
+    for j in 0..3 {
+        let (s, g) = (weights[j], gradients[j]);
+        if s != 0.0 || g != 0.0 {
+            visit(e + j as i64, s, g)?;
         }
     }
     Ok(())
@@ -296,4 +348,88 @@ pub(crate) fn gimp_1d<const D: usize>(
         });
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short_domain;
+    use crate::{hat, hat_antiderivative};
+
+    /// The loop over candidate nodes that [`short_domain`] stands in for:
+    /// `(node, S, G)` of every node with a non-zero weight or gradient.
+    fn by_candidates(xi: f64, lh: f64, l: f64) -> Vec<(i64, f64, f64)> {
+        let mut out = Vec::new();
+        let first = (xi - lh - 1.0).floor() as i64;
+        let last = (xi + lh + 1.0).ceil() as i64;
+        for k in first..=last {
+            let (a, b) = (xi - lh - k as f64, xi + lh - k as f64);
+            let s = (hat_antiderivative(b) - hat_antiderivative(a)) / (2.0 * lh);
+            let g = (hat(b) - hat(a)) / (2.0 * l);
+            if s != 0.0 || g != 0.0 {
+                out.push((k, s, g));
+            }
+        }
+        out
+    }
+
+    /// Domains from 1e-6 of a cell to a whole cell, anywhere in a cell and
+    /// with their ends on grid lines: the closed form gives every node the
+    /// candidates' loop gives a weight above round-off, with the same weight
+    /// and gradient to round-off (a few ulps of 1, or of 1/2l), and a node
+    /// the loop gives only round-off (an end on a grid line) is left out or
+    /// is round-off too.
+    #[test]
+    fn the_short_domain_closed_form_is_the_loop_over_candidates() {
+        let h = 0.01;
+        let mut checked = 0;
+        for i in 0..400 {
+            for lh in [1e-6, 0.1, 0.25, 0.3, 0.5] {
+                // Every eighth centre puts the domain's lower end on a grid line.
+                let xi = if i % 8 == 0 {
+                    7.0 + (i / 8) as f64 + lh
+                } else {
+                    7.0 + i as f64 * 0.0173
+                };
+                let l = lh * h;
+                let mut closed = Vec::new();
+                short_domain(xi, lh, l, |k, s, g| {
+                    closed.push((k, s, g));
+                    Ok(())
+                })
+                .unwrap();
+                let loop_ = by_candidates(xi, lh, l);
+                let roundoff = |s: f64, g: f64| s.abs() < 1e-12 && (g * 2.0 * l).abs() < 1e-12;
+                for &(k, s, g) in &loop_ {
+                    match closed.iter().find(|c| c.0 == k) {
+                        Some(&(_, sc, gc)) => {
+                            // Both carry the round-off of the cell coordinate,
+                            // eps |xi| cells, through Phi(b) - Phi(a) over the
+                            // domain's 2 lh cells (1e-9 for 1e-6 of a cell at
+                            // xi = 16), and through the hats' difference.
+                            let coordinate = 4.0 * f64::EPSILON * (xi.abs() + 1.0);
+                            let tol = coordinate / (2.0 * lh) + 1e-14;
+                            assert!(
+                                (s - sc).abs() <= tol,
+                                "xi {xi} lh {lh} node {k}: S {s} vs {sc}"
+                            );
+                            assert!(
+                                ((g - gc) * 2.0 * l).abs() <= coordinate + 1e-14,
+                                "xi {xi} lh {lh} node {k}: G {g} vs {gc}"
+                            );
+                        }
+                        None => assert!(roundoff(s, g), "xi {xi} lh {lh}: node {k} missing"),
+                    }
+                }
+                for &(k, s, g) in &closed {
+                    if !loop_.iter().any(|c| c.0 == k) {
+                        assert!(roundoff(s, g), "xi {xi} lh {lh}: node {k} extra");
+                    }
+                }
+                let sum: f64 = closed.iter().map(|c| c.1).sum();
+                assert!((sum - 1.0).abs() <= 1e-9, "xi {xi} lh {lh}: sum {sum}");
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 2000);
+    }
 }
