@@ -194,15 +194,21 @@ impl<const D: usize> NodalFields<D> {
     }
 
     /// [`NodalFields::chunk_slots`] for the chunks of `supports`, on the
-    /// pool, from the listed entry slots (several fields).
+    /// pool, from the listed slots of the entries visited (several fields;
+    /// a product of zero weight and gradient in the factors layout has a
+    /// number but no slot, and is left out).
     fn bound_chunks<S: PointSupports<D> + Sync>(&mut self, supports: Chunks<'_, D, S>) {
         let entry_slot = &self.entry_slot;
         let bounds = |c: usize| {
-            entry_slot[supports.chunk_range(c)]
-                .iter()
-                .fold((u32::MAX, 0), |(least, end), &s| {
-                    (least.min(s), end.max(s + 1))
-                })
+            let mut bounds = (u32::MAX, 0);
+            let (base, store) = supports.chunk(c);
+            for p in 0..store.point_count() {
+                store.visit_from(p, base, &mut |e, _: &NodeWeight<D>| {
+                    let s = entry_slot[e];
+                    bounds = (bounds.0.min(s), bounds.1.max(s + 1));
+                });
+            }
+            bounds
         };
         self.chunk_slots
             .par_extend((0..supports.count()).into_par_iter().map(bounds));

@@ -1,7 +1,7 @@
 //! Phase: grid to particle (velocity, position, velocity gradient).
 
 use super::CHUNK;
-use crate::nodal::{EntrySlots, NodalValues};
+use crate::nodal::{EntrySlots, NodalFields, NodalValues};
 use crate::support_store::{with_chunks, Chunks};
 use crate::Simulation;
 use granmpm_constitutive::ConstitutiveModel;
@@ -20,7 +20,25 @@ struct NodalView<'a, const D: usize> {
     fixed: &'a [u8],
 }
 
-impl<const D: usize> NodalView<'_, D> {
+impl<'a, const D: usize> NodalView<'a, D> {
+    /// The view of `nodal` for a gather, its inverse masses prepared for
+    /// `threshold` (on the pool with `pool`), with the grid nodes' `fixed` axes.
+    fn prepared(
+        nodal: &'a mut NodalFields<D>,
+        fixed: &'a [u8],
+        threshold: f64,
+        pool: bool,
+    ) -> Self {
+        nodal.prepare_inverse_mass(threshold, pool);
+        let nodal = &*nodal;
+        Self {
+            slots: nodal.entry_slots(),
+            values: &nodal.values,
+            slot_node: &nodal.slot_node,
+            fixed,
+        }
+    }
+
     /// Point `p`'s sums over its support: the acceleration `sum S F/m`, the
     /// velocity `sum S P/m` and, with `GRADIENT`, `L_p` ([`VelocityGradient`],
     /// finished with the velocity `point_velocity` gives it).
@@ -83,13 +101,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     pub(super) fn gather_motion(&mut self, gradient: bool) {
         let pool = self.on_pool();
         let dt = self.config.dt;
-        self.nodal.prepare_inverse_mass(self.mass_threshold, pool);
-        let nodal = NodalView {
-            slots: self.nodal.entry_slots(),
-            values: &self.nodal.values,
-            slot_node: &self.nodal.slot_node,
-            fixed: &self.fixed,
-        };
+        let nodal = NodalView::prepared(&mut self.nodal, &self.fixed, self.mass_threshold, pool);
         let pts = &mut self.points;
         let n = pts.len();
         let motion = Motion {
@@ -112,13 +124,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// [`Simulation::gather_motion`].
     pub(super) fn gather_gradient(&mut self) {
         let pool = self.on_pool();
-        self.nodal.prepare_inverse_mass(self.mass_threshold, pool);
-        let nodal = NodalView {
-            slots: self.nodal.entry_slots(),
-            values: &self.nodal.values,
-            slot_node: &self.nodal.slot_node,
-            fixed: &self.fixed,
-        };
+        let nodal = NodalView::prepared(&mut self.nodal, &self.fixed, self.mass_threshold, pool);
         let n = self.points.len();
         let velocity = &self.points.velocity[..n];
         let grad = &mut self.velocity_gradient[..n];
