@@ -13,7 +13,10 @@
 //!   where `x_c = x_p + R s`, `s in {-1, 1}^D` and `R` holds the half-axis vectors.
 //!
 //! Supports of many points are stored back to back in [`Supports`] (compressed
-//! rows), computed once per step and reused by the scatter and the gather.
+//! rows, every entry), or, for the tensor-product variants (MPM, uGIMP,
+//! cpGIMP), as their per-axis factors in [`FactorSupports`], whose entries are
+//! formed where they are read; both are read through [`PointSupports`], the
+//! same entries bit for bit.
 //!
 //! **Depends on:** `granmpm-math`, `serde`, `thiserror`. Never on the
 //! constitutive, connectivity, solver or I/O crates.
