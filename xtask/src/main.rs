@@ -216,9 +216,13 @@ fn validate(args: &[String]) -> ExitCode {
     if !cargo("build", &build, &[]) {
         return ExitCode::FAILURE;
     }
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| root.join("target"));
+    // Where cargo put the build: `CARGO_TARGET_DIR` (relative to where
+    // cargo was run, as cargo reads it), else the workspace's `target/`.
+    let target = match std::env::var_os("CARGO_TARGET_DIR").map(std::path::PathBuf::from) {
+        Some(dir) if dir.is_relative() => std::env::current_dir().unwrap_or_default().join(dir),
+        Some(dir) => dir,
+        None => root.join("target"),
+    };
     let exe = target.join("debug").join("granmpm-validate");
     // A table left by an earlier run is never compared.
     let report_dir = target.join("validation");
