@@ -28,7 +28,7 @@ commands:
   validate [--full] [--case PATTERN] [--record]
       run the validation suite and the snapshot tests (one optimised build, shared with cargo test);
       by default the quick subset: every case on its coarse grids (a few minutes; what CI runs)
-      --full           every resolution (about 20 minutes on 2 cores; the validation record)
+      --full           every resolution (12-28 minutes on 2 cores; the validation record)
       --case PATTERN   only the cases whose name contains PATTERN
       --record         run the full suite and copy its table and plots into docs/validation.md and
                        docs/validation/
