@@ -119,6 +119,10 @@ pub struct FactorSupports<const D: usize> {
     offsets: Vec<u32>,
     /// Per listed node: `[s, g]`.
     factors: Vec<[f64; 2]>,
+    /// The least grid node the entries reach and one past the greatest,
+    /// gathered as each point is closed (its entries are visited then, for
+    /// the weight sum), so that reading them is not another pass.
+    bounds: (u32, u32),
 }
 
 impl<const D: usize> Default for FactorSupports<D> {
@@ -136,6 +140,7 @@ impl<const D: usize> FactorSupports<D> {
             entry_start: vec![0],
             offsets: Vec::new(),
             factors: Vec::new(),
+            bounds: (u32::MAX, 0),
         }
     }
 
@@ -146,6 +151,7 @@ impl<const D: usize> FactorSupports<D> {
         self.entry_start.truncate(1);
         self.offsets.clear();
         self.factors.clear();
+        self.bounds = (u32::MAX, 0);
     }
 
     /// Make room for `points` supports of `per_axis` nodes along each axis.
@@ -181,14 +187,16 @@ impl<const D: usize> FactorSupports<D> {
         self.factors.push([f.weight, f.derivative]);
     }
 
-    /// Close the point being built, whose axis `a` has `counts[a]` nodes;
-    /// `false` (and nothing kept) if a count does not fit its byte.
+    /// Close the point being built, whose axis `a` has `counts[a]` nodes
+    /// and whose entries reach the nodes `bounds` (least, one past the
+    /// greatest); `false` (and nothing kept) if a count does not fit its byte.
     #[inline(always)]
-    pub(crate) fn finish_point(&mut self, counts: [usize; D]) -> bool {
+    pub(crate) fn finish_point(&mut self, counts: [usize; D], bounds: (u32, u32)) -> bool {
         if counts.iter().any(|&c| c > u8::MAX as usize) {
             self.abandon_point();
             return false;
         }
+        self.bounds = (self.bounds.0.min(bounds.0), self.bounds.1.max(bounds.1));
         let products: usize = counts.iter().product();
         self.counts.push(counts.map(|c| c as u8));
         self.start.push(self.offsets.len());
@@ -349,13 +357,7 @@ impl<const D: usize> PointSupports<D> for FactorSupports<D> {
     }
 
     fn node_bounds(&self) -> (u32, u32) {
-        let mut bounds = (u32::MAX, 0);
-        for p in 0..self.counts.len() {
-            self.visit(p, &mut |_, w: &NodeWeight<D>| {
-                bounds = (bounds.0.min(w.node), bounds.1.max(w.node + 1));
-            });
-        }
-        bounds
+        self.bounds
     }
 }
 

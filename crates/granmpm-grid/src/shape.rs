@@ -190,15 +190,20 @@ impl ShapeFunction {
             }
             Self::Cpdi => Err(SupportError::NotTensorProduct),
         };
+        // The weight sum, and the nodes the entries reach, in one visit.
+        let mut bounds = (u32::MAX, 0);
         let r = r.and_then(|()| {
             let (offsets, factors) = out.open_factors();
             let mut sum = 0.0;
-            let mut add = |_, w: &NodeWeight<D>| sum += w.weight;
+            let mut add = |_, w: &NodeWeight<D>| {
+                sum += w.weight;
+                bounds = (bounds.0.min(w.node), bounds.1.max(w.node + 1));
+            };
             visit_products::<D>(counts.map(|c| c as u8), offsets, factors, 0, &mut add);
             check_weight_sum(grid, position, sum)
         });
         match r {
-            Ok(()) if out.finish_point(counts) => Ok(()),
+            Ok(()) if out.finish_point(counts, bounds) => Ok(()),
             Ok(()) => Err(SupportError::DomainTooWide {
                 axis: (0..D).find(|&a| counts[a] > u8::MAX as usize).unwrap_or(0),
                 cells: 2.0 * half_axes.diagonal().max_abs() * grid.inv_spacing(),
