@@ -63,12 +63,17 @@ fn main() -> ExitCode {
     }
 }
 
+/// The workspace's root folder.
+fn root() -> &'static std::path::Path {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+}
+
 /// Run `cargo` with `args` from the workspace root; report how long it took.
 fn cargo(what: &str, args: &[&str], envs: &[(&str, &str)]) -> bool {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask lives in the workspace");
+    let root = root();
     println!("==> {what}: cargo {}", args.join(" "));
     let start = Instant::now();
     let status = Command::new(cargo)
@@ -188,9 +193,7 @@ fn validate(args: &[String]) -> ExitCode {
         pass_on.push("--quick");
     }
     let start = Instant::now();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask lives in the workspace");
+    let root = root();
     // One build of the suite and of the snapshot tests together: built
     // apart, the tests' dev-dependencies unify the features of shared
     // crates differently (bitflags, regex-automata) and faer's chain is

@@ -81,40 +81,27 @@ pub fn run_cases(pattern: &str, quick: bool) -> Vec<CaseRun> {
         .into_iter()
         .filter(|c| c.name.contains(pattern))
         .collect();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    execute_all(&selected, threads, |_| Context::new(quick), |_, _| {})
+    execute_all(&selected, |_| Context::new(quick), |_, _| {})
 }
 
-/// Run `cases`, up to `threads` of them at once (each case on one thread:
-/// a case's results do not depend on what runs beside it), calling
-/// `done(k, &run)` as case `k` finishes; the runs in the order of `cases`.
-/// `context(k)` makes case `k`'s context.
+/// Run `cases`, one per core at a time (each case on one thread: a case's
+/// results do not depend on what runs beside it; `cases::parallel`),
+/// calling `done(k, &run)` as case `k` finishes; the runs in the order of
+/// `cases`. `context(k)` makes case `k`'s context.
 pub fn execute_all<'a>(
     cases: &[Case],
-    threads: usize,
     context: impl Fn(usize) -> Context<'a> + Sync,
     done: impl Fn(usize, &CaseRun) + Sync,
 ) -> Vec<CaseRun> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    use std::sync::Mutex;
-    let next = AtomicUsize::new(0);
-    let runs: Mutex<Vec<Option<CaseRun>>> = Mutex::new((0..cases.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..threads.clamp(1, cases.len().max(1)) {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(case) = cases.get(k) else { break };
-                let run = case.execute(&mut context(k));
-                done(k, &run);
-                runs.lock().unwrap_or_else(|e| e.into_inner())[k] = Some(run);
-            });
-        }
-    });
-    runs.into_inner()
-        .unwrap_or_else(|e| e.into_inner())
-        .into_iter()
-        .flatten()
-        .collect()
+    let indices: Vec<usize> = (0..cases.len()).collect();
+    cases::parallel(&indices, |&k| {
+        let run = cases[k].execute(&mut context(k));
+        done(k, &run);
+        run
+    })
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 impl Case {

@@ -146,11 +146,9 @@ fn main() -> ExitCode {
     eprintln!("granmpm validation, {mode} suite: {} cases", selected.len());
     let start = Instant::now();
     // The cases run side by side, one per core (each on one thread).
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let total = selected.len();
     let runs = execute_all(
         &selected,
-        threads,
         |_| Context::with_progress(options.quick, |m| tracing::info!("{m}")),
         |k, run| {
             let n = Counts::of_checks(&run.result.checks);
