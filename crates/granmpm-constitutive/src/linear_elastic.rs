@@ -125,6 +125,7 @@ impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
         MaterialState::unstressed(Phase::Solid)
     }
 
+    #[inline]
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         state.stress += self.stress_increment(&state.stress, &k.velocity_gradient, k.dt);
         if D == 2 {

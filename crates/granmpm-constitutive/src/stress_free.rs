@@ -12,6 +12,7 @@ impl<const D: usize> ConstitutiveModel<D> for StressFree {
         MaterialState::unstressed(Phase::Gas)
     }
 
+    #[inline]
     fn update(&self, _k: &Kinematics<D>, state: &mut MaterialState<D>) {
         *state = MaterialState::unstressed(Phase::Gas);
     }

@@ -14,9 +14,10 @@
 //!
 //! Supports of many points are stored back to back in [`Supports`] (compressed
 //! rows, every entry), or, for the tensor-product variants (MPM, uGIMP,
-//! cpGIMP), as their per-axis factors in [`FactorSupports`], whose entries are
-//! formed where they are read; both are read through [`PointSupports`], the
-//! same entries bit for bit.
+//! cpGIMP), as their per-axis factors in [`FactorSupports`], or, for original
+//! MPM, as each point's cell in [`CellSupports`]; the last two form their
+//! entries where they are read. All three are read through [`PointSupports`],
+//! the same entries bit for bit.
 //!
 //! **Depends on:** `granmpm-math`, `serde`, `thiserror`. Never on the
 //! constitutive, connectivity, solver or I/O crates.
@@ -35,6 +36,7 @@
 //! assert!((total - 1.0).abs() < 1e-14);
 //! ```
 
+mod cells;
 mod cpdi;
 mod error;
 mod factors;
@@ -43,6 +45,7 @@ mod grid;
 mod shape;
 mod supports;
 
+pub use cells::CellSupports;
 pub use error::{GridError, SupportError};
 pub use factors::{EntryVisitor, FactorSupports, PointSupports};
 pub use grid::Grid;

@@ -309,7 +309,7 @@ pub(crate) fn push_nonzero<const D: usize>(
 /// the point's cell and the point's fraction across it.
 #[inline(always)]
 #[allow(clippy::type_complexity)]
-fn mpm_cell<const D: usize>(
+pub(crate) fn mpm_cell<const D: usize>(
     grid: &Grid<D>,
     position: &Vector<D>,
 ) -> Result<([usize; D], [usize; D], [f64; D]), SupportError> {

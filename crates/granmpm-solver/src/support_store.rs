@@ -2,7 +2,9 @@
 //! entries or as per-axis factors.
 
 use crate::step::CHUNK;
-use granmpm_grid::{EntryVisitor, FactorSupports, NodeWeight, PointSupports, Supports};
+use granmpm_grid::{
+    CellSupports, EntryVisitor, FactorSupports, NodeWeight, PointSupports, Supports,
+};
 use std::ops::Range;
 
 /// How the supports are held.
@@ -11,9 +13,12 @@ pub(crate) enum Layout {
     /// Every entry (node, weight, gradient): CPDI, the implicit step, the
     /// generic code path.
     Entries,
-    /// The per-axis factors of the tensor-product variants, the products
-    /// formed by the phases that read them (`granmpm_grid::FactorSupports`).
+    /// The per-axis factors of uGIMP and cpGIMP, the products formed by the
+    /// phases that read them (`granmpm_grid::FactorSupports`).
     Factors,
+    /// Original MPM: each point's cell, its `2^D` entries formed by the
+    /// phases that read them (`granmpm_grid::CellSupports`).
+    Cells,
 }
 
 /// The supports of the points, chunk `c` holding points
@@ -34,6 +39,8 @@ pub(crate) struct SupportStore<const D: usize> {
     entries: Vec<Supports<D>>,
     /// The chunks' stores in the factors layout.
     factors: Vec<FactorSupports<D>>,
+    /// The chunks' stores in the cells layout.
+    cells: Vec<CellSupports<D>>,
     /// The entries before each chunk, and the total: `chunks_in_use + 1`.
     base: Vec<usize>,
 }
@@ -57,6 +64,8 @@ pub(crate) enum View<'a, const D: usize> {
     Entries(Chunks<'a, D, Supports<D>>),
     /// [`Layout::Factors`].
     Factors(Chunks<'a, D, FactorSupports<D>>),
+    /// [`Layout::Cells`].
+    Cells(Chunks<'a, D, CellSupports<D>>),
 }
 
 /// Run `$body` with `$chunks` bound to the store's [`Chunks`] in its layout:
@@ -66,6 +75,7 @@ macro_rules! with_chunks {
         match $store.view() {
             $crate::support_store::View::Entries($chunks) => $body,
             $crate::support_store::View::Factors($chunks) => $body,
+            $crate::support_store::View::Cells($chunks) => $body,
         }
     };
 }
@@ -113,6 +123,7 @@ impl<const D: usize> SupportStore<D> {
             layout: Layout::Entries,
             entries: Vec::new(),
             factors: Vec::new(),
+            cells: Vec::new(),
             base: vec![0],
         }
     }
@@ -134,6 +145,10 @@ impl<const D: usize> SupportStore<D> {
             }),
             Layout::Factors => View::Factors(Chunks {
                 chunks: &self.factors[..chunks],
+                base: &self.base,
+            }),
+            Layout::Cells => View::Cells(Chunks {
+                chunks: &self.cells[..chunks],
                 base: &self.base,
             }),
         }
@@ -168,23 +183,40 @@ impl<const D: usize> SupportStore<D> {
         &mut self.factors[..chunks]
     }
 
-    /// Size the chunk list of `layout` for `points`; the other layout's
+    /// [`SupportStore::start_entries`] in the cells layout.
+    pub(crate) fn start_cells(&mut self, points: usize) -> &mut [CellSupports<D>] {
+        let chunks = self.start(points, Layout::Cells);
+        for (c, store) in self.cells[..chunks].iter_mut().enumerate() {
+            store.clear();
+            store.reserve(CHUNK.min(points - c * CHUNK));
+        }
+        &mut self.cells[..chunks]
+    }
+
+    /// Size the chunk list of `layout` for `points`; the other layouts'
     /// stores are dropped. The number of chunks.
     fn start(&mut self, points: usize, layout: Layout) -> usize {
         let chunks = points.div_ceil(CHUNK);
+        if layout != Layout::Entries {
+            self.entries = Vec::new();
+        }
+        if layout != Layout::Factors {
+            self.factors = Vec::new();
+        }
+        if layout != Layout::Cells {
+            self.cells = Vec::new();
+        }
         match layout {
-            Layout::Entries => {
-                self.factors = Vec::new();
-                if self.entries.len() < chunks {
-                    self.entries.resize_with(chunks, Supports::new);
-                }
+            Layout::Entries if self.entries.len() < chunks => {
+                self.entries.resize_with(chunks, Supports::new);
             }
-            Layout::Factors => {
-                self.entries = Vec::new();
-                if self.factors.len() < chunks {
-                    self.factors.resize_with(chunks, FactorSupports::new);
-                }
+            Layout::Factors if self.factors.len() < chunks => {
+                self.factors.resize_with(chunks, FactorSupports::new);
             }
+            Layout::Cells if self.cells.len() < chunks => {
+                self.cells.resize_with(chunks, CellSupports::new);
+            }
+            _ => {}
         }
         self.layout = layout;
         self.points = points;
@@ -219,6 +251,15 @@ impl<const D: usize> SupportStore<D> {
                     *store = FactorSupports::new();
                 }
             }
+            Layout::Cells => {
+                for store in &self.cells[..chunks] {
+                    total += store.entry_count();
+                    self.base.push(total);
+                }
+                for store in &mut self.cells[chunks..] {
+                    *store = CellSupports::new();
+                }
+            }
         }
     }
 
@@ -232,7 +273,7 @@ impl<const D: usize> SupportStore<D> {
     fn entry_chunks(&self) -> &[Supports<D>] {
         match self.layout {
             Layout::Entries => &self.entries[..self.base.len() - 1],
-            Layout::Factors => &[],
+            Layout::Factors | Layout::Cells => &[],
         }
     }
 
@@ -275,8 +316,14 @@ impl<const D: usize> SupportStore<D> {
                 .iter()
                 .map(FactorSupports::allocated_bytes)
                 .sum::<usize>()
+            + self
+                .cells
+                .iter()
+                .map(CellSupports::allocated_bytes)
+                .sum::<usize>()
             + self.entries.capacity() * std::mem::size_of::<Supports<D>>()
             + self.factors.capacity() * std::mem::size_of::<FactorSupports<D>>()
+            + self.cells.capacity() * std::mem::size_of::<CellSupports<D>>()
             + self.base.capacity() * std::mem::size_of::<usize>()
     }
 }
@@ -288,7 +335,7 @@ mod tests {
     use granmpm_math::{Tensor, Vector};
 
     /// The store's entries, numbered across its chunks, are those of one
-    /// store holding every point, in order, in both layouts; after a refill
+    /// store holding every point, in order, in every layout; after a refill
     /// with fewer points (or in the other layout) nothing of the earlier
     /// fill is left.
     #[test]
@@ -306,14 +353,18 @@ mod tests {
             (2 * CHUNK + 77, Layout::Entries),
             (2 * CHUNK + 77, Layout::Factors),
             (CHUNK, Layout::Factors),
+            (CHUNK + 3, Layout::Cells),
             (5, Layout::Entries),
         ] {
+            // The cells layout holds original MPM's supports.
+            let shape = match layout {
+                Layout::Cells => ShapeFunction::Mpm,
+                _ => ShapeFunction::Cpgimp,
+            };
             let mut whole = Supports::new();
             for p in 0..n {
                 let (x, r) = point(p);
-                ShapeFunction::Cpgimp
-                    .push_support(&grid, &x, &r, &mut whole)
-                    .unwrap();
+                shape.push_support(&grid, &x, &r, &mut whole).unwrap();
             }
             match layout {
                 Layout::Entries => {
@@ -334,21 +385,41 @@ mod tests {
                             .unwrap();
                     }
                 }
+                Layout::Cells => {
+                    let chunks = store.start_cells(n);
+                    for p in 0..n {
+                        chunks[p / CHUNK].push(&grid, &point(p).0).unwrap();
+                    }
+                }
             }
             store.finish();
             assert_eq!(store.layout(), layout);
-            assert_eq!(store.entry_count(), whole.entries().len());
+            // The cells layout numbers every product, the zero ones a point
+            // on a grid line has too (which are never visited); the others
+            // number exactly the entries of `whole` here.
+            let numbered_as_whole = layout != Layout::Cells;
+            if numbered_as_whole {
+                assert_eq!(store.entry_count(), whole.entries().len());
+            }
             with_chunks!(store, |chunks| {
                 assert_eq!(chunks.count(), n.div_ceil(CHUNK));
+                let mut last = None;
                 for p in 0..n {
                     let mut seen: Vec<(usize, NodeWeight<2>)> = Vec::new();
                     chunks.visit(p, &mut |e, w: &NodeWeight<2>| seen.push((e, *w)));
-                    let expected: Vec<_> = whole.range(p).zip(whole.point(p).to_vec()).collect();
-                    assert_eq!(seen, expected);
-                    assert_eq!(chunks.range(p), whole.range(p));
+                    let entries: Vec<_> = seen.iter().map(|(_, w)| *w).collect();
+                    assert_eq!(entries, whole.point(p));
+                    let range = chunks.range(p);
+                    for &(e, _) in &seen {
+                        assert!(range.contains(&e) && last < Some(e), "point {p}: {e}");
+                        last = Some(e);
+                    }
+                    if numbered_as_whole {
+                        assert_eq!(range, whole.range(p));
+                    }
                 }
                 let c = n.div_ceil(CHUNK) - 1;
-                assert_eq!(chunks.chunk_range(c).end, whole.entries().len());
+                assert_eq!(chunks.chunk_range(c).end, store.entry_count());
             });
             if layout == Layout::Entries {
                 for p in 0..n {

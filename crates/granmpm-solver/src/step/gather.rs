@@ -42,11 +42,15 @@ impl<'a, const D: usize> NodalView<'a, D> {
     /// Point `p`'s sums over its support: the acceleration `sum S F/m`, the
     /// velocity `sum S P/m` and, with `GRADIENT`, `L_p` ([`VelocityGradient`],
     /// finished with the velocity `point_velocity` gives it).
+    ///
+    /// The point is point `i` of a chunk's `store`, whose entries are
+    /// numbered from `base` (`Chunks::chunk`): the loops over points go
+    /// chunk by chunk.
     #[inline(always)]
     fn point<const GRADIENT: bool, S: PointSupports<D>>(
         &self,
-        supports: &Chunks<'_, D, S>,
-        p: usize,
+        (base, store): (usize, &S),
+        i: usize,
     ) -> (Vector<D>, Vector<D>, VelocityGradient<D>) {
         let mut sums = PointSums::<D, GRADIENT> {
             nodal: self,
@@ -54,7 +58,7 @@ impl<'a, const D: usize> NodalView<'a, D> {
             velocity: Vector::zeros(),
             gradient: VelocityGradient::new(),
         };
-        supports.visit(p, &mut sums);
+        store.visit_from(i, base, &mut sums);
         (sums.acceleration, sums.velocity, sums.gradient)
     }
 }
@@ -130,10 +134,10 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let grad = &mut self.velocity_gradient[..n];
         with_chunks!(self.supports, |supports| {
             let body = |(c, grad): (usize, &mut [Tensor<D>])| {
+                let chunk = supports.chunk(c);
                 for (i, grad) in grad.iter_mut().enumerate() {
-                    let p = c * CHUNK + i;
-                    let (_, _, l) = nodal.point::<true, _>(&supports, p);
-                    *grad = l.finish(&velocity[p]);
+                    let (_, _, l) = nodal.point::<true, _>(chunk, i);
+                    *grad = l.finish(&velocity[c * CHUNK + i]);
                 }
             };
             if pool {
@@ -172,9 +176,9 @@ impl<const D: usize> Motion<'_, D> {
             ),
         );
         let body = |(c, ((position, velocity), grad)): Chunk<'_, D>| {
+            let chunk = supports.chunk(c);
             for i in 0..position.len() {
-                let (acceleration, nodal_velocity, l) =
-                    nodal.point::<GRADIENT, _>(supports, c * CHUNK + i);
+                let (acceleration, nodal_velocity, l) = nodal.point::<GRADIENT, _>(chunk, i);
                 velocity[i] += acceleration * dt;
                 position[i] += nodal_velocity * dt;
                 if periodic {

@@ -176,18 +176,26 @@ impl<const D: usize, S: PointSupports<D> + Sync> Contributions<'_, D, S> {
         values: &mut [NodalValues<D>],
         first: u32,
     ) {
-        for p in points {
-            let m = self.mass[p];
-            let mut point = PointToSlots::<D, MASS, MOMENTUM, FORCE, CHECK> {
-                values: &mut *values,
-                first,
-                slots: self.slots,
-                m,
-                mv: self.velocity[p] * m,
-                vs: self.state[p].stress * self.volume[p],
-                mg: (self.gravity + self.body[p]) * m,
-            };
-            self.supports.visit(p, &mut point);
+        // Chunk by chunk: each chunk's store is found once.
+        let mut p = points.start;
+        while p < points.end {
+            let c = p / CHUNK;
+            let (base, store) = self.supports.chunk(c);
+            let end = points.end.min((c + 1) * CHUNK);
+            for p in p..end {
+                let m = self.mass[p];
+                let mut point = PointToSlots::<D, MASS, MOMENTUM, FORCE, CHECK> {
+                    values: &mut *values,
+                    first,
+                    slots: self.slots,
+                    m,
+                    mv: self.velocity[p] * m,
+                    vs: self.state[p].stress * self.volume[p],
+                    mg: (self.gravity + self.body[p]) * m,
+                };
+                store.visit_from(p - c * CHUNK, base, &mut point);
+            }
+            p = end;
         }
     }
 }

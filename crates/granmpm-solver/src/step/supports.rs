@@ -21,16 +21,16 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let shape = self.config.shape_function;
         let n = self.points.len();
         let pool = self.on_pool();
-        // Per-axis factors where the support is a tensor product and only
-        // the explicit phases read it; every entry otherwise (CPDI, the
-        // implicit step's system, the generic path the tests compare with).
-        let layout = if shape.is_tensor_product()
-            && self.config.integrator == Integrator::Explicit
-            && self.code_path == CodePath::Fastest
-        {
-            Layout::Factors
-        } else {
-            Layout::Entries
+        // Where only the explicit phases read the supports: original MPM's
+        // cells, the other tensor products' per-axis factors; every entry
+        // otherwise (CPDI, the implicit step's system, the generic path the
+        // tests compare with).
+        let formed_where_read =
+            self.config.integrator == Integrator::Explicit && self.code_path == CodePath::Fastest;
+        let layout = match shape {
+            ShapeFunction::Mpm if formed_where_read => Layout::Cells,
+            _ if formed_where_read && shape.is_tensor_product() => Layout::Factors,
+            _ => Layout::Entries,
         };
         let (pts, grid) = (&self.points, &self.grid);
         let bounds = match layout {
@@ -50,6 +50,10 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 fill_chunks(stores, n, pool, |p, out| {
                     shape.push_factors(grid, &pts.position[p], &pts.domain[p], out)
                 })
+            }
+            Layout::Cells => {
+                let stores = self.supports.start_cells(n);
+                fill_chunks(stores, n, pool, |p, out| out.push(grid, &pts.position[p]))
             }
         };
         let step = self.step;
