@@ -109,7 +109,7 @@ impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySw
         MaterialState::unstressed(self.phase_at(density))
     }
 
-    #[inline]
+    #[inline(always)]
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         match self.phase_at(k.density) {
             Phase::Gas => self.solid.release(state, Phase::Gas),

@@ -71,7 +71,9 @@ impl<const D: usize> ConstitutiveModel<D> for MaterialModel {
         dispatch!(self, m => m.initial_state(density))
     }
 
-    #[inline]
+    // Inlined into the solver's loop over points: the dispatch costs a
+    // call per point-step otherwise (a third of a 1D elastic update).
+    #[inline(always)]
     fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
         dispatch!(self, m => m.update(k, state))
     }

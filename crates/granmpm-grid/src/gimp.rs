@@ -236,20 +236,28 @@ pub(crate) fn push_gimp_factors<const D: usize>(
         // Only a periodic axis needs the list (to merge wrapped nodes).
         let mut list = periodic.then_some(AxisList::EMPTY);
         let mut count = 0;
-        axis_nodes(grid, position[axis], l, axis, |k, s, g| {
-            let index = check_axis(grid, axis, k)?;
-            if let Some(list) = &mut list {
-                list.push((index, s, g));
-            } else {
-                out.push_factor(AxisFactor {
-                    offset: index as u32 * stride,
-                    weight: s,
-                    derivative: g,
-                });
-                count += 1;
-            }
-            Ok(())
-        })?;
+        // Inlined: a call per node cost a fifth of the support phase.
+        axis_nodes(
+            grid,
+            position[axis],
+            l,
+            axis,
+            #[inline(always)]
+            |k, s, g| {
+                let index = check_axis(grid, axis, k)?;
+                if let Some(list) = &mut list {
+                    list.push((index, s, g));
+                } else {
+                    out.push_factor(AxisFactor {
+                        offset: index as u32 * stride,
+                        weight: s,
+                        derivative: g,
+                    });
+                    count += 1;
+                }
+                Ok(())
+            },
+        )?;
         if let Some(mut list) = list {
             list.merge_wrapped();
             for &(index, s, g) in &list.items[..list.len] {

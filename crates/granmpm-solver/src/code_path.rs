@@ -1,47 +1,28 @@
-//! Which kernels a simulation runs where 1D has a direct path of its own.
+//! Which kernels a simulation runs where a dimension or a variant has a
+//! direct path of its own.
 
 use granmpm_connectivity::PairSearch;
-use std::cell::Cell;
 
-/// The kernels of a simulation. 2D and 3D always run the generic code; 1D
-/// has direct paths of its own for speed (GIMP supports without the product
-/// over axes, velocity fields by a sort and sweep). The generic path runs the
-/// D-dimensional code in 1D too, so that tests can show both give the same
-/// bits, and so that what the 1D validation checks is what 2D and 3D run.
+/// The kernels of a simulation, an option of its configuration
+/// ([`SimulationConfig::code_path`](crate::SimulationConfig::code_path),
+/// [`Simulation::set_code_path`](crate::Simulation::set_code_path)).
+///
+/// The fastest path has direct kernels: in 1D GIMP supports without the
+/// product over axes and velocity fields by a sort and sweep; in every
+/// dimension, for the explicit step, the tensor-product supports held as
+/// per-axis factors or cells and formed where they are read. The generic
+/// path stores every support entry and runs the code every dimension
+/// shares, so that tests can show that both give the same bits.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum CodePath {
-    /// The fastest kernels for the dimension (the default).
+    /// The fastest kernels (the default).
     #[default]
     Fastest,
-    /// The code every dimension shares, in every dimension.
+    /// Every support entry stored; the code every dimension shares.
     Generic,
 }
 
-thread_local! {
-    static CURRENT: Cell<CodePath> = const { Cell::new(CodePath::Fastest) };
-}
-
 impl CodePath {
-    /// Run `f` with every [`Simulation`](crate::Simulation) made inside it,
-    /// on this thread, on this path; the previous path is restored after,
-    /// also when `f` panics.
-    pub fn scope<R>(self, f: impl FnOnce() -> R) -> R {
-        struct Restore(CodePath);
-        impl Drop for Restore {
-            fn drop(&mut self) {
-                CURRENT.with(|c| c.set(self.0));
-            }
-        }
-        let _restore = Restore(CURRENT.with(|c| c.replace(self)));
-        f()
-    }
-
-    /// The path a simulation made now takes: [`CodePath::Fastest`] unless
-    /// inside [`CodePath::scope`].
-    pub fn current() -> Self {
-        CURRENT.with(|c| c.get())
-    }
-
     /// The connectivity crate's pair search for this path.
     pub fn pair_search(self) -> PairSearch {
         match self {

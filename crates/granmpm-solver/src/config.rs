@@ -1,5 +1,6 @@
 //! Settings of a simulation.
 
+use crate::CodePath;
 use granmpm_grid::ShapeFunction;
 use granmpm_math::Vector;
 use serde::{Deserialize, Serialize};
@@ -118,6 +119,11 @@ pub struct SimulationConfig<const D: usize> {
     /// `n` sees `g min(1, (n + 1) / ramp)`); 0 (default): full from the start.
     #[serde(default)]
     pub gravity_ramp_steps: u64,
+    /// The kernels the simulation runs ([`CodePath::Fastest`] by default):
+    /// how it computes, not what, so it is not saved with the state (a
+    /// checkpoint resumes on the fastest path).
+    #[serde(skip)]
+    pub code_path: CodePath,
 }
 
 impl<const D: usize> SimulationConfig<D> {
@@ -134,7 +140,14 @@ impl<const D: usize> SimulationConfig<D> {
             integrator: Integrator::Explicit,
             newton: NewtonSettings::default(),
             gravity_ramp_steps: 0,
+            code_path: CodePath::Fastest,
         }
+    }
+
+    /// The same on another code path.
+    pub fn with_code_path(mut self, code_path: CodePath) -> Self {
+        self.code_path = code_path;
+        self
     }
 
     /// The same with another integrator.

@@ -73,8 +73,6 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) chunk_nodes: Vec<(u32, u32)>,
     pub(crate) nodal: NodalFields<D>,
     pub(crate) assigner: FieldAssigner<D>,
-    /// The kernels, where 1D has a direct path of its own.
-    pub(crate) code_path: CodePath,
     pub(crate) domains: Vec<DomainOfInteraction<D>>,
     pub(crate) velocity_gradient: Vec<Tensor<D>>,
     pub(crate) timings: StepTimings,
@@ -198,7 +196,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             }
         }
         let max_mass = points.mass.iter().fold(0.0_f64, |m, &x| m.max(x));
-        let code_path = CodePath::current();
         let mut sim = Self {
             has_fixed: fixed.iter().any(|&m| m != 0),
             fixed,
@@ -227,15 +224,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             chunk_nodes: Vec::new(),
             support_bound: 0,
             nodal: NodalFields::new(),
-            assigner: {
-                let mut a = FieldAssigner::with_search(code_path.pair_search());
-                a.set_periodicity(Periodicity {
-                    lower: grid.origin(),
-                    period: std::array::from_fn(|k| grid.period(k)),
-                });
-                a
-            },
-            code_path,
+            assigner: field_assigner(&grid, config.code_path),
             domains: Vec::new(),
             velocity_gradient: vec![Tensor::zeros(); n],
             timings: StepTimings::default(),
@@ -463,9 +452,18 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.implicit.stats
     }
 
-    /// The kernels this simulation runs ([`CodePath::scope`] when it was made).
+    /// The kernels this simulation runs ([`SimulationConfig::code_path`]).
     pub fn code_path(&self) -> CodePath {
-        self.code_path
+        self.config.code_path
+    }
+
+    /// Run on `code_path` from the next step on (the results are the same
+    /// bits on every path: only how they are computed changes).
+    pub fn set_code_path(&mut self, code_path: CodePath) {
+        if code_path != self.config.code_path {
+            self.config.code_path = code_path;
+            self.assigner = field_assigner(&self.grid, code_path);
+        }
     }
 
     /// Run the phases that go on the rayon pool (supports, scatter, gather,
@@ -619,4 +617,14 @@ fn material_of<'a, const D: usize, M>(
         material,
         count: materials.len(),
     })
+}
+
+/// The field assigner of a simulation on `grid`, with the pair search of `code_path`.
+fn field_assigner<const D: usize>(grid: &Grid<D>, code_path: CodePath) -> FieldAssigner<D> {
+    let mut a = FieldAssigner::with_search(code_path.pair_search());
+    a.set_periodicity(Periodicity {
+        lower: grid.origin(),
+        period: std::array::from_fn(|k| grid.period(k)),
+    });
+    a
 }

@@ -20,12 +20,14 @@
 
 mod cases;
 mod check;
+mod code_path;
 pub mod fit;
 pub mod paper;
 mod report;
 
 pub use cases::cases;
 pub use check::{shortest, Check, Kind, Measured};
+pub use code_path::on_code_path;
 pub use granmpm_plot::{significant, Legend, Plot, Series, Style};
 pub use report::{known_gaps, markdown, snapshot_table, table, CaseResult, CaseRun, Counts};
 

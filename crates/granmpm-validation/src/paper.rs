@@ -71,7 +71,9 @@ pub fn experiment(
     if let Some(range) = points {
         scenario.points = scenario.points[range].to_vec();
     }
-    scenario.build::<1>(&path)
+    let mut setup = scenario.build::<1>(&path)?;
+    crate::code_path::apply(&mut setup.simulation);
+    Ok(setup)
 }
 
 /// A set-up that could not be made from its scenario file, or a run that stopped.

@@ -241,6 +241,7 @@ impl Scenario {
             integrator: self.integrator,
             newton: self.newton,
             gravity_ramp_steps: self.gravity_ramp_steps,
+            code_path: Default::default(),
         };
         let mut simulation = Simulation::new(config, grid.clone(), materials, points)
             .map_err(|e| self.solver_error(&ctx, &origins, e))?;

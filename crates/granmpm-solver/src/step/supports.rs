@@ -25,8 +25,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         // cells, the other tensor products' per-axis factors; every entry
         // otherwise (CPDI, the implicit step's system, the generic path the
         // tests compare with).
-        let formed_where_read =
-            self.config.integrator == Integrator::Explicit && self.code_path == CodePath::Fastest;
+        let formed_where_read = self.config.integrator == Integrator::Explicit
+            && self.config.code_path == CodePath::Fastest;
         let layout = match shape {
             ShapeFunction::Mpm if formed_where_read => Layout::Cells,
             _ if formed_where_read && shape.is_tensor_product() => Layout::Factors,
@@ -35,7 +35,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let (pts, grid) = (&self.points, &self.grid);
         let bounds = match layout {
             Layout::Entries => {
-                let push = match self.code_path {
+                let push = match self.config.code_path {
                     CodePath::Fastest => ShapeFunction::push_support::<D>,
                     CodePath::Generic => ShapeFunction::push_support_generic::<D>,
                 };

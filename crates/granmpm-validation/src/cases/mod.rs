@@ -155,7 +155,9 @@ pub(crate) fn build<const D: usize>(
     scenario: &Scenario,
     path: &std::path::Path,
 ) -> Result<Setup<D>, RunError> {
-    Ok(scenario.build::<D>(path)?)
+    let mut setup = scenario.build::<D>(path)?;
+    crate::code_path::apply(&mut setup.simulation);
+    Ok(setup)
 }
 
 /// Put a 1D scenario on a grid of spacing `h` from `lower - ghosts_below h`
