@@ -82,10 +82,17 @@ fn axis_nodes<const D: usize>(
     let xi = (x - origin) * inv_h;
     let lh = l * inv_h;
     let periodic = grid.is_periodic(axis);
-    let (first, last) = gimp_nodes(xi, lh, axis, grid.cells()[axis], periodic)?;
+    let last_node = grid.cells()[axis];
     if !periodic && 2.0 * lh <= 1.0 {
-        return short_domain(xi, lh, l, visit);
+        // `gimp_nodes`'s checks without its two floors: `floor(z) + 1 < 0`
+        // exactly when `z < -1`, `ceil(w) - 1 > n` exactly when `w > n + 1`;
+        // only a point that fails them takes it (for its error).
+        if !(xi.abs() < 1e15 && xi - lh - 1.0 >= -1.0 && xi + lh + 1.0 <= (last_node + 1) as f64) {
+            gimp_nodes(xi, lh, axis, last_node, periodic)?;
+        }
+        return short_domain(xi, lh, l, h, visit);
     }
+    let (first, last) = gimp_nodes(xi, lh, axis, last_node, periodic)?;
     let inv_2l = 0.5 / l;
     let scale = h * inv_2l;
     for k in first..=last {
@@ -124,13 +131,16 @@ fn short_domain(
     xi: f64,
     lh: f64,
     l: f64,
+    h: f64,
     mut visit: impl FnMut(i64, f64, f64) -> Result<(), SupportError>,
 ) -> Result<(), SupportError> {
     let lower = xi - lh;
     let e = floor_i64(lower);
     let a = lower - e as f64;
     let b = a + 2.0 * lh;
-    let (inv_4lh, inv_2l) = (0.25 / lh, 0.5 / l);
+    // One division: 1 / (4 lh) = (h / 2) / (2 l).
+    let inv_2l = 0.5 / l;
+    let inv_4lh = 0.5 * h * inv_2l;
     let q = (b - 1.0).max(0.0);
     let b1 = b.min(1.0);
     let weights = [
@@ -214,18 +224,36 @@ pub(crate) fn push_gimp<const D: usize>(
     }
 }
 
+/// The half-length in cells from which [`short_domain`]'s weights sum to
+/// one far inside the weight-sum check's tolerance, so that the check
+/// cannot fail and need not be made. The weights are differences of
+/// squares of numbers in `[0, 2]`, each within a few ulps, scaled by
+/// `1 / (4 lh)`, and they sum to `(B - A) / (2 lh)`, where `B - A = 2 lh`
+/// to an ulp of `B <= 2`: the sum is within about `10 eps / lh` of one,
+/// 2.2e-12 at `lh = 1e-3` (the test below measures it), against the check's
+/// 1e-9. Per axis: the products' sum is within `D` times that.
+pub(crate) const SUM_SAFE_HALF_CELLS: f64 = 1e-3;
+
 /// GIMP as per-axis factors ([`FactorSupports`]): each axis's 1D weights,
 /// with the flat offsets of their nodes; along a periodic axis two wrapped
 /// nodes that are one are merged, as in [`push_gimp`]. The point is left
 /// open (the caller checks and closes it); `counts` gets the nodes per axis.
+///
+/// When every axis took the closed form ([`short_domain`]) with a domain of
+/// at least [`SUM_SAFE_HALF_CELLS`], the weights sum to one by the bound
+/// there: the least grid node the entries reach and one past the greatest
+/// are returned, and the caller need not visit the products to check the
+/// sum. Otherwise `None`.
 pub(crate) fn push_gimp_factors<const D: usize>(
     grid: &Grid<D>,
     position: &Vector<D>,
     half_lengths: &Vector<D>,
     out: &mut FactorSupports<D>,
     counts: &mut [usize; D],
-) -> Result<(), SupportError> {
+) -> Result<Option<(u32, u32)>, SupportError> {
     let strides = grid.strides();
+    let inv_h = grid.inv_spacing();
+    let (mut safe, mut least, mut most) = (true, 0u32, 0u32);
     for axis in 0..D {
         let l = half_lengths[axis];
         if l <= 0.0 {
@@ -233,9 +261,13 @@ pub(crate) fn push_gimp_factors<const D: usize>(
         }
         let stride = strides[axis] as u32;
         let periodic = grid.is_periodic(axis);
+        // As `axis_nodes` decides on its closed form.
+        let lh = l * inv_h;
+        safe &= !periodic && 2.0 * lh <= 1.0 && lh >= SUM_SAFE_HALF_CELLS;
         // Only a periodic axis needs the list (to merge wrapped nodes).
         let mut list = periodic.then_some(AxisList::EMPTY);
         let mut count = 0;
+        let (mut first, mut last) = (u32::MAX, 0);
         // Inlined: a call per node cost a fifth of the support phase.
         axis_nodes(
             grid,
@@ -248,11 +280,15 @@ pub(crate) fn push_gimp_factors<const D: usize>(
                 if let Some(list) = &mut list {
                     list.push((index, s, g));
                 } else {
+                    let offset = index as u32 * stride;
                     out.push_factor(AxisFactor {
-                        offset: index as u32 * stride,
+                        offset,
                         weight: s,
                         derivative: g,
                     });
+                    // Ascending on a bounded axis.
+                    first = first.min(offset);
+                    last = offset;
                     count += 1;
                 }
                 Ok(())
@@ -273,8 +309,13 @@ pub(crate) fn push_gimp_factors<const D: usize>(
             return Err(SupportError::WeightsLost { sum: 0.0 });
         }
         counts[axis] = count;
+        if safe {
+            // Every axis so far in closed form, so listed in order.
+            least += first;
+            most += last;
+        }
     }
-    Ok(())
+    Ok(safe.then_some((least, most + 1)))
 }
 
 /// Room for the nodes a GIMP support spans along an axis: `last - first + 1`
@@ -363,6 +404,40 @@ mod tests {
     use super::short_domain;
     use crate::{hat, hat_antiderivative};
 
+    /// The bound [`super::SUM_SAFE_HALF_CELLS`] rests on: from that
+    /// half-length up to a whole cell, anywhere in a cell near the origin
+    /// and a million cells from it, the closed form's weights sum to one
+    /// within `10 eps / lh`, far inside the weight-sum check's 1e-9.
+    #[test]
+    fn short_domains_of_a_thousandth_of_a_cell_and_more_sum_to_one() {
+        let mut state = 3u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let h = 0.01;
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            // Half-lengths log-uniform over [1e-3, 0.5] cells.
+            let lh = super::SUM_SAFE_HALF_CELLS * (500f64).powf(next());
+            let xi = if i % 2 == 0 { 0.0 } else { 1e6 } + 10.0 * next();
+            let mut sum = 0.0;
+            short_domain(xi, lh, lh * h, h, |_, s, _| {
+                sum += s;
+                Ok(())
+            })
+            .unwrap();
+            let bound = 10.0 * f64::EPSILON / lh;
+            assert!((sum - 1.0).abs() <= bound, "lh {lh}, xi {xi}: {sum}");
+            worst = worst.max((sum - 1.0).abs() * lh / f64::EPSILON);
+        }
+        // The bound is not loose by orders of magnitude either.
+        assert!(worst > 0.1, "{worst}");
+        const { assert!(10.0 * f64::EPSILON / super::SUM_SAFE_HALF_CELLS < 1e-9 / 100.0) };
+    }
+
     /// The loop over candidate nodes that [`short_domain`] stands in for:
     /// `(node, S, G)` of every node with a non-zero weight or gradient.
     fn by_candidates(xi: f64, lh: f64, l: f64) -> Vec<(i64, f64, f64)> {
@@ -400,7 +475,7 @@ mod tests {
                 };
                 let l = lh * h;
                 let mut closed = Vec::new();
-                short_domain(xi, lh, l, |k, s, g| {
+                short_domain(xi, lh, l, h, |k, s, g| {
                     closed.push((k, s, g));
                     Ok(())
                 })

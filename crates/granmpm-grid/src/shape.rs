@@ -184,15 +184,21 @@ impl ShapeFunction {
         }
         let mut counts = [0usize; D];
         let r = match self {
-            Self::Mpm => push_mpm_factors(grid, position, out, &mut counts),
+            Self::Mpm => push_mpm_factors(grid, position, out, &mut counts).map(|()| None),
             Self::Ugimp | Self::Cpgimp => {
                 push_gimp_factors(grid, position, &half_axes.diagonal(), out, &mut counts)
             }
             Self::Cpdi => Err(SupportError::NotTensorProduct),
         };
-        // The weight sum, and the nodes the entries reach, in one visit.
+        // The weight sum, and the nodes the entries reach, in one visit;
+        // not where the weights sum to one by construction (the bounds are
+        // then known).
         let mut bounds = (u32::MAX, 0);
-        let r = r.and_then(|()| {
+        let r = r.and_then(|known| {
+            if let Some(known) = known {
+                bounds = known;
+                return Ok(());
+            }
             let (offsets, factors) = out.open_factors();
             let mut sum = 0.0;
             let mut add = |_, w: &NodeWeight<D>| {
