@@ -1,5 +1,6 @@
 //! Errors of the connectivity crate.
 
+use granmpm_math::Number;
 use thiserror::Error;
 
 /// Why velocity fields cannot be assigned, or a domain of interaction made.
@@ -12,7 +13,7 @@ pub enum ConnectivityError {
         point: usize,
     },
     /// A mass, density or volume that must be finite and > 0 is not.
-    #[error("{quantity} must be finite and > 0, got {value}")]
+    #[error("{quantity} must be finite and > 0, got {}", Number(*value))]
     NotPositive {
         /// What was given (`mass`, `critical_density`, ...).
         quantity: &'static str,
@@ -21,7 +22,7 @@ pub enum ConnectivityError {
     },
     /// A domain of interaction as wide as the period of a periodic axis (it
     /// would interact with itself).
-    #[error("domain of interaction of material point {point} is {width} wide along axis {axis}, not narrower than its period {period}")]
+    #[error("domain of interaction of material point {point} is {} wide along axis {axis}, not narrower than its period {}", Number(*width), Number(*period))]
     WiderThanPeriod {
         /// Index of the offending material point.
         point: usize,

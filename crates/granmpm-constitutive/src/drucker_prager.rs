@@ -116,7 +116,12 @@ impl DruckerPrager {
             (0.0..=phi).contains(&dilatancy_angle),
             "[0, friction_angle] degrees",
         )?;
-        let c = within("cohesion", cohesion, cohesion >= 0.0, ">= 0")?;
+        let c = within(
+            "cohesion",
+            cohesion,
+            cohesion == 0.0 || crate::PARAMETER_RANGE.contains(&cohesion),
+            "0 or [1e-100, 1e100] (a positive physical quantity)",
+        )?;
         if phi == 0.0 && c == 0.0 {
             return Err(ModelError::OutOfRange {
                 parameter: "cohesion",

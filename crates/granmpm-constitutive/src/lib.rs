@@ -77,12 +77,31 @@ pub use solid_model::SolidModel;
 pub use stress_free::StressFree;
 pub use tangent::StressTangent;
 
-/// Check that a model parameter is finite and strictly positive.
+/// The range a positive model parameter (a modulus, a density, a grain
+/// size, a friction coefficient, ...) must lie in: wide enough for any
+/// consistent units (SI, or a problem made dimensionless), narrow enough
+/// that the products a step forms of a few of them (stresses, energies,
+/// forces) stay finite and normal. A subnormal value (below 2.2e-308) has
+/// lost its precision, and `1e300` Pa with a density of `1e308` overflows
+/// the kinetic energy: both are refused by name, not run into NaN.
+pub const PARAMETER_RANGE: std::ops::RangeInclusive<f64> = 1e-100..=1e100;
+
+/// [`PARAMETER_RANGE`] in words, as errors give it.
+const PARAMETER_RANGE_WORDS: &str = "[1e-100, 1e100] (a positive physical quantity)";
+
+/// Check that a model parameter is finite, strictly positive and in
+/// [`PARAMETER_RANGE`].
 pub(crate) fn positive(parameter: &'static str, value: f64) -> Result<f64, ModelError> {
     if !value.is_finite() {
         Err(ModelError::NotFinite { parameter, value })
     } else if value <= 0.0 {
         Err(ModelError::NotPositive { parameter, value })
+    } else if !PARAMETER_RANGE.contains(&value) {
+        Err(ModelError::OutOfRange {
+            parameter,
+            value,
+            range: PARAMETER_RANGE_WORDS,
+        })
     } else {
         Ok(value)
     }

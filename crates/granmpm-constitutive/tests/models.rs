@@ -182,6 +182,44 @@ fn bad_parameters_are_typed_errors() {
     ));
 }
 
+/// Values that are finite and positive but physically meaningless (a
+/// subnormal modulus, which gave NaN energies; 1e300 Pa, whose energies
+/// overflowed) are refused by name with the range, and the message writes
+/// the number as a person would (`5e-324`, not 324 digits).
+#[test]
+fn parameters_beyond_a_physical_range_are_refused_by_name() {
+    for (value, shown) in [(5e-324, "5e-324"), (1e-310, "1e-310"), (1e300, "1e300")] {
+        let err = LinearElastic::new(value, 0.0).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                ModelError::OutOfRange {
+                    parameter: "youngs_modulus",
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+        let text = err.to_string();
+        assert!(
+            text.contains(shown) && text.contains("1e-100") && text.len() < 120,
+            "{text}"
+        );
+        let solid = LinearElastic::new(1e6, 0.3).unwrap();
+        let err = DensitySwitch::new(value, solid).unwrap_err();
+        assert!(err.to_string().starts_with("critical_density"), "{err}");
+        let err = DruckerPrager::new(solid, 30.0, 0.0, value).unwrap_err();
+        assert!(err.to_string().starts_with("cohesion"), "{err}");
+    }
+    // The edges of the range are accepted; zero cohesion too.
+    assert!(LinearElastic::new(1e-100, 0.0).is_ok() && LinearElastic::new(1e100, 0.0).is_ok());
+    let solid = LinearElastic::new(1e6, 0.3).unwrap();
+    assert!(DruckerPrager::new(solid, 30.0, 0.0, 0.0).is_ok());
+    // A negative number in a message is as short.
+    let text = LinearElastic::new(-1e-300, 0.0).unwrap_err().to_string();
+    assert!(text.ends_with("got -1e-300"), "{text}");
+}
+
 #[test]
 fn material_model_serde_checks_parameters() {
     let m: MaterialModel = serde_json::from_str(

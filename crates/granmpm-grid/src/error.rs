@@ -7,10 +7,10 @@ use thiserror::Error;
 #[derive(Clone, Debug, Error, PartialEq)]
 pub enum GridError {
     /// The grid spacing must be finite and positive.
-    #[error("grid spacing must be finite and > 0, got {0}")]
+    #[error("grid spacing must be finite and > 0, got {}", Number(*.0))]
     BadSpacing(f64),
     /// The origin must be finite.
-    #[error("grid origin component {axis} is not finite ({value})")]
+    #[error("grid origin component {axis} is not finite ({})", Number(*value))]
     BadOrigin {
         /// The offending axis.
         axis: usize,
@@ -70,7 +70,7 @@ pub enum SupportError {
     #[error("position or particle domain is not finite")]
     NotFinite,
     /// The particle domain is too wide for a GIMP support (see [`MAX_DOMAIN_CELLS`](crate::MAX_DOMAIN_CELLS)).
-    #[error("particle domain is {cells:.1} cells wide along axis {axis}; GIMP allows at most 16")]
+    #[error("particle domain is {} cells wide along axis {axis}; GIMP allows at most 16", Number(*cells))]
     DomainTooWide {
         /// The axis.
         axis: usize,
@@ -81,7 +81,7 @@ pub enum SupportError {
     /// support (a domain too small for its coordinates to resolve, or a
     /// position beyond them).
     #[error(
-        "its weights sum to {sum}, not 1: the coordinates no longer resolve its particle domain"
+        "its weights sum to {}, not 1: the coordinates no longer resolve its particle domain", Number(*sum)
     )]
     WeightsLost {
         /// The sum of the weights.
@@ -92,6 +92,6 @@ pub enum SupportError {
     #[error("CPDI's support is not a tensor product; store its entries instead")]
     NotTensorProduct,
     /// The particle domain has no volume (or an inverted one), so CPDI's gradient is undefined.
-    #[error("particle domain is degenerate (determinant of its half-axes {0} is not > 0)")]
+    #[error("particle domain is degenerate (determinant of its half-axes {} is not > 0)", Number(*.0))]
     DegenerateDomain(f64),
 }

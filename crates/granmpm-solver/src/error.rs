@@ -49,13 +49,13 @@ pub enum SolverError {
         dimension: usize,
     },
     /// A wall's friction coefficient is negative or NaN.
-    #[error("a wall's friction coefficient must be >= 0 (infinity for no slip), got {0}")]
+    #[error("a wall's friction coefficient must be >= 0 (infinity for no slip), got {}", Number(*.0))]
     BadFriction(f64),
     /// The time step is not finite and positive.
-    #[error("time step dt must be finite and > 0, got {0}")]
+    #[error("time step dt must be finite and > 0, got {}", Number(*.0))]
     BadTimeStep(f64),
     /// The time step exceeds the CFL limit.
-    #[error("time step dt = {dt} exceeds the CFL limit h / c = {limit} (set allow_dt_above_cfl to override)")]
+    #[error("time step dt = {} exceeds the CFL limit h / c = {} (set allow_dt_above_cfl to override)", Number(*dt), Number(*limit))]
     DtAboveCfl {
         /// The time step given.
         dt: f64,
@@ -69,7 +69,7 @@ pub enum SolverError {
         axis: usize,
     },
     /// Local damping outside [0, 1).
-    #[error("local damping alpha must lie in [0, 1), got {0}")]
+    #[error("local damping alpha must lie in [0, 1), got {}", Number(*.0))]
     BadDamping(f64),
     /// A fixed node that does not exist.
     #[error("grid node {node} does not exist (the grid has {count} nodes)")]
@@ -100,7 +100,7 @@ pub enum SolverError {
         quantity: &'static str,
     },
     /// A material point's volume became zero or negative (the point is inverted).
-    #[error("material point {point} at step {step}: volume became {volume} (not > 0), the point is inverted")]
+    #[error("material point {point} at step {step}: volume became {} (not > 0), the point is inverted", Number(*volume))]
     InvertedVolume {
         /// Index of the point.
         point: usize,

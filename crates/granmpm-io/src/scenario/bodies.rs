@@ -577,7 +577,10 @@ fn spin_tensor<const D: usize>(
         if w.is_finite() {
             Ok(w)
         } else {
-            Err(ctx.key(k, format!("must be finite, got {w}")))
+            Err(ctx.key(
+                k,
+                format!("must be finite, got {}", granmpm_math::Number(w)),
+            ))
         }
     };
     let mut t = Tensor::<D>::zeros();

@@ -87,7 +87,7 @@ impl Ctx<'_> {
         if let Some(k) = v.iter().position(|x| !x.is_finite()) {
             return Err(self.key(
                 format!("{key}[{k}]"),
-                format!("must be finite, got {}", v[k]),
+                format!("must be finite, got {}", granmpm_math::Number(v[k])),
             ));
         }
         Ok(Vector::new(std::array::from_fn(|k| v[k])))
@@ -95,9 +95,15 @@ impl Ctx<'_> {
 
     pub(super) fn positive(&self, key: &str, value: f64) -> Result<f64, ScenarioError> {
         if !value.is_finite() {
-            Err(self.key(key, format!("must be finite, got {value}")))
+            Err(self.key(
+                key,
+                format!("must be finite, got {}", granmpm_math::Number(value)),
+            ))
         } else if value <= 0.0 {
-            Err(self.key(key, format!("must be > 0, got {value}")))
+            Err(self.key(
+                key,
+                format!("must be > 0, got {}", granmpm_math::Number(value)),
+            ))
         } else {
             Ok(value)
         }
@@ -192,7 +198,10 @@ impl Scenario {
         if !(0.0..1.0).contains(&self.local_damping) {
             return Err(ctx.key(
                 "local_damping",
-                format!("must lie in [0, 1), got {}", self.local_damping),
+                format!(
+                    "must lie in [0, 1), got {}",
+                    granmpm_math::Number(self.local_damping)
+                ),
             ));
         }
         if self.output.every == 0 {
@@ -426,7 +435,10 @@ impl Scenario {
                     if mu.is_nan() || mu < 0.0 {
                         return Err(ctx.key(
                             key("friction"),
-                            format!("must be >= 0 (inf for no slip), got {mu}"),
+                            format!(
+                                "must be >= 0 (inf for no slip), got {}",
+                                granmpm_math::Number(mu)
+                            ),
                         ));
                     }
                     let (axis, up) = match (face_normal, &f.normal) {

@@ -76,20 +76,26 @@ impl Check<'_, '_> {
 
     fn model_error(&self, e: ModelError) -> ScenarioError {
         match e {
-            ModelError::NotFinite { parameter, value } => {
-                self.error(parameter, format!("must be finite, got {value}"))
-            }
-            ModelError::NotPositive { parameter, value } => {
-                self.error(parameter, format!("must be > 0, got {value}"))
-            }
+            ModelError::NotFinite { parameter, value } => self.error(
+                parameter,
+                format!("must be finite, got {}", granmpm_math::Number(value)),
+            ),
+            ModelError::NotPositive { parameter, value } => self.error(
+                parameter,
+                format!("must be > 0, got {}", granmpm_math::Number(value)),
+            ),
             ModelError::OutOfRange {
                 parameter,
                 value,
                 range,
-            } => self.error(parameter, format!("must lie in {range}, got {value}")),
-            ModelError::PoissonRatio(nu) => {
-                self.error("poisson_ratio", format!("must lie in (-1, 0.5), got {nu}"))
-            }
+            } => self.error(
+                parameter,
+                format!("must lie in {range}, got {}", granmpm_math::Number(value)),
+            ),
+            ModelError::PoissonRatio(nu) => self.error(
+                "poisson_ratio",
+                format!("must lie in (-1, 0.5), got {}", granmpm_math::Number(nu)),
+            ),
         }
     }
 
