@@ -181,14 +181,32 @@ fn main() -> ExitCode {
             ExitCode::from((128 + signal) as u8)
         }
         Err(Failure::Input(e)) => {
-            tell!("granmpm: error: {e:#}");
+            tell!("granmpm: error: {}", error_text(&e));
             ExitCode::from(2)
         }
         Err(Failure::Run(e)) => {
-            tell!("granmpm: run failed: {e:#}");
+            tell!("granmpm: run failed: {}", error_text(&e));
             ExitCode::from(1)
         }
     }
+}
+
+/// An error and its causes as one line, `context: error: cause`, leaving
+/// out a cause whose text the line already holds: the library's errors
+/// write what the system said into their own message and also give it as
+/// their source, which `{:#}` would print twice.
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let cause = cause.to_string();
+        if text.is_empty() {
+            text = cause;
+        } else if !text.contains(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+        }
+    }
+    text
 }
 
 /// SIGINT, SIGTERM and SIGHUP: the first sets `stop` to the signal, so that

@@ -4,36 +4,97 @@ use crate::Failure;
 use anyhow::{anyhow, Context as _};
 use granmpm_plot::{Legend, Plot, Series};
 use std::collections::BTreeMap;
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
-/// The columns of a CSV file's header, by name.
-fn columns(header: &str) -> BTreeMap<String, usize> {
-    header
-        .split(',')
-        .enumerate()
-        .map(|(i, c)| (c.trim().to_string(), i))
-        .collect()
+/// A CSV file the run wrote, read whole and checked: every row ends with a
+/// line end (a row without one was cut short while written) and has as many
+/// values as the header has columns.
+struct Table {
+    path: PathBuf,
+    columns: BTreeMap<String, usize>,
+    /// The rows after the header, each with its line number.
+    rows: Vec<(usize, Vec<String>)>,
 }
 
-/// The lines of `path` after its header, with the header's columns.
-fn open_csv(
-    path: &Path,
-) -> Result<(BTreeMap<String, usize>, impl Iterator<Item = String>), Failure> {
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("{}: cannot read", path.display()))
-        .map_err(Failure::Input)?;
-    let mut lines = BufReader::new(file).lines().map_while(Result::ok);
-    let header = lines
-        .next()
-        .ok_or_else(|| Failure::Input(anyhow!("{}: empty", path.display())))?;
-    Ok((columns(&header), lines))
-}
+impl Table {
+    fn read(path: &Path) -> Result<Self, Failure> {
+        let bad = |message: String| Failure::Input(anyhow!("{}: {message}", path.display()));
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("{}: cannot read", path.display()))
+            .map_err(Failure::Input)?;
+        let mut lines = text.split_inclusive('\n').enumerate();
+        let header = match lines.next() {
+            Some((_, h)) if h.ends_with('\n') => h.trim_end(),
+            _ => return Err(bad("has no whole header line".into())),
+        };
+        let columns: BTreeMap<String, usize> = header
+            .split(',')
+            .enumerate()
+            .map(|(i, c)| (c.trim().to_string(), i))
+            .collect();
+        let width = header.split(',').count();
+        let mut rows = Vec::new();
+        for (k, line) in lines {
+            let number = k + 1;
+            if !line.ends_with('\n') {
+                return Err(bad(format!(
+                    "line {number} is cut short (no line end): the file was being written, or was truncated"
+                )));
+            }
+            let values: Vec<String> = line.trim_end().split(',').map(str::to_string).collect();
+            if values.len() != width {
+                return Err(bad(format!(
+                    "line {number} has {} values; the header has {width} columns",
+                    values.len()
+                )));
+            }
+            rows.push((number, values));
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            columns,
+            rows,
+        })
+    }
 
-fn column(cols: &BTreeMap<String, usize>, path: &Path, name: &str) -> Result<usize, Failure> {
-    cols.get(name)
-        .copied()
-        .ok_or_else(|| Failure::Input(anyhow!("{}: no column {name}", path.display())))
+    fn column(&self, name: &str) -> Result<usize, Failure> {
+        self.columns
+            .get(name)
+            .copied()
+            .ok_or_else(|| Failure::Input(anyhow!("{}: no column {name}", self.path.display())))
+    }
+
+    fn bad(&self, line: usize, column: usize, what: &str) -> Failure {
+        let name = self
+            .columns
+            .iter()
+            .find(|(_, &i)| i == column)
+            .map_or("?", |(n, _)| n.as_str());
+        Failure::Input(anyhow!(
+            "{} line {line}: {name} is not {what}",
+            self.path.display()
+        ))
+    }
+
+    /// The value in `column` of row `values` (line `line`): a finite number.
+    fn number(&self, (line, values): &(usize, Vec<String>), column: usize) -> Result<f64, Failure> {
+        values[column]
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| self.bad(*line, column, "a finite number"))
+    }
+
+    /// The value in `column`: a whole number >= 0.
+    fn count<T: std::str::FromStr>(
+        &self,
+        (line, values): &(usize, Vec<String>),
+        column: usize,
+    ) -> Result<T, Failure> {
+        values[column]
+            .parse::<T>()
+            .map_err(|_| self.bad(*line, column, "a whole number >= 0"))
+    }
 }
 
 /// One row of `points.csv`: what the charts use.
@@ -68,36 +129,29 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
     };
     let points = out.join("points.csv");
     if points.exists() {
-        let (cols, lines) = open_csv(&points)?;
-        let idx = |n: &str| column(&cols, &points, n);
-        let (c_step, c_time, c_id, c_field) =
-            (idx("step")?, idx("time")?, idx("id")?, idx("field")?);
+        let table = Table::read(&points)?;
+        let (c_step, c_time, c_id, c_field) = (
+            table.column("step")?,
+            table.column("time")?,
+            table.column("id")?,
+            table.column("field")?,
+        );
         let axes: Vec<usize> = ["x", "y", "z"]
             .iter()
-            .filter_map(|a| cols.get(*a).copied())
+            .filter_map(|a| table.columns.get(*a).copied())
             .collect();
         let d = axes.len();
         let mut rows = Vec::new();
-        for (k, line) in lines.enumerate() {
-            let c: Vec<&str> = line.split(',').collect();
-            let parse = |i: usize| -> Result<f64, Failure> {
-                c.get(i).and_then(|v| v.parse().ok()).ok_or_else(|| {
-                    Failure::Input(anyhow!(
-                        "{} line {}: a value is missing",
-                        points.display(),
-                        k + 2
-                    ))
-                })
-            };
+        for row in &table.rows {
             let mut position = [0.0; 3];
             for (a, &i) in axes.iter().enumerate() {
-                position[a] = parse(i)?;
+                position[a] = table.number(row, i)?;
             }
             rows.push(Row {
-                step: parse(c_step)? as u64,
-                time: parse(c_time)?,
-                id: parse(c_id)? as usize,
-                field: parse(c_field)? as u32,
+                step: table.count(row, c_step)?,
+                time: table.number(row, c_time)?,
+                id: table.count(row, c_id)?,
+                field: table.count(row, c_field)?,
                 position,
             });
         }
@@ -199,23 +253,21 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
     }
     let summary = out.join("summary.csv");
     if summary.exists() {
-        let (cols, lines) = open_csv(&summary)?;
-        let idx = |n: &str| column(&cols, &summary, n);
-        let (c_time, c_fields, c_gas, c_kin, c_strain) = (
-            idx("time")?,
-            idx("fields")?,
-            idx("gas_points")?,
-            idx("kinetic_energy")?,
-            idx("strain_energy")?,
-        );
+        let csv = Table::read(&summary)?;
+        let columns = [
+            csv.column("time")?,
+            csv.column("kinetic_energy")?,
+            csv.column("strain_energy")?,
+            csv.column("fields")?,
+            csv.column("gas_points")?,
+        ];
         let mut table: Vec<[f64; 5]> = Vec::new();
-        for line in lines {
-            let c: Vec<f64> = line
-                .split(',')
-                .map(|v| v.parse().unwrap_or(f64::NAN))
-                .collect();
-            let at = |i: usize| c.get(i).copied().unwrap_or(f64::NAN);
-            table.push([at(c_time), at(c_kin), at(c_strain), at(c_fields), at(c_gas)]);
+        for row in &csv.rows {
+            let mut values = [0.0; 5];
+            for (v, &c) in values.iter_mut().zip(&columns) {
+                *v = csv.number(row, c)?;
+            }
+            table.push(values);
         }
         let series = |k: usize| table.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
         write(

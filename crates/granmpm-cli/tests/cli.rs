@@ -516,6 +516,48 @@ fn sigterm_and_sighup_write_a_checkpoint_too() {
 /// refused before it touches them; an --out that is a file is refused
 /// before any set-up (before, all of these ran, some exiting 0 with
 /// interleaved or NUL-padded files).
+/// What the system says is printed once, and `--out` naming a file says so.
+#[test]
+fn system_errors_are_printed_once_and_a_file_is_not_a_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let e1 = scenarios().join("paper/experiment-1.toml");
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "mine").unwrap();
+    let out = granmpm()
+        .args(["run", e1.to_str().unwrap(), "--out", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("a-file: not a folder") && !stderr.contains("os error"),
+        "{stderr}"
+    );
+    assert_eq!(read(&file), "mine");
+    let missing = dir.path().join("missing.toml");
+    let out = granmpm()
+        .args(["check", missing.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.matches("os error 2").count(), 1, "{stderr}");
+    // A folder that cannot be made, below a file.
+    let below = file.join("out");
+    let out = granmpm()
+        .args([
+            "run",
+            e1.to_str().unwrap(),
+            "--out",
+            below.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.matches("(os error").count() == 1, "{stderr}");
+}
+
 #[test]
 fn an_output_folder_holds_one_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -786,6 +828,43 @@ fn plot_draws_a_runs_outputs() {
         .unwrap();
     assert_eq!(header_only.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&header_only.stderr).contains("holds no output step"));
+
+    // Outputs that are not what a run writes: refused naming the line and
+    // the column, never drawn (before, each exited 0).
+    let good = read(&out.join("points.csv"));
+    let header = good.lines().next().unwrap().to_string();
+    let row = good.lines().nth(1).unwrap().to_string();
+    let column_of = |name: &str| header.split(',').position(|c| c == name).unwrap();
+    let with = |name: &str, value: &str| {
+        let mut values: Vec<&str> = row.split(',').collect();
+        values[column_of(name)] = value;
+        format!("{header}\n{}\n", values.join(","))
+    };
+    let cut = &good[..good.len() - 3];
+    let extra = format!("{header}\n{row},1\n");
+    let short = format!("{header}\n{}\n", row.rsplit_once(',').unwrap().0);
+    for (text, says) in [
+        (cut.to_string(), "is cut short"),
+        (with("x", "NaN"), "x is not a finite number"),
+        (with("x", "inf"), "x is not a finite number"),
+        (with("step", "-3"), "step is not a whole number"),
+        (extra, "values; the header has"),
+        (short, "values; the header has"),
+    ] {
+        let broken = dir.path().join("broken");
+        std::fs::create_dir_all(&broken).unwrap();
+        std::fs::write(broken.join("points.csv"), &text).unwrap();
+        let r = granmpm()
+            .args(["plot", broken.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{says}: {stderr}");
+        assert!(
+            stderr.contains(says) && stderr.contains("line "),
+            "{says}: {stderr}"
+        );
+    }
 }
 
 /// Killed outright (kill -9, no chance to clean up), a run leaves CSV files
@@ -1042,10 +1121,12 @@ fn a_resume_into_a_new_folder_lists_only_its_own_vtk_files() {
     assert!(!listed.contains(&"points_00000950.vtp"), "{pvd}");
 }
 
-/// A run never writes a value that is not finite under exit 0: a subnormal
-/// Young's modulus makes the strain energy NaN from step 0 (before, every
-/// summary row held NaN and the run exited 0); the run stops with exit 1,
-/// naming the step and the quantity, and writes no row.
+/// A run never writes a value that is not finite under exit 0: a point of
+/// density 1e308 at 400 m/s (each finite and accepted; a cell in 1.25 steps)
+/// has an infinite kinetic energy at step 0; the run stops with exit 1, naming the step and the quantity, and
+/// writes no row. A subnormal Young's modulus, which made the strain energy
+/// NaN from step 0 (before, every summary row held NaN and the run exited
+/// 0), is now refused before the run, by name.
 #[test]
 fn a_non_finite_energy_stops_the_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -1053,10 +1134,11 @@ fn a_non_finite_energy_stops_the_run() {
     std::fs::write(
         &scenario,
         read(&scenarios().join("paper/experiment-1-2d.toml"))
-            .replace("youngs_modulus = 1e5", "youngs_modulus = 1e-310"),
+            .replace("density = 1300", "density = 1e308")
+            .replace("velocity = [0.50, 0.0]", "velocity = [400.0, 0.0]"),
     )
     .unwrap();
-    assert!(read(&scenario).contains("1e-310"));
+    assert!(read(&scenario).contains("1e308") && read(&scenario).contains("400.0"));
     let out = dir.path().join("out");
     let run = granmpm()
         .args([
@@ -1071,7 +1153,7 @@ fn a_non_finite_energy_stops_the_run() {
     assert_eq!(run.status.code(), Some(1), "{stderr}");
     assert!(
         stderr.contains("not finite")
-            && stderr.contains("strain energy")
+            && stderr.contains("kinetic energy")
             && stderr.contains("step 0"),
         "{stderr}"
     );
@@ -1079,5 +1161,23 @@ fn a_non_finite_energy_stops_the_run() {
         read(&out.join("summary.csv")).lines().count(),
         1,
         "the header only"
+    );
+    let subnormal = dir.path().join("subnormal.toml");
+    std::fs::write(
+        &subnormal,
+        read(&scenarios().join("paper/experiment-1-2d.toml"))
+            .replace("youngs_modulus = 1e5", "youngs_modulus = 1e-310"),
+    )
+    .unwrap();
+    assert!(read(&subnormal).contains("1e-310"));
+    let check = granmpm()
+        .args(["check", subnormal.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&check.stderr);
+    assert_eq!(check.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("youngs_modulus") && stderr.contains("got 1e-310"),
+        "{stderr}"
     );
 }

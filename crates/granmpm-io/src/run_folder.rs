@@ -113,11 +113,17 @@ impl RunFolder {
             path: dir.to_path_buf(),
             source,
         };
+        // A file (or a link to one) at the path: say so, not the system's
+        // "File exists" from making the folder.
+        let not_a_folder = || FolderError::NotAFolder {
+            path: dir.to_path_buf(),
+        };
+        if dir.exists() && !dir.is_dir() {
+            return Err(not_a_folder());
+        }
         std::fs::create_dir_all(dir).map_err(io)?;
         if !dir.is_dir() {
-            return Err(FolderError::NotAFolder {
-                path: dir.to_path_buf(),
-            });
+            return Err(not_a_folder());
         }
         let path = dir.join(MANIFEST);
         let mut file = OpenOptions::new()
