@@ -375,7 +375,7 @@ impl Scenario {
                 )
             };
             // The nodes, and the normal into the material a face gives.
-            let (nodes, face_normal) = match (&f.face, &f.lower, &f.upper) {
+            let (nodes, face_normal, span) = match (&f.face, &f.lower, &f.upper) {
                 (Some(face), None, None) => {
                     let (a, upper) = parse_face(face, D).ok_or_else(|| bad_face("face", face))?;
                     if grid.is_periodic(a) {
@@ -387,7 +387,7 @@ impl Scenario {
                             ),
                         ));
                     }
-                    (grid.face_nodes(a, upper), Some((a, !upper)))
+                    (grid.face_nodes(a, upper), Some((a, !upper)), None)
                 }
                 (None, Some(lo), Some(hi)) => {
                     let (lo, hi) = (
@@ -402,7 +402,7 @@ impl Scenario {
                         })
                         .map(|n| n as u32)
                         .collect();
-                    (nodes, None)
+                    (nodes, None, Some((lo, hi)))
                 }
                 _ => {
                     return Err(ctx.key(
@@ -452,6 +452,9 @@ impl Scenario {
                         (None, Some(normal)) => {
                             let (a, up) =
                                 parse_face(normal, D).ok_or_else(|| bad_face("normal", normal))?;
+                            if let Some((lo, hi)) = span {
+                                away_from_material(ctx, &key("normal"), sim, (lo, hi), (a, up))?;
+                            }
                             (a, up)
                         }
                         (None, None) => {
@@ -526,4 +529,42 @@ fn parse_face(face: &str, d: usize) -> Option<(usize, bool)> {
     };
     let a = AXES[..d].iter().position(|x| *x == axis)?;
     Some((a, upper))
+}
+
+/// A box wall's normal must point into the material: refused when material
+/// points lie behind the box along it and none ahead (the normal was given
+/// the wrong way round, and the wall would hold nothing, or pull).
+fn away_from_material<const D: usize>(
+    ctx: &Ctx,
+    key: &str,
+    sim: &Simulation<D>,
+    (lo, hi): (Vector<D>, Vector<D>),
+    (axis, up): (usize, bool),
+) -> Result<(), ScenarioError> {
+    let positions = sim.points().positions();
+    let ahead = |x: &Vector<D>| {
+        if up {
+            x[axis] > hi[axis]
+        } else {
+            x[axis] < lo[axis]
+        }
+    };
+    let behind = |x: &Vector<D>| {
+        if up {
+            x[axis] < lo[axis]
+        } else {
+            x[axis] > hi[axis]
+        }
+    };
+    if positions.iter().any(behind) && !positions.iter().any(ahead) {
+        let (this, other) = if up { ("+", "-") } else { ("-", "+") };
+        let name = AXES[axis];
+        return Err(ctx.key(
+            key.to_string(),
+            format!(
+                "{name}{this} points away from the material: every point is on the wall's {name}{other} side; the normal is the direction into the material"
+            ),
+        ));
+    }
+    Ok(())
 }
