@@ -142,7 +142,13 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let stop = Arc::new(AtomicI32::new(0));
-    watch_signals(stop.clone());
+    // Only the commands that step a simulation stop at a checkpoint on a
+    // signal; `check` and `plot` keep the default (a signal ends them: they
+    // have no steps to finish, and a `check` blocked reading a pipe must
+    // not ignore SIGTERM).
+    if matches!(cli.command, Command::Run { .. } | Command::Resume { .. }) {
+        watch_signals(stop.clone());
+    }
     let result = match cli.command {
         Command::Run {
             scenario,

@@ -516,6 +516,41 @@ fn sigterm_and_sighup_write_a_checkpoint_too() {
 /// refused before it touches them; an --out that is a file is refused
 /// before any set-up (before, all of these ran, some exiting 0 with
 /// interleaved or NUL-padded files).
+/// `check` and `plot` end on SIGTERM as any command does (before, they
+/// caught it to stop "after this step", which they never reach: a `check`
+/// blocked reading a named pipe ignored SIGTERM for minutes).
+#[test]
+fn check_ends_on_sigterm() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("fifo.toml");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_granmpm"))
+        .args(["check", fifo.to_str().unwrap()])
+        .spawn()
+        .unwrap();
+    // Blocked opening the pipe (no writer): give it time to get there.
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    signal(&child, "TERM");
+    let started = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > std::time::Duration::from_secs(10) {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            panic!("granmpm check ignored SIGTERM for 10 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    use std::os::unix::process::ExitStatusExt;
+    assert_eq!(status.signal(), Some(15), "{status:?}");
+}
+
 /// What the system says is printed once, and `--out` naming a file says so.
 #[test]
 fn system_errors_are_printed_once_and_a_file_is_not_a_folder() {
