@@ -551,46 +551,39 @@ fn check_ends_on_sigterm() {
     assert_eq!(status.signal(), Some(15), "{status:?}");
 }
 
+/// `granmpm ARGS`: its exit code and what it wrote to standard error.
+fn code_and_stderr(args: &[&str]) -> (Option<i32>, String) {
+    let out = granmpm().args(args).output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// What the system says is printed once, and `--out` naming a file says so.
 #[test]
 fn system_errors_are_printed_once_and_a_file_is_not_a_folder() {
     let dir = tempfile::tempdir().unwrap();
     let e1 = scenarios().join("paper/experiment-1.toml");
+    let e1 = e1.to_str().unwrap();
     let file = dir.path().join("a-file");
     std::fs::write(&file, "mine").unwrap();
-    let out = granmpm()
-        .args(["run", e1.to_str().unwrap(), "--out", file.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let (code, stderr) = code_and_stderr(&["run", e1, "--out", file.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{stderr}");
     assert!(
         stderr.contains("a-file: not a folder") && !stderr.contains("os error"),
         "{stderr}"
     );
     assert_eq!(read(&file), "mine");
     let missing = dir.path().join("missing.toml");
-    let out = granmpm()
-        .args(["check", missing.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let (code, stderr) = code_and_stderr(&["check", missing.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{stderr}");
     assert_eq!(stderr.matches("os error 2").count(), 1, "{stderr}");
     // A folder that cannot be made, below a file.
     let below = file.join("out");
-    let out = granmpm()
-        .args([
-            "run",
-            e1.to_str().unwrap(),
-            "--out",
-            below.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.matches("(os error").count() == 1, "{stderr}");
+    let (code, stderr) = code_and_stderr(&["run", e1, "--out", below.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert_eq!(stderr.matches("(os error").count(), 1, "{stderr}");
 }
 
 #[test]
@@ -889,12 +882,8 @@ fn plot_draws_a_runs_outputs() {
         let broken = dir.path().join("broken");
         std::fs::create_dir_all(&broken).unwrap();
         std::fs::write(broken.join("points.csv"), &text).unwrap();
-        let r = granmpm()
-            .args(["plot", broken.to_str().unwrap()])
-            .output()
-            .unwrap();
-        let stderr = String::from_utf8_lossy(&r.stderr);
-        assert_eq!(r.status.code(), Some(2), "{says}: {stderr}");
+        let (code, stderr) = code_and_stderr(&["plot", broken.to_str().unwrap()]);
+        assert_eq!(code, Some(2), "{says}: {stderr}");
         assert!(
             stderr.contains(says) && stderr.contains("line "),
             "{says}: {stderr}"
@@ -1205,12 +1194,8 @@ fn a_non_finite_energy_stops_the_run() {
     )
     .unwrap();
     assert!(read(&subnormal).contains("1e-310"));
-    let check = granmpm()
-        .args(["check", subnormal.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&check.stderr);
-    assert_eq!(check.status.code(), Some(2), "{stderr}");
+    let (code, stderr) = code_and_stderr(&["check", subnormal.to_str().unwrap()]);
+    assert_eq!(code, Some(2), "{stderr}");
     assert!(
         stderr.contains("youngs_modulus") && stderr.contains("got 1e-310"),
         "{stderr}"
