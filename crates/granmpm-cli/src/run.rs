@@ -155,11 +155,19 @@ pub fn execute<const D: usize>(
     while sim.step_count() < job.total_steps {
         if let Err(e) = sim.step() {
             progress.finish();
-            return Err(Failure::Run(anyhow::Error::new(e).context(format!(
-                "the run stopped; outputs up to step {} are in {}",
-                sim.step_count(),
-                out.display()
-            ))));
+            // The step that failed is in the error; the context says what
+            // the folder holds (the last step written, not the one that failed).
+            return Err(Failure::Run(anyhow::Error::new(e).context(
+                written.map_or_else(
+                    || "the run stopped before its first output step".to_string(),
+                    |w| {
+                        format!(
+                            "the run stopped; outputs up to step {w} are in {}",
+                            out.display()
+                        )
+                    },
+                ),
+            )));
         }
         let step = sim.step_count();
         let last = step == job.total_steps;

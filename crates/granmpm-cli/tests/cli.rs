@@ -412,8 +412,15 @@ fn a_failing_run_exits_1_naming_the_point_and_the_step() {
         "the cause is said once: {stderr}"
     );
     assert!(stderr.contains("support leaves the grid"), "{stderr}");
-    // What was written up to the failure is there and whole.
-    assert!(read(&out.join("summary.csv")).lines().count() > 1);
+    // What was written up to the failure is there and whole, and the
+    // message names the last step written (before, the failing step).
+    let summary = read(&out.join("summary.csv"));
+    assert!(summary.lines().count() > 1);
+    let last = summary.lines().last().unwrap().split(',').next().unwrap();
+    assert!(
+        stderr.contains(&format!("outputs up to step {last} are in")),
+        "last written {last}: {stderr}"
+    );
 }
 
 #[test]
