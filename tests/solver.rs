@@ -534,3 +534,60 @@ fn a_point_thrown_off_the_grid_mid_run_is_an_error() {
         assert!(e.is_breakdown(), "{shape:?}: {e}");
     }
 }
+
+/// A set-up whose initial velocity moves a point by less than its
+/// coordinate resolves is refused naming the point (before, a gas point at
+/// 9.9e6 m moving 4e-5 m/s stayed put for 1000 steps while its velocity read
+/// 4e-5; at 1e6 m, 4e-6 m/s moved it 1.455 times as far as it should go).
+/// Near the origin the same motion is accepted; at rest too; and a resumed
+/// state is not checked (a body at rest carries round-off velocities).
+#[test]
+fn a_motion_the_coordinates_cannot_resolve_is_refused_at_set_up() {
+    let gas: MaterialModel = StressFree.into();
+    let build = |origin: f64, v: f64| {
+        let grid = Grid::new(Vector::new([origin]), 0.01, [40]).unwrap();
+        let points = points1(&[(origin + 0.2, 0.005, 1.0, v)]);
+        let config = SimulationConfig::new(ShapeFunction::Mpm, 2e-5).with_velocity_fields(false);
+        Simulation::new(config, grid, vec![gas], points)
+    };
+    for (origin, v) in [(9.9e6, 4e-5), (1e6, 4e-6), (0.0, 1e-14)] {
+        match build(origin, v) {
+            Err(SolverError::BadPoint {
+                point: 0,
+                field: "velocity",
+                value,
+                ..
+            }) => assert_eq!(value, v),
+            other => panic!("origin {origin}, v {v}: {other:?}"),
+        }
+    }
+    // Round-off beside a faster point is left alone (a mode shape's
+    // `v0 sin(pi)`), far from the origin too.
+    let grid = Grid::new(Vector::new([9.9e6]), 0.01, [40]).unwrap();
+    let points = points1(&[
+        (9.9e6 + 0.1, 0.005, 1.0, 0.1),
+        (9.9e6 + 0.2, 0.005, 1.0, 1.2e-17),
+    ]);
+    let config = SimulationConfig::new(ShapeFunction::Mpm, 2e-5).with_velocity_fields(false);
+    assert!(Simulation::new(config, grid, vec![gas], points).is_ok());
+    // Resolved: near the origin, or at rest.
+    let near = build(0.0, 4e-5).unwrap();
+    assert!(build(9.9e6, 0.0).is_ok());
+    // It moves as it should: 1000 steps of 8e-10 m.
+    let mut sim = near;
+    sim.run(1000).unwrap();
+    let moved = sim.points().position(0)[0] - 0.2;
+    assert!((moved - 1000.0 * 4e-5 * 2e-5).abs() < 1e-12, "{moved}");
+    // A resumed state with the unresolved motion is taken as it is.
+    let grid = Grid::new(Vector::new([9.9e6]), 0.01, [40]).unwrap();
+    let state = granmpm_solver::SimulationState {
+        config: SimulationConfig::new(ShapeFunction::Mpm, 2e-5).with_velocity_fields(false),
+        fixed: vec![0; grid.node_count()],
+        grid,
+        materials: vec![gas],
+        points: points1(&[(9.9e6 + 0.2, 0.005, 1.0, 4e-5)]),
+        step: 10,
+        walls: Vec::new(),
+    };
+    assert!(Simulation::from_state(state).is_ok());
+}

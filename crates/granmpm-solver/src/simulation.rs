@@ -101,6 +101,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             let model = material_of(&materials, &points, p)?;
             points.state[p] = model.initial_state(points.density(p));
         }
+        check_motion_resolved(&points, config.dt)?;
         let fixed = vec![0; grid.node_count()];
         Self::from_state(SimulationState {
             config,
@@ -562,6 +563,57 @@ fn check_representable<const D: usize>(
         }
     }
     Ok(())
+}
+
+/// How many ulps of a point's coordinate its first step's displacement
+/// `|v| dt` must span, where it moves at all: the rounding of `x + v dt`
+/// then errs by at most half an ulp in 100, 0.5 % of the displacement.
+/// Below one ulp the displacement is lost outright (or doubled): a point at
+/// 9.9e6 m moving 8e-10 m a step stays where it is while its velocity reads
+/// 4e-5 m/s.
+const RESOLVED_ULPS: f64 = 100.0;
+
+/// A new simulation's initial velocities move their points by an amount
+/// the positions resolve ([`RESOLVED_ULPS`]), or not at all. Velocities
+/// below 1e-6 of the fastest component are left alone: they are the
+/// round-off of the set-up's formulas (`v0 sin(pi)` is 1.2e-16 `v0`), and
+/// what they would move is negligible beside the rest. Checked when a run is
+/// set up only: a resumed state's points may have slowed to the round-off
+/// of a body at rest, which is no input of the user's.
+fn check_motion_resolved<const D: usize>(
+    points: &MaterialPoints<D>,
+    dt: f64,
+) -> Result<(), SolverError> {
+    let fastest = points
+        .velocity
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.max_abs()));
+    for p in 0..points.len() {
+        let (x, v) = (points.position[p], points.velocity[p]);
+        for k in 0..D {
+            let ulp = next_up(x[k].abs()) - x[k].abs();
+            let step = v[k].abs() * dt;
+            let significant = v[k].abs() >= 1e-6 * fastest;
+            if v[k] != 0.0 && significant && step < RESOLVED_ULPS * ulp {
+                return Err(SolverError::BadPoint {
+                    point: p,
+                    field: "velocity",
+                    requirement: "0, or moving the point by at least 100 ulps of its coordinate a step (|v| dt >= 100 ulp(x): put the grid's origin nearer the points, or give 0)",
+                    value: v[k],
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The next float above `x >= 0`, finite (`x` itself when infinite or NaN).
+fn next_up(x: f64) -> f64 {
+    if x.is_finite() {
+        f64::from_bits(x.to_bits() + 1)
+    } else {
+        x
+    }
 }
 
 /// The implicit integrators' settings are in range, and the run asks for
