@@ -4,56 +4,54 @@ use crate::Failure;
 use anyhow::{anyhow, Context as _};
 use granmpm_plot::{Legend, Plot, Series};
 use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
-/// A CSV file the run wrote, read whole and checked: every row ends with a
-/// line end (a row without one was cut short while written) and has as many
-/// values as the header has columns.
+/// A CSV file the run wrote, read line by line (a run's `points.csv` may
+/// be far larger than what the charts keep of it) and checked: every row
+/// ends with a line end (a row without one was cut short while written) and
+/// has as many values as the header has columns.
 struct Table {
     path: PathBuf,
     columns: BTreeMap<String, usize>,
-    /// The rows after the header, each with its line number.
-    rows: Vec<(usize, Vec<String>)>,
+    width: usize,
+    reader: BufReader<std::fs::File>,
+}
+
+/// One row of a [`Table`]: its line number and its values.
+struct Line<'a> {
+    number: usize,
+    values: Vec<&'a str>,
 }
 
 impl Table {
-    fn read(path: &Path) -> Result<Self, Failure> {
-        let bad = |message: String| Failure::Input(anyhow!("{}: {message}", path.display()));
-        let text = std::fs::read_to_string(path)
+    /// The file at `path`, its header read.
+    fn open(path: &Path) -> Result<Self, Failure> {
+        let file = std::fs::File::open(path)
             .with_context(|| format!("{}: cannot read", path.display()))
             .map_err(Failure::Input)?;
-        let mut lines = text.split_inclusive('\n').enumerate();
-        let header = match lines.next() {
-            Some((_, h)) if h.ends_with('\n') => h.trim_end(),
-            _ => return Err(bad("has no whole header line".into())),
-        };
-        let columns: BTreeMap<String, usize> = header
-            .split(',')
-            .enumerate()
-            .map(|(i, c)| (c.trim().to_string(), i))
-            .collect();
-        let width = header.split(',').count();
-        let mut rows = Vec::new();
-        for (k, line) in lines {
-            let number = k + 1;
-            if !line.ends_with('\n') {
-                return Err(bad(format!(
-                    "line {number} is cut short (no line end): the file was being written, or was truncated"
-                )));
-            }
-            let values: Vec<String> = line.trim_end().split(',').map(str::to_string).collect();
-            if values.len() != width {
-                return Err(bad(format!(
-                    "line {number} has {} values; the header has {width} columns",
-                    values.len()
-                )));
-            }
-            rows.push((number, values));
+        let mut reader = BufReader::new(file);
+        let mut header = String::new();
+        reader
+            .read_line(&mut header)
+            .with_context(|| format!("{}: cannot read", path.display()))
+            .map_err(Failure::Input)?;
+        if !header.ends_with('\n') {
+            return Err(Failure::Input(anyhow!(
+                "{}: has no whole header line",
+                path.display()
+            )));
         }
+        let header = header.trim_end();
         Ok(Self {
             path: path.to_path_buf(),
-            columns,
-            rows,
+            columns: header
+                .split(',')
+                .enumerate()
+                .map(|(i, c)| (c.trim().to_string(), i))
+                .collect(),
+            width: header.split(',').count(),
+            reader,
         })
     }
 
@@ -62,6 +60,42 @@ impl Table {
             .get(name)
             .copied()
             .ok_or_else(|| Failure::Input(anyhow!("{}: no column {name}", self.path.display())))
+    }
+
+    /// `each(self, line)` for every row after the header, in order; the
+    /// first row that is not whole, or that `each` refuses, stops it.
+    fn for_each_row(
+        mut self,
+        mut each: impl FnMut(&Self, &Line<'_>) -> Result<(), Failure>,
+    ) -> Result<(), Failure> {
+        let bad = |message: String| Failure::Input(anyhow!("{}: {message}", self.path.display()));
+        let mut text = String::new();
+        for number in 2.. {
+            text.clear();
+            let read = self
+                .reader
+                .read_line(&mut text)
+                .with_context(|| format!("{}: cannot read", self.path.display()))
+                .map_err(Failure::Input)?;
+            if read == 0 {
+                break;
+            }
+            if !text.ends_with('\n') {
+                return Err(bad(format!(
+                    "line {number} is cut short (no line end): the file was being written, or was truncated"
+                )));
+            }
+            let values: Vec<&str> = text.trim_end().split(',').collect();
+            if values.len() != self.width {
+                return Err(bad(format!(
+                    "line {number} has {} values; the header has {} columns",
+                    values.len(),
+                    self.width
+                )));
+            }
+            each(&self, &Line { number, values })?;
+        }
+        Ok(())
     }
 
     fn bad(&self, line: usize, column: usize, what: &str) -> Failure {
@@ -76,24 +110,20 @@ impl Table {
         ))
     }
 
-    /// The value in `column` of row `values` (line `line`): a finite number.
-    fn number(&self, (line, values): &(usize, Vec<String>), column: usize) -> Result<f64, Failure> {
-        values[column]
+    /// The value in `column` of `line`: a finite number.
+    fn number(&self, line: &Line<'_>, column: usize) -> Result<f64, Failure> {
+        line.values[column]
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| self.bad(*line, column, "a finite number"))
+            .ok_or_else(|| self.bad(line.number, column, "a finite number"))
     }
 
-    /// The value in `column`: a whole number >= 0.
-    fn count<T: std::str::FromStr>(
-        &self,
-        (line, values): &(usize, Vec<String>),
-        column: usize,
-    ) -> Result<T, Failure> {
-        values[column]
+    /// The value in `column` of `line`: a whole number >= 0.
+    fn count<T: std::str::FromStr>(&self, line: &Line<'_>, column: usize) -> Result<T, Failure> {
+        line.values[column]
             .parse::<T>()
-            .map_err(|_| self.bad(*line, column, "a whole number >= 0"))
+            .map_err(|_| self.bad(line.number, column, "a whole number >= 0"))
     }
 }
 
@@ -129,7 +159,7 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
     };
     let points = out.join("points.csv");
     if points.exists() {
-        let table = Table::read(&points)?;
+        let table = Table::open(&points)?;
         let (c_step, c_time, c_id, c_field) = (
             table.column("step")?,
             table.column("time")?,
@@ -142,7 +172,7 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
             .collect();
         let d = axes.len();
         let mut rows = Vec::new();
-        for row in &table.rows {
+        table.for_each_row(|table, row| {
             let mut position = [0.0; 3];
             for (a, &i) in axes.iter().enumerate() {
                 position[a] = table.number(row, i)?;
@@ -154,7 +184,8 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
                 field: table.count(row, c_field)?,
                 position,
             });
-        }
+            Ok(())
+        })?;
         let mut all_steps: Vec<u64> = rows.iter().map(|r| r.step).collect();
         all_steps.dedup();
         if all_steps.is_empty() {
@@ -253,7 +284,7 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
     }
     let summary = out.join("summary.csv");
     if summary.exists() {
-        let csv = Table::read(&summary)?;
+        let csv = Table::open(&summary)?;
         let columns = [
             csv.column("time")?,
             csv.column("kinetic_energy")?,
@@ -262,13 +293,14 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
             csv.column("gas_points")?,
         ];
         let mut table: Vec<[f64; 5]> = Vec::new();
-        for row in &csv.rows {
+        csv.for_each_row(|csv, row| {
             let mut values = [0.0; 5];
             for (v, &c) in values.iter_mut().zip(&columns) {
                 *v = csv.number(row, c)?;
             }
             table.push(values);
-        }
+            Ok(())
+        })?;
         let series = |k: usize| table.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
         write(
             Plot::new(
