@@ -54,6 +54,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod boundary;
 mod code_path;
 mod config;
 mod error;
@@ -65,6 +66,7 @@ mod simulation;
 mod step;
 mod support_store;
 mod timings;
+mod transfer;
 mod walls;
 
 pub use code_path::CodePath;

@@ -180,7 +180,7 @@ impl<const D: usize> NodalFields<D> {
     /// the same numbers. With `pool`, on the rayon pool.
     pub(crate) fn prepare_inverse_mass(&mut self, threshold: f64, pool: bool) {
         let inverse = |v: &mut NodalValues<D>| {
-            v.inverse_mass = if v.mass > threshold {
+            v.inverse_mass = if crate::transfer::is_heavy(v.mass, threshold) {
                 1.0 / v.mass
             } else {
                 f64::NAN

@@ -1,14 +1,12 @@
 //! The simulation: grid, materials, material points and the scratch of the step.
 
+use crate::boundary::Boundary;
 use crate::implicit::ImplicitScratch;
+use crate::step::{Phase, VelocityFields};
 use crate::support_store::SupportStore;
-use crate::walls::WallIndex;
 use crate::{
     CodePath, ImplicitStats, Integrator, MaterialPoints, MemoryEstimate, NodalFields,
     SimulationConfig, SolverError, StepTimings, Wall,
-};
-use granmpm_connectivity::{
-    critical_half_side, scaled_half_lengths, DomainOfInteraction, FieldAssigner, Periodicity,
 };
 use granmpm_constitutive::{ConstitutiveModel, Kinematics, MaterialModel};
 use granmpm_grid::Grid;
@@ -40,6 +38,13 @@ pub struct SimulationState<const D: usize, M = MaterialModel> {
 ///
 /// `M` is the constitutive model type of the materials; the built-in
 /// [`MaterialModel`] by default, any [`ConstitutiveModel`] otherwise.
+///
+/// Its parts are what a step has: the run (settings, grid, materials,
+/// points, steps, boundary: what a checkpoint saves), the velocity fields
+/// phase's inputs derived from the set-up and its scratch, the supports and
+/// nodal fields of the step, the points' velocity gradients between the
+/// gather and the stress update, and knobs of speed. Each phase of the step
+/// is a function of the parts it reads and writes (`step/`).
 #[derive(Clone, Debug)]
 pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) config: SimulationConfig<D>,
@@ -47,39 +52,23 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) materials: Vec<M>,
     pub(crate) points: MaterialPoints<D>,
     pub(crate) step: u64,
-    /// Bit mask of fixed axes per grid node (bit k: axis k fixed).
-    pub(crate) fixed: Vec<u8>,
-    pub(crate) has_fixed: bool,
-    pub(crate) walls: Vec<Wall>,
-    pub(crate) wall_index: WallIndex,
-    /// `m_p / rho_c` per point (constant: masses are), when velocity fields are on.
-    pub(crate) critical_volume: Vec<f64>,
-    /// `(V_c / 2^D)^(1/D)` per point: the half side of its cube of volume `V_c`.
-    pub(crate) critical_half_side: Vec<f64>,
-    /// Original MPM and uGIMP: each point's domain of interaction's
-    /// half-lengths, constant (the initial particle domain scaled to `V_c`).
-    pub(crate) fixed_interaction: Vec<Vector<D>>,
+    /// Fixed axes and walls.
+    pub(crate) boundary: Boundary,
     /// Nodal masses below this are ignored in the gather: 1e-12 times the largest point mass.
     pub(crate) mass_threshold: f64,
-    pub(crate) field_count: usize,
-    // Scratch reused by every step.
+    /// The velocity fields phase: its inputs per point, scratch and field count.
+    pub(crate) fields: VelocityFields<D>,
+    /// The supports of the step.
     pub(crate) supports: SupportStore<D>,
-    /// The support entries per point reserved at the start (the widest
-    /// initial particle domain's support, [`MemoryEstimate::support_nodes`]):
-    /// what each chunk's store is first sized for.
-    pub(crate) support_bound: usize,
-    /// Per chunk of points made on the pool: the least grid node its
-    /// supports reach and one past the greatest (empty off the pool).
-    pub(crate) chunk_nodes: Vec<(u32, u32)>,
+    /// The nodal fields of the step.
     pub(crate) nodal: NodalFields<D>,
-    pub(crate) assigner: FieldAssigner<D>,
-    pub(crate) domains: Vec<DomainOfInteraction<D>>,
+    /// `L_p` per point, from the gather to the stress update.
     pub(crate) velocity_gradient: Vec<Tensor<D>>,
+    /// The implicit integrators' system and scratch.
+    pub(crate) implicit: ImplicitScratch<D>,
     pub(crate) timings: StepTimings,
     /// Points from which the per-point phases run on the rayon pool.
     pub(crate) pool_min_points: usize,
-    /// The implicit integrators' system and scratch.
-    pub(crate) implicit: ImplicitScratch<D>,
 }
 
 /// See [`Simulation::set_pool_min_points`].
@@ -144,35 +133,13 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 dimension: D,
             });
         }
-        if fixed.len() != grid.node_count() {
-            return Err(SolverError::FixedMask {
-                len: fixed.len(),
-                nodes: grid.node_count(),
-            });
-        }
+        let boundary = Boundary::new::<D>(grid.node_count(), fixed, walls)?;
         let n = points.len();
         let mut points = points;
         for x in &mut points.position {
             grid.wrap_position(x);
         }
         check_representable(&points, &grid, config.dt)?;
-        for w in &walls {
-            if w.axis >= D {
-                return Err(SolverError::Unsupported(
-                    "a wall normal to an axis beyond the dimension",
-                ));
-            }
-            if w.friction.is_nan() || w.friction < 0.0 {
-                return Err(SolverError::BadFriction(w.friction));
-            }
-            if let Some(&node) = w.nodes.iter().find(|&&k| k as usize >= grid.node_count()) {
-                return Err(SolverError::NoSuchNode {
-                    node: node as usize,
-                    count: grid.node_count(),
-                });
-            }
-        }
-        let wall_index = WallIndex::new(grid.node_count(), &walls);
         let mut critical_volume = Vec::new();
         let mut c_max: f64 = 0.0;
         for p in 0..n {
@@ -197,40 +164,24 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             }
         }
         let max_mass = points.mass.iter().fold(0.0_f64, |m, &x| m.max(x));
-        let mut sim = Self {
-            has_fixed: fixed.iter().any(|&m| m != 0),
-            fixed,
-            walls,
-            wall_index,
-            critical_half_side: critical_volume
-                .iter()
-                .map(|&v| critical_half_side::<D>(v))
-                .collect(),
-            fixed_interaction: if config.shape_function.domain_follows_deformation() {
-                Vec::new()
-            } else {
-                (0..critical_volume.len())
-                    .map(|p| {
-                        scaled_half_lengths(
-                            points.initial_domain[p].diagonal(),
-                            critical_half_side::<D>(critical_volume[p]),
-                        )
-                    })
-                    .collect()
-            },
+        let fields = VelocityFields::new(
+            config.velocity_fields,
             critical_volume,
+            &points.initial_domain,
+            config.shape_function,
+            &grid,
+            config.code_path,
+        );
+        let mut sim = Self {
+            boundary,
             mass_threshold: 1e-12 * max_mass,
-            field_count: usize::from(n > 0),
+            fields,
             supports: SupportStore::new(),
-            chunk_nodes: Vec::new(),
-            support_bound: 0,
             nodal: NodalFields::new(),
-            assigner: field_assigner(&grid, config.code_path),
-            domains: Vec::new(),
             velocity_gradient: vec![Tensor::zeros(); n],
+            implicit: ImplicitScratch::default(),
             timings: StepTimings::default(),
             pool_min_points: DEFAULT_POOL_MIN_POINTS,
-            implicit: ImplicitScratch::default(),
             config,
             grid,
             materials,
@@ -242,11 +193,18 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let widest = (0..n)
             .map(|p| 2.0 * sim.points.domain[p].diagonal().max_abs() / sim.grid.spacing())
             .fold(1.0, f64::max);
-        let support = MemoryEstimate::support_nodes::<D>(sim.config.shape_function, widest);
-        sim.support_bound = support;
-        sim.compute_supports()?;
-        sim.assign_fields()?;
+        sim.supports.per_point_bound =
+            MemoryEstimate::support_nodes::<D>(sim.config.shape_function, widest);
+        sim.prepare()?;
         Ok(sim)
+    }
+
+    /// The supports and velocity fields for the current points (as the
+    /// next step will make them), so that a point outside the grid is
+    /// found now.
+    fn prepare(&mut self) -> Result<(), SolverError> {
+        self.run_phase(Phase::Supports)?;
+        self.run_phase(Phase::Fields)
     }
 
     /// The complete state of the run, to save (a checkpoint) and rebuild with
@@ -261,26 +219,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             materials: self.materials.clone(),
             points: self.points.clone(),
             step: self.step,
-            fixed: self.fixed.clone(),
-            walls: self.walls.clone(),
+            fixed: self.boundary.fixed.clone(),
+            walls: self.boundary.walls.clone(),
         }
     }
 
     /// Fix the given axes of grid node `node` (`P_if = F_if = 0` along them in every field).
     pub fn fix_node(&mut self, node: usize, axes: [bool; D]) -> Result<(), SolverError> {
-        let count = self.grid.node_count();
-        let mask = self
-            .fixed
-            .get_mut(node)
-            .ok_or(SolverError::NoSuchNode { node, count })?;
-        for (k, &on) in axes.iter().enumerate() {
-            if on {
-                *mask |= 1 << k;
-            }
-        }
-        // Bits are only ever added, so this is the same as scanning every node.
-        self.has_fixed |= *mask != 0;
-        Ok(())
+        self.boundary.fix_node(node, axes)
     }
 
     /// Fix the given axes of every grid node on a face of the grid: the
@@ -307,6 +253,38 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             self.fix_node(node as usize, axes)?;
         }
         Ok(nodes.len())
+    }
+
+    /// Add a frictional [`Wall`] at grid nodes `nodes`, normal along `axis`
+    /// (pointing up it with `normal_up`), friction coefficient `friction`.
+    pub fn add_wall(
+        &mut self,
+        nodes: Vec<u32>,
+        axis: usize,
+        normal_up: bool,
+        friction: f64,
+    ) -> Result<(), SolverError> {
+        let wall = Wall {
+            nodes,
+            axis,
+            normal_up,
+            friction,
+        };
+        if self.config.integrator != Integrator::Explicit {
+            // The wall's own faults first, as before walls were refused here.
+            Boundary::new::<D>(
+                self.grid.node_count(),
+                vec![0; self.grid.node_count()],
+                vec![wall],
+            )?;
+            return Err(crate::boundary::IMPLICIT_WALLS);
+        }
+        self.boundary.add_wall::<D>(wall)
+    }
+
+    /// The frictional walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.boundary.walls
     }
 
     /// Give every point an initial deformation, `f(p, X_p) = (x_p, F_p)`:
@@ -356,8 +334,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             };
             self.materials[pts.material[p] as usize].update(&kinematics, &mut pts.state[p]);
         }
-        self.compute_supports()?;
-        self.assign_fields()
+        self.prepare()
     }
 
     /// Whether anything outside the points acts on them: gravity, body
@@ -370,8 +347,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 .body_acceleration
                 .iter()
                 .any(|b| b.max_abs() != 0.0)
-            || self.has_fixed
-            || !self.walls.is_empty()
+            || self.boundary.acts()
     }
 
     /// The settings.
@@ -413,7 +389,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Number of velocity fields in the last step (before any step: those
     /// the first step will use; 0 without points).
     pub fn field_count(&self) -> usize {
-        self.field_count
+        self.fields.count
     }
 
     /// The velocity gradient `L_p = sum_i v_i (x) G_ip` of point `p` in the
@@ -435,13 +411,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.points.allocated_bytes()
             + self.supports.allocated_bytes()
             + self.nodal.allocated_bytes()
-            + self.assigner.allocated_bytes()
-            + self.chunk_nodes.capacity() * 2 * size_of::<u32>()
-            + self.fixed.capacity()
-            + (self.critical_volume.capacity() + self.critical_half_side.capacity())
-                * size_of::<f64>()
-            + self.fixed_interaction.capacity() * size_of::<Vector<D>>()
-            + self.domains.capacity() * size_of::<DomainOfInteraction<D>>()
+            + self.fields.allocated_bytes()
+            + self.boundary.fixed.capacity()
             + self.velocity_gradient.capacity() * size_of::<Tensor<D>>()
             + self.implicit.allocated_bytes()
     }
@@ -463,7 +434,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     pub fn set_code_path(&mut self, code_path: CodePath) {
         if code_path != self.config.code_path {
             self.config.code_path = code_path;
-            self.assigner = field_assigner(&self.grid, code_path);
+            self.fields.set_code_path(&self.grid, code_path);
         }
     }
 
@@ -646,7 +617,7 @@ fn check_integrator<const D: usize>(
         });
     }
     if !walls.is_empty() {
-        return Err(crate::walls::IMPLICIT_WALLS);
+        return Err(crate::boundary::IMPLICIT_WALLS);
     }
     if config.local_damping != 0.0 {
         return Err(SolverError::NotImplicit {
@@ -669,14 +640,4 @@ fn material_of<'a, const D: usize, M>(
         material,
         count: materials.len(),
     })
-}
-
-/// The field assigner of a simulation on `grid`, with the pair search of `code_path`.
-fn field_assigner<const D: usize>(grid: &Grid<D>, code_path: CodePath) -> FieldAssigner<D> {
-    let mut a = FieldAssigner::with_search(code_path.pair_search());
-    a.set_periodicity(Periodicity {
-        lower: grid.origin(),
-        period: std::array::from_fn(|k| grid.period(k)),
-    });
-    a
 }

@@ -43,6 +43,13 @@ pub(crate) struct SupportStore<const D: usize> {
     cells: Vec<CellSupports<D>>,
     /// The entries before each chunk, and the total: `chunks_in_use + 1`.
     base: Vec<usize>,
+    /// The support entries per point each chunk's store is first sized for
+    /// (the widest initial particle domain's support,
+    /// [`MemoryEstimate::support_nodes`](crate::MemoryEstimate::support_nodes)).
+    pub(crate) per_point_bound: usize,
+    /// Per chunk, made on the pool: the least grid node its supports reach
+    /// and one past the greatest (empty off the pool).
+    pub(crate) chunk_nodes: Vec<(u32, u32)>,
 }
 
 /// The chunks of a [`SupportStore`] in one layout, read as one store.
@@ -125,6 +132,8 @@ impl<const D: usize> SupportStore<D> {
             factors: Vec::new(),
             cells: Vec::new(),
             base: vec![0],
+            per_point_bound: 0,
+            chunk_nodes: Vec::new(),
         }
     }
 
@@ -325,6 +334,7 @@ impl<const D: usize> SupportStore<D> {
             + self.factors.capacity() * std::mem::size_of::<FactorSupports<D>>()
             + self.cells.capacity() * std::mem::size_of::<CellSupports<D>>()
             + self.base.capacity() * std::mem::size_of::<usize>()
+            + self.chunk_nodes.capacity() * 2 * std::mem::size_of::<u32>()
     }
 }
 

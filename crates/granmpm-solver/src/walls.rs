@@ -1,16 +1,8 @@
 //! Frictional walls: rigid boundaries that material presses on, slides along
 //! with Coulomb friction, and may leave.
 
-use crate::{Simulation, SolverError};
-use granmpm_constitutive::ConstitutiveModel;
 use granmpm_math::Vector;
 use serde::{Deserialize, Serialize};
-
-/// Walls are contact of the explicit step; the implicit integrators refuse them.
-pub(crate) const IMPLICIT_WALLS: SolverError = SolverError::NotImplicit {
-    what: "walls",
-    instead: "fix the grid nodes instead",
-};
 
 /// A rigid wall at a set of grid nodes, with its normal along a grid axis.
 ///
@@ -104,68 +96,5 @@ impl WallIndex {
     #[inline]
     pub(crate) fn at(&self, node: usize) -> &[u32] {
         &self.walls[self.start[node] as usize..self.start[node + 1] as usize]
-    }
-}
-
-impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
-    /// Add a frictional [`Wall`] at grid nodes `nodes`, normal along `axis`
-    /// (pointing up it with `normal_up`), friction coefficient `friction`.
-    pub fn add_wall(
-        &mut self,
-        nodes: Vec<u32>,
-        axis: usize,
-        normal_up: bool,
-        friction: f64,
-    ) -> Result<(), SolverError> {
-        if axis >= D {
-            return Err(SolverError::Unsupported(
-                "a wall normal to an axis beyond the dimension",
-            ));
-        }
-        if friction.is_nan() || friction < 0.0 {
-            return Err(SolverError::BadFriction(friction));
-        }
-        if self.config.integrator != crate::Integrator::Explicit {
-            return Err(IMPLICIT_WALLS);
-        }
-        let count = self.grid.node_count();
-        if let Some(&node) = nodes.iter().find(|&&n| n as usize >= count) {
-            return Err(SolverError::NoSuchNode {
-                node: node as usize,
-                count,
-            });
-        }
-        self.walls.push(Wall {
-            nodes,
-            axis,
-            normal_up,
-            friction,
-        });
-        self.wall_index = WallIndex::new(count, &self.walls);
-        Ok(())
-    }
-
-    /// The frictional walls.
-    pub fn walls(&self) -> &[Wall] {
-        &self.walls
-    }
-
-    /// The contact condition of every wall on every slot at its nodes; with
-    /// `force`, the nodal force takes the change over the step too.
-    pub(crate) fn apply_walls(&mut self, force: bool) {
-        if self.wall_index.is_empty() {
-            return;
-        }
-        let inv_dt = 1.0 / self.config.dt;
-        let nodal = &mut self.nodal;
-        for (v, &node) in nodal.values.iter_mut().zip(&nodal.slot_node) {
-            for &w in self.wall_index.at(node as usize) {
-                let p = self.walls[w as usize].contact(&v.momentum);
-                if force {
-                    v.force += (p - v.momentum) * inv_dt;
-                }
-                v.momentum = p;
-            }
-        }
     }
 }

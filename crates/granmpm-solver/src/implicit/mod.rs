@@ -39,6 +39,7 @@
 mod assemble;
 mod system;
 
+use crate::transfer::{is_heavy, LightSlots, PointContribution};
 use crate::{Integrator, Simulation, SolverError};
 use granmpm_constitutive::{ConstitutiveModel, MaterialState};
 use granmpm_math::{Tensor, Vector};
@@ -355,24 +356,31 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let supports = &self.supports;
         let slot_of = &self.nodal.entry_slot;
         for p in 0..pts.len() {
-            let m = pts.mass[p];
+            let (m, v, volume, stress) = (
+                pts.mass[p],
+                &pts.velocity[p],
+                pts.volume[p],
+                &pts.state[p].stress,
+            );
             let b = pts.body_acceleration[p];
-            let vs = pts.state[p].stress * pts.volume[p];
+            // The scatter's rule, at the start's gravity and at the end's.
+            let start = PointContribution::new(m, v, volume, stress, g_start + b);
+            let end = PointContribution::new(m, v, volume, stress, g_end + b);
             let (first, entries) = supports.point(p);
             for (e, w) in (first..).zip(entries) {
                 let slot = slot_of[e] as usize;
-                s.mass[slot] += w.weight * m;
-                let internal = vs.mul_vector(&w.gradient);
-                let start = (g_start + b) * (w.weight * m) - internal;
-                let end = (g_end + b) * (w.weight * m);
-                let mv = pts.velocity[p] * (w.weight * m);
+                s.mass[slot] += start.mass(w);
+                let internal = start.internal_force(w);
+                let force = start.external_force(w) - internal;
+                let external = end.external_force(w);
+                let mv = start.momentum(w);
                 // The internal force's norm counts every axis that is not
                 // fixed (also at slots below the mass threshold).
-                let mask = self.fixed[self.nodal.slot_node[slot] as usize];
+                let mask = self.boundary.fixed[self.nodal.slot_node[slot] as usize];
                 for a in 0..D {
                     s.velocity[slot * D + a] += mv[a];
-                    s.acceleration[slot * D + a] += start[a];
-                    s.external[slot * D + a] += end[a];
+                    s.acceleration[slot * D + a] += force[a];
+                    s.external[slot * D + a] += external[a];
                     if mask >> a & 1 == 0 {
                         s.internal[slot * D + a] += internal[a];
                     }
@@ -381,8 +389,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         s.free.clear();
         for slot in 0..slots {
-            let mask = self.fixed[self.nodal.slot_node[slot] as usize];
-            let active = s.mass[slot] > self.mass_threshold;
+            let mask = self.boundary.fixed[self.nodal.slot_node[slot] as usize];
+            let active = is_heavy(s.mass[slot], self.mass_threshold);
             s.free.extend((0..D).map(|a| active && mask >> a & 1 == 0));
         }
         s.gradient.clear();
@@ -390,21 +398,23 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             .resize(supports.entry_count(), [Vector::zeros(); D]);
         for p in 0..pts.len() {
             let (first, entries) = supports.point(p);
-            let mut skipped = [Vector::<D>::zeros(); D];
-            for e in first..first + entries.len() {
+            let mut skipped = LightSlots::<D>::new();
+            for (e, w) in (first..).zip(entries) {
                 let slot = slot_of[e] as usize;
-                if s.mass[slot] <= self.mass_threshold {
-                    let mask = self.fixed[self.nodal.slot_node[slot] as usize];
-                    for (a, sum) in skipped.iter_mut().enumerate() {
-                        if mask >> a & 1 == 0 {
-                            *sum += entries[e - first].gradient;
-                        }
-                    }
+                if !is_heavy(s.mass[slot], self.mass_threshold) {
+                    skipped.skip(
+                        &w.gradient,
+                        self.boundary.fixed[self.nodal.slot_node[slot] as usize],
+                    );
                 }
             }
+            let skipped = skipped.sums();
             for (e, w) in (first..).zip(entries) {
-                if s.mass[slot_of[e] as usize] > self.mass_threshold {
-                    s.gradient[e] = std::array::from_fn(|a| w.gradient + skipped[a] * w.weight);
+                if is_heavy(s.mass[slot_of[e] as usize], self.mass_threshold) {
+                    s.gradient[e] = match skipped {
+                        Some(sums) => std::array::from_fn(|a| w.gradient + sums[a] * w.weight),
+                        None => [w.gradient; D],
+                    };
                 }
             }
         }

@@ -1,51 +1,113 @@
 //! Phase: velocity fields from the domains of interaction.
 
-use crate::{Simulation, SolverError};
-use granmpm_connectivity::{scaled_half_lengths, Bounds, DomainOfInteraction};
-use granmpm_constitutive::ConstitutiveModel;
-use granmpm_grid::ShapeFunction;
+use crate::{CodePath, MaterialPoints};
+use granmpm_connectivity::{
+    critical_half_side, scaled_half_lengths, Bounds, ConnectivityError, DomainOfInteraction,
+    FieldAssigner, Periodicity,
+};
+use granmpm_grid::{Grid, ShapeFunction};
+use granmpm_math::{Tensor, Vector};
 
-impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
-    /// Step 1: velocity fields from the domains of interaction, or one field.
+/// The velocity fields phase: what it derives once from the set-up (per
+/// point the critical volume and what follows from it), its scratch (the
+/// assigner's broad phase and union-find, CPDI's domains) and its result,
+/// the number of fields (the labels are the points' own).
+#[derive(Clone, Debug)]
+pub(crate) struct VelocityFields<const D: usize> {
+    /// Whether the points are split into fields at all (else one field).
+    enabled: bool,
+    /// `m_p / rho_c` per point (constant: masses are), when enabled.
+    critical_volume: Vec<f64>,
+    /// `(V_c / 2^D)^(1/D)` per point: the half side of its cube of volume `V_c`.
+    critical_half_side: Vec<f64>,
+    /// Original MPM and uGIMP: each point's domain of interaction's
+    /// half-lengths, constant (the initial particle domain scaled to `V_c`).
+    fixed_interaction: Vec<Vector<D>>,
+    assigner: FieldAssigner<D>,
+    domains: Vec<DomainOfInteraction<D>>,
+    /// Fields of the last assignment.
+    pub(crate) count: usize,
+}
+
+impl<const D: usize> VelocityFields<D> {
+    /// The phase for points of these critical volumes (`m_p / rho_c`; none
+    /// when `enabled` is off) and initial particle domains, on `grid`, its
+    /// pair search that of `code_path`.
+    pub(crate) fn new(
+        enabled: bool,
+        critical_volume: Vec<f64>,
+        initial_domain: &[Tensor<D>],
+        shape: ShapeFunction,
+        grid: &Grid<D>,
+        code_path: CodePath,
+    ) -> Self {
+        let half_side: Vec<f64> = critical_volume
+            .iter()
+            .map(|&v| critical_half_side::<D>(v))
+            .collect();
+        let fixed_interaction = if shape.domain_follows_deformation() {
+            Vec::new()
+        } else {
+            half_side
+                .iter()
+                .zip(initial_domain)
+                .map(|(&side, r0)| scaled_half_lengths(r0.diagonal(), side))
+                .collect()
+        };
+        Self {
+            enabled,
+            critical_volume,
+            critical_half_side: half_side,
+            fixed_interaction,
+            assigner: field_assigner(grid, code_path),
+            domains: Vec::new(),
+            count: usize::from(!initial_domain.is_empty()),
+        }
+    }
+
+    /// Search pairs as `code_path` does from now on (the same fields).
+    pub(crate) fn set_code_path(&mut self, grid: &Grid<D>, code_path: CodePath) {
+        self.assigner = field_assigner(grid, code_path);
+    }
+
+    /// Step 1: the points' field labels (`points.field`, the one thing
+    /// written) from their domains of interaction, built from the positions
+    /// and particle domains (`shape` says how), or one field when the phase
+    /// is off; `pool` runs the proof that the last fields hold on the rayon
+    /// pool (exact: the fields are those of the pass in storage order).
     /// Called after the supports succeeded, so positions are finite.
-    pub(crate) fn assign_fields(&mut self) -> Result<(), SolverError> {
-        let n = self.points.len();
-        if !self.config.velocity_fields {
-            self.points.field.clear();
-            self.points.field.resize(n, 0);
-            self.field_count = usize::from(n > 0);
+    pub(crate) fn assign(
+        &mut self,
+        shape: ShapeFunction,
+        points: &mut MaterialPoints<D>,
+        pool: bool,
+    ) -> Result<(), ConnectivityError> {
+        let n = points.len();
+        let labels = &mut points.field;
+        if !self.enabled {
+            labels.clear();
+            labels.resize(n, 0);
+            self.count = usize::from(n > 0);
             return Ok(());
         }
-        // On the pool, the proof that the last fields hold (the whole cost
-        // of a step whose fields do not change) runs in ranges of points; it
-        // is exact, so the fields are those of the pass in storage order.
-        let pool = self.on_pool();
         self.assigner.set_pool(pool);
-        let pts = &self.points;
-        let on_error = |cause| SolverError::Connectivity {
-            step: self.step,
-            cause,
-        };
-        let count = match self.config.shape_function {
+        let (x, domain) = (&points.position, &points.domain);
+        let count = match shape {
             // The initial particle domain: the domain of interaction keeps its size.
             ShapeFunction::Mpm | ShapeFunction::Ugimp => {
-                let (x, l) = (&self.points.position, &self.fixed_interaction);
+                let l = &self.fixed_interaction;
                 self.assigner.assign_boxes_with(
                     n,
                     |p| Bounds {
                         lower: x[p] - l[p],
                         upper: x[p] + l[p],
                     },
-                    &mut self.points.field,
+                    labels,
                 )
             }
             // The current box, half-lengths r0_i F_ii.
             ShapeFunction::Cpgimp => {
-                let (x, domain, side) = (
-                    &self.points.position,
-                    &self.points.domain,
-                    &self.critical_half_side,
-                );
+                let side = &self.critical_half_side;
                 self.assigner.assign_boxes_with(
                     n,
                     |p| {
@@ -55,23 +117,40 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                             upper: x[p] + l,
                         }
                     },
-                    &mut self.points.field,
+                    labels,
                 )
             }
             // The current parallelepiped, half-axes F R0.
             ShapeFunction::Cpdi => {
+                let volume = &self.critical_volume;
                 self.domains.clear();
                 self.domains.extend((0..n).map(|p| {
-                    DomainOfInteraction::scaled_parallelepiped(
-                        pts.position[p],
-                        pts.domain[p],
-                        self.critical_volume[p],
-                    )
+                    DomainOfInteraction::scaled_parallelepiped(x[p], domain[p], volume[p])
                 }));
-                self.assigner.assign(&self.domains, &mut self.points.field)
+                self.assigner.assign(&self.domains, labels)
             }
         };
-        self.field_count = count.map_err(on_error)?;
+        self.count = count?;
         Ok(())
     }
+
+    /// Bytes held (its allocations).
+    pub(crate) fn allocated_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.assigner.allocated_bytes()
+            + (self.critical_volume.capacity() + self.critical_half_side.capacity())
+                * size_of::<f64>()
+            + self.fixed_interaction.capacity() * size_of::<Vector<D>>()
+            + self.domains.capacity() * size_of::<DomainOfInteraction<D>>()
+    }
+}
+
+/// The field assigner of a simulation on `grid`, with the pair search of `code_path`.
+fn field_assigner<const D: usize>(grid: &Grid<D>, code_path: CodePath) -> FieldAssigner<D> {
+    let mut a = FieldAssigner::with_search(code_path.pair_search());
+    a.set_periodicity(Periodicity {
+        lower: grid.origin(),
+        period: std::array::from_fn(|k| grid.period(k)),
+    });
+    a
 }

@@ -2,9 +2,9 @@
 
 use super::CHUNK;
 use crate::nodal::{EntrySlots, NodalFields, NodalValues};
-use crate::support_store::{with_chunks, Chunks};
-use crate::Simulation;
-use granmpm_constitutive::ConstitutiveModel;
+use crate::support_store::{with_chunks, Chunks, SupportStore};
+use crate::transfer::LightSlots;
+use crate::MaterialPoints;
 use granmpm_grid::{EntryVisitor, Grid, NodeWeight, PointSupports};
 use granmpm_math::{Tensor, Vector};
 use rayon::prelude::*;
@@ -92,61 +92,68 @@ impl<const D: usize, const GRADIENT: bool> EntryVisitor<D> for PointSums<'_, D, 
     }
 }
 
-impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
-    /// Step 4: `v_p += sum S F/m dt`, `x_p += sum S P/m dt` (brought back
-    /// into the grid across a periodic seam), and with
-    /// `gradient` also `L_p = sum (P/m) (x) G`, over the nodes with `m_if`
-    /// above the threshold ([`VelocityGradient`]). In chunks of points, on
-    /// the rayon pool for a large set ([`Simulation::set_pool_min_points`]);
-    /// each point reads the grid and writes only its own values, so the bits
-    /// do not depend on the threads. `1/m` is taken once per slot
-    /// (`NodalFields::prepare_inverse_mass`), the same
-    /// number each point would take.
-    pub(super) fn gather_motion(&mut self, gradient: bool) {
-        let pool = self.on_pool();
-        let dt = self.config.dt;
-        let nodal = NodalView::prepared(&mut self.nodal, &self.fixed, self.mass_threshold, pool);
-        let pts = &mut self.points;
-        let n = pts.len();
-        let motion = Motion {
-            position: &mut pts.position[..n],
-            velocity: &mut pts.velocity[..n],
-            gradient: &mut self.velocity_gradient[..n],
-        };
-        let grid = &self.grid;
-        with_chunks!(self.supports, |supports| {
-            if gradient {
-                motion.gather::<true, _>(&nodal, &supports, grid, dt, pool);
-            } else {
-                motion.gather::<false, _>(&nodal, &supports, grid, dt, pool);
-            }
-        });
-    }
+/// Step 4, into the points' velocities and positions (brought back into the
+/// grid across a periodic seam) and, with `gradient`, their velocity
+/// gradients `grad`: `v_p += sum S F/m dt`, `x_p += sum S P/m dt`, `L_p =
+/// sum (P/m) (x) G`, from the slots of `nodal` (whose inverse masses are set
+/// here) above `mass_threshold` ([`VelocityGradient`]), with the grid
+/// nodes' `fixed` axes. In chunks of points, on the rayon pool with `pool`;
+/// each point reads the grid and writes only its own values, so the bits
+/// do not depend on the threads. `1/m` is taken once per slot
+/// (`NodalFields::prepare_inverse_mass`), the same number each point would
+/// take.
+pub(super) fn gather_motion<const D: usize>(
+    (nodal, fixed, mass_threshold): (&mut NodalFields<D>, &[u8], f64),
+    supports: &SupportStore<D>,
+    grid: &Grid<D>,
+    pts: &mut MaterialPoints<D>,
+    grad: &mut [Tensor<D>],
+    (dt, gradient, pool): (f64, bool, bool),
+) {
+    let nodal = NodalView::prepared(nodal, fixed, mass_threshold, pool);
+    let n = pts.len();
+    let motion = Motion {
+        position: &mut pts.position[..n],
+        velocity: &mut pts.velocity[..n],
+        gradient: &mut grad[..n],
+    };
+    with_chunks!(supports, |supports| {
+        if gradient {
+            motion.gather::<true, _>(&nodal, &supports, grid, dt, pool);
+        } else {
+            motion.gather::<false, _>(&nodal, &supports, grid, dt, pool);
+        }
+    });
+}
 
-    /// `L_p = sum (P_if / m_if) (x) G` from the current nodal momentum
-    /// ([`VelocityGradient`]), in chunks of points as
-    /// [`Simulation::gather_motion`].
-    pub(super) fn gather_gradient(&mut self) {
-        let pool = self.on_pool();
-        let nodal = NodalView::prepared(&mut self.nodal, &self.fixed, self.mass_threshold, pool);
-        let n = self.points.len();
-        let velocity = &self.points.velocity[..n];
-        let grad = &mut self.velocity_gradient[..n];
-        with_chunks!(self.supports, |supports| {
-            let body = |(c, grad): (usize, &mut [Tensor<D>])| {
-                let chunk = supports.chunk(c);
-                for (i, grad) in grad.iter_mut().enumerate() {
-                    let (_, _, l) = nodal.point::<true, _>(chunk, i);
-                    *grad = l.finish(&velocity[c * CHUNK + i]);
-                }
-            };
-            if pool {
-                grad.par_chunks_mut(CHUNK).enumerate().for_each(body);
-            } else {
-                grad.chunks_mut(CHUNK).enumerate().for_each(body);
+/// The points' velocity gradients `grad` (the one thing written), `L_p =
+/// sum (P_if / m_if) (x) G`, from the current nodal momentum
+/// ([`VelocityGradient`]) and the points' `velocity`, in chunks of points
+/// as [`gather_motion`].
+pub(super) fn gather_gradient<const D: usize>(
+    (nodal, fixed, mass_threshold): (&mut NodalFields<D>, &[u8], f64),
+    supports: &SupportStore<D>,
+    velocity: &[Vector<D>],
+    grad: &mut [Tensor<D>],
+    pool: bool,
+) {
+    let nodal = NodalView::prepared(nodal, fixed, mass_threshold, pool);
+    let n = velocity.len();
+    let grad = &mut grad[..n];
+    with_chunks!(supports, |supports| {
+        let body = |(c, grad): (usize, &mut [Tensor<D>])| {
+            let chunk = supports.chunk(c);
+            for (i, grad) in grad.iter_mut().enumerate() {
+                let (_, _, l) = nodal.point::<true, _>(chunk, i);
+                *grad = l.finish(&velocity[c * CHUNK + i]);
             }
-        });
-    }
+        };
+        if pool {
+            grad.par_chunks_mut(CHUNK).enumerate().for_each(body);
+        } else {
+            grad.chunks_mut(CHUNK).enumerate().for_each(body);
+        }
+    });
 }
 
 /// What the motion gather writes: each point's position, velocity and
@@ -158,7 +165,7 @@ struct Motion<'a, const D: usize> {
 }
 
 impl<const D: usize> Motion<'_, D> {
-    /// [`Simulation::gather_motion`] over these points.
+    /// [`gather_motion`] over these points.
     fn gather<const GRADIENT: bool, S: PointSupports<D> + Sync>(
         self,
         nodal: &NodalView<'_, D>,
@@ -213,21 +220,10 @@ impl<const D: usize> Motion<'_, D> {
 }
 
 /// The velocity gradient `L_p = sum_i v_i (x) G_ip` of one point, as it is
-/// gathered.
-///
-/// A node whose mass is below the threshold has no velocity to speak of: it
-/// is skipped, and its velocity is taken to be the point's own, `v_p`, but
-/// zero along the node's fixed axes (which the boundary condition sets,
-/// whatever the mass). The gradients skipped then still sum with the others
-/// to zero, and a uniform motion gives no velocity gradient. (Leaving such a
-/// node out altogether would add `-v_p (x) G_skipped`: a point that sits on
-/// a grid line, whose weight at the node across the line is ~1e-14, would
-/// see a gradient of order `|v| / h` in a rigid translation.)
+/// gathered, light slots skipped by the rule of [`crate::transfer`].
 struct VelocityGradient<const D: usize> {
     l: Tensor<D>,
-    /// Per velocity component `a`: the sum of the skipped gradients at nodes
-    /// free along `a`.
-    skipped: Option<[Vector<D>; D]>,
+    skipped: LightSlots<D>,
 }
 
 impl<const D: usize> VelocityGradient<D> {
@@ -235,7 +231,7 @@ impl<const D: usize> VelocityGradient<D> {
     fn new() -> Self {
         Self {
             l: Tensor::zeros(),
-            skipped: None,
+            skipped: LightSlots::new(),
         }
     }
 
@@ -244,20 +240,16 @@ impl<const D: usize> VelocityGradient<D> {
         self.l += Tensor::outer(v, gradient);
     }
 
-    /// A node below the mass threshold, with its fixed-axes mask.
+    /// A slot below the mass threshold, with its node's fixed-axes mask.
     #[inline(always)]
     fn skip(&mut self, gradient: &Vector<D>, fixed: u8) {
-        let sums = self.skipped.get_or_insert([Vector::zeros(); D]);
-        for (a, sum) in sums.iter_mut().enumerate() {
-            if fixed >> a & 1 == 0 {
-                *sum += *gradient;
-            }
-        }
+        self.skipped.skip(gradient, fixed);
     }
 
+    /// `L_p`, the light slots taking the point's velocity `point_velocity`.
     #[inline(always)]
     fn finish(mut self, point_velocity: &Vector<D>) -> Tensor<D> {
-        if let Some(sums) = self.skipped {
+        if let Some(sums) = self.skipped.sums() {
             for (a, sum) in sums.iter().enumerate() {
                 for b in 0..D {
                     self.l[(a, b)] += point_velocity[a] * sum[b];

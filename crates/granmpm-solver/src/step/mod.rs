@@ -8,8 +8,11 @@ mod scatter;
 mod stress;
 mod supports;
 
+pub(crate) use fields::VelocityFields;
+
 use crate::{Integrator, Simulation, SolverError, StepTimings, UpdateScheme};
 use granmpm_constitutive::ConstitutiveModel;
+use scatter::{All, Force, MassMomentum};
 use std::time::{Duration, Instant};
 
 /// Points per task of a phase that runs on the rayon pool: enough work per
@@ -125,7 +128,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         tracing::trace!(
             step = self.step,
-            fields = self.field_count,
+            fields = self.fields.count,
             slots = self.nodal.slot_count(),
             "step"
         );
@@ -138,23 +141,85 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.points.len() >= self.pool_min_points && rayon::current_num_threads() > 1
     }
 
-    /// Run one phase.
-    fn run_phase(&mut self, phase: Phase) -> Result<(), SolverError> {
+    /// Run one phase: hand it the parts it reads and writes (each phase is
+    /// a function of them, in its file).
+    pub(crate) fn run_phase(&mut self, phase: Phase) -> Result<(), SolverError> {
+        let pool = self.on_pool();
+        let (step, dt) = (self.step, self.config.dt);
+        let nodal = &mut self.nodal;
+        let supports = &self.supports;
+        let pts = &mut self.points;
+        let threshold = self.mass_threshold;
+        let gravity = self.config.gravity_at(step);
         match phase {
-            Phase::Supports => self.compute_supports()?,
-            Phase::Fields => self.assign_fields()?,
-            Phase::Slots => self.build_slots(),
-            Phase::ScatterAll => self.scatter::<true, true, true>(),
-            Phase::ScatterMassMomentum => self.scatter::<true, true, false>(),
-            Phase::ScatterForce => self.scatter::<false, false, true>(),
-            Phase::Rescatter => self.rescatter_momentum(),
-            Phase::Integrate => self.integrate_nodes(),
-            Phase::FixMomentum => self.fix_momentum(),
-            Phase::GatherMotionAndGradient => self.gather_motion(true),
-            Phase::GatherMotion => self.gather_motion(false),
-            Phase::GatherGradient => self.gather_gradient(),
-            Phase::UpdateStress => self.update_stress()?,
-            Phase::CheckMotion => self.check_motion()?,
+            Phase::Supports => {
+                let how = (
+                    supports::layout(&self.config),
+                    self.config.shape_function,
+                    self.config.code_path,
+                );
+                supports::compute_supports(
+                    &mut self.supports,
+                    how,
+                    &self.grid,
+                    &pts.position,
+                    &pts.domain,
+                    pool,
+                )
+                .map_err(|(point, cause)| SolverError::PointLeftGrid {
+                    point,
+                    step,
+                    cause,
+                })?;
+            }
+            Phase::Fields => self
+                .fields
+                .assign(self.config.shape_function, pts, pool)
+                .map_err(|cause| SolverError::Connectivity { step, cause })?,
+            Phase::Slots => scatter::build_slots(
+                nodal,
+                self.grid.node_count(),
+                supports,
+                (&pts.field, self.fields.count),
+                (pool, self.config.integrator != Integrator::Explicit),
+            ),
+            Phase::ScatterAll => scatter::scatter::<All, D>(nodal, supports, pts, gravity, pool),
+            Phase::ScatterMassMomentum => {
+                scatter::scatter::<MassMomentum, D>(nodal, supports, pts, gravity, pool)
+            }
+            Phase::ScatterForce => {
+                scatter::scatter::<Force, D>(nodal, supports, pts, gravity, pool)
+            }
+            Phase::Rescatter => scatter::rescatter_momentum(nodal, supports, pts, pool),
+            Phase::Integrate => grid_update::integrate_nodes(
+                nodal,
+                &self.boundary,
+                (dt, self.config.local_damping, threshold),
+            ),
+            Phase::FixMomentum => grid_update::fix_momentum(nodal, &self.boundary, dt),
+            Phase::GatherMotionAndGradient | Phase::GatherMotion => gather::gather_motion(
+                (nodal, &self.boundary.fixed, threshold),
+                supports,
+                &self.grid,
+                pts,
+                &mut self.velocity_gradient,
+                (dt, phase == Phase::GatherMotionAndGradient, pool),
+            ),
+            Phase::GatherGradient => gather::gather_gradient(
+                (nodal, &self.boundary.fixed, threshold),
+                supports,
+                &pts.velocity,
+                &mut self.velocity_gradient,
+                pool,
+            ),
+            Phase::UpdateStress => stress::update_stress(
+                &self.materials,
+                (self.config.shape_function, dt, step),
+                &self.velocity_gradient,
+                pts,
+                pool,
+            )?,
+            Phase::CheckMotion => stress::check_motion(pts, step)?,
         }
         Ok(())
     }

@@ -9,10 +9,11 @@
 //! atomics.
 
 use super::CHUNK;
-use crate::nodal::{EntrySlots, NodalValues};
-use crate::support_store::{with_chunks, Chunks};
-use crate::{Integrator, Simulation};
-use granmpm_constitutive::{ConstitutiveModel, MaterialState};
+use crate::nodal::{EntrySlots, NodalFields, NodalValues};
+use crate::support_store::{with_chunks, Chunks, SupportStore};
+use crate::transfer::PointContribution;
+use crate::MaterialPoints;
+use granmpm_constitutive::MaterialState;
 use granmpm_grid::{EntryVisitor, NodeWeight, PointSupports};
 use granmpm_math::Vector;
 use rayon::prelude::*;
@@ -26,52 +27,106 @@ const RANGES_PER_THREAD: usize = 4;
 /// read most of the points): the scatter runs on one thread.
 const MOST_VISITS_PER_CHUNK: usize = 2;
 
-impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
-    /// The slots of this step's supports and fields, their values zeroed.
-    pub(super) fn build_slots(&mut self) {
-        let pool = self.on_pool();
-        self.nodal.build(
-            self.grid.node_count(),
-            (&self.supports, &self.chunk_nodes),
-            (&self.points.field, self.field_count),
-            (pool, self.config.integrator != Integrator::Explicit),
-        );
-    }
+/// What a scatter adds to the slots: a type per combination the schemes use,
+/// so that each is compiled as a kernel of its own.
+pub(super) trait Scattered {
+    /// `m_if += S m_p`.
+    const MASS: bool;
+    /// `P_if += S m_p v_p`.
+    const MOMENTUM: bool;
+    /// `F_if += S m_p (g + b_p) - V_p sigma_p G`.
+    const FORCE: bool;
+}
 
-    /// Step 2, the scatter to the slots of each point's support, with what
-    /// the flags ask for: `m_if += S m_p` (`MASS`), `P_if += S m_p v_p`
-    /// (`MOMENTUM`), `F_if += -V_p sigma_p G + S m_p (g + b_p)` (`FORCE`).
-    /// USL scatters all three; USF the mass and momentum, then the forces
-    /// after the stress update; MUSL re-projects the momentum alone.
-    pub(super) fn scatter<const MASS: bool, const MOMENTUM: bool, const FORCE: bool>(&mut self) {
-        let pool = self.on_pool();
-        let pts = &self.points;
-        let n = pts.len();
-        let (slots, values, chunk_slots) = self.nodal.scatter_parts();
-        let gravity = self.config.gravity_at(self.step);
-        with_chunks!(self.supports, |supports| {
-            let source = Contributions {
-                mass: &pts.mass[..n],
-                velocity: &pts.velocity[..n],
-                volume: &pts.volume[..n],
-                state: &pts.state[..n],
-                body: &pts.body_acceleration[..n],
-                supports,
-                slots,
-                gravity,
-            };
-            source.scatter::<MASS, MOMENTUM, FORCE>(values, chunk_slots, pool);
-        });
-    }
+/// USL and MUSL: mass, momentum and force.
+pub(super) struct All;
+/// USF before the stress update: mass and momentum.
+pub(super) struct MassMomentum;
+/// USF after the stress update: the force.
+pub(super) struct Force;
+/// MUSL's re-projection: the momentum.
+pub(super) struct Momentum;
 
-    /// MUSL: `P_if = sum S m_p v_p` from the updated point velocities.
-    pub(super) fn rescatter_momentum(&mut self) {
-        self.nodal
-            .values
-            .iter_mut()
-            .for_each(|v| v.momentum = Vector::zeros());
-        self.scatter::<false, true, false>();
-    }
+impl Scattered for All {
+    const MASS: bool = true;
+    const MOMENTUM: bool = true;
+    const FORCE: bool = true;
+}
+impl Scattered for MassMomentum {
+    const MASS: bool = true;
+    const MOMENTUM: bool = true;
+    const FORCE: bool = false;
+}
+impl Scattered for Force {
+    const MASS: bool = false;
+    const MOMENTUM: bool = false;
+    const FORCE: bool = true;
+}
+impl Scattered for Momentum {
+    const MASS: bool = false;
+    const MOMENTUM: bool = true;
+    const FORCE: bool = false;
+}
+
+/// The slots of this step's supports and the points' field labels (`count`
+/// fields), their values zeroed, in `nodal` (listing every entry's slot with
+/// `list`, as the implicit step's system needs); on the pool with `pool`.
+pub(super) fn build_slots<const D: usize>(
+    nodal: &mut NodalFields<D>,
+    node_count: usize,
+    supports: &SupportStore<D>,
+    (labels, count): (&[u32], usize),
+    (pool, list): (bool, bool),
+) {
+    nodal.build(
+        node_count,
+        (supports, &supports.chunk_nodes),
+        (labels, count),
+        (pool, list),
+    );
+}
+
+/// Step 2, the scatter of what `W` says ([`Scattered`]) from the points
+/// (their mass, velocity, volume, stress and body acceleration, under
+/// `gravity`) to the slots of each point's support in `nodal` (the values
+/// written). USL scatters all three; USF the mass and momentum, then the
+/// forces after the stress update; MUSL re-projects the momentum alone.
+pub(super) fn scatter<W: Scattered, const D: usize>(
+    nodal: &mut NodalFields<D>,
+    supports: &SupportStore<D>,
+    pts: &MaterialPoints<D>,
+    gravity: Vector<D>,
+    pool: bool,
+) {
+    let n = pts.len();
+    let (slots, values, chunk_slots) = nodal.scatter_parts();
+    with_chunks!(supports, |supports| {
+        let source = Contributions {
+            mass: &pts.mass[..n],
+            velocity: &pts.velocity[..n],
+            volume: &pts.volume[..n],
+            state: &pts.state[..n],
+            body: &pts.body_acceleration[..n],
+            supports,
+            slots,
+            gravity,
+        };
+        source.scatter::<W>(values, chunk_slots, pool);
+    });
+}
+
+/// MUSL: `P_if = sum S m_p v_p` from the updated point velocities.
+pub(super) fn rescatter_momentum<const D: usize>(
+    nodal: &mut NodalFields<D>,
+    supports: &SupportStore<D>,
+    pts: &MaterialPoints<D>,
+    pool: bool,
+) {
+    nodal
+        .values
+        .iter_mut()
+        .for_each(|v| v.momentum = Vector::zeros());
+    scatter::<Momentum, D>(nodal, supports, pts, Vector::zeros(), pool);
 }
 
 /// The bounds of the slot ranges of a scatter on `threads` threads, from 0
@@ -126,7 +181,7 @@ impl<const D: usize, S: PointSupports<D> + Sync> Contributions<'_, D, S> {
     /// Add every point's contributions to `values`: on the pool (`pool`)
     /// cut into slot ranges by `chunk_slots`, each range visiting the
     /// points in storage order; on one thread otherwise.
-    fn scatter<const MASS: bool, const MOMENTUM: bool, const FORCE: bool>(
+    fn scatter<W: Scattered>(
         &self,
         values: &mut [NodalValues<D>],
         chunk_slots: &[(u32, u32)],
@@ -141,7 +196,7 @@ impl<const D: usize, S: PointSupports<D> + Sync> Contributions<'_, D, S> {
             Vec::new()
         };
         if ranges.len() < 2 {
-            self.add::<MASS, MOMENTUM, FORCE, false>(0..n, values, 0);
+            self.add::<W, false>(0..n, values, 0);
             return;
         }
         let mut rest = values;
@@ -159,9 +214,9 @@ impl<const D: usize, S: PointSupports<D> + Sync> Contributions<'_, D, S> {
                 }
                 let points = c * CHUNK..((c + 1) * CHUNK).min(n);
                 if least >= lo && end <= hi {
-                    self.add::<MASS, MOMENTUM, FORCE, false>(points, piece, lo);
+                    self.add::<W, false>(points, piece, lo);
                 } else {
-                    self.add::<MASS, MOMENTUM, FORCE, true>(points, piece, lo);
+                    self.add::<W, true>(points, piece, lo);
                 }
             }
         });
@@ -170,7 +225,7 @@ impl<const D: usize, S: PointSupports<D> + Sync> Contributions<'_, D, S> {
     /// Add the contributions of `points`, in order, to `values`, which holds
     /// the slots from `first` on; with `CHECK`, only those that fall in it.
     #[inline(always)]
-    fn add<const MASS: bool, const MOMENTUM: bool, const FORCE: bool, const CHECK: bool>(
+    fn add<W: Scattered, const CHECK: bool>(
         &self,
         points: std::ops::Range<usize>,
         values: &mut [NodalValues<D>],
@@ -183,15 +238,18 @@ impl<const D: usize, S: PointSupports<D> + Sync> Contributions<'_, D, S> {
             let (base, store) = self.supports.chunk(c);
             let end = points.end.min((c + 1) * CHUNK);
             for p in p..end {
-                let m = self.mass[p];
-                let mut point = PointToSlots::<D, MASS, MOMENTUM, FORCE, CHECK> {
+                let mut point = PointToSlots::<D, W, CHECK> {
                     values: &mut *values,
                     first,
                     slots: self.slots,
-                    m,
-                    mv: self.velocity[p] * m,
-                    vs: self.state[p].stress * self.volume[p],
-                    mg: (self.gravity + self.body[p]) * m,
+                    contribution: PointContribution::new(
+                        self.mass[p],
+                        &self.velocity[p],
+                        self.volume[p],
+                        &self.state[p].stress,
+                        self.gravity + self.body[p],
+                    ),
+                    what: std::marker::PhantomData,
                 };
                 store.visit_from(p - c * CHUNK, base, &mut point);
             }
@@ -201,33 +259,19 @@ impl<const D: usize, S: PointSupports<D> + Sync> Contributions<'_, D, S> {
 }
 
 /// One point's contributions, added to each slot of its support as the
-/// support is visited: `m_if += S m`, `P_if += S m v`, `F_if += S m (g +
-/// b) - V sigma G`, as the flags ask; with `CHECK`, only to the slots that
+/// support is visited ([`PointContribution`]): `m_if += S m`, `P_if += S m
+/// v`, `F_if += S m (g + b) - V sigma G`, as `W` asks; with `CHECK`, only to the slots that
 /// fall in `values` (which holds the slots from `first` on).
-struct PointToSlots<
-    'v,
-    const D: usize,
-    const MASS: bool,
-    const MOMENTUM: bool,
-    const FORCE: bool,
-    const CHECK: bool,
-> {
+struct PointToSlots<'v, const D: usize, W, const CHECK: bool> {
     values: &'v mut [NodalValues<D>],
     first: u32,
     slots: EntrySlots<'v>,
-    m: f64,
-    mv: Vector<D>,
-    vs: granmpm_math::Tensor<D>,
-    mg: Vector<D>,
+    contribution: PointContribution<D>,
+    what: std::marker::PhantomData<W>,
 }
 
-impl<
-        const D: usize,
-        const MASS: bool,
-        const MOMENTUM: bool,
-        const FORCE: bool,
-        const CHECK: bool,
-    > EntryVisitor<D> for PointToSlots<'_, D, MASS, MOMENTUM, FORCE, CHECK>
+impl<const D: usize, W: Scattered, const CHECK: bool> EntryVisitor<D>
+    for PointToSlots<'_, D, W, CHECK>
 {
     #[inline(always)]
     fn entry(&mut self, e: usize, w: &NodeWeight<D>) {
@@ -240,14 +284,15 @@ impl<
         } else {
             &mut self.values[s]
         };
-        if MASS {
-            node.mass += w.weight * self.m;
+        let c = &self.contribution;
+        if W::MASS {
+            node.mass += c.mass(w);
         }
-        if MOMENTUM {
-            node.momentum += self.mv * w.weight;
+        if W::MOMENTUM {
+            node.momentum += c.momentum(w);
         }
-        if FORCE {
-            node.force += self.mg * w.weight - self.vs.mul_vector(&w.gradient);
+        if W::FORCE {
+            node.force += c.force(w);
         }
     }
 }

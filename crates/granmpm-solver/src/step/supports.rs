@@ -1,71 +1,74 @@
 //! Phase: the supports (shape function weights and gradients) of every point.
 
 use super::CHUNK;
-use crate::support_store::Layout;
-use crate::{CodePath, Integrator, Simulation, SolverError};
-use granmpm_constitutive::ConstitutiveModel;
-use granmpm_grid::{PointSupports, ShapeFunction, SupportError};
+use crate::support_store::{Layout, SupportStore};
+use crate::{CodePath, Integrator, SimulationConfig};
+use granmpm_grid::{Grid, PointSupports, ShapeFunction, SupportError};
+use granmpm_math::{Tensor, Vector};
 use rayon::prelude::*;
 
-impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
-    /// The supports of every point, for the current positions and domains,
-    /// chunk by chunk of [`CHUNK`] points, each into its own store
-    /// ([`SupportStore`](crate::support_store::SupportStore)); on the rayon
-    /// pool for a large set ([`Simulation::set_pool_min_points`]), the
-    /// chunks then computed in any order, each where it is kept, so the
-    /// supports are the same whatever the thread count. With each chunk's
-    /// node bounds (`chunk_nodes`, what the scatter cuts the slots of one
-    /// field by). An error names the first point (by index) that left the
-    /// grid, as on one thread.
-    pub(crate) fn compute_supports(&mut self) -> Result<(), SolverError> {
-        let shape = self.config.shape_function;
-        let n = self.points.len();
-        let pool = self.on_pool();
-        // Where only the explicit phases read the supports: original MPM's
-        // cells, the other tensor products' per-axis factors; every entry
-        // otherwise (CPDI, the implicit step's system, the generic path the
-        // tests compare with).
-        let formed_where_read = self.config.integrator == Integrator::Explicit
-            && self.config.code_path == CodePath::Fastest;
-        let layout = match shape {
-            ShapeFunction::Mpm if formed_where_read => Layout::Cells,
-            _ if formed_where_read && shape.is_tensor_product() => Layout::Factors,
-            _ => Layout::Entries,
-        };
-        let (pts, grid) = (&self.points, &self.grid);
-        let bounds = match layout {
-            Layout::Entries => {
-                let push = match self.config.code_path {
-                    CodePath::Fastest => ShapeFunction::push_support::<D>,
-                    CodePath::Generic => ShapeFunction::push_support_generic::<D>,
-                };
-                let stores = self.supports.start_entries(n, self.support_bound);
-                fill_chunks(stores, n, pool, |p, out| {
-                    push(shape, grid, &pts.position[p], &pts.domain[p], out)
-                })
-            }
-            Layout::Factors => {
-                let per_axis = per_axis_bound::<D>(self.support_bound);
-                let stores = self.supports.start_factors(n, per_axis);
-                fill_chunks(stores, n, pool, |p, out| {
-                    shape.push_factors(grid, &pts.position[p], &pts.domain[p], out)
-                })
-            }
-            Layout::Cells => {
-                let stores = self.supports.start_cells(n);
-                fill_chunks(stores, n, pool, |p, out| out.push(grid, &pts.position[p]))
-            }
-        };
-        let step = self.step;
-        let bounds =
-            bounds.map_err(|(point, cause)| SolverError::PointLeftGrid { point, step, cause })?;
-        self.chunk_nodes.clear();
-        if pool {
-            self.chunk_nodes.extend(bounds);
-        }
-        self.supports.finish();
-        Ok(())
+/// Where the supports go, and how they are held: original MPM's cells and
+/// the other tensor products' per-axis factors where only the explicit
+/// phases read them on the fastest code path; every entry otherwise (CPDI,
+/// the implicit step's system, the generic path the tests compare with).
+pub(crate) fn layout<const D: usize>(config: &SimulationConfig<D>) -> Layout {
+    let shape = config.shape_function;
+    let formed_where_read =
+        config.integrator == Integrator::Explicit && config.code_path == CodePath::Fastest;
+    match shape {
+        ShapeFunction::Mpm if formed_where_read => Layout::Cells,
+        _ if formed_where_read && shape.is_tensor_product() => Layout::Factors,
+        _ => Layout::Entries,
     }
+}
+
+/// Step 0: the supports of every point (into `store`, the one thing
+/// written) for its position and particle domain, of `shape` on `grid` in
+/// `layout` (pushed as `code_path` says), chunk by chunk of [`CHUNK`]
+/// points, each into its own store; on the rayon pool with `pool`, the
+/// chunks then computed in any order, each where it is kept, so the
+/// supports are the same whatever the thread count. With each chunk's node
+/// bounds on the pool (what the slots cut the nodes of one field by). An
+/// error names the first point (by index) whose support left the grid, as
+/// on one thread.
+pub(crate) fn compute_supports<const D: usize>(
+    store: &mut SupportStore<D>,
+    (layout, shape, code_path): (Layout, ShapeFunction, CodePath),
+    grid: &Grid<D>,
+    position: &[Vector<D>],
+    domain: &[Tensor<D>],
+    pool: bool,
+) -> Result<(), (usize, SupportError)> {
+    let n = position.len();
+    let bound = store.per_point_bound;
+    let bounds = match layout {
+        Layout::Entries => {
+            let push = match code_path {
+                CodePath::Fastest => ShapeFunction::push_support::<D>,
+                CodePath::Generic => ShapeFunction::push_support_generic::<D>,
+            };
+            let stores = store.start_entries(n, bound);
+            fill_chunks(stores, n, pool, |p, out| {
+                push(shape, grid, &position[p], &domain[p], out)
+            })
+        }
+        Layout::Factors => {
+            let stores = store.start_factors(n, per_axis_bound::<D>(bound));
+            fill_chunks(stores, n, pool, |p, out| {
+                shape.push_factors(grid, &position[p], &domain[p], out)
+            })
+        }
+        Layout::Cells => {
+            let stores = store.start_cells(n);
+            fill_chunks(stores, n, pool, |p, out| out.push(grid, &position[p]))
+        }
+    }?;
+    store.chunk_nodes.clear();
+    if pool {
+        store.chunk_nodes.extend(bounds);
+    }
+    store.finish();
+    Ok(())
 }
 
 /// Nodes along an axis to reserve for supports of `entries` entries.
