@@ -6,7 +6,7 @@
 //!     cargo bench -p granmpm-solver --bench fields -- threads # the thread table alone
 //!     cargo bench -p granmpm-solver --bench fields -- taichi  # the comparison with Taichi alone
 //!
-//! Cases, in 2D and 3D, uGIMP and cpGIMP: a dense block (2 points per cell
+//! Cases, in 2D and 3D, uGIMP, cpGIMP and CPDI: a dense block (2 points per cell
 //! per axis, a density switch at rho_c = 1400 around a solid at 1500 kg/m3,
 //! so the whole block is one velocity field) in a smooth shear, and a fully
 //! disconnected cloud (one point in every other cell along each axis, at a
@@ -81,11 +81,18 @@ fn measure<const D: usize>(n: usize, layout: Layout, shape: ShapeFunction) -> Me
     }
 }
 
-fn table<const D: usize>(sizes: &[usize]) {
+/// The table's rows in dimension `D`; returns the 3D cpGIMP block's rates
+/// with fields on, by size (for the target against the record of
+/// 2026-12-17).
+fn table<const D: usize>(sizes: &[usize]) -> Vec<(usize, f64)> {
+    let mut cpgimp_block = Vec::new();
     for &n in sizes {
         for (layout, name) in [(Layout::Block, "block"), (Layout::Cloud, "cloud")] {
-            for shape in [ShapeFunction::Ugimp, ShapeFunction::Cpgimp] {
+            for shape in [ShapeFunction::Ugimp, ShapeFunction::Cpgimp, ShapeFunction::Cpdi] {
                 let m = measure::<D>(n, layout, shape);
+                if shape == ShapeFunction::Cpgimp && layout == Layout::Block {
+                    cpgimp_block.push((n, m.points as f64 / m.on));
+                }
                 println!(
                     "{D}D {:>9} {name:<6} {:<7} {:>12.3e} {:>12.3e} {:>12.1}% {:>12.1}% {:>12.1}",
                     m.points,
@@ -97,6 +104,33 @@ fn table<const D: usize>(sizes: &[usize]) {
                     1e9 * m.assign / m.points as f64,
                 );
             }
+        }
+    }
+    cpgimp_block
+}
+
+/// The 3D cpGIMP block's rates with fields on in the record of 2026-12-17
+/// (docs/performance.md), by size: the speed issue's baseline.
+const RECORD_3D_CPGIMP: [(usize, f64); 2] = [(100_000, 1.83e6), (1_000_000, 2.00e6)];
+
+/// The 3D target: at least 1.5x the 2026-12-17 rate. The baseline is a
+/// rate from another day on a shared machine, so the ratio printed is
+/// indicative; the like-for-like figure is a pair run against that commit
+/// (`c81c9fa`) in turn, as docs/performance.md records.
+fn record_3d_table(rates: &[(usize, f64)]) {
+    println!("
+3D cpgimp block, fields on, one thread, against its rate of 2026-12-17");
+    println!(
+        "{:>9} {:>12} {:>12} {:>8} {:>16}",
+        "points", "pt-st/s", "2026-12-17", "ratio", "target"
+    );
+    for &(n, rate) in rates {
+        if let Some(&(_, then)) = RECORD_3D_CPGIMP.iter().find(|&&(m, _)| m == n) {
+            let ratio = rate / then;
+            println!(
+                "{n:>9} {rate:>12.3e} {then:>12.3e} {ratio:>8.2} {:>16}",
+                format!(">= 1.5: {}", if ratio >= 1.5 { "met" } else { "missed" })
+            );
         }
     }
 }
@@ -131,10 +165,11 @@ fn main() {
     let threads_only = std::env::args().any(|a| a == "threads");
     let taichi_only = std::env::args().any(|a| a == "taichi");
     if !threads_only && !taichi_only {
-        one.install(|| {
+        let rates = one.install(|| {
             table::<2>(sizes);
-            table::<3>(sizes);
+            table::<3>(sizes)
         });
+        record_3d_table(&rates);
     }
     // The same step on every core (the phases on the rayon pool: supports,
     // scatter, gather, velocity gradient, stress update), the pool used at
