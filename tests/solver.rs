@@ -588,6 +588,7 @@ fn a_motion_the_coordinates_cannot_resolve_is_refused_at_set_up() {
         points: points1(&[(9.9e6 + 0.2, 0.005, 1.0, 4e-5)]),
         step: 10,
         walls: Vec::new(),
+        rigid_bodies: Vec::new(),
     };
     assert!(Simulation::from_state(state).is_ok());
 }

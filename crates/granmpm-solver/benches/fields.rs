@@ -88,7 +88,11 @@ fn table<const D: usize>(sizes: &[usize]) -> Vec<(usize, f64)> {
     let mut cpgimp_block = Vec::new();
     for &n in sizes {
         for (layout, name) in [(Layout::Block, "block"), (Layout::Cloud, "cloud")] {
-            for shape in [ShapeFunction::Ugimp, ShapeFunction::Cpgimp, ShapeFunction::Cpdi] {
+            for shape in [
+                ShapeFunction::Ugimp,
+                ShapeFunction::Cpgimp,
+                ShapeFunction::Cpdi,
+            ] {
                 let m = measure::<D>(n, layout, shape);
                 if shape == ShapeFunction::Cpgimp && layout == Layout::Block {
                     cpgimp_block.push((n, m.points as f64 / m.on));
@@ -118,8 +122,10 @@ const RECORD_3D_CPGIMP: [(usize, f64); 2] = [(100_000, 1.83e6), (1_000_000, 2.00
 /// indicative; the like-for-like figure is a pair run against that commit
 /// (`c81c9fa`) in turn, as docs/performance.md records.
 fn record_3d_table(rates: &[(usize, f64)]) {
-    println!("
-3D cpgimp block, fields on, one thread, against its rate of 2026-12-17");
+    println!(
+        "
+3D cpgimp block, fields on, one thread, against its rate of 2026-12-17"
+    );
     println!(
         "{:>9} {:>12} {:>12} {:>8} {:>16}",
         "points", "pt-st/s", "2026-12-17", "ratio", "target"

@@ -1,9 +1,12 @@
 //! The grid's boundary conditions on the nodal fields: fixed axes of grid
-//! nodes and frictional walls, applied to every velocity field's slots.
+//! nodes, frictional walls at grid nodes and rigid bodies as surfaces,
+//! applied to every velocity field's slots.
 
 use crate::nodal::NodalFields;
+use crate::rigid_body::{coulomb, BodyLoad, RigidBody};
 use crate::walls::{Wall, WallIndex};
 use crate::SolverError;
+use granmpm_grid::Grid;
 
 /// Walls are contact of the explicit step; the implicit integrators refuse them.
 pub(crate) const IMPLICIT_WALLS: SolverError = SolverError::NotImplicit {
@@ -11,11 +14,18 @@ pub(crate) const IMPLICIT_WALLS: SolverError = SolverError::NotImplicit {
     instead: "fix the grid nodes instead",
 };
 
-/// Fixed axes per grid node and the walls, with the index that finds a
-/// node's walls: what the grid update (and the implicit step's free dofs)
-/// read of the boundary. Checkpointed as its masks and walls.
+/// Rigid bodies are contact of the explicit step; the implicit integrators refuse them.
+pub(crate) const IMPLICIT_BODIES: SolverError = SolverError::NotImplicit {
+    what: "rigid bodies",
+    instead: "fix the grid nodes instead",
+};
+
+/// Fixed axes per grid node, the walls, with the index that finds a node's
+/// walls, and the rigid bodies with what the material exerted on each in
+/// the last step: what the grid update (and the implicit step's free dofs)
+/// read of the boundary. Checkpointed as its masks, walls and bodies.
 #[derive(Clone, Debug)]
-pub(crate) struct Boundary {
+pub(crate) struct Boundary<const D: usize> {
     /// Bit mask of fixed axes per grid node (bit k: axis k fixed).
     pub(crate) fixed: Vec<u8>,
     /// Whether any node has a fixed axis.
@@ -24,16 +34,21 @@ pub(crate) struct Boundary {
     pub(crate) walls: Vec<Wall>,
     /// Per grid node, the walls at it.
     wall_index: WallIndex,
+    /// The rigid bodies.
+    pub(crate) bodies: Vec<RigidBody<D>>,
+    /// Per rigid body, what the material exerted on it in the last step.
+    pub(crate) loads: Vec<BodyLoad<D>>,
 }
 
-impl Boundary {
+impl<const D: usize> Boundary<D> {
     /// The boundary of a grid of `node_count` nodes with these masks and
     /// walls, checked: one mask per node, every wall's normal along one of
     /// the `D` axes, its friction `>= 0` and its nodes in the grid.
-    pub(crate) fn new<const D: usize>(
+    pub(crate) fn new(
         node_count: usize,
         fixed: Vec<u8>,
         walls: Vec<Wall>,
+        bodies: Vec<RigidBody<D>>,
     ) -> Result<Self, SolverError> {
         if fixed.len() != node_count {
             return Err(SolverError::FixedMask {
@@ -44,20 +59,23 @@ impl Boundary {
         for w in &walls {
             check_wall::<D>(node_count, &w.nodes, w.axis, w.friction)?;
         }
+        let bodies = bodies
+            .into_iter()
+            .enumerate()
+            .map(|(k, b)| b.checked(k))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Self {
             has_fixed: fixed.iter().any(|&m| m != 0),
             wall_index: WallIndex::new(node_count, &walls),
             fixed,
             walls,
+            loads: vec![BodyLoad::default(); bodies.len()],
+            bodies,
         })
     }
 
     /// Fix the given axes of grid node `node`.
-    pub(crate) fn fix_node<const D: usize>(
-        &mut self,
-        node: usize,
-        axes: [bool; D],
-    ) -> Result<(), SolverError> {
+    pub(crate) fn fix_node(&mut self, node: usize, axes: [bool; D]) -> Result<(), SolverError> {
         let count = self.fixed.len();
         let mask = self
             .fixed
@@ -74,7 +92,7 @@ impl Boundary {
     }
 
     /// Add a wall, checked as in [`Boundary::new`].
-    pub(crate) fn add_wall<const D: usize>(&mut self, wall: Wall) -> Result<(), SolverError> {
+    pub(crate) fn add_wall(&mut self, wall: Wall) -> Result<(), SolverError> {
         let count = self.fixed.len();
         check_wall::<D>(count, &wall.nodes, wall.axis, wall.friction)?;
         self.walls.push(wall);
@@ -82,15 +100,31 @@ impl Boundary {
         Ok(())
     }
 
-    /// Whether anything holds the grid: a fixed axis or a wall.
+    /// Add a rigid body, checked ([`RigidBody::checked`]).
+    pub(crate) fn add_body(&mut self, body: RigidBody<D>) -> Result<(), SolverError> {
+        self.bodies.push(body.checked(self.bodies.len())?);
+        self.loads.push(BodyLoad::default());
+        Ok(())
+    }
+
+    /// Whether anything holds the grid: a fixed axis, a wall or a rigid body.
     pub(crate) fn acts(&self) -> bool {
-        self.has_fixed || !self.walls.is_empty()
+        self.has_fixed || !self.walls.is_empty() || !self.bodies.is_empty()
     }
 
     /// `P_if = 0` (with `force`, `F_if = 0` too) along the fixed axes of
-    /// every slot, then every wall's contact on the slots at its nodes (with
-    /// `force`, the nodal force takes the change over the step, `dt`, too).
-    pub(crate) fn apply<const D: usize>(&self, nodal: &mut NodalFields<D>, dt: f64, force: bool) {
+    /// every slot, then every wall's contact on the slots at its nodes, then
+    /// every rigid body's ([`crate::rigid_body`]) on the slots at nodes of
+    /// `grid` inside it, for the step from `t` to `t + dt`. With `force`
+    /// (the grid update) the nodal force takes the change over the step too,
+    /// and the bodies' loads are this step's.
+    pub(crate) fn apply(
+        &mut self,
+        nodal: &mut NodalFields<D>,
+        grid: &Grid<D>,
+        (t, dt): (f64, f64),
+        force: bool,
+    ) {
         if self.has_fixed {
             for (v, &node) in nodal.values.iter_mut().zip(&nodal.slot_node) {
                 let mask = self.fixed[node as usize];
@@ -104,15 +138,41 @@ impl Boundary {
                 }
             }
         }
-        if self.wall_index.is_empty() {
-            return;
-        }
         let inv_dt = 1.0 / dt;
-        for (v, &node) in nodal.values.iter_mut().zip(&nodal.slot_node) {
-            for &w in self.wall_index.at(node as usize) {
-                let p = self.walls[w as usize].contact(&v.momentum);
+        if !self.wall_index.is_empty() {
+            for (v, &node) in nodal.values.iter_mut().zip(&nodal.slot_node) {
+                for &w in self.wall_index.at(node as usize) {
+                    let p = self.walls[w as usize].contact(&v.momentum);
+                    if force {
+                        v.force += (p - v.momentum) * inv_dt;
+                    }
+                    v.momentum = p;
+                }
+            }
+        }
+        for (body, load) in self.bodies.iter().zip(&mut self.loads) {
+            // Where the body is at the step's start; how fast its material
+            // moves at the step's end, when the nodal momentum is.
+            let (at, moving) = (body.motion.pose(t), body.motion.pose(t + dt));
+            if force {
+                *load = BodyLoad::default();
+            }
+            for (v, &node) in nodal.values.iter_mut().zip(&nodal.slot_node) {
+                if v.mass <= 0.0 {
+                    continue;
+                }
+                let x = grid.node_position(node as usize);
+                let (phi, n) = body.surface.distance(&at.to_body(&x));
+                if phi > 0.0 {
+                    continue;
+                }
+                let vb = moving.velocity_at(&x);
+                let relative = v.momentum - vb * v.mass;
+                let p = coulomb(&relative, &at.to_world(&n), body.friction) + vb * v.mass;
                 if force {
-                    v.force += (p - v.momentum) * inv_dt;
+                    let change = (p - v.momentum) * inv_dt;
+                    v.force += change;
+                    load.add(&(-change), &(x - at.origin));
                 }
                 v.momentum = p;
             }

@@ -51,6 +51,14 @@ pub enum SolverError {
     /// A wall's friction coefficient is negative or NaN.
     #[error("a wall's friction coefficient must be >= 0 (infinity for no slip), got {}", Number(*.0))]
     BadFriction(f64),
+    /// A rigid body given with a bad value.
+    #[error("rigid body {body}: it needs {requirement}")]
+    BadRigidBody {
+        /// Index of the body, in the order bodies were added.
+        body: usize,
+        /// What it needs.
+        requirement: &'static str,
+    },
     /// The time step is not finite and positive.
     #[error("time step dt must be finite and > 0, got {}", Number(*.0))]
     BadTimeStep(f64),

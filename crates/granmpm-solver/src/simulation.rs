@@ -2,6 +2,7 @@
 
 use crate::boundary::Boundary;
 use crate::implicit::ImplicitScratch;
+use crate::rigid_body::{BodyLoad, RigidBody};
 use crate::step::{Phase, VelocityFields};
 use crate::support_store::SupportStore;
 use crate::{
@@ -32,6 +33,8 @@ pub struct SimulationState<const D: usize, M = MaterialModel> {
     pub fixed: Vec<u8>,
     /// The frictional walls.
     pub walls: Vec<Wall>,
+    /// The rigid bodies.
+    pub rigid_bodies: Vec<RigidBody<D>>,
 }
 
 /// An explicit MPM simulation with velocity fields.
@@ -53,7 +56,7 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) points: MaterialPoints<D>,
     pub(crate) step: u64,
     /// Fixed axes and walls.
-    pub(crate) boundary: Boundary,
+    pub(crate) boundary: Boundary<D>,
     /// Nodal masses below this are ignored in the gather: 1e-12 times the largest point mass.
     pub(crate) mass_threshold: f64,
     /// The velocity fields phase: its inputs per point, scratch and field count.
@@ -100,6 +103,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             step: 0,
             fixed,
             walls: Vec::new(),
+            rigid_bodies: Vec::new(),
         })
     }
 
@@ -115,6 +119,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             step,
             fixed,
             walls,
+            rigid_bodies,
         } = state;
         if !(config.dt.is_finite() && config.dt > 0.0) {
             return Err(SolverError::BadTimeStep(config.dt));
@@ -125,7 +130,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if !(0.0..1.0).contains(&config.local_damping) {
             return Err(SolverError::BadDamping(config.local_damping));
         }
-        check_integrator(&config, &walls)?;
+        check_integrator(&config, &walls, &rigid_bodies)?;
         points.check_consistent()?;
         if let Some(material) = materials.iter().position(|m| !m.supports_dimension()) {
             return Err(SolverError::ModelDimension {
@@ -133,7 +138,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 dimension: D,
             });
         }
-        let boundary = Boundary::new::<D>(grid.node_count(), fixed, walls)?;
+        let boundary = Boundary::new(grid.node_count(), fixed, walls, rigid_bodies)?;
         let n = points.len();
         let mut points = points;
         for x in &mut points.position {
@@ -221,6 +226,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             step: self.step,
             fixed: self.boundary.fixed.clone(),
             walls: self.boundary.walls.clone(),
+            rigid_bodies: self.boundary.bodies.clone(),
         }
     }
 
@@ -272,19 +278,37 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         };
         if self.config.integrator != Integrator::Explicit {
             // The wall's own faults first, as before walls were refused here.
-            Boundary::new::<D>(
-                self.grid.node_count(),
-                vec![0; self.grid.node_count()],
-                vec![wall],
-            )?;
+            let nodes = self.grid.node_count();
+            Boundary::<D>::new(nodes, vec![0; nodes], vec![wall], Vec::new())?;
             return Err(crate::boundary::IMPLICIT_WALLS);
         }
-        self.boundary.add_wall::<D>(wall)
+        self.boundary.add_wall(wall)
     }
 
     /// The frictional walls.
     pub fn walls(&self) -> &[Wall] {
         &self.boundary.walls
+    }
+
+    /// Add a [`RigidBody`] (checked, [`RigidBody::checked`]); the explicit
+    /// integrator only.
+    pub fn add_rigid_body(&mut self, body: RigidBody<D>) -> Result<(), SolverError> {
+        if self.config.integrator != Integrator::Explicit {
+            body.checked(self.boundary.bodies.len())?;
+            return Err(crate::boundary::IMPLICIT_BODIES);
+        }
+        self.boundary.add_body(body)
+    }
+
+    /// The rigid bodies.
+    pub fn rigid_bodies(&self) -> &[RigidBody<D>] {
+        &self.boundary.bodies
+    }
+
+    /// What the material exerted on each rigid body over the last step
+    /// (zero before the first).
+    pub fn body_loads(&self) -> &[BodyLoad<D>] {
+        &self.boundary.loads
     }
 
     /// Give every point an initial deformation, `f(p, X_p) = (x_p, F_p)`:
@@ -592,6 +616,7 @@ fn next_up(x: f64) -> f64 {
 fn check_integrator<const D: usize>(
     config: &SimulationConfig<D>,
     walls: &[Wall],
+    bodies: &[RigidBody<D>],
 ) -> Result<(), SolverError> {
     if config.integrator == Integrator::Explicit {
         return Ok(());
@@ -618,6 +643,9 @@ fn check_integrator<const D: usize>(
     }
     if !walls.is_empty() {
         return Err(crate::boundary::IMPLICIT_WALLS);
+    }
+    if !bodies.is_empty() {
+        return Err(crate::boundary::IMPLICIT_BODIES);
     }
     if config.local_damping != 0.0 {
         return Err(SolverError::NotImplicit {

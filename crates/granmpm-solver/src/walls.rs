@@ -39,18 +39,7 @@ impl Wall {
     /// The contact condition on one slot's momentum `p`.
     #[inline]
     pub fn contact<const D: usize>(&self, p: &Vector<D>) -> Vector<D> {
-        let n = self.normal::<D>();
-        let pn = p.dot(&n);
-        if pn >= 0.0 {
-            return *p;
-        }
-        let tangential = *p - n * pn;
-        let t = tangential.norm();
-        if t == 0.0 {
-            return tangential;
-        }
-        // An infinite friction gives 1 - inf = -inf: no slip.
-        tangential * (1.0 - self.friction * (-pn) / t).max(0.0)
+        crate::rigid_body::coulomb(p, &self.normal::<D>(), self.friction)
     }
 }
 

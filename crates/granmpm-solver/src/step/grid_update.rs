@@ -2,16 +2,18 @@
 
 use crate::boundary::Boundary;
 use crate::nodal::NodalFields;
+use granmpm_grid::Grid;
 
 /// Step 3, on every slot of `nodal` (its momentum and force written): local
 /// damping `alpha` if asked (`F_if -= alpha |F_if| sign(v_if)`, per axis,
 /// with `v_if = P_if / m_if` before the update, at slots whose mass is above
 /// `mass_threshold`), `P_if += F_if dt`, then the `boundary`: `P_if = F_if =
-/// 0` along fixed axes, then the walls' contact.
+/// 0` along fixed axes, then the walls' and the rigid bodies' contact (on
+/// `grid`, for the step from `t`; the bodies' loads written).
 pub(super) fn integrate_nodes<const D: usize>(
     nodal: &mut NodalFields<D>,
-    boundary: &Boundary,
-    (dt, alpha, mass_threshold): (f64, f64, f64),
+    (boundary, grid): (&mut Boundary<D>, &Grid<D>),
+    (t, dt, alpha, mass_threshold): (f64, f64, f64, f64),
 ) {
     if alpha > 0.0 {
         for v in &mut nodal.values {
@@ -28,15 +30,15 @@ pub(super) fn integrate_nodes<const D: usize>(
     for v in &mut nodal.values {
         v.momentum += v.force * dt;
     }
-    boundary.apply(nodal, dt, true);
+    boundary.apply(nodal, grid, (t, dt), true);
 }
 
-/// `P_if = 0` along fixed axes and the walls' contact on the momentum alone
-/// (before a gradient is taken in USF and MUSL).
+/// `P_if = 0` along fixed axes and the walls' and rigid bodies' contact on
+/// the momentum alone (before a gradient is taken in USF and MUSL).
 pub(super) fn fix_momentum<const D: usize>(
     nodal: &mut NodalFields<D>,
-    boundary: &Boundary,
-    dt: f64,
+    (boundary, grid): (&mut Boundary<D>, &Grid<D>),
+    (t, dt): (f64, f64),
 ) {
-    boundary.apply(nodal, dt, false);
+    boundary.apply(nodal, grid, (t, dt), false);
 }

@@ -146,6 +146,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     pub(crate) fn run_phase(&mut self, phase: Phase) -> Result<(), SolverError> {
         let pool = self.on_pool();
         let (step, dt) = (self.step, self.config.dt);
+        let t = step as f64 * dt;
         let nodal = &mut self.nodal;
         let supports = &self.supports;
         let pts = &mut self.points;
@@ -193,10 +194,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             Phase::Rescatter => scatter::rescatter_momentum(nodal, supports, pts, pool),
             Phase::Integrate => grid_update::integrate_nodes(
                 nodal,
-                &self.boundary,
-                (dt, self.config.local_damping, threshold),
+                (&mut self.boundary, &self.grid),
+                (t, dt, self.config.local_damping, threshold),
             ),
-            Phase::FixMomentum => grid_update::fix_momentum(nodal, &self.boundary, dt),
+            Phase::FixMomentum => {
+                grid_update::fix_momentum(nodal, (&mut self.boundary, &self.grid), (t, dt))
+            }
             Phase::GatherMotionAndGradient | Phase::GatherMotion => gather::gather_motion(
                 (nodal, &self.boundary.fixed, threshold),
                 supports,

@@ -1,0 +1,306 @@
+//! A rigid body's prescribed motion: the velocity of its reference point
+//! and its angular velocity, each a piecewise-linear function of time.
+
+use crate::SolverError;
+use granmpm_math::{Tensor, Vector};
+use serde::{Deserialize, Serialize};
+
+/// A piecewise-linear function of time through rows `(t, value)`, times
+/// increasing; constant before the first row and after the last. One row is
+/// a constant; two a ramp; a gate that opens at `t0` is `(t0, 0)`,
+/// `(t0 + ramp, v)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Schedule<T> {
+    /// The rows, times strictly increasing.
+    pub rows: Vec<(f64, T)>,
+}
+
+/// What a schedule's values must allow: the arithmetic of a linear
+/// interpolation and its integral.
+pub trait Value: Copy + std::ops::Add<Output = Self> + std::ops::Mul<f64, Output = Self> {
+    /// Every component finite.
+    fn is_finite(&self) -> bool;
+}
+
+impl Value for f64 {
+    fn is_finite(&self) -> bool {
+        f64::is_finite(*self)
+    }
+}
+
+impl<const D: usize> Value for Vector<D> {
+    fn is_finite(&self) -> bool {
+        Vector::is_finite(self)
+    }
+}
+
+impl<T: Value> Schedule<T> {
+    /// A constant.
+    pub fn constant(value: T) -> Self {
+        Self {
+            rows: vec![(0.0, value)],
+        }
+    }
+
+    /// Check: at least one row, finite, times strictly increasing.
+    fn check(&self, body: usize) -> Result<(), SolverError> {
+        let bad = |requirement| SolverError::BadRigidBody { body, requirement };
+        if self.rows.is_empty() {
+            return Err(bad("a motion with at least one (time, value) row"));
+        }
+        if !self
+            .rows
+            .iter()
+            .all(|(t, v)| t.is_finite() && v.is_finite())
+        {
+            return Err(bad("a motion of finite times and values"));
+        }
+        if self.rows.windows(2).any(|w| w[1].0 <= w[0].0) {
+            return Err(bad("a motion whose times increase strictly"));
+        }
+        Ok(())
+    }
+
+    /// The value at time `t`.
+    pub fn at(&self, t: f64) -> T {
+        let rows = &self.rows;
+        let k = rows.partition_point(|&(time, _)| time <= t);
+        match k {
+            0 => rows[0].1,
+            k if k == rows.len() => rows[k - 1].1,
+            k => {
+                let ((t0, v0), (t1, v1)) = (rows[k - 1], rows[k]);
+                let s = (t - t0) / (t1 - t0);
+                v0 * (1.0 - s) + v1 * s
+            }
+        }
+    }
+
+    /// `integral_0^t` of the value (exact: the trapezoid rule on each
+    /// linear piece), for `t >= 0`.
+    pub fn integral(&self, t: f64) -> T {
+        let rows = &self.rows;
+        let mut sum = rows[0].1 * 0.0;
+        let mut from = 0.0_f64;
+        let piece = |a: f64, b: f64| self.at(a) * (0.5 * (b - a)) + self.at(b) * (0.5 * (b - a));
+        for &(time, _) in rows {
+            if time >= t {
+                break;
+            }
+            if time > from {
+                sum = sum + piece(from, time);
+                from = time;
+            }
+        }
+        if t > from {
+            sum = sum + piece(from, t);
+        }
+        sum
+    }
+}
+
+/// A rigid body's prescribed motion: its reference point starts at
+/// `origin` and moves with `velocity`; it turns about that point with
+/// `angular_velocity` (radians per second; in 2D about the normal to the
+/// plane, counterclockwise; in 3D about the unit `axis`, right-handed; no
+/// turning in 1D).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Motion<const D: usize> {
+    /// The reference point at `t = 0`.
+    pub origin: Vector<D>,
+    /// The reference point's velocity.
+    pub velocity: Schedule<Vector<D>>,
+    /// The angular velocity.
+    pub angular_velocity: Schedule<f64>,
+    /// 3D: the unit axis it turns about (ignored in 1D and 2D).
+    pub axis: Vector<D>,
+}
+
+impl<const D: usize> Motion<D> {
+    /// At rest at `origin`.
+    pub fn fixed(origin: Vector<D>) -> Self {
+        Self {
+            origin,
+            velocity: Schedule::constant(Vector::zeros()),
+            angular_velocity: Schedule::constant(0.0),
+            axis: axis_default(),
+        }
+    }
+
+    /// Check the schedules, the origin, and in 3D the axis (unit length to
+    /// 1e-9, then normalised); no turning in 1D.
+    pub(crate) fn checked(mut self, body: usize) -> Result<Self, SolverError> {
+        let bad = |requirement| SolverError::BadRigidBody { body, requirement };
+        if !self.origin.is_finite() {
+            return Err(bad("a finite origin"));
+        }
+        self.velocity.check(body)?;
+        self.angular_velocity.check(body)?;
+        let turns = self.angular_velocity.rows.iter().any(|&(_, w)| w != 0.0);
+        if D == 1 && turns {
+            return Err(bad("no angular velocity in 1D"));
+        }
+        if D == 3 {
+            let norm = self.axis.norm();
+            if !(self.axis.is_finite() && (norm - 1.0).abs() <= 1e-9) {
+                return Err(bad("an axis of unit length"));
+            }
+            self.axis *= 1.0 / norm;
+        }
+        Ok(self)
+    }
+
+    /// The body's pose at time `t`: where its reference point is, and the
+    /// rotation from its frame to the world's.
+    pub fn pose(&self, t: f64) -> Pose<D> {
+        let angle = self.angular_velocity.integral(t);
+        Pose {
+            origin: self.origin + self.velocity.integral(t),
+            rotation: rotation(angle, &self.axis),
+            velocity: self.velocity.at(t),
+            angular_velocity: self.angular_velocity.at(t),
+            axis: self.axis,
+        }
+    }
+}
+
+/// The axis a motion turns about by default: `z` in 3D (the first axis otherwise).
+fn axis_default<const D: usize>() -> Vector<D> {
+    Vector::unit(if D == 3 { 2 } else { 0 })
+}
+
+/// A rigid body's position, orientation and velocity at one time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose<const D: usize> {
+    /// The reference point.
+    pub origin: Vector<D>,
+    /// Body frame to world: `x = origin + R y`.
+    pub rotation: Tensor<D>,
+    /// The reference point's velocity.
+    pub velocity: Vector<D>,
+    /// The angular velocity.
+    pub angular_velocity: f64,
+    /// 3D: the axis it turns about.
+    pub axis: Vector<D>,
+}
+
+impl<const D: usize> Pose<D> {
+    /// The world point `x` in the body's frame: `R^T (x - origin)`.
+    pub fn to_body(&self, x: &Vector<D>) -> Vector<D> {
+        self.rotation.transpose().mul_vector(&(*x - self.origin))
+    }
+
+    /// A direction in the body's frame, in the world's.
+    pub fn to_world(&self, n: &Vector<D>) -> Vector<D> {
+        self.rotation.mul_vector(n)
+    }
+
+    /// The velocity of the body's material at world point `x`: `v + omega x
+    /// (x - origin)`.
+    pub fn velocity_at(&self, x: &Vector<D>) -> Vector<D> {
+        let w = self.angular_velocity;
+        if w == 0.0 || D == 1 {
+            return self.velocity;
+        }
+        let r = *x - self.origin;
+        let mut v = self.velocity;
+        if D == 2 {
+            v[0] -= w * r[1];
+            v[1] += w * r[0];
+        } else {
+            let a = self.axis;
+            v[0] += w * (a[1] * r[2] - a[2] * r[1]);
+            v[1] += w * (a[2] * r[0] - a[0] * r[2]);
+            v[2] += w * (a[0] * r[1] - a[1] * r[0]);
+        }
+        v
+    }
+}
+
+/// The rotation by `angle` (in 2D in the plane; in 3D about the unit
+/// `axis`, Rodrigues' formula; the identity in 1D).
+fn rotation<const D: usize>(angle: f64, axis: &Vector<D>) -> Tensor<D> {
+    let mut r = Tensor::identity();
+    if angle == 0.0 || D == 1 {
+        return r;
+    }
+    let (s, c) = angle.sin_cos();
+    if D == 2 {
+        r[(0, 0)] = c;
+        r[(0, 1)] = -s;
+        r[(1, 0)] = s;
+        r[(1, 1)] = c;
+        return r;
+    }
+    let a = axis;
+    // R = c I + s [a]x + (1 - c) a a^T.
+    let cross = |i: usize, j: usize| -> f64 {
+        match (i, j) {
+            (0, 1) => -a[2],
+            (0, 2) => a[1],
+            (1, 0) => a[2],
+            (1, 2) => -a[0],
+            (2, 0) => -a[1],
+            (2, 1) => a[0],
+            _ => 0.0,
+        }
+    };
+    for i in 0..3 {
+        for j in 0..3 {
+            let identity = if i == j { c } else { 0.0 };
+            r[(i, j)] = identity + s * cross(i, j) + (1.0 - c) * a[i] * a[j];
+        }
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A ramp from 0 at t = 1 to 2 at t = 3, then constant: the value and
+    /// its integral, exact in binary fractions.
+    #[test]
+    fn a_ramp_and_its_integral() {
+        let s = Schedule {
+            rows: vec![(1.0, 0.0), (3.0, 2.0)],
+        };
+        assert_eq!(s.at(0.5), 0.0);
+        assert_eq!(s.at(2.0), 1.0);
+        assert_eq!(s.at(5.0), 2.0);
+        // 0 up to 1; the ramp's triangle 2 by 3; then 2 a second.
+        assert_eq!(s.integral(1.0), 0.0);
+        assert_eq!(s.integral(2.0), 0.5);
+        assert_eq!(s.integral(3.0), 2.0);
+        assert_eq!(s.integral(4.5), 5.0);
+        assert!(Schedule::<f64> { rows: vec![] }.check(0).is_err());
+        assert!(Schedule {
+            rows: vec![(1.0, 0.0), (1.0, 2.0)]
+        }
+        .check(0)
+        .is_err());
+    }
+
+    /// A body turning at 2 rad/s: after pi/4 s a quarter turn; its
+    /// material moves at omega x r; the body frame follows (2D, and 3D
+    /// about z, the same).
+    #[test]
+    fn a_turning_body_is_where_its_angle_says() {
+        let mut m2 = Motion::<2>::fixed(Vector::new([1.0, 0.0]));
+        m2.angular_velocity = Schedule::constant(2.0);
+        let pose = m2.checked(0).unwrap().pose(std::f64::consts::FRAC_PI_4);
+        let x = pose.origin + pose.to_world(&Vector::new([1.0, 0.0]));
+        assert!((x - Vector::new([1.0, 1.0])).norm() < 1e-15);
+        assert!((pose.to_body(&x) - Vector::new([1.0, 0.0])).norm() < 1e-15);
+        assert!((pose.velocity_at(&x) - Vector::new([-2.0, 0.0])).norm() < 1e-15);
+        let mut m3 = Motion::<3>::fixed(Vector::new([1.0, 0.0, 0.0]));
+        m3.angular_velocity = Schedule::constant(2.0);
+        let pose = m3.checked(0).unwrap().pose(std::f64::consts::FRAC_PI_4);
+        let x = pose.origin + pose.to_world(&Vector::new([1.0, 0.0, 0.5]));
+        assert!((x - Vector::new([1.0, 1.0, 0.5])).norm() < 1e-15);
+        assert!((pose.velocity_at(&x) - Vector::new([-2.0, 0.0, 0.0])).norm() < 1e-15);
+        let mut m1 = Motion::<1>::fixed(Vector::zeros());
+        m1.angular_velocity = Schedule::constant(1.0);
+        assert!(m1.checked(0).is_err());
+    }
+}
