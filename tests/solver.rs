@@ -569,7 +569,18 @@ fn a_motion_the_coordinates_cannot_resolve_is_refused_at_set_up() {
         (9.9e6 + 0.2, 0.005, 1.0, 1.2e-17),
     ]);
     let config = SimulationConfig::new(ShapeFunction::Mpm, 2e-5).with_velocity_fields(false);
-    assert!(Simulation::new(config, grid, vec![gas], points).is_ok());
+    assert!(Simulation::new(config.clone(), grid.clone(), vec![gas], points).is_ok());
+    // So is a slow point of a wave, below 1e-3 of the fastest (4e-5 is 4e-4
+    // of 0.1 m/s); at 1e-2 of it (1e-3 m/s, 2e-8 m a step, 11 ulps) it is
+    // refused.
+    for (slow, refused) in [(4e-5, false), (1e-3, true)] {
+        let points = points1(&[
+            (9.9e6 + 0.1, 0.005, 1.0, 0.1),
+            (9.9e6 + 0.2, 0.005, 1.0, slow),
+        ]);
+        let made = Simulation::new(config.clone(), grid.clone(), vec![gas], points);
+        assert_eq!(made.is_err(), refused, "{slow}");
+    }
     // Resolved: near the origin, or at rest.
     let near = build(0.0, 4e-5).unwrap();
     assert!(build(9.9e6, 0.0).is_ok());
@@ -589,6 +600,7 @@ fn a_motion_the_coordinates_cannot_resolve_is_refused_at_set_up() {
         step: 10,
         walls: Vec::new(),
         rigid_bodies: Vec::new(),
+        body_load_sums: Default::default(),
     };
     assert!(Simulation::from_state(state).is_ok());
 }

@@ -115,7 +115,7 @@ pub fn execute<const D: usize>(
         out,
         job.folder.run_id(),
         &spec.files,
-        sim.materials(),
+        (sim.materials(), sim.rigid_bodies().len()),
         job.resume.as_ref(),
     )
     .map_err(|e| Failure::Input(e.into()))?;
@@ -138,7 +138,9 @@ pub fn execute<const D: usize>(
     if job.resume.is_none() {
         checked(&sim, None)?;
         let t = Instant::now();
-        outputs.write(&sim).map_err(|e| Failure::Run(e.into()))?;
+        outputs
+            .write(&mut sim)
+            .map_err(|e| Failure::Run(e.into()))?;
         writing += t.elapsed();
     }
     let momentum0 = sim.total_momentum();
@@ -177,7 +179,9 @@ pub fn execute<const D: usize>(
                 return Err(e);
             }
             let t = Instant::now();
-            outputs.write(&sim).map_err(|e| Failure::Run(e.into()))?;
+            outputs
+                .write(&mut sim)
+                .map_err(|e| Failure::Run(e.into()))?;
             written = Some(step);
             writing += t.elapsed();
             scale = scale.max(momentum_scale(&sim));

@@ -1208,3 +1208,68 @@ fn a_non_finite_energy_stops_the_run() {
         "{stderr}"
     );
 }
+
+/// A run with a rigid body resumed from checkpoints between its output
+/// steps (the body's load summed over part of an output interval, in the
+/// checkpoint) writes the same `summary.csv`, its mean loads too, byte for
+/// byte; and the loads are there, the block's weight on the plane.
+#[test]
+fn a_rigid_body_run_resumes_with_its_mean_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = read(&scenarios().join("validation/inclined-plane.toml"))
+        .replace("end_time = 0.4", "steps = 1500")
+        + "\n[output]\nevery = 500\nfiles = [\"summary\", \"points\"]\ncheckpoint_every = 300\n";
+    let scenario = dir.path().join("plane.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let full = dir.path().join("full");
+    ok(&[
+        "run",
+        scenario.to_str().unwrap(),
+        "--out",
+        full.to_str().unwrap(),
+    ]);
+    let summary = read(&full.join("summary.csv"));
+    let header: Vec<&str> = summary.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[header.len() - 3..],
+        ["body0_fx", "body0_fy", "body0_mz"]
+    );
+    // The last row's mean load: the block's weight across the plane, m g
+    // cos (to 3 %: a mean over 500 steps, 27 ms, of the landing's bounce).
+    let mass: f64 = read(&full.join("points.csv"))
+        .lines()
+        .skip(1)
+        .filter(|l| l.starts_with("0,"))
+        .map(|l| l.split(',').nth(5).unwrap().parse::<f64>().unwrap())
+        .sum();
+    let last: Vec<f64> = summary
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let (fx, fy) = (last[last.len() - 3], last[last.len() - 2]);
+    let theta = 27.0_f64.to_radians();
+    let across = -(fx * -theta.sin() + fy * theta.cos());
+    let weight = mass * 9.81 * theta.cos();
+    assert!(
+        (across / weight - 1.0).abs() < 0.03,
+        "{across} against {weight}"
+    );
+    for step in [600, 1200] {
+        let again = dir.path().join(format!("from-{step}"));
+        copy_dir(&full, &again);
+        let cp = again.join(format!("checkpoint_{step:08}.bin"));
+        granmpm()
+            .args(["resume", cp.to_str().unwrap()])
+            .assert()
+            .success();
+        for file in ["summary.csv", "points.csv"] {
+            assert!(
+                read(&full.join(file)) == read(&again.join(file)),
+                "{file} differs after resuming at {step}"
+            );
+        }
+    }
+}

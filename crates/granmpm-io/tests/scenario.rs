@@ -274,11 +274,11 @@ fn plane_strain_outputs_carry_sigma_zz() {
         dir.path(),
         1,
         &[granmpm_io::OutputFile::Points],
-        setup.simulation.materials(),
+        (setup.simulation.materials(), 0),
         None,
     )
     .unwrap();
-    out.write(&setup.simulation).unwrap();
+    out.write(&mut setup.simulation).unwrap();
     out.lengths();
     let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
     let mut lines = csv.lines();
@@ -435,11 +435,11 @@ fn plastic_solids_run_and_write_their_internal_variables() {
             dir.path(),
             1,
             &[granmpm_io::OutputFile::Points],
-            setup.simulation.materials(),
+            (setup.simulation.materials(), 0),
             None,
         )
         .unwrap();
-        out.write(&setup.simulation).unwrap();
+        out.write(&mut setup.simulation).unwrap();
         let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
         let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
         assert_eq!(&header[header.len() - columns.len()..], columns, "{solid}");

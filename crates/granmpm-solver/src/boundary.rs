@@ -3,7 +3,7 @@
 //! applied to every velocity field's slots.
 
 use crate::nodal::NodalFields;
-use crate::rigid_body::{coulomb, BodyLoad, RigidBody};
+use crate::rigid_body::{coulomb, BodyLoad, BodyLoadSums, RigidBody};
 use crate::walls::{Wall, WallIndex};
 use crate::SolverError;
 use granmpm_grid::Grid;
@@ -38,6 +38,8 @@ pub(crate) struct Boundary<const D: usize> {
     pub(crate) bodies: Vec<RigidBody<D>>,
     /// Per rigid body, what the material exerted on it in the last step.
     pub(crate) loads: Vec<BodyLoad<D>>,
+    /// The loads summed since they were last taken.
+    pub(crate) load_sums: BodyLoadSums<D>,
 }
 
 impl<const D: usize> Boundary<D> {
@@ -48,7 +50,7 @@ impl<const D: usize> Boundary<D> {
         node_count: usize,
         fixed: Vec<u8>,
         walls: Vec<Wall>,
-        bodies: Vec<RigidBody<D>>,
+        (bodies, load_sums): (Vec<RigidBody<D>>, BodyLoadSums<D>),
     ) -> Result<Self, SolverError> {
         if fixed.len() != node_count {
             return Err(SolverError::FixedMask {
@@ -64,7 +66,21 @@ impl<const D: usize> Boundary<D> {
             .enumerate()
             .map(|(k, b)| b.checked(k))
             .collect::<Result<Vec<_>, _>>()?;
+        let load_sums = if load_sums.sums.len() == bodies.len() {
+            load_sums
+        } else if load_sums.sums.is_empty() && load_sums.steps == 0 {
+            BodyLoadSums {
+                sums: vec![BodyLoad::default(); bodies.len()],
+                steps: 0,
+            }
+        } else {
+            return Err(SolverError::BadRigidBody {
+                body: load_sums.sums.len().min(bodies.len()),
+                requirement: "one load sum per rigid body in the state",
+            });
+        };
         Ok(Self {
+            load_sums,
             has_fixed: fixed.iter().any(|&m| m != 0),
             wall_index: WallIndex::new(node_count, &walls),
             fixed,
@@ -104,6 +120,7 @@ impl<const D: usize> Boundary<D> {
     pub(crate) fn add_body(&mut self, body: RigidBody<D>) -> Result<(), SolverError> {
         self.bodies.push(body.checked(self.bodies.len())?);
         self.loads.push(BodyLoad::default());
+        self.load_sums.sums.push(BodyLoad::default());
         Ok(())
     }
 
@@ -150,7 +167,11 @@ impl<const D: usize> Boundary<D> {
                 }
             }
         }
-        for (body, load) in self.bodies.iter().zip(&mut self.loads) {
+        if force && !self.bodies.is_empty() {
+            self.load_sums.steps += 1;
+        }
+        let sums = &mut self.load_sums.sums;
+        for ((body, load), sum) in self.bodies.iter().zip(&mut self.loads).zip(sums) {
             // Where the body is at the step's start; how fast its material
             // moves at the step's end, when the nodal momentum is.
             let (at, moving) = (body.motion.pose(t), body.motion.pose(t + dt));
@@ -176,7 +197,25 @@ impl<const D: usize> Boundary<D> {
                 }
                 v.momentum = p;
             }
+            if force {
+                sum.add_load(load);
+            }
         }
+    }
+
+    /// Each body's mean load over the steps since the last call (the last
+    /// step's when none was taken), the sums then restarted.
+    pub(crate) fn take_mean_loads(&mut self) -> Vec<BodyLoad<D>> {
+        let steps = self.load_sums.steps;
+        let means = if steps == 0 {
+            self.loads.clone()
+        } else {
+            let s = 1.0 / steps as f64;
+            self.load_sums.sums.iter().map(|l| l.scaled(s)).collect()
+        };
+        self.load_sums.sums.fill(BodyLoad::default());
+        self.load_sums.steps = 0;
+        means
     }
 }
 

@@ -2,7 +2,7 @@
 
 use crate::boundary::Boundary;
 use crate::implicit::ImplicitScratch;
-use crate::rigid_body::{BodyLoad, RigidBody};
+use crate::rigid_body::{BodyLoad, BodyLoadSums, RigidBody};
 use crate::step::{Phase, VelocityFields};
 use crate::support_store::SupportStore;
 use crate::{
@@ -35,6 +35,8 @@ pub struct SimulationState<const D: usize, M = MaterialModel> {
     pub walls: Vec<Wall>,
     /// The rigid bodies.
     pub rigid_bodies: Vec<RigidBody<D>>,
+    /// The loads on them summed since they were last taken.
+    pub body_load_sums: BodyLoadSums<D>,
 }
 
 /// An explicit MPM simulation with velocity fields.
@@ -104,6 +106,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             fixed,
             walls: Vec::new(),
             rigid_bodies: Vec::new(),
+            body_load_sums: BodyLoadSums::default(),
         })
     }
 
@@ -120,6 +123,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             fixed,
             walls,
             rigid_bodies,
+            body_load_sums,
         } = state;
         if !(config.dt.is_finite() && config.dt > 0.0) {
             return Err(SolverError::BadTimeStep(config.dt));
@@ -138,7 +142,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 dimension: D,
             });
         }
-        let boundary = Boundary::new(grid.node_count(), fixed, walls, rigid_bodies)?;
+        let boundary = Boundary::new(
+            grid.node_count(),
+            fixed,
+            walls,
+            (rigid_bodies, body_load_sums),
+        )?;
         let n = points.len();
         let mut points = points;
         for x in &mut points.position {
@@ -227,6 +236,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             fixed: self.boundary.fixed.clone(),
             walls: self.boundary.walls.clone(),
             rigid_bodies: self.boundary.bodies.clone(),
+            body_load_sums: self.boundary.load_sums.clone(),
         }
     }
 
@@ -279,7 +289,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if self.config.integrator != Integrator::Explicit {
             // The wall's own faults first, as before walls were refused here.
             let nodes = self.grid.node_count();
-            Boundary::<D>::new(nodes, vec![0; nodes], vec![wall], Vec::new())?;
+            Boundary::<D>::new(nodes, vec![0; nodes], vec![wall], Default::default())?;
             return Err(crate::boundary::IMPLICIT_WALLS);
         }
         self.boundary.add_wall(wall)
@@ -309,6 +319,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// (zero before the first).
     pub fn body_loads(&self) -> &[BodyLoad<D>] {
         &self.boundary.loads
+    }
+
+    /// Each rigid body's mean load over the steps since the last call (the
+    /// last step's if none was taken since); the sums restart. What an
+    /// output step reports: one step's load carries the impulses of the
+    /// grid's contact, which the mean over the output interval smooths.
+    pub fn take_mean_body_loads(&mut self) -> Vec<BodyLoad<D>> {
+        self.boundary.take_mean_loads()
     }
 
     /// Give every point an initial deformation, `f(p, X_p) = (x_p, F_p)`:
@@ -568,13 +586,22 @@ fn check_representable<const D: usize>(
 /// 4e-5 m/s.
 const RESOLVED_ULPS: f64 = 100.0;
 
+/// Below this share of the fastest velocity component a point's motion is
+/// not checked ([`check_motion_resolved`]): the step bench's standing wave
+/// in a bar 5 km long has points moving at 2e-5 of the fastest by 0.6 ulp
+/// a step.
+const SLOW_SHARE: f64 = 1e-3;
+
 /// A new simulation's initial velocities move their points by an amount
 /// the positions resolve ([`RESOLVED_ULPS`]), or not at all. Velocities
-/// below 1e-6 of the fastest component are left alone: they are the
+/// below [`SLOW_SHARE`] of the fastest component are left alone: the
 /// round-off of the set-up's formulas (`v0 sin(pi)` is 1.2e-16 `v0`), and
-/// what they would move is negligible beside the rest. Checked when a run is
-/// set up only: a resumed state's points may have slowed to the round-off
-/// of a body at rest, which is no input of the user's.
+/// the slow points of a wave or a shear (a standing wave's points near its
+/// nodes): their displacement a step errs by the half ulp every position
+/// rounds to, as the fast points' do, and that error is negligible beside
+/// what the fast points move. Checked when a run is set up only: a resumed
+/// state's points may have slowed to the round-off of a body at rest,
+/// which is no input of the user's.
 fn check_motion_resolved<const D: usize>(
     points: &MaterialPoints<D>,
     dt: f64,
@@ -588,12 +615,12 @@ fn check_motion_resolved<const D: usize>(
         for k in 0..D {
             let ulp = next_up(x[k].abs()) - x[k].abs();
             let step = v[k].abs() * dt;
-            let significant = v[k].abs() >= 1e-6 * fastest;
+            let significant = v[k].abs() >= SLOW_SHARE * fastest;
             if v[k] != 0.0 && significant && step < RESOLVED_ULPS * ulp {
                 return Err(SolverError::BadPoint {
                     point: p,
                     field: "velocity",
-                    requirement: "0, or moving the point by at least 100 ulps of its coordinate a step (|v| dt >= 100 ulp(x): put the grid's origin nearer the points, or give 0)",
+                    requirement: "0, or moving the point by at least 100 ulps of its coordinate a step (|v| dt >= 100 ulp(x): put the grid's origin nearer the points, or give 0; points below 1e-3 of the fastest are not checked)",
                     value: v[k],
                 });
             }

@@ -267,6 +267,17 @@ impl Check {
         }
     }
 
+    /// Passes when `value <= bound`, for a value whose digits are noise far
+    /// below the bound (a block at rest moves micrometres against a bound
+    /// of centimetres): the table shows the value, snapshots only whether
+    /// it holds.
+    pub fn well_within(kind: Kind, variant: &str, metric: &str, value: f64, bound: f64) -> Self {
+        Self {
+            roundoff: true,
+            ..Self::at_most(kind, variant, metric, value, bound, 2)
+        }
+    }
+
     /// A run that the literature expects to fail: passes when it failed as
     /// expected (`failed`), and shows as "fails, as expected".
     pub fn expected_failure(

@@ -62,6 +62,16 @@ fn num(out: &mut String, x: f64) {
     });
 }
 
+/// The columns of a rigid body's load in dimension `d`: the force per axis,
+/// then the moment (none in 1D; about `z` in 2D; about each axis in 3D).
+fn load_columns(d: usize) -> &'static [&'static str] {
+    match d {
+        1 => &["fx"],
+        2 => &["fx", "fy", "mz"],
+        _ => &["fx", "fy", "fz", "mx", "my", "mz"],
+    }
+}
+
 /// A stress component: `(i, j)` of the stress tensor, or the out-of-plane
 /// `sigma_zz` of plane strain.
 #[derive(Clone, Copy)]
@@ -109,7 +119,8 @@ fn stress_of<const D: usize>(
 impl<const D: usize> Outputs<D> {
     /// Open the files of `files` in `dir` (made if missing) for run `run_id`
     /// of a simulation with `materials` (whose internal variables get
-    /// columns). With `resume`, the existing files must begin with what a
+    /// columns) and `bodies` rigid bodies (whose loads get columns in
+    /// `summary.csv`). With `resume`, the existing files must begin with what a
     /// checkpoint recorded (their lengths and checksums) and are cut back to
     /// it; in a folder without them, the outputs start anew from the resumed
     /// step (the ParaView series lists only the steps whose files are there).
@@ -117,7 +128,7 @@ impl<const D: usize> Outputs<D> {
         dir: &Path,
         run_id: u64,
         files: &[OutputFile],
-        materials: &[MaterialModel],
+        (materials, bodies): (&[MaterialModel], usize),
         resume: Option<&OutputLengths>,
     ) -> Result<Self, OutputError> {
         let internal = InternalColumns::of::<D>(materials);
@@ -145,6 +156,11 @@ impl<const D: usize> Outputs<D> {
             String::from("step,time,fields,gas_points,kinetic_energy,strain_energy");
         for a in axes {
             summary_header += &format!(",p{a}");
+        }
+        for b in 0..bodies {
+            for name in load_columns(D) {
+                summary_header += &format!(",body{b}_{name}");
+            }
         }
         summary_header.push('\n');
         let has = |f: OutputFile| files.contains(&f);
@@ -188,9 +204,13 @@ impl<const D: usize> Outputs<D> {
         })
     }
 
-    /// Write one output step: the current state of `sim`. Each file gets
-    /// the whole step in one write, or (when that fails) nothing of it.
-    pub fn write(&mut self, sim: &Simulation<D>) -> Result<(), OutputError> {
+    /// Write one output step: the current state of `sim`, and the rigid
+    /// bodies' mean loads since the last output step (taken from `sim`,
+    /// whose sums restart). Each file gets the whole step in one write, or
+    /// (when that fails) nothing of it.
+    pub fn write(&mut self, sim: &mut Simulation<D>) -> Result<(), OutputError> {
+        let loads = sim.take_mean_body_loads();
+        let sim = &*sim;
         let (step, time) = (sim.step_count(), sim.time());
         let pts = sim.points();
         let mut int = itoa::Buffer::new();
@@ -228,6 +248,17 @@ impl<const D: usize> Outputs<D> {
             for a in 0..D {
                 row.push(',');
                 num(row, p[a]);
+            }
+            for load in &loads {
+                let moments = match D {
+                    1 => &load.moment[..0],
+                    2 => &load.moment[2..],
+                    _ => &load.moment[..],
+                };
+                for &x in load.force.as_array().iter().chain(moments) {
+                    row.push(',');
+                    num(row, x);
+                }
             }
             row.push('\n');
             file.append(row.as_bytes())?;

@@ -255,6 +255,7 @@ impl Scenario {
         let mut simulation = Simulation::new(config, grid.clone(), materials, points)
             .map_err(|e| self.solver_error(&ctx, &origins, e))?;
         self.fix_nodes(&ctx, &grid, &mut simulation)?;
+        self.add_rigid_bodies(&ctx, &mut simulation)?;
         progress(SetupStage::Built);
         Ok(Setup {
             simulation,

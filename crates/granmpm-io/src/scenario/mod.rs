@@ -3,6 +3,7 @@
 mod bodies;
 mod build;
 mod materials;
+mod rigid_bodies;
 mod schema;
 
 pub use build::{Setup, SetupStage};

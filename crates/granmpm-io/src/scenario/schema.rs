@@ -75,6 +75,9 @@ pub struct Scenario {
     /// Fixed grid nodes.
     #[serde(default)]
     pub fixed: Vec<FixedSpec>,
+    /// Rigid bodies as surfaces (planes, balls, boxes, cylinders, polygons).
+    #[serde(default)]
+    pub rigid_bodies: Vec<RigidBodySpec>,
     /// What to write, and how often.
     #[serde(default)]
     pub output: OutputSpec,
@@ -390,6 +393,101 @@ pub struct FixedSpec {
     /// a face's normal points into the grid.
     #[serde(default)]
     pub normal: Option<String>,
+}
+
+/// `[[rigid_bodies]]`: a rigid body, its shape given by exactly one of the
+/// shape tables (`half_space`, `ball`, `box`, `cylinder`, `polygon`), each
+/// in the body's frame, whose origin is `origin` at `t = 0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodySpec {
+    /// `{ normal = [..] }`: the half-space behind the plane through the
+    /// origin, `normal` (unit) out of the body, into the material.
+    #[serde(default)]
+    pub half_space: Option<HalfSpaceSpec>,
+    /// `{ radius = r }`: a disk (2D) or a sphere (3D) about the origin.
+    #[serde(default)]
+    pub ball: Option<RadiusSpec>,
+    /// `{ half_lengths = [..] }`: a box about the origin.
+    #[serde(default, rename = "box")]
+    pub cuboid: Option<BoxShapeSpec>,
+    /// `{ axis = [..], radius = r }`: an infinite cylinder about a unit axis
+    /// through the origin (3D).
+    #[serde(default)]
+    pub cylinder: Option<CylinderSpec>,
+    /// `{ vertices = [[x, y], ..] }`: a simple polygon (2D).
+    #[serde(default)]
+    pub polygon: Option<VerticesSpec>,
+    /// The body is everything outside the shape (a drum around the
+    /// material); default false.
+    #[serde(default)]
+    pub hollow: bool,
+    /// The body's reference point at `t = 0` (m); the origin when absent.
+    #[serde(default)]
+    pub origin: Option<Vec<f64>>,
+    /// The Coulomb friction coefficient (`0`: free slip; `inf`: no slip while in contact).
+    pub friction: f64,
+    /// A constant velocity of the reference point (m/s); at rest when
+    /// absent (give this or `velocity_table`).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// The reference point's velocity as rows `[t, v_x, v_y, ..]`, linear
+    /// between them and constant beyond (a gate lifted at `t0`: `[[t0, 0,
+    /// 0], [t0 + 0.01, 0, 1]]`).
+    #[serde(default)]
+    pub velocity_table: Option<Vec<Vec<f64>>>,
+    /// A constant angular velocity (rad/s, counterclockwise in 2D, about
+    /// `rotation_axis` in 3D); none when absent.
+    #[serde(default)]
+    pub angular_velocity: Option<f64>,
+    /// The angular velocity as rows `[t, omega]`, as `velocity_table`.
+    #[serde(default)]
+    pub angular_velocity_table: Option<Vec<Vec<f64>>>,
+    /// 3D: the unit axis the body turns about (default `[0, 0, 1]`).
+    #[serde(default)]
+    pub rotation_axis: Option<Vec<f64>>,
+}
+
+/// A half-space's plane.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HalfSpaceSpec {
+    /// Unit normal out of the body.
+    pub normal: Vec<f64>,
+}
+
+/// A ball's radius.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadiusSpec {
+    /// Radius (m).
+    pub radius: f64,
+}
+
+/// A box's half-lengths.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxShapeSpec {
+    /// Half-lengths along the body frame's axes (m).
+    pub half_lengths: Vec<f64>,
+}
+
+/// A cylinder's axis and radius.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CylinderSpec {
+    /// Unit axis.
+    pub axis: Vec<f64>,
+    /// Radius (m).
+    pub radius: f64,
+}
+
+/// A polygon's vertices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VerticesSpec {
+    /// The vertices in order, either way round (m, in the body's frame).
+    pub vertices: Vec<Vec<f64>>,
 }
 
 /// The output files.

@@ -56,7 +56,7 @@ impl<const D: usize> RigidBody<D> {
 /// What the material exerts on a rigid body over a step: the force and
 /// its moment about the body's reference point (in 2D the moment about
 /// the normal to the plane is `moment[2]`; 1D has none).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BodyLoad<const D: usize> {
     /// The force on the body.
     pub force: Vector<D>,
@@ -64,7 +64,35 @@ pub struct BodyLoad<const D: usize> {
     pub moment: [f64; 3],
 }
 
+/// Each rigid body's loads summed over the steps since they were last
+/// taken ([`crate::Simulation::take_mean_body_loads`]): what an output
+/// step reports is their mean, a steady force and not one step's impulse.
+/// Part of the state, so that a resumed run reports the same means.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BodyLoadSums<const D: usize> {
+    /// Per body, the sum of its loads.
+    pub sums: Vec<BodyLoad<D>>,
+    /// The steps summed.
+    pub steps: u64,
+}
+
 impl<const D: usize> BodyLoad<D> {
+    /// This load scaled by `s`.
+    pub(crate) fn scaled(&self, s: f64) -> Self {
+        Self {
+            force: self.force * s,
+            moment: self.moment.map(|m| m * s),
+        }
+    }
+
+    /// Add another load.
+    pub(crate) fn add_load(&mut self, other: &Self) {
+        self.force += other.force;
+        for k in 0..3 {
+            self.moment[k] += other.moment[k];
+        }
+    }
+
     /// Add the force `f` acting at `r` from the reference point.
     pub(crate) fn add(&mut self, f: &Vector<D>, r: &Vector<D>) {
         self.force += *f;

@@ -15,6 +15,7 @@ mod free_flight;
 mod impact;
 mod implicit;
 mod implicit_2d;
+mod inclined_plane;
 mod layer;
 mod mms;
 mod mms_nd;
@@ -51,6 +52,7 @@ pub fn cases() -> Vec<Case> {
         slope::CASE,
         collapse::CASE,
         silo::CASE,
+        inclined_plane::CASE,
     ]
 }
 
