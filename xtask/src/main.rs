@@ -103,7 +103,7 @@ fn bench(args: &[String]) -> ExitCode {
         }
     };
     let mut ok = true;
-    for name in ["step", "fields", "implicit", "scaling"] {
+    for name in ["step", "fields", "implicit", "scaling", "contact"] {
         let mut run = vec!["bench", "-p", "granmpm-solver", "--bench", name];
         if quick {
             run.extend(["--", "quick"]);

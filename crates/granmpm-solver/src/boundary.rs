@@ -40,6 +40,9 @@ pub(crate) struct Boundary<const D: usize> {
     pub(crate) loads: Vec<BodyLoad<D>>,
     /// The loads summed since they were last taken.
     pub(crate) load_sums: BodyLoadSums<D>,
+    /// Per rigid body at rest, the grid nodes inside it (`phi <= 0`), a
+    /// bit each; made at the first contact (not state: the same test).
+    inside: Vec<Option<Vec<u64>>>,
 }
 
 impl<const D: usize> Boundary<D> {
@@ -81,6 +84,7 @@ impl<const D: usize> Boundary<D> {
         };
         Ok(Self {
             load_sums,
+            inside: Vec::new(),
             has_fixed: fixed.iter().any(|&m| m != 0),
             wall_index: WallIndex::new(node_count, &walls),
             fixed,
@@ -121,6 +125,7 @@ impl<const D: usize> Boundary<D> {
         self.bodies.push(body.checked(self.bodies.len())?);
         self.loads.push(BodyLoad::default());
         self.load_sums.sums.push(BodyLoad::default());
+        self.inside.clear();
         Ok(())
     }
 
@@ -170,8 +175,17 @@ impl<const D: usize> Boundary<D> {
         if force && !self.bodies.is_empty() {
             self.load_sums.steps += 1;
         }
+        // A body at rest holds the same nodes every step: found once.
+        if self.inside.len() != self.bodies.len() {
+            self.inside = self
+                .bodies
+                .iter()
+                .map(|b| b.motion.is_at_rest().then(|| inside_nodes(b, grid)))
+                .collect();
+        }
         let sums = &mut self.load_sums.sums;
-        for ((body, load), sum) in self.bodies.iter().zip(&mut self.loads).zip(sums) {
+        let bodies = self.bodies.iter().zip(&self.inside);
+        for (((body, inside), load), sum) in bodies.zip(&mut self.loads).zip(sums) {
             // Where the body is at the step's start; how fast its material
             // moves at the step's end, when the nodal momentum is.
             let (at, moving) = (body.motion.pose(t), body.motion.pose(t + dt));
@@ -181,6 +195,11 @@ impl<const D: usize> Boundary<D> {
             for (v, &node) in nodal.values.iter_mut().zip(&nodal.slot_node) {
                 if v.mass <= 0.0 {
                     continue;
+                }
+                if let Some(bits) = inside {
+                    if bits[node as usize / 64] >> (node % 64) & 1 == 0 {
+                        continue;
+                    }
                 }
                 let x = grid.node_position(node as usize);
                 let (phi, n) = body.surface.distance(&at.to_body(&x));
@@ -217,6 +236,22 @@ impl<const D: usize> Boundary<D> {
         self.load_sums.steps = 0;
         means
     }
+}
+
+/// The grid nodes inside a body at rest (`phi <= 0` where it is at `t =
+/// 0`), a bit each.
+fn inside_nodes<const D: usize>(body: &RigidBody<D>, grid: &Grid<D>) -> Vec<u64> {
+    let at = body.motion.pose(0.0);
+    let mut bits = vec![0u64; grid.node_count().div_ceil(64)];
+    for node in 0..grid.node_count() {
+        let (phi, _) = body
+            .surface
+            .distance(&at.to_body(&grid.node_position(node)));
+        if phi <= 0.0 {
+            bits[node / 64] |= 1 << (node % 64);
+        }
+    }
+    bits
 }
 
 /// A wall's normal is along one of the `D` axes, its friction is `>= 0` (or

@@ -86,7 +86,8 @@ fn rigid_body<const D: usize>(
             .collect::<Result<Vec<_>, _>>()?;
         Shape::Polygon { vertices }
     } else {
-        unreachable!("exactly one shape is given")
+        // Not reached: exactly one shape was checked above.
+        return Err(ctx.key(whole, "give exactly one shape"));
     };
     let origin = match &spec.origin {
         Some(o) => ctx.vector::<D>(&key("origin"), o)?,

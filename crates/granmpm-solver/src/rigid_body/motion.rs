@@ -150,6 +150,13 @@ impl<const D: usize> Motion<D> {
         Ok(self)
     }
 
+    /// Whether the body never moves: every velocity and angular velocity
+    /// row zero (its pose is then the same at every time).
+    pub fn is_at_rest(&self) -> bool {
+        self.velocity.rows.iter().all(|(_, v)| v.max_abs() == 0.0)
+            && self.angular_velocity.rows.iter().all(|&(_, w)| w == 0.0)
+    }
+
     /// The body's pose at time `t`: where its reference point is, and the
     /// rotation from its frame to the world's.
     pub fn pose(&self, t: f64) -> Pose<D> {

@@ -1,0 +1,126 @@
+//! What rigid-body contact costs: the 2D cpGIMP block of the fields bench
+//! (fields on, one thread) stepped without a rigid body, with a half-space
+//! under it (its bottom row of nodes inside the plane) and with that and a
+//! hollow ball around it (a drum: the nodes outside the ball held), in
+//! alternation, median of 5 repetitions; the time each adds, per
+//! point-step and per slot-step (every slot's node is tested against every
+//! body each step).
+//!
+//!     cargo bench -p granmpm-solver --bench contact            # 1e4, 1e5, 1e6 points
+//!     cargo bench -p granmpm-solver --bench contact -- quick   # 1e4 and 1e5
+#![allow(missing_docs, clippy::print_stdout)]
+
+#[allow(dead_code)] // the cloud layout is the other benches'
+mod common;
+
+use common::{build, Layout};
+use granmpm_grid::ShapeFunction;
+use granmpm_math::Vector;
+use granmpm_solver::rigid_body::{Motion, Shape, Surface};
+use granmpm_solver::{RigidBody, Simulation};
+use std::time::Instant;
+
+const REPS: usize = 5;
+
+/// The block with `bodies` rigid bodies: the floor (a half-space at the
+/// block's base, y = 2h), then a drum (a hollow ball about the block's
+/// centre, its radius the block's half-diagonal and a cell).
+fn with_bodies(n: usize, bodies: usize) -> Simulation<2> {
+    let mut sim = build::<2>(n, Layout::Block, true, ShapeFunction::Cpgimp);
+    let h = sim.grid().spacing();
+    let pts = sim.points();
+    let (lo, hi) = (0..pts.len()).fold(
+        (
+            Vector::<2>::splat(f64::INFINITY),
+            Vector::<2>::splat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| {
+            let x = pts.position(p);
+            (
+                Vector::new([lo[0].min(x[0]), lo[1].min(x[1])]),
+                Vector::new([hi[0].max(x[0]), hi[1].max(x[1])]),
+            )
+        },
+    );
+    let centre = (lo + hi) * 0.5;
+    let floor = RigidBody {
+        surface: Surface {
+            shape: Shape::HalfSpace {
+                normal: Vector::new([0.0, 1.0]),
+            },
+            hollow: false,
+        },
+        motion: Motion::fixed(Vector::new([0.0, 2.0 * h])),
+        friction: 0.3,
+    };
+    let drum = RigidBody {
+        surface: Surface {
+            shape: Shape::Ball {
+                radius: ((hi - lo) * 0.5).norm() + h,
+            },
+            hollow: true,
+        },
+        motion: Motion::fixed(centre),
+        friction: 0.3,
+    };
+    for body in [floor, drum].into_iter().take(bodies) {
+        sim.add_rigid_body(body).expect("a valid body");
+    }
+    sim
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "quick");
+    let sizes: &[usize] = if quick {
+        &[10_000, 100_000]
+    } else {
+        &[10_000, 100_000, 1_000_000]
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
+    println!("granmpm rigid-body contact, 2D cpgimp block, fields on, one thread; median of {REPS} repetitions");
+    println!(
+        "{:>9} {:>7} {:>12} {:>14} {:>16}",
+        "points", "bodies", "pt-st/s", "ns/pt-st added", "ns/slot-body added"
+    );
+    one.install(|| {
+        for &n in sizes {
+            let mut sims: Vec<Simulation<2>> = (0..3).map(|b| with_bodies(n, b)).collect();
+            let steps = (2_000_000 / n as u64).clamp(2, 200);
+            for sim in &mut sims {
+                sim.run(2).expect("the block steps");
+            }
+            let mut times = vec![Vec::new(); sims.len()];
+            for _ in 0..REPS {
+                for (sim, t) in sims.iter_mut().zip(&mut times) {
+                    let start = Instant::now();
+                    sim.run(steps).expect("the block steps");
+                    t.push(start.elapsed().as_secs_f64() / steps as f64);
+                }
+            }
+            let median = |t: &mut Vec<f64>| {
+                t.sort_by(f64::total_cmp);
+                t[REPS / 2]
+            };
+            let medians: Vec<f64> = times.iter_mut().map(median).collect();
+            let points = sims[0].points().len() as f64;
+            let slots = sims[0].nodal().slot_count() as f64;
+            for (b, &t) in medians.iter().enumerate() {
+                let added = t - medians[0];
+                let per_slot = if b == 0 {
+                    "-".to_string()
+                } else {
+                    format!("{:.2}", 1e9 * added / (slots * b as f64))
+                };
+                println!(
+                    "{:>9} {b:>7} {:>12.3e} {:>14.1} {per_slot:>16}",
+                    points as usize,
+                    points / t,
+                    1e9 * added / points
+                );
+            }
+        }
+    });
+}
