@@ -198,3 +198,39 @@ fn momentum_is_conserved_across_the_seam() {
         assert!(met, "{variant}: the bars never met across the seam");
     }
 }
+
+/// A centre given many periods out (x = 1.003 on a period of 0.04 m) is
+/// brought into the period at once and exactly (to 0.003, within the
+/// rounding of 1.003 itself: 2e-16 relative, 1e-15 m here), and a stress-free
+/// point there then moves as it should, `v t` with no jump (it used to be
+/// written at 0.963 and move a period a step until it was in).
+#[test]
+fn a_centre_periods_out_is_wrapped_once_and_exactly() {
+    let text = r#"
+dimension = 1
+variant = "ugimp"
+velocity_fields = false
+dt = 1e-4
+steps = 1
+grid = { origin = [0.0], spacing = 0.01, cells = [4], periodic = ["x"] }
+[[materials]]
+name = "gas"
+model = "stress-free"
+[[points]]
+material = "gas"
+centre = [1.003]
+size = [0.004]
+density = 1000
+velocity = [0.5]
+"#;
+    let scenario = Scenario::from_toml(text, Path::new("far.toml")).unwrap();
+    let mut sim = scenario
+        .build::<1>(Path::new("far.toml"))
+        .unwrap()
+        .simulation;
+    let x0 = sim.points().position(0)[0];
+    assert!((x0 - 0.003).abs() < 1e-15, "{x0}");
+    sim.run(30).unwrap();
+    let x = sim.points().position(0)[0];
+    assert!((x - (x0 + 30.0 * 1e-4 * 0.5)).abs() < 1e-15, "{x}");
+}

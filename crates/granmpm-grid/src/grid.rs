@@ -192,17 +192,25 @@ impl<const D: usize> Grid<D> {
     }
 
     /// Bring `x` into `[origin_a, origin_a + L_a)` along every periodic
-    /// axis by one period (a position already there is left untouched, bit
-    /// for bit).
+    /// axis: by one period when that is enough (a step moves a point less
+    /// than a cell), else by the whole periods it is out (`rem_euclid`, a
+    /// set-up's centre given several periods out); a position already there
+    /// is left untouched, bit for bit.
     #[inline]
     pub fn wrap_position(&self, x: &mut Vector<D>) {
         for a in 0..D {
             if self.periodic[a] {
-                let l = self.spacing * self.cells[a] as f64;
-                if x[a] < self.origin[a] {
+                let (lower, l) = (self.origin[a], self.spacing * self.cells[a] as f64);
+                if x[a] < lower {
                     x[a] += l;
-                } else if x[a] >= self.origin[a] + l {
+                } else if x[a] >= lower + l {
                     x[a] -= l;
+                }
+                if !(x[a] >= lower && x[a] < lower + l) && x[a].is_finite() {
+                    let r = lower + (x[a] - lower).rem_euclid(l);
+                    // The remainder of a value just below a period is the
+                    // period itself, rounded: that is the lower end.
+                    x[a] = if r < lower + l { r } else { lower };
                 }
             }
         }

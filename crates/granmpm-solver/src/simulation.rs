@@ -543,7 +543,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
 /// Every point must be one the grid's coordinates resolve and the step can
 /// follow: a particle domain of at least 1e-6 of a cell along every axis
 /// (below that the weights of GIMP lose their digits, and below 1e-16 they
-/// vanish), and a velocity that moves it less than a cell per step.
+/// vanish) and narrower than the period along a periodic axis, and a
+/// velocity that moves it less than a cell per step.
 fn check_representable<const D: usize>(
     points: &MaterialPoints<D>,
     grid: &Grid<D>,
@@ -561,6 +562,15 @@ fn check_representable<const D: usize>(
                     point: p,
                     field: "length",
                     requirement: "at least 1e-6 of the grid spacing",
+                    value: size,
+                });
+            }
+            // A domain as wide as the period would overlap its own image.
+            if grid.period(k).is_some_and(|period| size >= period) {
+                return Err(SolverError::BadPoint {
+                    point: p,
+                    field: "length",
+                    requirement: "less than the period along a periodic axis",
                     value: size,
                 });
             }

@@ -289,8 +289,13 @@ impl<const D: usize> PointPlan<D> {
     }
 
     /// Make the points, in the order: `points`, `blocks`, `disks`,
-    /// `spheres`, `polygons`, `points_csv`; and where each was defined.
-    pub(super) fn make(self, ctx: &Ctx) -> Result<(MaterialPoints<D>, Vec<String>), ScenarioError> {
+    /// `spheres`, `polygons`, `points_csv`; and where each was defined. No
+    /// two particle domains may overlap (modulo the periods of `grid`).
+    pub(super) fn make(
+        self,
+        ctx: &Ctx,
+        grid: &Grid<D>,
+    ) -> Result<(MaterialPoints<D>, Vec<String>), ScenarioError> {
         // The bodies' counts are upper bounds (their lattices' boxes).
         let most = usize::try_from(self.most()).unwrap_or(usize::MAX);
         let mut maker = Maker {
@@ -323,7 +328,7 @@ impl<const D: usize> PointPlan<D> {
                 "the scenario defines no material point (give points, blocks, disks, spheres, polygons or points_csv)",
             ));
         }
-        check_overlaps(ctx, &maker.points, &maker.origins)?;
+        check_overlaps(ctx, &maker.points, &maker.origins, grid)?;
         Ok((maker.points, maker.origins))
     }
 }
@@ -729,25 +734,68 @@ fn read_points_csv<const D: usize>(
 /// error naming the lowest-numbered point that overlaps an earlier one, and
 /// the earliest of those. The pairs come from the connectivity crate's broad
 /// phase, at a cost linear in the points.
+/// Along a periodic axis the test is made modulo the period: each domain
+/// with its centre brought into the period, and an image shifted by a
+/// period for each seam it crosses, so that two points overlapping across
+/// the seam, or coinciding a period apart, are refused as in mid-grid.
 fn check_overlaps<const D: usize>(
     ctx: &Ctx,
     points: &MaterialPoints<D>,
     origins: &[String],
+    grid: &Grid<D>,
 ) -> Result<(), ScenarioError> {
     let n = points.len();
     let half = |p: usize| points.domain(p).diagonal();
-    let bounds: Vec<Bounds<D>> = (0..n)
-        .map(|p| Bounds {
-            lower: points.position(p) - half(p),
-            upper: points.position(p) + half(p),
-        })
-        .collect();
+    let centre = |p: usize| {
+        let mut x = points.position(p);
+        grid.wrap_position(&mut x);
+        x
+    };
+    // Every domain, and its images across the seams it crosses.
+    let mut bounds: Vec<Bounds<D>> = Vec::with_capacity(n);
+    let mut owner: Vec<usize> = Vec::with_capacity(n);
+    for p in 0..n {
+        let (x, r) = (centre(p), half(p));
+        let mut shifts = vec![Vector::<D>::zeros()];
+        for a in 0..D {
+            let Some(period) = grid.period(a) else {
+                continue;
+            };
+            let lower = grid.origin()[a];
+            let mut across = Vec::new();
+            if x[a] - r[a] < lower {
+                across.push(period);
+            }
+            if x[a] + r[a] > lower + period {
+                across.push(-period);
+            }
+            let before = shifts.clone();
+            for shift in across {
+                shifts.extend(before.iter().map(|s| {
+                    let mut s = *s;
+                    s[a] = shift;
+                    s
+                }));
+            }
+        }
+        for s in shifts {
+            bounds.push(Bounds {
+                lower: x + s - r,
+                upper: x + s + r,
+            });
+            owner.push(p);
+        }
+    }
     let mut first: Option<(usize, usize)> = None;
-    BroadPhase::new().for_each_pair(&bounds, |a, b| {
+    BroadPhase::new().for_each_pair(&bounds, |i: usize, j: usize| {
+        let (a, b) = (owner[i].min(owner[j]), owner[i].max(owner[j]));
+        if a == b {
+            return;
+        }
         let overlap = (0..D).all(|k| {
-            let scale = points.position(a)[k].abs().max(points.position(b)[k].abs());
+            let scale = centre(a)[k].abs().max(centre(b)[k].abs());
             let tol = 1e-9 * half(a)[k].min(half(b)[k]) + 8.0 * f64::EPSILON * scale;
-            bounds[a].upper[k].min(bounds[b].upper[k]) - bounds[a].lower[k].max(bounds[b].lower[k])
+            bounds[i].upper[k].min(bounds[j].upper[k]) - bounds[i].lower[k].max(bounds[j].lower[k])
                 > tol
         });
         if overlap && first.is_none_or(|(q, p)| (b, a) < (q, p)) {

@@ -237,7 +237,7 @@ impl Scenario {
             nodes,
             bytes: memory,
         });
-        let (points, origins) = plan.make(&ctx)?;
+        let (points, origins) = plan.make(&ctx, &grid)?;
         progress(SetupStage::PointsMade);
         let config = SimulationConfig {
             shape_function: self.variant,
