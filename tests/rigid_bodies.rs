@@ -112,15 +112,16 @@ fn a_block_on_a_plane_flatter_than_its_friction_angle_stays() {
     assert!(v.abs() < 0.01 * free, "v = {v} (free slip: {free})");
 }
 
-/// A block sliding at 1 m/s on a floor at y = 0 (friction 0.3), the floor
-/// either the wall at the grid nodes with y <= 0 or the half-space below
-/// y = 0.
-fn block_on_floor(half_space: bool) -> Simulation<2> {
+/// A 0.1 m x 0.04 m elastic block (E = 1e6 Pa, 1000 kg/m3, points 5 mm
+/// apart) on y = 0 moving at `velocity`, under gravity, on a grid of 1 cm
+/// cells from (-0.05, -0.02); uGIMP, fields off, dt = 1e-4 s; nothing holds
+/// it yet.
+fn block_at_floor_level(velocity: [f64; 2]) -> Simulation<2> {
     let mut pts = MaterialPoints::new();
     for i in 0..20 {
         for j in 0..8 {
             let x = [(i as f64 + 0.5) * 0.005, (j as f64 + 0.5) * 0.005];
-            pts.push(MaterialPoint::new(x, [0.005; 2], 1000.0, [1.0, 0.0], 0))
+            pts.push(MaterialPoint::new(x, [0.005; 2], 1000.0, velocity, 0))
                 .unwrap();
         }
     }
@@ -129,7 +130,15 @@ fn block_on_floor(half_space: bool) -> Simulation<2> {
     let config = SimulationConfig::new(ShapeFunction::Ugimp, 1e-4)
         .with_velocity_fields(false)
         .with_gravity(Vector::new([0.0, -G]));
-    let mut sim = Simulation::new(config, grid.clone(), vec![material], pts).unwrap();
+    Simulation::new(config, grid, vec![material], pts).unwrap()
+}
+
+/// The block sliding at 1 m/s on a floor at y = 0 (friction 0.3), the
+/// floor either the wall at the grid nodes with y <= 0 or the half-space
+/// below y = 0.
+fn block_on_floor(half_space: bool) -> Simulation<2> {
+    let mut sim = block_at_floor_level([1.0, 0.0]);
+    let grid = sim.grid().clone();
     if half_space {
         let floor = RigidBody {
             surface: Surface {
@@ -172,20 +181,7 @@ fn a_half_space_on_a_node_line_holds_as_the_wall_at_its_nodes() {
 /// landing bounce, as on the wall at rest: `tests/walls.rs`) every 40 ms.
 #[test]
 fn a_block_on_a_moving_belt_is_dragged_at_mu_g_to_the_belts_speed() {
-    let mut pts = MaterialPoints::new();
-    for i in 0..20 {
-        for j in 0..8 {
-            let x = [(i as f64 + 0.5) * 0.005, (j as f64 + 0.5) * 0.005];
-            pts.push(MaterialPoint::new(x, [0.005; 2], 1000.0, [0.0; 2], 0))
-                .unwrap();
-        }
-    }
-    let grid = Grid::new(Vector::new([-0.05, -0.02]), 0.01, [60, 12]).unwrap();
-    let material: MaterialModel = LinearElastic::new(1e6, 0.3).unwrap().into();
-    let config = SimulationConfig::new(ShapeFunction::Ugimp, 1e-4)
-        .with_velocity_fields(false)
-        .with_gravity(Vector::new([0.0, -G]));
-    let mut sim = Simulation::new(config, grid, vec![material], pts).unwrap();
+    let mut sim = block_at_floor_level([0.0; 2]);
     let mut motion = Motion::fixed(Vector::zeros());
     motion.velocity = Schedule::constant(Vector::new([0.5, 0.0]));
     let belt = RigidBody {

@@ -436,7 +436,8 @@ fn summarise<const D: usize>(scenario: &Scenario, path: &Path) -> Result<(), Fai
         },
         match scenario.integrator {
             // The scheme orders the explicit step; the implicit ones have none.
-            granmpm_solver::Integrator::Explicit => format!("scheme {}", scenario.scheme.name()),
+            granmpm_solver::Integrator::Explicit =>
+                format!("scheme {}", scenario.scheme.unwrap_or_default().name()),
             implicit => format!("integrator {}", implicit.name()),
         }
     );

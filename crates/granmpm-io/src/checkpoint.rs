@@ -20,7 +20,8 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// The format this build writes and the only one it reads (5: the state
-/// carries the rigid bodies; 4: the settings
+/// carries the rigid bodies, the scenario its `scheme` and `[newton]` as
+/// given or absent; 4: the settings
 /// carry the integrator, the Newton settings and the gravity ramp; 3: the material
 /// state carries the model's internal variables and a density switch names
 /// its solid model; 2: the file carries its body's length and a checksum,

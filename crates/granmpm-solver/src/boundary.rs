@@ -46,9 +46,11 @@ pub(crate) struct Boundary<const D: usize> {
 }
 
 impl<const D: usize> Boundary<D> {
-    /// The boundary of a grid of `node_count` nodes with these masks and
-    /// walls, checked: one mask per node, every wall's normal along one of
-    /// the `D` axes, its friction `>= 0` and its nodes in the grid.
+    /// The boundary of a grid of `node_count` nodes with these masks, walls
+    /// and rigid bodies, checked: one mask per node, every wall's normal
+    /// along one of the `D` axes, its friction `>= 0` and its nodes in the
+    /// grid, every body as [`RigidBody::checked`], and the load sums one per
+    /// body (or none at all, for a new run).
     pub(crate) fn new(
         node_count: usize,
         fixed: Vec<u8>,

@@ -4,7 +4,7 @@ use super::schema::*;
 use crate::ScenarioError;
 use granmpm_grid::{Grid, GridError};
 use granmpm_math::Vector;
-use granmpm_solver::{MemoryEstimate, Simulation, SimulationConfig, SolverError};
+use granmpm_solver::{Integrator, MemoryEstimate, Simulation, SimulationConfig, SolverError};
 use std::path::Path;
 
 /// A scenario made into a simulation, ready to run.
@@ -237,18 +237,36 @@ impl Scenario {
             nodes,
             bytes: memory,
         });
+        match (self.integrator, &self.newton, &self.scheme) {
+            (Integrator::Explicit, Some(_), _) => {
+                return Err(ctx.key(
+                    "newton",
+                    "is the implicit integrators' iteration, and this run is explicit: remove it, or set integrator = \"newmark\" or \"quasi-static\"",
+                ))
+            }
+            (Integrator::Newmark | Integrator::QuasiStatic, _, Some(_)) => {
+                return Err(ctx.key(
+                    "scheme",
+                    format!(
+                        "orders the explicit step's phases, and the {} integrator has none: remove it",
+                        self.integrator.name()
+                    ),
+                ))
+            }
+            _ => {}
+        }
         let (points, origins) = plan.make(&ctx, &grid)?;
         progress(SetupStage::PointsMade);
         let config = SimulationConfig {
             shape_function: self.variant,
             velocity_fields: self.velocity_fields,
-            scheme: self.scheme,
+            scheme: self.scheme.unwrap_or_default(),
             dt,
             gravity,
             allow_dt_above_cfl: self.allow_dt_above_cfl,
             local_damping: self.local_damping,
             integrator: self.integrator,
-            newton: self.newton,
+            newton: self.newton.unwrap_or_default(),
             gravity_ramp_steps: self.gravity_ramp_steps,
             code_path: Default::default(),
         };

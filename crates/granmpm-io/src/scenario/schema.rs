@@ -19,9 +19,10 @@ pub struct Scenario {
     /// Velocity fields from the domains of interaction (default true).
     #[serde(default = "yes")]
     pub velocity_fields: bool,
-    /// `usl` (default), `usf` or `musl`.
+    /// `usl` (default), `usf` or `musl`: the explicit integrator's order of
+    /// the phases (refused with an implicit one, which has none).
     #[serde(default)]
-    pub scheme: UpdateScheme,
+    pub scheme: Option<UpdateScheme>,
     /// Time step (s).
     pub dt: f64,
     /// Number of steps (give this or `end_time`).
@@ -43,9 +44,10 @@ pub struct Scenario {
     #[serde(default)]
     pub integrator: Integrator,
     /// `[newton]`: the implicit integrators' Newton iteration (tolerances,
-    /// iterations, line search); defaults when absent.
+    /// iterations, line search); defaults when absent; refused in an
+    /// explicit run.
     #[serde(default)]
-    pub newton: NewtonSettings,
+    pub newton: Option<NewtonSettings>,
     /// Gravity rises linearly to its full value over this many steps; 0
     /// (default): full from the start.
     #[serde(default)]

@@ -92,7 +92,7 @@ fn simulate(
     s.velocity_fields = fields;
     s.dt /= refine as f64;
     if let Some(scheme) = scheme {
-        s.scheme = scheme;
+        s.scheme = Some(scheme);
     }
     let setup = build::<2>(&s, &path)?;
     let split = setup

@@ -82,7 +82,8 @@ impl Bar {
         regrid(&mut s, self.l / cells as f64, (0.0, self.l), (1, 3));
         s.dt = dt;
         s.integrator = integrator;
-        s.scheme = UpdateScheme::Usl;
+        // The reference scheme for the explicit runs; the implicit ones have none.
+        s.scheme = (integrator == Integrator::Explicit).then_some(UpdateScheme::Usl);
         let mut sim = build::<1>(&s, &self.path)?.simulation;
         let beta = self.beta;
         sim.points_mut()

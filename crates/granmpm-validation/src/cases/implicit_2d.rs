@@ -80,6 +80,10 @@ fn disks_at(
     s.variant = shape;
     s.velocity_fields = true;
     s.integrator = integrator;
+    if integrator != Integrator::Explicit {
+        // The file's scheme orders the explicit step; an implicit one has none.
+        s.scheme = None;
+    }
     s.dt = dt;
     let setup = build::<2>(&s, path)?;
     let split = setup
