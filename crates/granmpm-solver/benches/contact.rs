@@ -1,10 +1,11 @@
 //! What rigid-body contact costs: the 2D cpGIMP block of the fields bench
 //! (fields on, one thread) stepped without a rigid body, with a half-space
-//! under it (its bottom row of nodes inside the plane) and with that and a
-//! hollow ball around it (a drum: the nodes outside the ball held), in
-//! alternation, median of 5 repetitions; the time each adds, per
-//! point-step and per slot-step (every slot's node is tested against every
-//! body each step).
+//! under it at rest (its bottom row of nodes inside the plane), with that
+//! and a hollow ball around it (a drum at rest: the nodes outside the ball
+//! held), and with the half-space moving along itself (a belt: a moving
+//! body's nodes are found each step, a node position and a transform per
+//! slot), in alternation, median of 5 repetitions; the time each adds, per
+//! point-step and per slot and body.
 //!
 //!     cargo bench -p granmpm-solver --bench contact            # 1e4, 1e5, 1e6 points
 //!     cargo bench -p granmpm-solver --bench contact -- quick   # 1e4 and 1e5
@@ -16,7 +17,7 @@ mod common;
 use common::{build, Layout};
 use granmpm_grid::ShapeFunction;
 use granmpm_math::Vector;
-use granmpm_solver::rigid_body::{Motion, Shape, Surface};
+use granmpm_solver::rigid_body::{Motion, Schedule, Shape, Surface};
 use granmpm_solver::{RigidBody, Simulation};
 use std::time::Instant;
 
@@ -24,8 +25,9 @@ const REPS: usize = 5;
 
 /// The block with `bodies` rigid bodies: the floor (a half-space at the
 /// block's base, y = 2h), then a drum (a hollow ball about the block's
-/// centre, its radius the block's half-diagonal and a cell).
-fn with_bodies(n: usize, bodies: usize) -> Simulation<2> {
+/// centre, its radius the block's half-diagonal and a cell); with
+/// `moving`, the floor slides along itself at 1 mm/s.
+fn with_bodies(n: usize, bodies: usize, moving: bool) -> Simulation<2> {
     let mut sim = build::<2>(n, Layout::Block, true, ShapeFunction::Cpgimp);
     let h = sim.grid().spacing();
     let pts = sim.points();
@@ -43,6 +45,10 @@ fn with_bodies(n: usize, bodies: usize) -> Simulation<2> {
         },
     );
     let centre = (lo + hi) * 0.5;
+    let mut floor_motion = Motion::fixed(Vector::new([0.0, 2.0 * h]));
+    if moving {
+        floor_motion.velocity = Schedule::constant(Vector::new([1e-3, 0.0]));
+    }
     let floor = RigidBody {
         surface: Surface {
             shape: Shape::HalfSpace {
@@ -50,7 +56,7 @@ fn with_bodies(n: usize, bodies: usize) -> Simulation<2> {
             },
             hollow: false,
         },
-        motion: Motion::fixed(Vector::new([0.0, 2.0 * h])),
+        motion: floor_motion,
         friction: 0.3,
     };
     let drum = RigidBody {
@@ -82,12 +88,21 @@ fn main() {
         .expect("a thread pool");
     println!("granmpm rigid-body contact, 2D cpgimp block, fields on, one thread; median of {REPS} repetitions");
     println!(
-        "{:>9} {:>7} {:>12} {:>14} {:>16}",
+        "{:>9} {:>16} {:>12} {:>14} {:>18}",
         "points", "bodies", "pt-st/s", "ns/pt-st added", "ns/slot-body added"
     );
     one.install(|| {
         for &n in sizes {
-            let mut sims: Vec<Simulation<2>> = (0..3).map(|b| with_bodies(n, b)).collect();
+            let cases = [
+                (0, false, "none"),
+                (1, false, "floor"),
+                (2, false, "floor and drum"),
+                (1, true, "moving floor"),
+            ];
+            let mut sims: Vec<Simulation<2>> = cases
+                .iter()
+                .map(|&(b, moving, _)| with_bodies(n, b, moving))
+                .collect();
             let steps = (2_000_000 / n as u64).clamp(2, 200);
             for sim in &mut sims {
                 sim.run(2).expect("the block steps");
@@ -107,7 +122,7 @@ fn main() {
             let medians: Vec<f64> = times.iter_mut().map(median).collect();
             let points = sims[0].points().len() as f64;
             let slots = sims[0].nodal().slot_count() as f64;
-            for (b, &t) in medians.iter().enumerate() {
+            for (&(b, _, name), &t) in cases.iter().zip(&medians) {
                 let added = t - medians[0];
                 let per_slot = if b == 0 {
                     "-".to_string()
@@ -115,7 +130,7 @@ fn main() {
                     format!("{:.2}", 1e9 * added / (slots * b as f64))
                 };
                 println!(
-                    "{:>9} {b:>7} {:>12.3e} {:>14.1} {per_slot:>16}",
+                    "{:>9} {name:>16} {:>12.3e} {:>14.1} {per_slot:>18}",
                     points as usize,
                     points / t,
                     1e9 * added / points
