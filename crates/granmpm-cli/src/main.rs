@@ -366,7 +366,7 @@ fn set_up<const D: usize>(
 }
 
 fn resume(path: &Path, out: Option<PathBuf>, stop: &AtomicI32) -> Result<Ended, Failure> {
-    let d = checkpoint::dimension(path).map_err(|e| Failure::Input(e.into()))?;
+    let (d, bytes) = checkpoint::open(path).map_err(|e| Failure::Input(e.into()))?;
     if !(1..=3).contains(&d) {
         return Err(Failure::Input(anyhow::anyhow!(
             "{}: a checkpoint of dimension {d}",
@@ -377,15 +377,17 @@ fn resume(path: &Path, out: Option<PathBuf>, stop: &AtomicI32) -> Result<Ended, 
         path.parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
     });
-    by_dimension!(d, continue_from(path, out, stop))
+    by_dimension!(d, continue_from(path, &bytes, out, stop))
 }
 
+/// Resume the run of the checkpoint `bytes` read from `path`.
 fn continue_from<const D: usize>(
     path: &Path,
+    bytes: &[u8],
     out: PathBuf,
     stop: &AtomicI32,
 ) -> Result<Ended, Failure> {
-    let cp = checkpoint::read::<D>(path).map_err(|e| Failure::Input(e.into()))?;
+    let cp = checkpoint::decode::<D>(path, bytes).map_err(|e| Failure::Input(e.into()))?;
     let folder = RunFolder::for_resume(
         &out,
         &cp.scenario_path,

@@ -430,7 +430,22 @@ fn bad_checkpoints_are_clear_errors() {
     let scenario = scenarios().join("paper/experiment-3.toml");
     run_to(&scenario, &out);
     let good = std::fs::read(out.join("checkpoint_00002500.bin")).unwrap();
-    let cases: [(&str, Vec<u8>, &str); 6] = [
+    // The file with format `version` and its checksum remade (bytes 24..28,
+    // over the file with them zero).
+    let of_version = |version: u32| {
+        let mut b = good.clone();
+        b[8..12].copy_from_slice(&version.to_le_bytes());
+        b[24..28].fill(0);
+        let crc = crc32fast::hash(&b);
+        b[24..28].copy_from_slice(&crc.to_le_bytes());
+        b
+    };
+    let flipped = |byte: usize, bit: u8| {
+        let mut b = good.clone();
+        b[byte] ^= 1 << bit;
+        b
+    };
+    let cases: [(&str, Vec<u8>, &str); 8] = [
         (
             "foreign.bin",
             b"hello, not a checkpoint".to_vec(),
@@ -441,33 +456,17 @@ fn bad_checkpoints_are_clear_errors() {
             good[..good.len() / 2].to_vec(),
             "truncated or corrupt",
         ),
-        (
-            "newer.bin",
-            {
-                let mut b = good.clone();
-                b[8] = 99;
-                b
-            },
-            "checkpoint format 99 is newer",
-        ),
-        (
-            "older.bin",
-            {
-                let mut b = good.clone();
-                b[8] = 1;
-                b
-            },
-            "checkpoint format 1 is older",
-        ),
+        // Of another format, whole (its checksum made for its bytes).
+        ("newer.bin", of_version(99), "checkpoint format 99 is newer"),
+        ("older.bin", of_version(1), "checkpoint format 1 is older"),
         (
             "version-0.bin",
-            {
-                let mut b = good.clone();
-                b[8] = 0;
-                b
-            },
+            of_version(0),
             "checkpoint format 0 is older",
         ),
+        // A flipped bit of the version or of the dimension: corrupt.
+        ("version-flipped.bin", flipped(8, 2), "corrupt"),
+        ("dimension-flipped.bin", flipped(12, 4), "corrupt"),
         ("empty.bin", Vec::new(), "not a granmpm checkpoint"),
     ];
     for (name, bytes, message) in cases {

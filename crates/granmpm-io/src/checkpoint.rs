@@ -101,22 +101,40 @@ pub fn write<const D: usize>(
     })
 }
 
-/// The fields of the header, checked: signature, format version, and the
-/// dimension.
-fn header(path: &Path, bytes: &[u8]) -> Result<usize, CheckpointError> {
+/// The whole file `bytes` checked before any field of it is believed: the
+/// signature, the body's length and the checksum, and only then the format
+/// version and the dimension, which it returns. A flipped bit anywhere,
+/// the version's and the dimension's too, is so a corrupt file, never a
+/// file "of format 17" or "of dimension 21". (Format 1, of the project's
+/// first days, carried no checksum: such a file reads as corrupt.)
+fn verified(path: &Path, bytes: &[u8]) -> Result<usize, CheckpointError> {
     if bytes.len() < 8 || &bytes[..8] != SIGNATURE {
         return Err(CheckpointError::Foreign {
             path: path.to_path_buf(),
         });
     }
-    let corrupt = |message: &str| CheckpointError::Corrupt {
+    let corrupt = |message: String| CheckpointError::Corrupt {
         path: path.to_path_buf(),
-        message: message.into(),
+        message,
     };
-    if bytes.len() < 12 {
-        return Err(corrupt("the header is cut short"));
+    if bytes.len() < HEADER {
+        return Err(corrupt("the header is cut short".into()));
     }
     let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().expect("4 bytes"));
+    let length = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
+    if length != (bytes.len() - HEADER) as u64 {
+        return Err(corrupt(format!(
+            "the body should be {length} bytes, the file holds {}",
+            bytes.len() - HEADER
+        )));
+    }
+    let mut hasher = crc32fast::Hasher::new();
+    hasher.update(&bytes[..24]);
+    hasher.update(&[0; 4]);
+    hasher.update(&bytes[HEADER..]);
+    if hasher.finalize() != word(24) {
+        return Err(corrupt("its checksum does not match its content".into()));
+    }
     let version = word(8);
     if version > FORMAT_VERSION {
         return Err(CheckpointError::Newer {
@@ -132,53 +150,30 @@ fn header(path: &Path, bytes: &[u8]) -> Result<usize, CheckpointError> {
             supported: FORMAT_VERSION,
         });
     }
-    if bytes.len() < HEADER {
-        return Err(corrupt("the header is cut short"));
-    }
     Ok(word(12) as usize)
 }
 
-/// The dimension of the run saved in `path`, after checking the signature
-/// and the format version (the first bytes of the file only).
-pub fn dimension(path: &Path) -> Result<usize, CheckpointError> {
-    use std::io::Read;
-    let io = |source| CheckpointError::Io {
+/// Read the checkpoint file `path` whole and check it ([`decode`]'s checks
+/// before the body: signature, length, checksum, format version): the
+/// dimension of its run, and the bytes, for [`decode`] in that dimension.
+pub fn open(path: &Path) -> Result<(usize, Vec<u8>), CheckpointError> {
+    let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
         path: path.to_path_buf(),
         source,
-    };
-    let mut start = Vec::with_capacity(HEADER);
-    std::fs::File::open(path)
-        .map_err(io)?
-        .take(HEADER as u64)
-        .read_to_end(&mut start)
-        .map_err(io)?;
-    header(path, &start)
+    })?;
+    let d = verified(path, &bytes)?;
+    Ok((d, bytes))
 }
 
 /// Decode the whole file `bytes` (read from `path`, which names it in
 /// messages) as the checkpoint of a run in dimension `D`: the header, the
 /// length, the checksum, the body, and [`Checkpoint::check`].
 pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>, CheckpointError> {
-    let d = header(path, bytes)?;
+    let d = verified(path, bytes)?;
     let corrupt = |message: String| CheckpointError::Corrupt {
         path: path.to_path_buf(),
         message,
     };
-    let length = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
-    if length != (bytes.len() - HEADER) as u64 {
-        return Err(corrupt(format!(
-            "the body should be {length} bytes, the file holds {}",
-            bytes.len() - HEADER
-        )));
-    }
-    let stored = u32::from_le_bytes(bytes[24..28].try_into().expect("4 bytes"));
-    let mut hasher = crc32fast::Hasher::new();
-    hasher.update(&bytes[..24]);
-    hasher.update(&[0; 4]);
-    hasher.update(&bytes[HEADER..]);
-    if hasher.finalize() != stored {
-        return Err(corrupt("its checksum does not match its content".into()));
-    }
     if d != D {
         return Err(CheckpointError::Invalid {
             path: path.to_path_buf(),

@@ -145,7 +145,7 @@ fn checkpoints_round_trip_bit_for_bit() {
         outputs: OutputLengths::default(),
     };
     checkpoint::write(&path, &cp).unwrap();
-    assert_eq!(checkpoint::dimension(&path).unwrap(), 2);
+    assert_eq!(checkpoint::open(&path).unwrap().0, 2);
     let back = checkpoint::read::<2>(&path).unwrap();
     assert_eq!(back, cp);
     assert!(checkpoint::read::<1>(&path).is_err());
@@ -450,4 +450,48 @@ fn plastic_solids_run_and_write_their_internal_variables() {
             "{solid}: no point yielded"
         );
     }
+}
+
+/// A flipped bit in the format version or the dimension is a corrupt file
+/// (the checksum covers them, and is checked first), not a file "of a newer
+/// format" or "of dimension 17"; a file really of another format, whole,
+/// is named by its version.
+#[test]
+fn a_flipped_version_or_dimension_bit_is_corruption() {
+    let text = format!("{HEAD_2D}\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\n");
+    let scenario = parse(&text);
+    let setup = scenario.build::<2>(Path::new("t.toml")).unwrap();
+    let cp = Checkpoint {
+        scenario,
+        scenario_path: "t.toml".into(),
+        total_steps: 10,
+        state: setup.simulation.state(),
+        outputs: OutputLengths::default(),
+    };
+    let good = checkpoint::encode(&cp).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("c.bin");
+    // Bytes 8..12 hold the version, 12..16 the dimension.
+    for bit in 64..128 {
+        let mut bad = good.clone();
+        bad[bit / 8] ^= 1 << (bit % 8);
+        std::fs::write(&path, &bad).unwrap();
+        match checkpoint::open(&path) {
+            Err(granmpm_io::CheckpointError::Corrupt { .. }) => {}
+            other => panic!("bit {bit}: {other:?}"),
+        }
+    }
+    // A whole file of format 99: its checksum made for its bytes.
+    let mut newer = good.clone();
+    newer[8..12].copy_from_slice(&99u32.to_le_bytes());
+    newer[24..28].fill(0);
+    let crc = crc32fast::hash(&newer);
+    newer[24..28].copy_from_slice(&crc.to_le_bytes());
+    std::fs::write(&path, &newer).unwrap();
+    assert!(matches!(
+        checkpoint::open(&path),
+        Err(granmpm_io::CheckpointError::Newer { found: 99, .. })
+    ));
+    std::fs::write(&path, &good).unwrap();
+    assert_eq!(checkpoint::open(&path).unwrap().0, 2);
 }
