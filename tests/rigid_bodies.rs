@@ -61,8 +61,9 @@ fn velocity_along(sim: &Simulation<2>, theta: f64) -> f64 {
 /// Down a plane at 27 degrees (tan = 0.51, off every grid line) with mu =
 /// 0 and 0.3 the block accelerates at `g (sin - mu cos)` (4.45 and 1.83
 /// m/s2) to 1 %. The acceleration is the change of the mean velocity from
-/// 0.1 s to 0.4 s (the landing's elastic bounce, of period ~0.4 ms and
-/// amplitude ~1e-3 m/s, is 0.1 % of the 0.5-1.3 m/s gained in between).
+/// 0.1 s to 0.4 s, long beside the landing's elastic bounce (its period
+/// about 4 H / c = 4 ms), against the 0.5-1.3 m/s gained in between; 1 %
+/// is the rigid-bodies issue's bound (measured: 4e-13 and 0.18 %).
 #[test]
 fn a_block_slides_down_an_inclined_plane_at_g_sin_minus_mu_cos() {
     let theta = 27.0_f64.to_radians();

@@ -15,7 +15,8 @@ pub const CASE: Case = Case {
 half-space), uGIMP, cpGIMP and CPDI, fields off. Coulomb contact at the nodes inside the plane gives \
 the block the acceleration g (sin - mu cos) down the slope: measured as the change of its mean \
 velocity from 0.1 s to 0.4 s (after the landing's bounce), to 1 % (the bound the rigid-bodies issue \
-sets; the bounce's velocity, ~1e-3 m/s, is 0.2 % of the velocity gained), at mu = 0 (4.454 m/s2) and \
+sets; the interval is long beside the landing's elastic bounce, of period about 4 H / c = 4 ms), \
+at mu = 0 (4.454 m/s2) and \
 0.3 (1.831 m/s2). The mean load on the plane over the same steps is the block's weight across it, \
 m g cos, to 1 %. At 20 degrees with mu = 0.5 > tan 20 = 0.36 the block stays: its centre of mass moves \
 less than 1 % of the 1.26 m a smooth plane would move it from 0.5 s to 1 s. Before, it creeps: \
