@@ -11,7 +11,9 @@
 //! 2. `m_if += S_ip m_p`, `P_if += S_ip m_p v_p`,
 //!    `F_if += -V_p sigma_p G_ip + S_ip m_p g`;
 //! 3. `P_if += F_if dt`; at a fixed grid node `P_if = F_if = 0` in every field;
-//!    at a frictional [`Wall`] the Coulomb contact condition;
+//!    at a frictional [`Wall`] and at the nodes inside a [`RigidBody`] (a
+//!    surface with a prescribed motion, [`rigid_body`]) the Coulomb contact
+//!    condition;
 //! 4. over the support nodes with `m_if > 1e-12 max_p m_p`:
 //!    `v_p += sum S_ip F_if / m_if dt`, `x_p += sum S_ip P_if / m_if dt`,
 //!    `L_p = sum (P_if / m_if) (x) G_ip`;
@@ -26,6 +28,9 @@
 //! (their symbolic factorisations reused while the pattern holds); see [`ImplicitStats`]. The multi-field nodal store
 //! holds one set of nodal values per (grid node, velocity field) pair in use,
 //! so memory grows with those pairs, never with nodes x fields.
+//!
+//! Each phase is a function of the parts of the [`Simulation`] it reads
+//! and writes (`step/`; the table in `docs/ARCHITECTURE.md`).
 //!
 //! The per-point phases (supports, gather, velocity gradient, stress
 //! update) run on rayon's pool, in chunks whose points write only their own
