@@ -3,7 +3,7 @@
 //!
 //! At each step, every (grid node, velocity field) slot at a node inside or
 //! on a body (`phi <= 0`, the body where it is at the step's start) meets
-//! the body by the walls' rule ([`coulomb`]) in the body's frame of motion:
+//! the body by the walls' rule (`coulomb`) in the body's frame of motion:
 //! with `v_b` the body's velocity at the node (at the step's end, what the
 //! nodal momentum is), `P_rel = P - m v_b`; if `P_rel . n < 0` (moving into
 //! the body) the normal part is removed and the tangential part shrinks by
