@@ -114,7 +114,8 @@ impl<const D: usize> Surface<D> {
     }
 
     /// The signed distance `phi` at `y` in the body's frame (negative in
-    /// the body) and the unit normal out of the body there (the gradient of
+    /// the body) and the unit normal out of the body there, for a surface
+    /// [`Surface::checked`] passes (a polygon outside 2D is no body at all) (the gradient of
     /// `phi`; where it has none, on a ridge or at a centre, one of the
     /// directions it takes beside it).
     pub fn distance(&self, y: &Vector<D>) -> (f64, Vector<D>) {
@@ -178,6 +179,10 @@ fn polygon_area<const D: usize>(v: &[Vector<D>]) -> f64 {
 /// inside (by the crossing rule), the normal along the way to that edge
 /// (out of the polygon), or the edge's own normal on it.
 fn polygon_distance<const D: usize>(y: &Vector<D>, v: &[Vector<D>]) -> (f64, Vector<D>) {
+    if D != 2 || v.len() < 3 {
+        // Not a polygon [`Surface::checked`] passes: no body.
+        return (f64::INFINITY, Vector::unit(0));
+    }
     let n = v.len();
     let ccw = polygon_area(v) > 0.0;
     let (mut best, mut normal, mut edge_normal) = (f64::INFINITY, Vector::unit(0), Vector::unit(0));
