@@ -64,7 +64,7 @@ impl<const D: usize> Boundary<D> {
             });
         }
         for w in &walls {
-            check_wall::<D>(node_count, &w.nodes, w.axis, w.friction)?;
+            check_wall::<D>(node_count, w)?;
         }
         let bodies = bodies
             .into_iter()
@@ -116,7 +116,7 @@ impl<const D: usize> Boundary<D> {
     /// Add a wall, checked as in [`Boundary::new`].
     pub(crate) fn add_wall(&mut self, wall: Wall) -> Result<(), SolverError> {
         let count = self.fixed.len();
-        check_wall::<D>(count, &wall.nodes, wall.axis, wall.friction)?;
+        check_wall::<D>(count, &wall)?;
         self.walls.push(wall);
         self.wall_index = WallIndex::new(count, &self.walls);
         Ok(())
@@ -258,12 +258,17 @@ fn inside_nodes<const D: usize>(body: &RigidBody<D>, grid: &Grid<D>) -> Vec<u64>
 
 /// A wall's normal is along one of the `D` axes, its friction is `>= 0` (or
 /// infinite) and its nodes are among the grid's `node_count`.
-fn check_wall<const D: usize>(
+pub(crate) fn check_wall<const D: usize>(
     node_count: usize,
-    nodes: &[u32],
-    axis: usize,
-    friction: f64,
+    wall: &Wall,
 ) -> Result<(), SolverError> {
+    let Wall {
+        nodes,
+        axis,
+        friction,
+        ..
+    } = wall;
+    let (axis, friction) = (*axis, *friction);
     if axis >= D {
         return Err(SolverError::Unsupported(
             "a wall normal to an axis beyond the dimension",

@@ -288,8 +288,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         };
         if self.config.integrator != Integrator::Explicit {
             // The wall's own faults first, as before walls were refused here.
-            let nodes = self.grid.node_count();
-            Boundary::<D>::new(nodes, vec![0; nodes], vec![wall], Default::default())?;
+            crate::boundary::check_wall::<D>(self.grid.node_count(), &wall)?;
             return Err(crate::boundary::IMPLICIT_WALLS);
         }
         self.boundary.add_wall(wall)
@@ -623,7 +622,7 @@ fn check_motion_resolved<const D: usize>(
     for p in 0..points.len() {
         let (x, v) = (points.position[p], points.velocity[p]);
         for k in 0..D {
-            let ulp = next_up(x[k].abs()) - x[k].abs();
+            let ulp = x[k].abs().next_up() - x[k].abs();
             let step = v[k].abs() * dt;
             let significant = v[k].abs() >= SLOW_SHARE * fastest;
             if v[k] != 0.0 && significant && step < RESOLVED_ULPS * ulp {
@@ -639,17 +638,8 @@ fn check_motion_resolved<const D: usize>(
     Ok(())
 }
 
-/// The next float above `x >= 0`, finite (`x` itself when infinite or NaN).
-fn next_up(x: f64) -> f64 {
-    if x.is_finite() {
-        f64::from_bits(x.to_bits() + 1)
-    } else {
-        x
-    }
-}
-
 /// The implicit integrators' settings are in range, and the run asks for
-/// nothing they do not implement (walls, local damping).
+/// nothing they do not implement (walls, rigid bodies, local damping).
 fn check_integrator<const D: usize>(
     config: &SimulationConfig<D>,
     walls: &[Wall],
