@@ -365,22 +365,27 @@ fn set_ups_beyond_the_memory_limit_are_refused_before_allocating() {
     assert!(e.to_string().contains("1000000000 material points"), "{e}");
 }
 
-/// Every single flipped bit of a checkpoint is caught, by its signature,
-/// its header or its checksum (before format 2, about one flip in five
-/// decoded into a different state and resumed with exit 0).
-#[test]
-fn every_flipped_bit_of_a_checkpoint_is_caught() {
-    let text = format!("{HEAD_2D}\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\nvelocity = [0.1, 0.0]\n");
+/// The checkpoint of one 2D point (with `extra` keys) after `steps` steps.
+fn one_point_checkpoint(extra: &str, steps: u64) -> Checkpoint<2> {
+    let text = format!("{HEAD_2D}\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\n{extra}");
     let scenario = parse(&text);
     let mut setup = scenario.build::<2>(Path::new("t.toml")).unwrap();
-    setup.simulation.run(3).unwrap();
-    let cp = Checkpoint {
+    setup.simulation.run(steps).unwrap();
+    Checkpoint {
         scenario,
         scenario_path: "t.toml".into(),
         total_steps: 10,
         state: setup.simulation.state(),
         outputs: OutputLengths::default(),
-    };
+    }
+}
+
+/// Every single flipped bit of a checkpoint is caught, by its signature,
+/// its header or its checksum (before format 2, about one flip in five
+/// decoded into a different state and resumed with exit 0).
+#[test]
+fn every_flipped_bit_of_a_checkpoint_is_caught() {
+    let cp = one_point_checkpoint("velocity = [0.1, 0.0]\n", 3);
     let good = checkpoint::encode(&cp).unwrap();
     let path = Path::new("flipped.bin");
     assert_eq!(checkpoint::decode::<2>(path, &good).unwrap(), cp);
@@ -458,16 +463,7 @@ fn plastic_solids_run_and_write_their_internal_variables() {
 /// is named by its version.
 #[test]
 fn a_flipped_version_or_dimension_bit_is_corruption() {
-    let text = format!("{HEAD_2D}\n[[points]]\nmaterial = \"sand\"\ncentre = [0.05, 0.05]\nsize = [0.01, 0.01]\ndensity = 1500\n");
-    let scenario = parse(&text);
-    let setup = scenario.build::<2>(Path::new("t.toml")).unwrap();
-    let cp = Checkpoint {
-        scenario,
-        scenario_path: "t.toml".into(),
-        total_steps: 10,
-        state: setup.simulation.state(),
-        outputs: OutputLengths::default(),
-    };
+    let cp = one_point_checkpoint("", 0);
     let good = checkpoint::encode(&cp).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("c.bin");
