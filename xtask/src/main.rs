@@ -16,6 +16,9 @@
 //!   implicit step on a 2D quasi-static column, and the step's cost and
 //!   memory per point from 1e3 to 1e7 points (with a 1e7-point 2D run's peak
 //!   memory); each prints its ratios or figures, measured in the same run.
+//! * `kill [--python PATH]`: a 190,000-point run killed at 50 moments, every
+//!   output folder read by pandas and VTK's reader (the ignored test of
+//!   `crates/granmpm-cli/tests/kill.rs`; `cargo test` runs it at 7,600 points).
 #![allow(clippy::print_stdout)]
 
 use std::process::{Command, ExitCode};
@@ -43,6 +46,10 @@ commands:
       sparse-LU time on a 2D quasi-static column, the step's cost and bytes per point as the
       points grow (1D to 1e7, 2D and 3D to 1e6, every variant) and a 1e7-point 2D cpGIMP run's
       peak memory; --quick: the smaller sizes (a few minutes)
+  kill [--python PATH]
+      a 190,000-point run killed (SIGKILL) at 50 moments, every output folder then read by pandas and
+      VTK's vtkXMLPolyDataReader: whole output steps only (about ten minutes, 3 GB of disk at the
+      most); PATH is a Python that imports pandas and vtk (default python3)
   help
       this text";
 
@@ -52,6 +59,7 @@ fn main() -> ExitCode {
         Some("validate") => validate(&args[1..]),
         Some("fuzz") => fuzz(&args[1..]),
         Some("bench") => bench(&args[1..]),
+        Some("kill") => kill(&args[1..]),
         Some("help") | Some("--help") | Some("-h") | None => {
             println!("{USAGE}");
             ExitCode::SUCCESS
@@ -88,6 +96,55 @@ fn cargo(what: &str, args: &[&str], envs: &[(&str, &str)]) -> bool {
         start.elapsed().as_secs_f64()
     );
     ok
+}
+
+fn kill(args: &[String]) -> ExitCode {
+    let python = match args {
+        [] => "python3".to_string(),
+        [flag, path] if flag == "--python" => path.clone(),
+        _ => {
+            eprintln!("xtask kill: unknown option `{}`\n\n{USAGE}", args.join(" "));
+            return ExitCode::from(2);
+        }
+    };
+    let imports = Command::new(&python)
+        .args(["-c", "import pandas, vtk"])
+        .output();
+    match imports {
+        Ok(o) if o.status.success() => {}
+        Ok(o) => {
+            eprintln!(
+                "xtask kill: `{python}` cannot import pandas and vtk ({}); \
+                 `python3 -m venv V && V/bin/pip install pandas vtk`, then --python V/bin/python",
+                String::from_utf8_lossy(&o.stderr).trim()
+            );
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            eprintln!("xtask kill: cannot run `{python}`: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    let run = [
+        "test",
+        "-p",
+        "granmpm-cli",
+        "--test",
+        "kill",
+        "--",
+        "--ignored",
+        "--nocapture",
+        "at_the_issues_size",
+    ];
+    if cargo(
+        "kill test at 190,000 points",
+        &run,
+        &[("GRANMPM_KILL_PYTHON", &python)],
+    ) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
 }
 
 fn bench(args: &[String]) -> ExitCode {
@@ -158,10 +215,21 @@ fn fuzz(args: &[String]) -> ExitCode {
         "--",
     ];
     run.extend(&pass_on);
-    if cargo("fuzz", &run, &[]) {
+    let ok = cargo("fuzz", &run, &[]);
+    if ok {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
+    }
+}
+
+/// Where cargo puts the builds: `CARGO_TARGET_DIR` (relative to where
+/// cargo was run, as cargo reads it), else the workspace's `target/`.
+fn target_dir() -> std::path::PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR").map(std::path::PathBuf::from) {
+        Some(dir) if dir.is_relative() => std::env::current_dir().unwrap_or_default().join(dir),
+        Some(dir) => dir,
+        None => root().join("target"),
     }
 }
 
@@ -219,13 +287,7 @@ fn validate(args: &[String]) -> ExitCode {
     if !cargo("build", &build, &[]) {
         return ExitCode::FAILURE;
     }
-    // Where cargo put the build: `CARGO_TARGET_DIR` (relative to where
-    // cargo was run, as cargo reads it), else the workspace's `target/`.
-    let target = match std::env::var_os("CARGO_TARGET_DIR").map(std::path::PathBuf::from) {
-        Some(dir) if dir.is_relative() => std::env::current_dir().unwrap_or_default().join(dir),
-        Some(dir) => dir,
-        None => root.join("target"),
-    };
+    let target = target_dir();
     let exe = target.join("debug").join("granmpm-validate");
     // A table left by an earlier run is never compared.
     let report_dir = target.join("validation");

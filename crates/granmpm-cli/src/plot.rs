@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
-/// A CSV file the run wrote, read line by line (a run's `points.csv` may
-/// be far larger than what the charts keep of it) and checked: every row
+/// A CSV file the run wrote, read line by line (a run's points files may
+/// be far larger than what the charts keep of them) and checked: every row
 /// ends with a line end (a row without one was cut short while written) and
 /// has as many values as the header has columns.
 struct Table {
@@ -127,7 +127,7 @@ impl Table {
     }
 }
 
-/// One row of `points.csv`: what the charts use.
+/// One row of a points file: what the charts use.
 struct Row {
     step: u64,
     time: f64,
@@ -158,6 +158,85 @@ fn outlines(out: &Path, step: u64) -> Result<Vec<granmpm_io::Outline>, Failure> 
     })
 }
 
+/// The run's points files, `points_<step>.csv`, in step order.
+fn points_files(out: &Path) -> Result<Vec<(u64, PathBuf)>, Failure> {
+    let mut files = Vec::new();
+    let entries = std::fs::read_dir(out)
+        .with_context(|| format!("{}: cannot read the folder", out.display()))
+        .map_err(Failure::Input)?;
+    for entry in entries {
+        let entry = entry
+            .with_context(|| format!("{}: cannot read the folder", out.display()))
+            .map_err(Failure::Input)?;
+        let name = entry.file_name();
+        if let Some(step) = name
+            .to_str()
+            .and_then(|n| granmpm_io::step_of_file(n, "points_", ".csv"))
+        {
+            files.push((step, entry.path()));
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+/// The rows of the points files `files` (each checked whole, each with the
+/// first one's columns, each the step its name says), and the dimension.
+fn point_rows(files: &[(u64, PathBuf)]) -> Result<(Vec<Row>, usize), Failure> {
+    let mut rows = Vec::new();
+    let mut header: Option<BTreeMap<String, usize>> = None;
+    let mut d = 0;
+    for (step, path) in files {
+        let table = Table::open(path)?;
+        match &header {
+            Some(h) if *h != table.columns => {
+                return Err(Failure::Input(anyhow!(
+                    "{}: its columns are not those of {}",
+                    path.display(),
+                    files[0].1.display()
+                )))
+            }
+            Some(_) => {}
+            None => header = Some(table.columns.clone()),
+        }
+        let (c_step, c_time, c_id, c_field) = (
+            table.column("step")?,
+            table.column("time")?,
+            table.column("id")?,
+            table.column("field")?,
+        );
+        let axes: Vec<usize> = ["x", "y", "z"]
+            .iter()
+            .filter_map(|a| table.columns.get(*a).copied())
+            .collect();
+        d = axes.len();
+        table.for_each_row(|table, row| {
+            let mut position = [0.0; 3];
+            for (a, &i) in axes.iter().enumerate() {
+                position[a] = table.number(row, i)?;
+            }
+            let r = Row {
+                step: table.count(row, c_step)?,
+                time: table.number(row, c_time)?,
+                id: table.count(row, c_id)?,
+                field: table.count(row, c_field)?,
+                position,
+            };
+            if r.step != *step {
+                return Err(Failure::Input(anyhow!(
+                    "{} line {}: step {} in the file of step {step}",
+                    table.path.display(),
+                    row.number,
+                    r.step
+                )));
+            }
+            rows.push(r);
+            Ok(())
+        })?;
+    }
+    Ok((rows, d))
+}
+
 /// Write the charts of the run in `out` into `out/plots/`: the points
 /// coloured by velocity field at `steps` (default: the first, middle and last
 /// output steps), with the rigid bodies' outlines in 2D, the trajectories
@@ -177,41 +256,15 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
         written.push(path);
         Ok(())
     };
-    let points = out.join("points.csv");
-    if points.exists() {
-        let table = Table::open(&points)?;
-        let (c_step, c_time, c_id, c_field) = (
-            table.column("step")?,
-            table.column("time")?,
-            table.column("id")?,
-            table.column("field")?,
-        );
-        let axes: Vec<usize> = ["x", "y", "z"]
-            .iter()
-            .filter_map(|a| table.columns.get(*a).copied())
-            .collect();
-        let d = axes.len();
-        let mut rows = Vec::new();
-        table.for_each_row(|table, row| {
-            let mut position = [0.0; 3];
-            for (a, &i) in axes.iter().enumerate() {
-                position[a] = table.number(row, i)?;
-            }
-            rows.push(Row {
-                step: table.count(row, c_step)?,
-                time: table.number(row, c_time)?,
-                id: table.count(row, c_id)?,
-                field: table.count(row, c_field)?,
-                position,
-            });
-            Ok(())
-        })?;
+    let files = points_files(out)?;
+    if !files.is_empty() {
+        let (rows, d) = point_rows(&files)?;
         let mut all_steps: Vec<u64> = rows.iter().map(|r| r.step).collect();
         all_steps.dedup();
         if all_steps.is_empty() {
             return Err(Failure::Input(anyhow!(
-                "{}: holds no output step yet",
-                points.display()
+                "{}: its points files hold no points",
+                out.display()
             )));
         }
         let chosen = steps.unwrap_or_else(|| {
@@ -228,7 +281,7 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
             if at.is_empty() {
                 return Err(Failure::Input(anyhow!(
                     "{}: no output at step {step} (the steps written: {})",
-                    points.display(),
+                    out.display(),
                     all_steps
                         .iter()
                         .map(u64::to_string)
@@ -355,7 +408,7 @@ pub fn plot(out: &Path, steps: Option<Vec<u64>>) -> Result<Vec<PathBuf>, Failure
     }
     if written.is_empty() {
         return Err(Failure::Input(anyhow!(
-            "{}: holds no points.csv or summary.csv to plot",
+            "{}: holds no points_<step>.csv or summary.csv to plot",
             out.display()
         )));
     }

@@ -47,9 +47,10 @@ fn checkpoint_path(out: &Path, step: u64) -> PathBuf {
 fn save<const D: usize>(
     job: &Job,
     sim: &Simulation<D>,
-    outputs: &Outputs<D>,
+    outputs: &mut Outputs<D>,
 ) -> Result<PathBuf, Failure> {
-    let lengths = outputs.lengths();
+    // The growing outputs published first: the folder holds what it records.
+    let lengths = outputs.lengths().map_err(|e| Failure::Run(e.into()))?;
     let path = checkpoint_path(job.folder.dir(), sim.step_count());
     let cp = Checkpoint {
         scenario: job.scenario.clone(),
@@ -204,7 +205,7 @@ pub fn execute<const D: usize>(
             || signal != 0
         {
             let t = Instant::now();
-            let path = save(job, &sim, &outputs)?;
+            let path = save(job, &sim, &mut outputs)?;
             writing += t.elapsed();
             if signal != 0 && !last {
                 progress.finish();

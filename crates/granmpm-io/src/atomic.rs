@@ -42,14 +42,19 @@ impl AtomicFile {
     }
 
     /// Finish: flush (and with `sync`, sync to disk), then rename over the path.
+    /// On failure (a full disk) the temporary file is removed and the path
+    /// left as it was.
     pub fn commit(mut self, sync: bool) -> std::io::Result<()> {
         let writer = self.writer.take().expect("committed once");
-        let file = writer.into_inner().map_err(|e| e.into_error())?;
-        if sync {
-            file.sync_all()?;
+        let done = writer
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|file| if sync { file.sync_all() } else { Ok(()) })
+            .and_then(|()| std::fs::rename(&self.tmp, &self.path));
+        if done.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
         }
-        drop(file);
-        std::fs::rename(&self.tmp, &self.path)
+        done
     }
 }
 

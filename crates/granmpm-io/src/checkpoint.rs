@@ -19,7 +19,9 @@ use granmpm_solver::SimulationState;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The format this build writes and the only one it reads (6: a rigid
+/// The format this build writes and the only one it reads (7: the
+/// outputs' lengths name the last output step, whose points file is one of
+/// a file per step; 6: a rigid
 /// body may be a triangle mesh, the scenario's `mesh` key; 5: the state
 /// carries the rigid bodies, the scenario its `scheme` and `[newton]` as
 /// given or absent; 4: the settings
@@ -27,7 +29,7 @@ use std::path::{Path, PathBuf};
 /// state carries the model's internal variables and a density switch names
 /// its solid model; 2: the file carries its body's length and a checksum,
 /// the state the out-of-plane stress of plane strain).
-pub const FORMAT_VERSION: u32 = 6;
+pub const FORMAT_VERSION: u32 = 7;
 const SIGNATURE: &[u8; 8] = b"GRANMPM\0";
 const HEADER: usize = 28;
 

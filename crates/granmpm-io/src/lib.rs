@@ -5,11 +5,13 @@
 //!   with line and column in every parse error. [`Scenario::build`] checks
 //!   every value and makes the [`Simulation`](granmpm_solver::Simulation);
 //!   each error names the key or the material point at fault.
-//! * [`Outputs`]: `points.csv` (one row per point per output step),
-//!   `summary.csv` (one row per output step) and a ParaView time series
+//! * [`Outputs`]: `points_<step>.csv` (one row per point, one file per
+//!   output step), `summary.csv` (one row per output step) and a ParaView
+//!   time series
 //!   (`points_<step>.vtp` and `points.pvd`; with rigid bodies, their surfaces
 //!   in `bodies_<step>.vtp` and `bodies.pvd`: [`bodies_vtp`]). Numbers
-//!   round-trip bit-exact.
+//!   round-trip bit-exact, and a reader finds whole output steps only, even
+//!   after a run is killed.
 //! * [`checkpoint`]: the complete state in bincode with a format version;
 //!   resuming from any checkpoint is bit-identical to the uninterrupted run.
 //!   One-shot files are written to a temporary name, then renamed.
@@ -55,6 +57,9 @@ mod scenario;
 
 pub use atomic::{write_atomically, AtomicFile};
 pub use error::{CheckpointError, FolderError, OutputError, ScenarioError};
-pub use output::{bodies_vtp, bodies_vtp_name, read_outlines, Outline, OutputLengths, Outputs};
+pub use output::{
+    bodies_vtp, bodies_vtp_name, points_csv_name, read_outlines, step_of_file, Outline,
+    OutputLengths, Outputs,
+};
 pub use run_folder::{is_run_file, written_by, RunFolder, MANIFEST};
 pub use scenario::*;

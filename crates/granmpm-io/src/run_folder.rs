@@ -26,7 +26,7 @@ pub fn written_by(files: &[OutputFile]) -> Vec<&'static str> {
     let mut names = Vec::new();
     for f in files {
         names.extend_from_slice(match f {
-            OutputFile::Points => &["points.csv"][..],
+            OutputFile::Points => &["points_*.csv"][..],
             OutputFile::Summary => &["summary.csv"][..],
             OutputFile::Vtk => &["points.pvd", "points_*.vtp", "bodies.pvd", "bodies_*.vtp"][..],
         });
@@ -311,11 +311,20 @@ impl RunFolder {
             .filter(|n| !n.starts_with("checkpoint_"))
             .collect();
         if !outputs.is_empty() {
-            let csv = [
-                ("points.csv", lengths.points_csv, lengths.points_crc),
-                ("summary.csv", lengths.summary_csv, lengths.summary_crc),
-            ];
-            let recognisable = csv.iter().any(|&(n, l, _)| l > 0 && dir.join(n).exists());
+            // The last points file and the summary, when the run wrote them.
+            let mut csv = vec![(
+                "summary.csv".to_string(),
+                lengths.summary_csv,
+                lengths.summary_crc,
+            )];
+            if let Some(step) = lengths.last_step {
+                csv.push((
+                    crate::points_csv_name(step),
+                    lengths.points_csv,
+                    lengths.points_crc,
+                ));
+            }
+            let recognisable = csv.iter().any(|(n, l, _)| *l > 0 && dir.join(n).exists());
             match id {
                 Some(id) if id == run_id => {}
                 // No manifest (deleted): the outputs are this run's if its

@@ -279,8 +279,7 @@ fn plane_strain_outputs_carry_sigma_zz() {
     )
     .unwrap();
     out.write(&mut setup.simulation).unwrap();
-    out.lengths();
-    let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join(granmpm_io::points_csv_name(3))).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(
@@ -445,7 +444,8 @@ fn plastic_solids_run_and_write_their_internal_variables() {
         )
         .unwrap();
         out.write(&mut setup.simulation).unwrap();
-        let csv = std::fs::read_to_string(dir.path().join("points.csv")).unwrap();
+        let csv =
+            std::fs::read_to_string(dir.path().join(granmpm_io::points_csv_name(10))).unwrap();
         let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
         assert_eq!(&header[header.len() - columns.len()..], columns, "{solid}");
         let pts = setup.simulation.points();

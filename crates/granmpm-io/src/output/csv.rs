@@ -1,27 +1,28 @@
-//! A CSV file that grows by whole output steps.
+//! `summary.csv`: a table that grows by one row per output step, held in
+//! memory and published whole, so that a reader never sees part of a row.
 
-use crate::run_folder::prefix_hasher;
+use super::write_whole;
 use crate::OutputError;
-use std::fs::{File, OpenOptions};
-use std::io::Write;
 use std::path::PathBuf;
 
-/// An append-only CSV file: each output step's rows are written with one
-/// `write` call, and a failed write (a full disk) is cut back, so that the
-/// file always ends at a whole output step. It keeps the CRC-32 of what it
-/// holds, which checkpoints record.
-pub(super) struct CsvFile {
+/// A CSV file whose text is held here and written whole (a temporary file
+/// renamed over it) each time it is published: a run killed at any moment
+/// leaves the last published text, every row of it whole. An appended file
+/// could not promise that: Linux may end a `write` part-way, between two
+/// pages, when a fatal signal arrives.
+pub(super) struct PublishedCsv {
     path: PathBuf,
-    file: File,
-    length: u64,
-    crc: crc32fast::Hasher,
+    text: String,
+    /// How many bytes of `text` the file on disk holds.
+    published: usize,
 }
 
-impl CsvFile {
-    /// A new file with `header` (removed again when the header cannot be
-    /// written whole: a full disk); or, resuming, the existing one checked to
-    /// begin with `length` bytes of checksum `crc`, then cut back to them (a
-    /// folder without the file starts it anew, from the resumed step).
+impl PublishedCsv {
+    /// A new file holding `header`; or, resuming, the existing one checked to
+    /// begin with `length` bytes of checksum `crc` and cut back to them (a
+    /// folder without the file starts it anew, from the resumed step). The
+    /// file is published at once (no file at all when even that fails: a
+    /// full disk).
     pub(super) fn open(
         path: PathBuf,
         header: &str,
@@ -31,62 +32,53 @@ impl CsvFile {
             path: path.clone(),
             source,
         };
-        let (file, length, crc) = match resume {
+        let text = match resume {
             Some((length, expected)) if path.exists() => {
-                // The running checksum starts from the bytes kept, which must
-                // be the ones the checkpoint recorded.
-                let crc = prefix_hasher(&path, length)
-                    .map_err(err)?
-                    .filter(|h| h.clone().finalize() == expected)
+                let mut text = std::fs::read_to_string(&path).map_err(err)?;
+                let kept = usize::try_from(length)
+                    .ok()
+                    .filter(|&l| text.is_char_boundary(l))
+                    .filter(|&l| crc32fast::hash(&text.as_bytes()[..l]) == expected)
                     .ok_or_else(|| {
                         err(std::io::Error::other(
                             "it does not begin with what the checkpoint recorded",
                         ))
                     })?;
-                let mut f = OpenOptions::new().write(true).open(&path).map_err(err)?;
-                f.set_len(length).map_err(err)?;
-                std::io::Seek::seek(&mut f, std::io::SeekFrom::End(0)).map_err(err)?;
-                (f, length, crc)
+                text.truncate(kept);
+                text
             }
-            _ => {
-                let mut f = File::create(&path).map_err(err)?;
-                if let Err(e) = f.write_all(header.as_bytes()) {
-                    // A full disk mid-header: no file rather than half a header.
-                    drop(f);
-                    let _ = std::fs::remove_file(&path);
-                    return Err(err(e));
-                }
-                let mut crc = crc32fast::Hasher::new();
-                crc.update(header.as_bytes());
-                (f, header.len() as u64, crc)
-            }
+            _ => header.to_string(),
         };
-        Ok(Self {
+        let mut csv = Self {
             path,
-            file,
-            length,
-            crc,
-        })
+            text,
+            published: usize::MAX,
+        };
+        csv.publish()?;
+        Ok(csv)
     }
 
-    /// Append one output step's rows. On failure the file is cut back to
-    /// where it was, and the error says why.
-    pub(super) fn append(&mut self, block: &[u8]) -> Result<(), OutputError> {
-        if let Err(source) = self.file.write_all(block) {
-            let _ = self.file.set_len(self.length);
-            let _ = std::io::Seek::seek(&mut self.file, std::io::SeekFrom::Start(self.length));
-            return Err(OutputError {
-                path: self.path.clone(),
-                source,
-            });
+    /// Add one output step's row (published later, by [`Self::publish`]).
+    pub(super) fn push(&mut self, row: &str) {
+        self.text.push_str(row);
+    }
+
+    /// Write the whole text over the file, unless it holds it already. On
+    /// failure the file keeps what it held.
+    pub(super) fn publish(&mut self) -> Result<(), OutputError> {
+        if self.published != self.text.len() {
+            write_whole(&self.path, &self.text)?;
+            self.published = self.text.len();
         }
-        self.length += block.len() as u64;
-        self.crc.update(block);
         Ok(())
     }
 
-    /// Its length and the CRC-32 of its bytes.
+    /// The length of its text and the CRC-32 of it: what a checkpoint
+    /// records (publish first, so that the file holds them).
     pub(super) fn lengths(&self) -> (u64, u32) {
-        (self.length, self.crc.clone().finalize())
+        (
+            self.text.len() as u64,
+            crc32fast::hash(self.text.as_bytes()),
+        )
     }
 }

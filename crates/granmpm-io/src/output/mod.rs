@@ -1,4 +1,12 @@
-//! Output files: `points.csv`, `summary.csv`, and a ParaView time series.
+//! Output files: a `points_<step>.csv` per output step, `summary.csv`, and a
+//! ParaView time series.
+//!
+//! What a reader finds in the folder at any moment, a run killed with
+//! SIGKILL included, is whole output steps only: every per-step file is
+//! written to a temporary name and renamed into place, and the files that
+//! grow over the run (`summary.csv`, the `.pvd` series) are held in memory
+//! and published whole in the same way, at most once a second (their cost
+//! grows with the run's length), before every checkpoint and at the end.
 
 mod bodies;
 pub use bodies::{bodies_vtp, bodies_vtp_name, read_outlines, Outline};
@@ -9,23 +17,31 @@ mod vtk;
 use crate::scenario::OutputFile;
 use crate::{AtomicFile, OutputError};
 use columns::InternalColumns;
-use csv::CsvFile;
+use csv::PublishedCsv;
 use granmpm_constitutive::{MaterialModel, Phase};
 use granmpm_solver::{MaterialPoints, Simulation};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// The longest a published file (`summary.csv`, the series) lags behind
+/// the output steps written, in wall time.
+const PUBLISH_EVERY: Duration = Duration::from_secs(1);
+
 /// How far the outputs had got: what a checkpoint records, so that a resumed
-/// run checks the files are the ones it wrote, cuts the CSV files back to it
-/// and writes the same bytes again.
+/// run checks the files are the ones it wrote, cuts them back to it and
+/// writes the same bytes again.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct OutputLengths {
     /// The run's identity (see [`RunFolder`](crate::RunFolder)).
     pub run_id: u64,
-    /// Bytes of `points.csv`.
+    /// The last output step written (`None` before the first).
+    pub last_step: Option<u64>,
+    /// Bytes of that step's points file, [`points_csv_name`] (0 when the
+    /// run writes none).
     pub points_csv: u64,
     /// The CRC-32 of those bytes.
     pub points_crc: u32,
@@ -37,20 +53,41 @@ pub struct OutputLengths {
     pub vtk_steps: Vec<(u64, f64)>,
 }
 
+/// The name of output step `step`'s points file: `points_00000042.csv`.
+pub fn points_csv_name(step: u64) -> String {
+    format!("points_{step:08}.csv")
+}
+
+/// The step of a per-step output file named `<prefix><step><suffix>`
+/// (`points_00000042.csv`), if `name` is one.
+pub fn step_of_file(name: &str, prefix: &str, suffix: &str) -> Option<u64> {
+    let digits = name.strip_prefix(prefix)?.strip_suffix(suffix)?;
+    (!digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()))
+        .then(|| digits.parse().ok())
+        .flatten()
+}
+
 /// The output files of a run, in one folder.
 pub struct Outputs<const D: usize> {
     dir: PathBuf,
     run_id: u64,
-    points: Option<CsvFile>,
-    summary: Option<CsvFile>,
+    /// The header of every points file, when the run writes them.
+    points_header: Option<String>,
+    /// The last output step written, and its points file's length and CRC.
+    last: Option<(u64, u64, u32)>,
+    summary: Option<PublishedCsv>,
     vtk: Option<Vec<(u64, f64)>>,
+    /// How many steps of the series its `.pvd` files on disk list.
+    vtk_published: usize,
+    /// Whether the run has rigid bodies (and so a `bodies.pvd`).
+    bodies: bool,
+    /// When the growing files were last published.
+    published_at: Instant,
     internal: InternalColumns,
     /// One output step's rows, before they are written at once.
     block: String,
 }
 
-/// Append `x` in the shortest form that reads back to the same bits.
-#[inline]
 /// Write `text` as the whole of `path` through a temporary file renamed
 /// over it (not synced: an output, not a checkpoint).
 fn write_whole(path: &Path, text: &str) -> Result<(), OutputError> {
@@ -63,6 +100,8 @@ fn write_whole(path: &Path, text: &str) -> Result<(), OutputError> {
     file.commit(false).map_err(io)
 }
 
+/// Append `x` in the shortest form that reads back to the same bits.
+#[inline]
 fn num(out: &mut String, x: f64) {
     let mut b = ryu::Buffer::new();
     out.push_str(if x.is_finite() {
@@ -178,18 +217,12 @@ impl<const D: usize> Outputs<D> {
         }
         summary_header.push('\n');
         let has = |f: OutputFile| files.contains(&f);
-        let points = has(OutputFile::Points)
-            .then(|| {
-                CsvFile::open(
-                    dir.join("points.csv"),
-                    &points_header,
-                    resume.map(|r| (r.points_csv, r.points_crc)),
-                )
-            })
-            .transpose()?;
+        if let Some(r) = resume {
+            remove_later_steps(dir, r.last_step)?;
+        }
         let summary = has(OutputFile::Summary)
             .then(|| {
-                CsvFile::open(
+                PublishedCsv::open(
                     dir.join("summary.csv"),
                     &summary_header,
                     resume.map(|r| (r.summary_csv, r.summary_crc)),
@@ -207,28 +240,36 @@ impl<const D: usize> Outputs<D> {
                     .collect()
             })
         });
-        Ok(Self {
+        let mut outputs = Self {
             dir: dir.to_path_buf(),
             run_id,
-            points,
+            points_header: has(OutputFile::Points).then_some(points_header),
+            last: resume.and_then(|r| Some((r.last_step?, r.points_csv, r.points_crc))),
             summary,
             vtk,
+            vtk_published: usize::MAX,
+            bodies: bodies > 0,
+            published_at: Instant::now(),
             internal,
             block: String::new(),
-        })
+        };
+        outputs.publish()?;
+        Ok(outputs)
     }
 
     /// Write one output step: the current state of `sim`, and the rigid
     /// bodies' mean loads since the last output step (taken from `sim`,
-    /// whose sums restart). Each file gets the whole step in one write, or
-    /// (when that fails) nothing of it.
+    /// whose sums restart). The step's own files are written whole; the
+    /// growing ones are published when a second has passed since they last
+    /// were (see [`Self::publish`]).
     pub fn write(&mut self, sim: &mut Simulation<D>) -> Result<(), OutputError> {
         let loads = sim.take_mean_body_loads();
         let sim = &*sim;
         let (step, time) = (sim.step_count(), sim.time());
         let pts = sim.points();
         let mut int = itoa::Buffer::new();
-        if let Some(file) = &mut self.points {
+        let mut points_file = (0, 0);
+        if let Some(header) = &self.points_header {
             let mut prefix = String::new();
             prefix.push_str(int.format(step));
             prefix.push(',');
@@ -236,10 +277,12 @@ impl<const D: usize> Outputs<D> {
             prefix.push(',');
             let block = &mut self.block;
             block.clear();
+            block.push_str(header);
             for k in 0..pts.len() {
                 point_row(block, &prefix, pts, &self.internal, k);
             }
-            file.append(block.as_bytes())?;
+            write_whole(&self.dir.join(points_csv_name(step)), block)?;
+            points_file = (block.len() as u64, crc32fast::hash(block.as_bytes()));
         }
         if let Some(file) = &mut self.summary {
             let row = &mut self.block;
@@ -275,7 +318,7 @@ impl<const D: usize> Outputs<D> {
                 }
             }
             row.push('\n');
-            file.append(row.as_bytes())?;
+            file.push(row);
         }
         if let Some(list) = &mut self.vtk {
             let path = self.dir.join(vtk::vtp_name(step));
@@ -286,34 +329,94 @@ impl<const D: usize> Outputs<D> {
             let mut file = AtomicFile::create(&path).map_err(io)?;
             vtk::write_vtp(&mut file, sim, &self.internal).map_err(io)?;
             file.commit(false).map_err(io)?;
-            list.retain(|&(s, _)| s < step);
+            if list.last().is_some_and(|&(s, _)| s >= step) {
+                list.retain(|&(s, _)| s < step);
+                self.vtk_published = usize::MAX;
+            }
             list.push((step, time));
-            write_whole(&self.dir.join("points.pvd"), &vtk::pvd(list, vtk::vtp_name))?;
-            if !sim.rigid_bodies().is_empty() {
+            if self.bodies {
                 // The bodies where they are, a series of their own.
                 let text = bodies::bodies_vtp(sim.rigid_bodies(), sim.grid(), time);
                 write_whole(&self.dir.join(bodies::bodies_vtp_name(step)), &text)?;
-                let series = vtk::pvd(list, bodies::bodies_vtp_name);
-                write_whole(&self.dir.join("bodies.pvd"), &series)?;
             }
+        }
+        self.last = Some((step, points_file.0, points_file.1));
+        if self.published_at.elapsed() >= PUBLISH_EVERY {
+            self.publish()?;
         }
         Ok(())
     }
 
-    /// How far every file has got (their bytes are all written: each step
-    /// goes out in one write).
-    pub fn lengths(&self) -> OutputLengths {
-        let (points_csv, points_crc) = self.points.as_ref().map_or((0, 0), CsvFile::lengths);
-        let (summary_csv, summary_crc) = self.summary.as_ref().map_or((0, 0), CsvFile::lengths);
-        OutputLengths {
+    /// Write the growing files (`summary.csv`, `points.pvd`, `bodies.pvd`)
+    /// whole, with every output step written so far. A run calls it before
+    /// each checkpoint ([`Self::lengths`] does) and at its end; dropping the
+    /// outputs does it too, ignoring a failure.
+    pub fn publish(&mut self) -> Result<(), OutputError> {
+        if let Some(file) = &mut self.summary {
+            file.publish()?;
+        }
+        if let Some(list) = &self.vtk {
+            if self.vtk_published != list.len() {
+                write_whole(&self.dir.join("points.pvd"), &vtk::pvd(list, vtk::vtp_name))?;
+                if self.bodies {
+                    let series = vtk::pvd(list, bodies::bodies_vtp_name);
+                    write_whole(&self.dir.join("bodies.pvd"), &series)?;
+                }
+                self.vtk_published = list.len();
+            }
+        }
+        self.published_at = Instant::now();
+        Ok(())
+    }
+
+    /// How far every file has got, for a checkpoint: the growing files are
+    /// published first, so that the folder holds what the lengths say.
+    pub fn lengths(&mut self) -> Result<OutputLengths, OutputError> {
+        self.publish()?;
+        let (summary_csv, summary_crc) =
+            self.summary.as_ref().map_or((0, 0), PublishedCsv::lengths);
+        Ok(OutputLengths {
             run_id: self.run_id,
-            points_csv,
-            points_crc,
+            last_step: self.last.map(|(s, _, _)| s),
+            points_csv: self.last.map_or(0, |(_, l, _)| l),
+            points_crc: self.last.map_or(0, |(_, _, c)| c),
             summary_csv,
             summary_crc,
             vtk_steps: self.vtk.clone().unwrap_or_default(),
+        })
+    }
+}
+
+impl<const D: usize> Drop for Outputs<D> {
+    /// Publish what was written, whatever ended the run (an error, a panic):
+    /// the folder then holds every output step that was written.
+    fn drop(&mut self) {
+        if let Err(e) = self.publish() {
+            tracing::warn!(path = %e.path.display(), error = %e.source, "could not publish the outputs");
         }
     }
+}
+
+/// Remove the per-step files of steps after `last` (all of them when
+/// `None`): what a run killed after its checkpoint wrote before it died,
+/// which the resumed run writes again.
+fn remove_later_steps(dir: &Path, last: Option<u64>) -> Result<(), OutputError> {
+    let io = |source| OutputError {
+        path: dir.to_path_buf(),
+        source,
+    };
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let name = entry.map_err(io)?.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let step = step_of_file(name, "points_", ".csv")
+            .or_else(|| step_of_file(name, "points_", ".vtp"))
+            .or_else(|| step_of_file(name, "bodies_", ".vtp"));
+        if step.is_some_and(|s| last.is_none_or(|l| s > l)) {
+            let path = dir.join(name);
+            std::fs::remove_file(&path).map_err(|source| OutputError { path, source })?;
+        }
+    }
+    Ok(())
 }
 
 /// Append point `k`'s row of `points.csv` (after `prefix`, its step and time).

@@ -512,7 +512,7 @@ pub struct MeshSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum OutputFile {
-    /// `points.csv`.
+    /// `points_<step>.csv`, one file per output step.
     Points,
     /// `summary.csv`.
     Summary,
