@@ -154,6 +154,7 @@ pub fn execute<const D: usize>(
         outputs
             .write(&mut sim)
             .map_err(|e| Failure::Run(e.into()))?;
+        written = Some(first);
         writing += t.elapsed();
     }
     let momentum0 = sim.total_momentum();

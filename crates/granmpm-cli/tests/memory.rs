@@ -1,5 +1,7 @@
 //! Memory the process may not take: a set-up beyond the limits is refused
-//! before it is made (issue 22, item 10).
+//! before it is made, and an allocation that fails anyway (the limit
+//! overridden with `--max-memory`) is an error naming what and how much,
+//! never an abort (issue 22, item 10).
 
 use std::path::Path;
 
@@ -58,6 +60,72 @@ fn a_set_up_beyond_the_address_space_limit_is_refused() {
     assert_eq!(code, Some(2), "{stderr}");
     assert!(
         stderr.contains("11.4 GB") && stderr.contains("ulimit -v"),
+        "{stderr}"
+    );
+}
+
+/// One material point on a 1D grid of `cells` cells, or a block of
+/// `per_cell` points a cell over 50 cells: what the tests below allocate.
+fn scenario(dir: &Path, cells: u64, per_cell: u64) -> std::path::PathBuf {
+    let text = format!(
+        r#"
+        dimension = 1
+        variant = "mpm"
+        velocity_fields = false
+        dt = 1e-9
+        steps = 2
+        grid = {{ origin = [0.0], spacing = 0.01, cells = [{cells}] }}
+        [[materials]]
+        name = "m"
+        model = "linear-elastic"
+        youngs_modulus = 1e5
+        [[blocks]]
+        material = "m"
+        lower = [0.0]
+        upper = [0.5]
+        points_per_cell = [{per_cell}]
+        density = 1000
+        [output]
+        files = ["summary"]
+        "#
+    );
+    let path = dir.join(format!("s-{cells}-{per_cell}.toml"));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `--max-memory` lets through a set-up that the address-space limit
+/// (600 MB) cannot hold: 2e7 grid nodes, whose nodal values (640 MB) the
+/// first step allocates. The run fails (exit 1) naming the nodal values
+/// and their size, and that step 0's outputs are written; before, "memory
+/// allocation of 640000032 bytes failed" and an abort, exit 134 (and once
+/// that was mended, "the run stopped before its first output step", which
+/// had been written).
+#[test]
+fn a_failed_allocation_of_the_grid_is_an_error_not_an_abort() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), 20_000_000, 1);
+    let (code, stderr) = run_limited(&s, 600_000, "--max-memory 100000");
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("cannot allocate 640 MB for the nodal values")
+            && stderr.contains("ulimit -v"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("outputs up to step 0 are in"), "{stderr}");
+}
+
+/// The same for the material points: 1e9 of them (8 GB of positions alone)
+/// under a 600 MB limit, let through by `--max-memory`, are refused at
+/// set-up (exit 2) naming the points and the size; before, an abort.
+#[test]
+fn a_failed_allocation_of_the_points_is_an_error_not_an_abort() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scenario(dir.path(), 100, 20_000_000);
+    let (code, stderr) = run_limited(&s, 600_000, "--max-memory 1000000");
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(
+        stderr.contains("cannot allocate 8000 MB for the material points"),
         "{stderr}"
     );
 }

@@ -48,6 +48,15 @@ pub enum ScenarioError {
         /// The limit (bytes).
         limit: u64,
     },
+    /// An array of the set-up that could not be allocated (the estimate
+    /// passed, or `--max-memory` allowed it, and the allocation failed).
+    #[error("{}: {message}", path.display())]
+    OutOfMemory {
+        /// The scenario file.
+        path: PathBuf,
+        /// What could not be allocated, and its size.
+        message: String,
+    },
     /// A material point that is not valid.
     #[error("{}: material point {point} ({origin}): {message}", path.display())]
     Point {

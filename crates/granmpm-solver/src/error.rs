@@ -194,6 +194,14 @@ pub enum SolverError {
     /// A combination this version does not implement.
     #[error("not implemented: {0}")]
     Unsupported(&'static str),
+    /// An array sized by the set-up that could not be allocated.
+    #[error("cannot allocate {:.0} MB for the {what}: over the memory this process may take (ulimit -v, the cgroup's limit, or the machine's memory); take fewer material points or grid nodes", *.bytes as f64 / 1e6)]
+    OutOfMemory {
+        /// What the array holds.
+        what: &'static str,
+        /// The bytes it needed.
+        bytes: u64,
+    },
 }
 
 impl SolverError {

@@ -6,6 +6,26 @@ use granmpm_grid::{NodeWeight, ShapeFunction, MAX_DOMAIN_CELLS};
 use granmpm_math::{Tensor, Vector};
 use std::mem::size_of;
 
+/// Resize `v` to `n` entries (new ones `value`), allocating fallibly: an
+/// allocation the process may not make is [`SolverError::OutOfMemory`]
+/// naming `what` and the bytes, where `Vec::resize` would abort.
+pub(crate) fn try_resize<T: Clone>(
+    v: &mut Vec<T>,
+    n: usize,
+    value: T,
+    what: &'static str,
+) -> Result<(), crate::SolverError> {
+    if n > v.len() {
+        v.try_reserve_exact(n - v.len())
+            .map_err(|_| crate::SolverError::OutOfMemory {
+                what,
+                bytes: (n as u64).saturating_mul(size_of::<T>() as u64),
+            })?;
+    }
+    v.resize(n, value);
+    Ok(())
+}
+
 /// An upper estimate of the peak memory of a simulation, before it is made:
 /// what its arrays take per material point and per grid node, with room
 /// for the growth of the arrays that are filled by pushing.

@@ -137,7 +137,8 @@ impl<const D: usize> NodalFields<D> {
         (supports, chunk_nodes): (&SupportStore<D>, &[(u32, u32)]),
         (fields, field_count): (&[u32], usize),
         (pool, list): (bool, bool),
-    ) {
+    ) -> Result<(), crate::SolverError> {
+        use crate::memory::try_resize;
         self.entry_slot.clear();
         self.slot_node.clear();
         self.slot_field.clear();
@@ -145,33 +146,52 @@ impl<const D: usize> NodalFields<D> {
         if field_count <= 1 {
             // One field: the slot of a grid node is the node itself.
             if list {
-                self.entry_slot.resize(supports.entry_count(), 0);
+                try_resize(
+                    &mut self.entry_slot,
+                    supports.entry_count(),
+                    0,
+                    "slots of the supports",
+                )?;
                 with_chunks!(supports, |chunks| entry_nodes(
                     chunks,
                     &mut self.entry_slot,
                     pool
                 ));
             }
-            self.slot_node.extend(0..node_count as u32);
-            self.slot_field.resize(node_count, 0);
+            try_resize(&mut self.slot_node, node_count, 0, "nodal slots")?;
+            for (s, node) in self.slot_node.iter_mut().zip(0..) {
+                *s = node;
+            }
+            try_resize(&mut self.slot_field, node_count, 0, "nodal slots' fields")?;
         } else {
-            self.entry_slot.resize(supports.entry_count(), 0);
+            try_resize(
+                &mut self.entry_slot,
+                supports.entry_count(),
+                0,
+                "slots of the supports",
+            )?;
             with_chunks!(supports, |chunks| self.build_fields(
                 node_count,
                 chunks,
                 fields,
                 field_count
-            ));
+            ))?;
         }
         self.values.clear();
-        self.values
-            .resize(self.slot_node.len(), NodalValues::default());
+        let slots = self.slot_node.len();
+        try_resize(
+            &mut self.values,
+            slots,
+            NodalValues::default(),
+            "nodal values",
+        )?;
         self.chunk_slots.clear();
         if pool && field_count <= 1 {
             self.chunk_slots.extend_from_slice(chunk_nodes);
         } else if pool {
             with_chunks!(supports, |chunks| self.bound_chunks(chunks));
         }
+        Ok(())
     }
 
     /// Each slot's [`NodalValues::inverse_mass`] from its current mass:
@@ -225,20 +245,18 @@ impl<const D: usize> NodalFields<D> {
         supports: Chunks<'_, D, S>,
         fields: &[u32],
         field_count: usize,
-    ) {
+    ) -> Result<(), crate::SolverError> {
         // `last[node].mark` holds `epoch + field` of the last field that
         // reached the node; the epoch grows by the field count every build,
         // so stale marks never match and the array is never cleared.
         if self.last.len() != node_count || self.epoch.checked_add(2 * field_count as u64).is_none()
         {
             self.last.clear();
-            self.last.resize(
-                node_count,
-                LastField {
-                    mark: u64::MAX,
-                    slot: 0,
-                },
-            );
+            let unmarked = LastField {
+                mark: u64::MAX,
+                slot: 0,
+            };
+            crate::memory::try_resize(&mut self.last, node_count, unmarked, "fields' node marks")?;
             self.epoch = 0;
         }
         let mut slots = Slots {
@@ -290,6 +308,7 @@ impl<const D: usize> NodalFields<D> {
             }
         }
         self.epoch += field_count as u64;
+        Ok(())
     }
 }
 

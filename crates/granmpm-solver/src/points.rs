@@ -103,6 +103,36 @@ impl<const D: usize> MaterialPoints<D> {
         }
     }
 
+    /// No points, with room for `n`, allocated fallibly: room the process
+    /// may not take is [`SolverError::OutOfMemory`] with the bytes, where
+    /// [`Self::with_capacity`] would abort.
+    pub fn try_with_capacity(n: usize) -> Result<Self, SolverError> {
+        fn room<T>(n: usize) -> Result<Vec<T>, SolverError> {
+            let mut v = Vec::new();
+            v.try_reserve_exact(n)
+                .map_err(|_| SolverError::OutOfMemory {
+                    what: "material points",
+                    bytes: (n as u64).saturating_mul(std::mem::size_of::<T>() as u64),
+                })?;
+            Ok(v)
+        }
+        Ok(Self {
+            position: room(n)?,
+            initial_position: room(n)?,
+            velocity: room(n)?,
+            body_acceleration: room(n)?,
+            mass: room(n)?,
+            initial_volume: room(n)?,
+            volume: room(n)?,
+            deformation_gradient: room(n)?,
+            initial_domain: room(n)?,
+            domain: room(n)?,
+            state: room(n)?,
+            material: room(n)?,
+            field: room(n)?,
+        })
+    }
+
     /// Add a point; returns its index. Values are checked: finite position
     /// and velocity, lengths and density finite and > 0.
     pub fn push(&mut self, p: MaterialPoint<D>) -> Result<usize, SolverError> {

@@ -96,7 +96,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             points.state[p] = model.initial_state(points.density(p));
         }
         check_motion_resolved(&points, config.dt)?;
-        let fixed = vec![0; grid.node_count()];
+        let mut fixed = Vec::new();
+        crate::memory::try_resize(&mut fixed, grid.node_count(), 0, "grid nodes' fixed axes")?;
         Self::from_state(SimulationState {
             config,
             grid,
@@ -192,7 +193,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             fields,
             supports: SupportStore::new(),
             nodal: NodalFields::new(),
-            velocity_gradient: vec![Tensor::zeros(); n],
+            velocity_gradient: Vec::new(),
             implicit: ImplicitScratch::default(),
             timings: StepTimings::default(),
             pool_min_points: DEFAULT_POOL_MIN_POINTS,
@@ -202,6 +203,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             points,
             step,
         };
+        crate::memory::try_resize(
+            &mut sim.velocity_gradient,
+            n,
+            Tensor::zeros(),
+            "material points' velocity gradients",
+        )?;
         // Every point must start inside the grid; the field labels are those
         // the next step will use.
         let widest = (0..n)

@@ -298,10 +298,24 @@ impl<const D: usize> PointPlan<D> {
     ) -> Result<(MaterialPoints<D>, Vec<String>), ScenarioError> {
         // The bodies' counts are upper bounds (their lattices' boxes).
         let most = usize::try_from(self.most()).unwrap_or(usize::MAX);
+        let mut origins = Vec::new();
+        let room = MaterialPoints::try_with_capacity(most).and_then(|points| {
+            origins
+                .try_reserve_exact(most)
+                .map(|()| points)
+                .map_err(|_| SolverError::OutOfMemory {
+                    what: "material points' origins",
+                    bytes: (most as u64).saturating_mul(std::mem::size_of::<String>() as u64),
+                })
+        });
+        let points = room.map_err(|e| ScenarioError::OutOfMemory {
+            path: ctx.path.to_path_buf(),
+            message: e.to_string(),
+        })?;
         let mut maker = Maker {
             ctx,
-            points: MaterialPoints::with_capacity(most),
-            origins: Vec::with_capacity(most),
+            points,
+            origins,
         };
         for (p, origin) in self.single {
             maker.push(p, origin)?;

@@ -533,6 +533,10 @@ impl Scenario {
             ),
             e @ SolverError::NotImplicit { .. } => ctx.key("integrator", e.to_string()),
             SolverError::Unsupported(what) => ctx.key("variant", format!("not implemented: {what}")),
+            e @ SolverError::OutOfMemory { .. } => ScenarioError::OutOfMemory {
+                path: ctx.path.to_path_buf(),
+                message: e.to_string(),
+            },
             other => ctx.key("scenario", other.to_string()),
         }
     }

@@ -183,7 +183,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 supports,
                 (&pts.field, self.fields.count),
                 (pool, self.config.integrator != Integrator::Explicit),
-            ),
+            )?,
             Phase::ScatterAll => scatter::scatter::<All, D>(nodal, supports, pts, gravity, pool),
             Phase::ScatterMassMomentum => {
                 scatter::scatter::<MassMomentum, D>(nodal, supports, pts, gravity, pool)

@@ -77,13 +77,13 @@ pub(super) fn build_slots<const D: usize>(
     supports: &SupportStore<D>,
     (labels, count): (&[u32], usize),
     (pool, list): (bool, bool),
-) {
+) -> Result<(), crate::SolverError> {
     nodal.build(
         node_count,
         (supports, &supports.chunk_nodes),
         (labels, count),
         (pool, list),
-    );
+    )
 }
 
 /// Step 2, the scatter of what `W` says ([`Scattered`]) from the points
