@@ -10,7 +10,8 @@
 //! * `fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]`: the
 //!   structure-aware fuzzer of the scenario and checkpoint readers (the
 //!   `fuzz` profile: optimised, overflow checks on); non-zero exit if any
-//!   input makes them panic.
+//!   input makes them panic; then a tenth as many scenario inputs under
+//!   `ulimit -v` (1 GiB), where a failed allocation must be an error.
 //! * `bench [--quick]`: the benchmarks (`cargo bench`): the 1D step against
 //!   the C loop, velocity fields, threads and Taichi in 2D and 3D, and the
 //!   implicit step on a 2D quasi-static column, and the step's cost and
@@ -37,7 +38,8 @@ commands:
                        docs/validation/
   fuzz [--runs N] [--target scenario|checkpoint|all] [--seed S]
       fuzz the scenario reader and builder and the checkpoint reader (optimised, overflow checks on);
-      N inputs per target (default 1000000, about three minutes each); crashes go
+      N inputs per target (default 1000000, about three minutes each), then N/10 scenario inputs
+      under ulimit -v 1 GiB (an allocation that fails must be an error, not an abort); crashes go
       to target/fuzz/
   bench [--quick]
       the benchmarks: the 1D step against the plain C loop, velocity fields in 2D and 3D, the step on
@@ -215,7 +217,13 @@ fn fuzz(args: &[String]) -> ExitCode {
         "--",
     ];
     run.extend(&pass_on);
-    let ok = cargo("fuzz", &run, &[]);
+    let targets_scenarios = !pass_on
+        .windows(2)
+        .any(|w| w[0] == "--target" && w[1] == "checkpoint");
+    let mut ok = cargo("fuzz", &run, &[]);
+    if targets_scenarios {
+        ok &= fuzz_under_address_limit(&pass_on);
+    }
     if ok {
         ExitCode::SUCCESS
     } else {
@@ -231,6 +239,73 @@ fn target_dir() -> std::path::PathBuf {
         Some(dir) => dir,
         None => root().join("target"),
     }
+}
+
+/// The address-space limit of the fuzzer's second pass (`ulimit -v`, KiB):
+/// 1 GiB, of which the process itself takes about a fifth.
+const FUZZ_ADDRESS_SPACE_KIB: u64 = 1 << 20;
+
+/// The fuzzer's second pass: the scenario target on a tenth of the inputs,
+/// under `ulimit -v` with the set-ups' limit taken from the process, so
+/// that an allocation the estimate lets through and the limit refuses is
+/// met; an abort (not a panic) fails the pass and leaves its input named.
+fn fuzz_under_address_limit(pass_on: &[&str]) -> bool {
+    let build = [
+        "build",
+        "--profile",
+        "fuzz",
+        "--quiet",
+        "-p",
+        "granmpm-fuzz",
+        "--bin",
+        "granmpm-fuzz",
+    ];
+    if !cargo("fuzz build", &build, &[]) {
+        return false;
+    }
+    let binary = target_dir().join("fuzz").join("granmpm-fuzz");
+    let mut args: Vec<String> = Vec::new();
+    let mut runs = 1_000_000u64;
+    let mut k = 0;
+    while k < pass_on.len() {
+        match pass_on[k] {
+            "--runs" => runs = pass_on[k + 1].parse().unwrap_or(runs),
+            "--seed" => args.extend(["--seed".into(), pass_on[k + 1].to_string()]),
+            _ => {}
+        }
+        k += 2;
+    }
+    let runs = (runs / 10).max(1);
+    let trace = target_dir()
+        .join("fuzz")
+        .join("address-space-last-input.toml");
+    let command = format!(
+        "ulimit -v {FUZZ_ADDRESS_SPACE_KIB} && exec '{}' --target scenario --memory process --runs {runs} {}",
+        binary.display(),
+        args.join(" ")
+    );
+    println!("==> fuzz under ulimit -v {FUZZ_ADDRESS_SPACE_KIB}: {runs} scenario inputs");
+    let start = Instant::now();
+    let status = Command::new("sh")
+        .args(["-c", &command])
+        .env("GRANMPM_FUZZ_TRACE", &trace)
+        .current_dir(root())
+        .status();
+    let ok = matches!(status, Ok(s) if s.success());
+    println!(
+        "==> fuzz under ulimit -v: {} in {:.1} s",
+        if ok { "ok" } else { "FAILED" },
+        start.elapsed().as_secs_f64()
+    );
+    if let Ok(s) = status {
+        if s.code() != Some(0) && s.code() != Some(1) {
+            println!(
+                "    the fuzzer died ({s}); the input it was running: {}",
+                trace.display()
+            );
+        }
+    }
+    ok
 }
 
 fn validate(args: &[String]) -> ExitCode {

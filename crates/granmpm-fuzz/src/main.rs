@@ -3,13 +3,18 @@
 //! `cargo xtask fuzz`.
 //!
 //!     granmpm-fuzz [--target scenario|checkpoint|all] [--runs N] [--seed S] [--out DIR]
+//!                  [--memory MB|process|beyond-process]
 //!
 //! The scenario target starts from every file of `tests/scenarios/` (the
 //! bad-file catalog, the paper's experiments, the validation set-ups) and
 //! mutates numbers, strings, arrays, lines and tables (`mutate.rs`); each
 //! input is parsed and, when it parses, written back and read again (the
 //! same scenario, the same text), then built in its own dimension, with a
-//! memory limit of 256 MB so that no input can exhaust the machine; a
+//! memory limit of 256 MB so that no input can exhaust the machine (with
+//! `--memory process`, the limit the process has; with `--memory
+//! beyond-process`, four times it: run under a small `ulimit -v`, an input
+//! that the estimate lets through and whose allocation then fails must be
+//! an error, not an abort); a
 //! scenario that builds with at most 2000 points is stepped three steps, its
 //! mass (the same bits) and, where nothing acts from outside, its momentum
 //! (to round-off) checked, and its checkpoint encoded, decoded and encoded
@@ -43,7 +48,14 @@ use std::time::Instant;
 /// The place and message of the last panic, set by the panic hook.
 static LAST_PANIC: Mutex<Option<(String, String)>> = Mutex::new(None);
 
-const MEMORY_LIMIT: u64 = 256 << 20;
+/// The memory a set-up may take (its estimate): 256 MB by default, or
+/// with `--memory process` what the process may take (its `ulimit -v`, its
+/// cgroup, the machine), read once.
+static MEMORY_LIMIT: std::sync::OnceLock<Option<u64>> = std::sync::OnceLock::new();
+
+fn memory_limit() -> Option<u64> {
+    *MEMORY_LIMIT.get().unwrap_or(&Some(256 << 20))
+}
 
 fn scenario_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/scenarios")
@@ -93,7 +105,7 @@ fn scenario_target(text: &str) {
 }
 
 fn build_and_step<const D: usize>(s: &Scenario, path: &Path) {
-    if let Ok(setup) = s.build_within::<D>(path, Some(MEMORY_LIMIT)) {
+    if let Ok(setup) = s.build_within::<D>(path, memory_limit()) {
         oracle::step_and_check(s, path, setup);
     }
 }
@@ -101,7 +113,7 @@ fn build_and_step<const D: usize>(s: &Scenario, path: &Path) {
 /// Checkpoints of the seed scenarios that build and run a few steps.
 fn checkpoint_seeds(scenarios: &[(String, String)]) -> Vec<(String, Vec<u8>)> {
     fn encode<const D: usize>(s: &Scenario, path: &Path) -> Option<Vec<u8>> {
-        let mut setup = s.build_within::<D>(path, Some(MEMORY_LIMIT)).ok()?;
+        let mut setup = s.build_within::<D>(path, memory_limit()).ok()?;
         let steps = setup.steps.min(3);
         setup.simulation.run(steps).ok()?;
         let cp = Checkpoint {
@@ -222,6 +234,29 @@ fn main() -> ExitCode {
         .unwrap_or(1_000_000);
     let seed: u64 = value("--seed").and_then(|v| v.parse().ok()).unwrap_or(1);
     let target = value("--target").unwrap_or_else(|| "all".into());
+    let limit = match value("--memory").as_deref() {
+        None => Some(256 << 20),
+        Some("process") => granmpm_io::memory::available_bytes(),
+        // Four times what the process may take: set-ups that the estimate
+        // lets through and the address space cannot hold, so that failed
+        // allocations are met (each must be an error).
+        Some("beyond-process") => {
+            granmpm_io::memory::available_bytes().map(|b| b.saturating_mul(4))
+        }
+        Some(mb) => match mb.parse::<u64>() {
+            Ok(mb) => Some(mb << 20),
+            Err(_) => {
+                eprintln!(
+                    "granmpm-fuzz: --memory takes a number of MB, `process` or `beyond-process`, got `{mb}`"
+                );
+                return ExitCode::from(2);
+            }
+        },
+    };
+    let _ = MEMORY_LIMIT.set(limit);
+    if let Some(l) = limit {
+        println!("set-ups within {} MB", l >> 20);
+    }
     let out = value("--out")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/fuzz"));

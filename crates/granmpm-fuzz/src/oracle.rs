@@ -52,7 +52,8 @@ pub fn text_round_trip(s: &Scenario, path: &Path) {
 const MASS_RATIO: f64 = 1e-2;
 
 /// Whether momentum must be conserved: no gravity (or zero), no fixed or wall
-/// nodes, no damping, the explicit step, masses within [`MASS_RATIO`].
+/// nodes, no rigid bodies (they push), no damping, the explicit step, masses
+/// within [`MASS_RATIO`].
 fn conserves_momentum<const D: usize>(s: &Scenario, sim: &Simulation<D>) -> bool {
     let p = sim.points();
     let (lightest, heaviest) = (0..p.len())
@@ -65,6 +66,7 @@ fn conserves_momentum<const D: usize>(s: &Scenario, sim: &Simulation<D>) -> bool
             .as_deref()
             .is_none_or(|g| g.iter().all(|&c| c == 0.0))
         && s.fixed.is_empty()
+        && s.rigid_bodies.is_empty()
         && s.local_damping == 0.0
         && s.integrator == granmpm_solver::Integrator::Explicit
 }

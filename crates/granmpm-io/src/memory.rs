@@ -3,7 +3,8 @@
 /// The memory this process may still take (bytes): the least of the
 /// machine's `MemAvailable` (`/proc/meminfo`), what the address-space
 /// limit (`ulimit -v`, `RLIMIT_AS` in `/proc/self/limits`) leaves above the
-/// process's present size (`VmSize`), and what its cgroup's memory limit
+/// process's present size (`VmSize`) and what its worker threads will
+/// reserve ([`thread_reserve`]), and what its cgroup's memory limit
 /// leaves above the cgroup's present use (v2 `memory.max` and
 /// `memory.current`, v1 `memory.limit_in_bytes` and `memory.usage_in_bytes`);
 /// `None` where none of these can be read (not Linux).
@@ -16,10 +17,26 @@ pub fn available_bytes() -> Option<u64> {
             let size = read("/proc/self/status")
                 .and_then(|t| kib_field(&t, "VmSize:"))
                 .unwrap_or(0);
-            limit.saturating_sub(size)
+            limit.saturating_sub(size).saturating_sub(thread_reserve())
         });
     let cgroup = read("/proc/self/cgroup").and_then(|t| cgroup_room(&t, read));
     [machine, address_space, cgroup].into_iter().flatten().min()
+}
+
+/// The address space the worker threads reserve as they start, beyond the
+/// arrays a set-up allocates (which the estimate counts): per thread of the
+/// pool (`RAYON_NUM_THREADS`, else one per core) a glibc malloc arena (64
+/// MiB reserved) and a stack (2 MiB). An address-space limit counts them
+/// although little of them is used: without them, a set-up estimated just
+/// under the limit aborted in a later small allocation (found by `cargo
+/// xtask fuzz` under `ulimit -v`).
+pub fn thread_reserve() -> u64 {
+    let threads = std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+        .filter(|&t| t > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get() as u64));
+    threads.saturating_mul(66 << 20)
 }
 
 /// A `Name:   123 kB` field of a `/proc` file, in bytes.
