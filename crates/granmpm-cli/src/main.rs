@@ -297,10 +297,7 @@ fn run_scenario(path: &Path, options: RunOptions, stop: &AtomicI32) -> Result<En
         .map_err(|e| Failure::Input(e.into()))?;
     // The folder first: an unusable one is an error before any set-up; but
     // nothing in it is removed or written until the set-up has passed.
-    let base = path.parent().unwrap_or(Path::new("."));
-    let inputs: Vec<PathBuf> = std::iter::once(path.to_path_buf())
-        .chain(scenario.points_csv.iter().map(|c| base.join(&c.file)))
-        .collect();
+    let inputs = scenario.input_files(path);
     let folder = RunFolder::for_new_run(&out, &inputs, options.overwrite)
         .map_err(|e| Failure::Input(e.into()))?;
     let max_memory = options

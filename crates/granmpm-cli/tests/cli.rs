@@ -1017,6 +1017,40 @@ fn an_input_of_the_run_is_never_overwritten_or_removed() {
     }
 }
 
+/// A rigid body's STL mesh is an input of the run as a `[[points_csv]]`
+/// file is: one in the output folder under a name the run writes is refused
+/// by name and kept, with or without `--overwrite` (before, the CLI's list
+/// of inputs left meshes out, and the refusal said only that no run wrote
+/// the file).
+#[test]
+fn a_mesh_of_the_run_is_never_overwritten_or_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let meshes = scenarios().join("meshes");
+    std::fs::write(
+        dir.path().join("s.toml"),
+        read(&meshes.join("block-on-cube.toml")).replace("cube-100mm.stl", "summary.csv"),
+    )
+    .unwrap();
+    let stl = std::fs::read(meshes.join("cube-100mm.stl")).unwrap();
+    std::fs::write(dir.path().join("summary.csv"), &stl).unwrap();
+    for overwrite in [false, true] {
+        let mut cmd = granmpm();
+        cmd.current_dir(dir.path())
+            .args(["run", "s.toml", "--out", "."]);
+        if overwrite {
+            cmd.arg("--overwrite");
+        }
+        let refused = cmd.output().unwrap();
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains("summary.csv") && stderr.contains("is an input of this run"),
+            "{stderr}"
+        );
+        assert_eq!(std::fs::read(dir.path().join("summary.csv")).unwrap(), stl);
+    }
+}
+
 /// `--overwrite` removes only what a granmpm run wrote, as its manifest
 /// records it: a `summary.csv` of the user's in a folder no run used, or a
 /// points file added beside a run that wrote only its summary, is refused

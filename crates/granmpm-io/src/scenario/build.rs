@@ -49,7 +49,7 @@ pub(super) struct Ctx<'a> {
 impl Ctx<'_> {
     /// A file the scenario names, relative to the scenario's folder.
     pub(super) fn beside(&self, file: &str) -> std::path::PathBuf {
-        self.path.parent().unwrap_or(Path::new(".")).join(file)
+        super::beside(self.path, file)
     }
 
     pub(super) fn key(&self, key: impl Into<String>, message: impl Into<String>) -> ScenarioError {

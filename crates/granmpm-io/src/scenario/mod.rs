@@ -10,7 +10,12 @@ pub use build::{Setup, SetupStage};
 pub use schema::*;
 
 use crate::ScenarioError;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// A file named in the scenario at `scenario`: relative to its folder.
+fn beside(scenario: &Path, file: &str) -> PathBuf {
+    scenario.parent().unwrap_or(Path::new(".")).join(file)
+}
 
 impl Scenario {
     /// Read and parse a scenario file (types and keys only; [`Scenario::build`]
@@ -51,6 +56,18 @@ impl Scenario {
             2 => self.build::<2>(path).map(drop),
             _ => self.build::<3>(path).map(drop),
         }
+    }
+
+    /// Every file the scenario at `path` reads: itself, its `[[points_csv]]`
+    /// files and its rigid bodies' STL meshes, each resolved as the set-up
+    /// resolves it (beside the scenario). A run must never overwrite or
+    /// remove them.
+    pub fn input_files(&self, path: &Path) -> Vec<PathBuf> {
+        let meshes = self.rigid_bodies.iter().filter_map(|b| b.mesh.as_ref());
+        std::iter::once(path.to_path_buf())
+            .chain(self.points_csv.iter().map(|c| beside(path, &c.file)))
+            .chain(meshes.map(|m| beside(path, &m.file)))
+            .collect()
     }
 
     /// The scenario as TOML text.
