@@ -237,14 +237,18 @@ pub fn execute<const D: usize>(
         format!("drift {drift:.2e} kg m/s (the points never moved)")
     };
     say!(
-        "granmpm: {} in {wall:.2} s ({:.3e} point-steps/s)",
+        "granmpm: {} to t = {} s in {wall:.2} s ({:.3e} point-steps/s)",
         count(steps as usize, "step"),
+        granmpm_math::Number(sim.time()),
         (steps as f64 * n as f64) / wall.max(1e-9)
     );
+    let share = |k: usize| 100.0 * k as f64 / n.max(1) as f64;
     say!(
-        "         {} and {} of {n} at the end; momentum {drift}",
+        "         {} and {} of {n} at the end ({:.1} % gas, {:.1} % solid); momentum {drift}",
         count(sim.field_count(), "velocity field"),
         count(gas, "gas point"),
+        share(gas),
+        share(n - gas),
     );
     say!(
         "         writing output: {:.2} s ({:.1} % of the run); results in {}",

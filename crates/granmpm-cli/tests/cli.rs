@@ -821,9 +821,12 @@ fn the_summary_of_a_run_at_rest_reads_well() {
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(output.status.success(), "{stdout}");
     assert!(
-        stdout.contains("1 velocity field and 1 gas point of 1"),
+        stdout.contains(
+            "1 velocity field and 1 gas point of 1 at the end (100.0 % gas, 0.0 % solid)"
+        ),
         "{stdout}"
     );
+    assert!(stdout.contains("10 steps to t = 0.0002 s in"), "{stdout}");
     assert!(
         stdout.contains("momentum drift 0.00e0 kg m/s (the points never moved)"),
         "{stdout}"
