@@ -109,6 +109,11 @@ pub struct SimulationConfig<const D: usize> {
     /// by `alpha |F_if| sign(v_if)`, per axis. 0 (off) by default.
     #[serde(default)]
     pub local_damping: f64,
+    /// The share `alpha` of PIC in the velocity update, in [0, 1]: `v_p <-
+    /// (1 - alpha) (v_p + sum S F/m dt) + alpha sum S P/m` (FLIP blended
+    /// with PIC, a light slot giving the point's own FLIP velocity). 0
+    /// (FLIP, the paper's update) by default.
+    pub pic_fraction: f64,
     /// Explicit (default), Newmark or quasi-static.
     #[serde(default)]
     pub integrator: Integrator,
@@ -137,6 +142,7 @@ impl<const D: usize> SimulationConfig<D> {
             gravity: Vector::zeros(),
             allow_dt_above_cfl: false,
             local_damping: 0.0,
+            pic_fraction: 0.0,
             integrator: Integrator::Explicit,
             newton: NewtonSettings::default(),
             gravity_ramp_steps: 0,
@@ -179,6 +185,12 @@ impl<const D: usize> SimulationConfig<D> {
     /// The same with another update scheme.
     pub fn with_scheme(mut self, scheme: UpdateScheme) -> Self {
         self.scheme = scheme;
+        self
+    }
+
+    /// The same with a share `alpha` of PIC in the velocity update.
+    pub fn with_pic_fraction(mut self, alpha: f64) -> Self {
+        self.pic_fraction = alpha;
         self
     }
 

@@ -79,6 +79,9 @@ pub enum SolverError {
     /// Local damping outside [0, 1).
     #[error("local damping alpha must lie in [0, 1), got {}", Number(*.0))]
     BadDamping(f64),
+    /// A PIC share outside [0, 1].
+    #[error("the PIC fraction alpha must lie in [0, 1], got {}", Number(*.0))]
+    BadPicFraction(f64),
     /// A fixed node that does not exist.
     #[error("grid node {node} does not exist (the grid has {count} nodes)")]
     NoSuchNode {

@@ -135,6 +135,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         if !(0.0..1.0).contains(&config.local_damping) {
             return Err(SolverError::BadDamping(config.local_damping));
         }
+        if !(0.0..=1.0).contains(&config.pic_fraction) {
+            return Err(SolverError::BadPicFraction(config.pic_fraction));
+        }
         check_integrator(&config, &walls, &rigid_bodies)?;
         points.check_consistent()?;
         if let Some(material) = materials.iter().position(|m| !m.supports_dimension()) {
@@ -685,6 +688,12 @@ fn check_integrator<const D: usize>(
         return Err(SolverError::NotImplicit {
             what: "local damping",
             instead: "it is for explicit runs to settle",
+        });
+    }
+    if config.pic_fraction != 0.0 {
+        return Err(SolverError::NotImplicit {
+            what: "a PIC fraction",
+            instead: "the implicit update takes the nodal velocities already",
         });
     }
     Ok(())

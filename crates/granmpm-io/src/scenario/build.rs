@@ -209,6 +209,15 @@ impl Scenario {
                 ),
             ));
         }
+        if !(0.0..=1.0).contains(&self.pic_fraction) {
+            return Err(ctx.key(
+                "pic_fraction",
+                format!(
+                    "must lie in [0, 1], got {}",
+                    granmpm_math::Number(self.pic_fraction)
+                ),
+            ));
+        }
         if self.output.every == 0 {
             return Err(ctx.key("output.every", "must be >= 1"));
         }
@@ -270,6 +279,7 @@ impl Scenario {
             gravity,
             allow_dt_above_cfl: self.allow_dt_above_cfl,
             local_damping: self.local_damping,
+            pic_fraction: self.pic_fraction,
             integrator: self.integrator,
             newton: self.newton.unwrap_or_default(),
             gravity_ramp_steps: self.gravity_ramp_steps,

@@ -37,6 +37,9 @@ pub struct Scenario {
     /// Local (Cundall) damping alpha in [0, 1); 0 when absent.
     #[serde(default)]
     pub local_damping: f64,
+    /// The share of PIC in the velocity update, in [0, 1]; 0 (FLIP) when absent.
+    #[serde(default)]
+    pub pic_fraction: f64,
     /// Accept a dt above the CFL limit.
     #[serde(default)]
     pub allow_dt_above_cfl: bool,

@@ -40,38 +40,43 @@ impl<'a, const D: usize> NodalView<'a, D> {
     }
 
     /// Point `p`'s sums over its support: the acceleration `sum S F/m`, the
-    /// velocity `sum S P/m` and, with `GRADIENT`, `L_p` ([`VelocityGradient`],
-    /// finished with the velocity `point_velocity` gives it).
+    /// velocity `sum S P/m`, with `GRADIENT` `L_p` ([`VelocityGradient`],
+    /// finished with the velocity `point_velocity` gives it) and with
+    /// `WEIGHT` the weight of the slots above the mass threshold (else 0).
     ///
     /// The point is point `i` of a chunk's `store`, whose entries are
     /// numbered from `base` (`Chunks::chunk`): the loops over points go
     /// chunk by chunk.
     #[inline(always)]
-    fn point<const GRADIENT: bool, S: PointSupports<D>>(
+    fn point<const GRADIENT: bool, const WEIGHT: bool, S: PointSupports<D>>(
         &self,
         (base, store): (usize, &S),
         i: usize,
-    ) -> (Vector<D>, Vector<D>, VelocityGradient<D>) {
-        let mut sums = PointSums::<D, GRADIENT> {
+    ) -> (Vector<D>, Vector<D>, VelocityGradient<D>, f64) {
+        let mut sums = PointSums::<D, GRADIENT, WEIGHT> {
             nodal: self,
             acceleration: Vector::zeros(),
             velocity: Vector::zeros(),
             gradient: VelocityGradient::new(),
+            weight: 0.0,
         };
         store.visit_from(i, base, &mut sums);
-        (sums.acceleration, sums.velocity, sums.gradient)
+        (sums.acceleration, sums.velocity, sums.gradient, sums.weight)
     }
 }
 
 /// One point's sums over its support, added to as the support is visited.
-struct PointSums<'n, const D: usize, const GRADIENT: bool> {
+struct PointSums<'n, const D: usize, const GRADIENT: bool, const WEIGHT: bool> {
     nodal: &'n NodalView<'n, D>,
     acceleration: Vector<D>,
     velocity: Vector<D>,
     gradient: VelocityGradient<D>,
+    weight: f64,
 }
 
-impl<const D: usize, const GRADIENT: bool> EntryVisitor<D> for PointSums<'_, D, GRADIENT> {
+impl<const D: usize, const GRADIENT: bool, const WEIGHT: bool> EntryVisitor<D>
+    for PointSums<'_, D, GRADIENT, WEIGHT>
+{
     #[inline(always)]
     fn entry(&mut self, e: usize, w: &NodeWeight<D>) {
         let s = self.nodal.slots.of(e, w);
@@ -82,6 +87,9 @@ impl<const D: usize, const GRADIENT: bool> EntryVisitor<D> for PointSums<'_, D, 
             self.acceleration += node.force * (w.weight * inv_m);
             let v = node.momentum * inv_m;
             self.velocity += v * w.weight;
+            if WEIGHT {
+                self.weight += w.weight;
+            }
             if GRADIENT {
                 self.gradient.add(&v, &w.gradient);
             }
@@ -97,7 +105,10 @@ impl<const D: usize, const GRADIENT: bool> EntryVisitor<D> for PointSums<'_, D, 
 /// gradients `grad`: `v_p += sum S F/m dt`, `x_p += sum S P/m dt`, `L_p =
 /// sum (P/m) (x) G`, from the slots of `nodal` (whose inverse masses are set
 /// here) above `mass_threshold` ([`VelocityGradient`]), with the grid
-/// nodes' `fixed` axes. In chunks of points, on the rayon pool with `pool`;
+/// nodes' `fixed` axes; with a PIC share `pic` > 0 the velocity is
+/// `(1 - pic) (v_p + sum S F/m dt) + pic (sum S P/m + (1 - sum S) v_flip)`
+/// (the light slots' weight taking the point's FLIP velocity), and with 0
+/// exactly FLIP. In chunks of points, on the rayon pool with `pool`;
 /// each point reads the grid and writes only its own values, so the bits
 /// do not depend on the threads. `1/m` is taken once per slot
 /// (`NodalFields::prepare_inverse_mass`), the same number each point would
@@ -108,7 +119,7 @@ pub(super) fn gather_motion<const D: usize>(
     grid: &Grid<D>,
     pts: &mut MaterialPoints<D>,
     grad: &mut [Tensor<D>],
-    (dt, gradient, pool): (f64, bool, bool),
+    (dt, pic, gradient, pool): (f64, f64, bool, bool),
 ) {
     let nodal = NodalView::prepared(nodal, fixed, mass_threshold, pool);
     let n = pts.len();
@@ -118,10 +129,12 @@ pub(super) fn gather_motion<const D: usize>(
         gradient: &mut grad[..n],
     };
     with_chunks!(supports, |supports| {
-        if gradient {
-            motion.gather::<true, _>(&nodal, &supports, grid, dt, pool);
-        } else {
-            motion.gather::<false, _>(&nodal, &supports, grid, dt, pool);
+        let step = (dt, pic);
+        match (gradient, pic > 0.0) {
+            (true, false) => motion.gather::<true, false, _>(&nodal, &supports, grid, step, pool),
+            (false, false) => motion.gather::<false, false, _>(&nodal, &supports, grid, step, pool),
+            (true, true) => motion.gather::<true, true, _>(&nodal, &supports, grid, step, pool),
+            (false, true) => motion.gather::<false, true, _>(&nodal, &supports, grid, step, pool),
         }
     });
 }
@@ -144,7 +157,7 @@ pub(super) fn gather_gradient<const D: usize>(
         let body = |(c, grad): (usize, &mut [Tensor<D>])| {
             let chunk = supports.chunk(c);
             for (i, grad) in grad.iter_mut().enumerate() {
-                let (_, _, l) = nodal.point::<true, _>(chunk, i);
+                let (_, _, l, _) = nodal.point::<true, false, _>(chunk, i);
                 *grad = l.finish(&velocity[c * CHUNK + i]);
             }
         };
@@ -165,13 +178,13 @@ struct Motion<'a, const D: usize> {
 }
 
 impl<const D: usize> Motion<'_, D> {
-    /// [`gather_motion`] over these points.
-    fn gather<const GRADIENT: bool, S: PointSupports<D> + Sync>(
+    /// [`gather_motion`] over these points (`PIC`: the share `pic` > 0).
+    fn gather<const GRADIENT: bool, const PIC: bool, S: PointSupports<D> + Sync>(
         self,
         nodal: &NodalView<'_, D>,
         supports: &Chunks<'_, D, S>,
         grid: &Grid<D>,
-        dt: f64,
+        (dt, pic): (f64, f64),
         pool: bool,
     ) {
         let periodic = grid.periodic().contains(&true);
@@ -185,8 +198,14 @@ impl<const D: usize> Motion<'_, D> {
         let body = |(c, ((position, velocity), grad)): Chunk<'_, D>| {
             let chunk = supports.chunk(c);
             for i in 0..position.len() {
-                let (acceleration, nodal_velocity, l) = nodal.point::<GRADIENT, _>(chunk, i);
+                let (acceleration, nodal_velocity, l, weight) =
+                    nodal.point::<GRADIENT, PIC, _>(chunk, i);
                 velocity[i] += acceleration * dt;
+                if PIC {
+                    let flip = velocity[i];
+                    let pic_velocity = nodal_velocity + flip * (1.0 - weight);
+                    velocity[i] = flip * (1.0 - pic) + pic_velocity * pic;
+                }
                 position[i] += nodal_velocity * dt;
                 if periodic {
                     grid.wrap_position(&mut position[i]);

@@ -206,7 +206,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 &self.grid,
                 pts,
                 &mut self.velocity_gradient,
-                (dt, phase == Phase::GatherMotionAndGradient, pool),
+                (
+                    dt,
+                    self.config.pic_fraction,
+                    phase == Phase::GatherMotionAndGradient,
+                    pool,
+                ),
             ),
             Phase::GatherGradient => gather::gather_gradient(
                 (nodal, &self.boundary.fixed, threshold),
