@@ -979,6 +979,32 @@ fn overwrite_touches_nothing_when_the_new_run_is_refused() {
     }
 }
 
+/// `granmpm run s.toml --out .` in `dir`, with and without `--overwrite`,
+/// is refused (exit 2) naming `input`, an input of the run under a name the
+/// run writes, and leaves it as it was.
+fn refuses_to_touch_its_input(dir: &Path, input: &str) {
+    let before = std::fs::read(dir.join(input)).unwrap();
+    for overwrite in [false, true] {
+        let mut cmd = granmpm();
+        cmd.current_dir(dir).args(["run", "s.toml", "--out", "."]);
+        if overwrite {
+            cmd.arg("--overwrite");
+        }
+        let refused = cmd.output().unwrap();
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(input) && stderr.contains("is an input of this run"),
+            "{stderr}"
+        );
+        assert_eq!(
+            std::fs::read(dir.join(input)).unwrap(),
+            before,
+            "{input} is kept"
+        );
+    }
+}
+
 /// An input of the run in its output folder, under a name the run writes
 /// (a `[[points_csv]]` file called `points_00000000.csv` beside the scenario, run
 /// with `--out .`): refused by name before anything is touched, with or
@@ -996,28 +1022,12 @@ fn an_input_of_the_run_is_never_overwritten_or_removed() {
         ),
     )
     .unwrap();
-    let csv = read(&cloud.join("free-flight-cloud.csv"));
-    std::fs::write(dir.path().join("points_00000000.csv"), &csv).unwrap();
-    for overwrite in [false, true] {
-        let mut cmd = granmpm();
-        cmd.current_dir(dir.path())
-            .args(["run", "s.toml", "--out", "."]);
-        if overwrite {
-            cmd.arg("--overwrite");
-        }
-        let refused = cmd.output().unwrap();
-        let stderr = String::from_utf8_lossy(&refused.stderr);
-        assert_eq!(refused.status.code(), Some(2), "{stderr}");
-        assert!(
-            stderr.contains("points_00000000.csv") && stderr.contains("is an input of this run"),
-            "{stderr}"
-        );
-        assert_eq!(
-            read(&dir.path().join("points_00000000.csv")),
-            csv,
-            "the input is kept"
-        );
-    }
+    std::fs::copy(
+        cloud.join("free-flight-cloud.csv"),
+        dir.path().join("points_00000000.csv"),
+    )
+    .unwrap();
+    refuses_to_touch_its_input(dir.path(), "points_00000000.csv");
 }
 
 /// A rigid body's STL mesh is an input of the run as a `[[points_csv]]`
@@ -1034,24 +1044,12 @@ fn a_mesh_of_the_run_is_never_overwritten_or_removed() {
         read(&meshes.join("block-on-cube.toml")).replace("cube-100mm.stl", "summary.csv"),
     )
     .unwrap();
-    let stl = std::fs::read(meshes.join("cube-100mm.stl")).unwrap();
-    std::fs::write(dir.path().join("summary.csv"), &stl).unwrap();
-    for overwrite in [false, true] {
-        let mut cmd = granmpm();
-        cmd.current_dir(dir.path())
-            .args(["run", "s.toml", "--out", "."]);
-        if overwrite {
-            cmd.arg("--overwrite");
-        }
-        let refused = cmd.output().unwrap();
-        let stderr = String::from_utf8_lossy(&refused.stderr);
-        assert_eq!(refused.status.code(), Some(2), "{stderr}");
-        assert!(
-            stderr.contains("summary.csv") && stderr.contains("is an input of this run"),
-            "{stderr}"
-        );
-        assert_eq!(std::fs::read(dir.path().join("summary.csv")).unwrap(), stl);
-    }
+    std::fs::copy(
+        meshes.join("cube-100mm.stl"),
+        dir.path().join("summary.csv"),
+    )
+    .unwrap();
+    refuses_to_touch_its_input(dir.path(), "summary.csv");
 }
 
 /// `--overwrite` removes only what a granmpm run wrote, as its manifest
