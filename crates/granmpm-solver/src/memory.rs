@@ -15,6 +15,17 @@ pub(crate) fn try_resize<T: Clone>(
     value: T,
     what: &'static str,
 ) -> Result<(), crate::SolverError> {
+    try_room(v, n, what)?;
+    v.resize(n, value);
+    Ok(())
+}
+
+/// Room in `v` for `n` entries in all, allocated fallibly as [`try_resize`].
+pub(crate) fn try_room<T>(
+    v: &mut Vec<T>,
+    n: usize,
+    what: &'static str,
+) -> Result<(), crate::SolverError> {
     if n > v.len() {
         v.try_reserve_exact(n - v.len())
             .map_err(|_| crate::SolverError::OutOfMemory {
@@ -22,7 +33,6 @@ pub(crate) fn try_resize<T: Clone>(
                 bytes: (n as u64).saturating_mul(size_of::<T>() as u64),
             })?;
     }
-    v.resize(n, value);
     Ok(())
 }
 

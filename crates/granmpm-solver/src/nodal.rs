@@ -158,10 +158,8 @@ impl<const D: usize> NodalFields<D> {
                     pool
                 ));
             }
-            try_resize(&mut self.slot_node, node_count, 0, "nodal slots")?;
-            for (s, node) in self.slot_node.iter_mut().zip(0..) {
-                *s = node;
-            }
+            crate::memory::try_room(&mut self.slot_node, node_count, "nodal slots")?;
+            self.slot_node.extend(0..node_count as u32);
             try_resize(&mut self.slot_field, node_count, 0, "nodal slots' fields")?;
         } else {
             try_resize(
