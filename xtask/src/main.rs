@@ -242,7 +242,8 @@ fn target_dir() -> std::path::PathBuf {
 }
 
 /// The address-space limit of the fuzzer's second pass (`ulimit -v`, KiB):
-/// 1 GiB, of which the process itself takes about a fifth.
+/// 1 GiB, of which the set-ups get what the process's size and its worker
+/// threads' reserve leave (about 880 MB on two cores).
 const FUZZ_ADDRESS_SPACE_KIB: u64 = 1 << 20;
 
 /// The fuzzer's second pass: the scenario target on a tenth of the inputs,
