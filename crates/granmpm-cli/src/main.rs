@@ -3,7 +3,7 @@
 //!     granmpm run SCENARIO [--out DIR] [--variant V] [--velocity-fields on|off]
 //!     granmpm check SCENARIO
 //!     granmpm resume CHECKPOINT [--out DIR]
-//!     granmpm plot OUT [--steps S,S,...] [--colour NAME,NAME,...]
+//!     granmpm plot OUT [--steps S,S,...] [--colour NAME,NAME,...] [--movie]
 //!
 //! Exit codes: 0 success, 2 bad input (the message names the key, the
 //! material or the point; an output folder that cannot be used), 1 a run
@@ -129,6 +129,11 @@ enum Command {
         /// (the points' own), `grid_speed` (what they moved with), `phase` or `field`.
         #[arg(long, value_delimiter = ',')]
         colour: Vec<String>,
+        /// Also write the run as animated SVGs that a browser plays
+        /// (`movie-field.svg`, and `movie-<name>.svg` for each `--colour`):
+        /// every output step (at most 120, spread evenly), time shown.
+        #[arg(long)]
+        movie: bool,
     },
     /// Continue a run from a checkpoint; the result is bit-identical to the uninterrupted run.
     Resume {
@@ -179,7 +184,12 @@ fn main() -> ExitCode {
             &stop,
         ),
         Command::Check { scenario } => check(&scenario).map(|_| Ended::Finished),
-        Command::Plot { out, steps, colour } => plot::plot(&out, steps, &colour).map(|files| {
+        Command::Plot {
+            out,
+            steps,
+            colour,
+            movie,
+        } => plot::plot(&out, steps, &colour, movie).map(|files| {
             for f in files {
                 say!("{}", f.display());
             }

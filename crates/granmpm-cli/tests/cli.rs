@@ -2,6 +2,7 @@
 
 use assert_cmd::Command;
 use granmpm_io::Scenario;
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 fn scenarios() -> PathBuf {
@@ -901,6 +902,65 @@ fn plot_colours_the_points_by_any_column() {
     ]);
     assert_eq!(code, Some(0), "{stderr}");
     assert!(read(&one.join("plots/vx-00000000.svg")).contains("vx (m/s)"));
+}
+
+/// `granmpm plot OUT --movie` writes the run as animated SVGs: one frame per
+/// output step (the paper's experiment 1 writes 41), each captioned with
+/// its time, drawing every point, in as many colours as the step has
+/// velocity fields (the movie coloured by field) or phases.
+#[test]
+fn plot_writes_a_movie_of_the_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("e1");
+    run_to(&scenarios().join("paper/experiment-1.toml"), &out);
+    let (code, stderr) = code_and_stderr(&[
+        "plot",
+        out.to_str().unwrap(),
+        "--movie",
+        "--colour",
+        "phase,field",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    // The steps' times, point counts, fields and phases, from the points files.
+    let table = points(&out);
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    type Step = (String, usize, BTreeSet<String>, BTreeSet<String>);
+    let mut steps: std::collections::BTreeMap<u64, Step> = Default::default();
+    for line in lines {
+        let v: Vec<&str> = line.split(',').collect();
+        let e = steps.entry(v[col("step")].parse().unwrap()).or_default();
+        e.0 = v[col("time")].to_string();
+        e.1 += 1;
+        e.2.insert(v[col("field")].to_string());
+        e.3.insert(v[col("phase")].to_string());
+    }
+    assert_eq!(steps.len(), 41);
+    for (movie, by_field) in [("movie-field.svg", true), ("movie-phase.svg", false)] {
+        let svg = read(&out.join("plots").join(movie));
+        let frames: Vec<&str> = svg.split(r#"<g class="frame""#).skip(1).collect();
+        assert_eq!(frames.len(), steps.len(), "{movie}");
+        for (frame, (step, (time, count, fields, phases))) in frames.iter().zip(&steps) {
+            let time: f64 = time.parse().unwrap();
+            let caption = format!(">t = {} s<", granmpm_plot::significant(time, 3));
+            assert!(
+                frame.contains(&caption),
+                "{movie} step {step}: no {caption}"
+            );
+            assert_eq!(frame.matches("h0").count(), *count, "{movie} step {step}");
+            let colours = frame.matches("<path").count();
+            let want = if by_field { fields.len() } else { phases.len() };
+            assert_eq!(colours, want, "{movie} step {step}: {colours} colours");
+        }
+    }
+    // The field colouring is asked for once: no second movie of it.
+    let listed: Vec<_> = std::fs::read_dir(out.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with("movie"))
+        .collect();
+    assert_eq!(listed.len(), 2, "{listed:?}");
 }
 
 /// `granmpm plot OUT` draws a run's outputs as SVG charts; a folder without

@@ -18,9 +18,11 @@
 //! ```
 
 mod map;
+mod movie;
 mod plot;
 
 pub use map::{scale_colour, true_scale_ranges, Colouring, PointMap};
+pub use movie::{Frame, Movie, HOLD};
 pub use plot::{Legend, Plot, Series, Style};
 
 /// `value` to `digits` significant digits, fixed-point where that reads

@@ -55,11 +55,11 @@ const MOST: (f64, f64) = (960.0, 620.0);
 const LEAST: (f64, f64) = (560.0, 180.0);
 /// Around the plotting area: the margin on each side, the tick labels'
 /// areas below and to the left, the title above, the colour bar's width.
-const MARGIN: u32 = 12;
-const X_LABELS: u32 = 45;
-const Y_LABELS: u32 = 80;
+pub(crate) const MARGIN: u32 = 12;
+pub(crate) const X_LABELS: u32 = 45;
+pub(crate) const Y_LABELS: u32 = 80;
 const TITLE: u32 = 36;
-const BAR: u32 = 130;
+pub(crate) const BAR: u32 = 130;
 
 /// The colour scale, from the smallest value (0) to the largest (1):
 /// viridis at five stops, linear between them.
@@ -98,79 +98,93 @@ pub fn true_scale_ranges(
     ((cx - hx, cx + hx), (cy - hy, cy + hy))
 }
 
+/// The bounds of `points` (the finite ones), padded by 4 % of the longer
+/// side (a unit box about the point when there is one point; `(0, 1)` when
+/// there are none).
+pub(crate) fn padded_bounds<'a>(
+    points: impl IntoIterator<Item = &'a (f64, f64)>,
+) -> ((f64, f64), (f64, f64)) {
+    let mut b = (
+        (f64::INFINITY, f64::NEG_INFINITY),
+        (f64::INFINITY, f64::NEG_INFINITY),
+    );
+    for &(x, y) in points
+        .into_iter()
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+    {
+        b.0 = (b.0 .0.min(x), b.0 .1.max(x));
+        b.1 = (b.1 .0.min(y), b.1 .1.max(y));
+    }
+    if !b.0 .0.is_finite() {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let span = (b.0 .1 - b.0 .0).max(b.1 .1 - b.1 .0);
+    let pad = if span > 0.0 {
+        0.04 * span
+    } else {
+        0.5 * b.0 .0.abs().max(1.0)
+    };
+    ((b.0 .0 - pad, b.0 .1 + pad), (b.1 .0 - pad, b.1 .1 + pad))
+}
+
+/// The canvas size for the data's aspect: a plotting area at most
+/// [`MOST`] and at least [`LEAST`], with the labels, the title and (when
+/// `side`) the side panel of the colour bar around it.
+pub(crate) fn canvas(((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)), side: bool) -> (u32, u32) {
+    let (dx, dy) = ((x1 - x0).max(1e-300), (y1 - y0).max(1e-300));
+    let s = (MOST.0 / dx).min(MOST.1 / dy);
+    let (w, h) = ((s * dx).max(LEAST.0), (s * dy).max(LEAST.1));
+    (
+        w.round() as u32 + 2 * MARGIN + Y_LABELS + if side { BAR } else { 0 },
+        h.round() as u32 + 2 * MARGIN + X_LABELS + TITLE,
+    )
+}
+
+/// The smallest and largest of the finite `values` (infinities when none).
+pub(crate) fn value_range<'a>(values: impl IntoIterator<Item = &'a f64>) -> (f64, f64) {
+    values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        })
+}
+
+impl Colouring {
+    /// How many points it colours; a category out of its names is refused.
+    pub(crate) fn count(&self) -> Result<usize, String> {
+        match self {
+            Colouring::Value { values, .. } => Ok(values.len()),
+            Colouring::Category { names, of_point } => {
+                match of_point.iter().find(|&&c| c >= names.len()) {
+                    Some(&bad) => Err(format!("category {bad} of {} names", names.len())),
+                    None => Ok(of_point.len()),
+                }
+            }
+        }
+    }
+}
+
 impl PointMap {
-    /// The points' bounds, padded by 4 % of the longer side (a unit box
-    /// about the point when there is one point; `(0, 1)` when none).
-    fn bounds(&self) -> ((f64, f64), (f64, f64)) {
-        let mut b = (
-            (f64::INFINITY, f64::NEG_INFINITY),
-            (f64::INFINITY, f64::NEG_INFINITY),
-        );
-        for &(x, y) in self
-            .points
-            .iter()
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-        {
-            b.0 = (b.0 .0.min(x), b.0 .1.max(x));
-            b.1 = (b.1 .0.min(y), b.1 .1.max(y));
-        }
-        if !b.0 .0.is_finite() {
-            return ((0.0, 1.0), (0.0, 1.0));
-        }
-        let span = (b.0 .1 - b.0 .0).max(b.1 .1 - b.1 .0);
-        let pad = if span > 0.0 {
-            0.04 * span
-        } else {
-            0.5 * b.0 .0.abs().max(1.0)
-        };
-        ((b.0 .0 - pad, b.0 .1 + pad), (b.1 .0 - pad, b.1 .1 + pad))
-    }
-
-    /// The canvas size for the data's aspect: a plotting area at most
-    /// [`MOST`] and at least [`LEAST`], with the labels, the title and
-    /// (for a number) the colour bar around it.
-    fn canvas(&self, ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64))) -> (u32, u32) {
-        let (dx, dy) = ((x1 - x0).max(1e-300), (y1 - y0).max(1e-300));
-        let s = (MOST.0 / dx).min(MOST.1 / dy);
-        let (w, h) = ((s * dx).max(LEAST.0), (s * dy).max(LEAST.1));
-        let bar = match self.colouring {
-            Colouring::Value { .. } => BAR,
-            Colouring::Category { .. } => 0,
-        };
-        (
-            w.round() as u32 + 2 * MARGIN + Y_LABELS + bar,
-            h.round() as u32 + 2 * MARGIN + X_LABELS + TITLE,
-        )
-    }
-
     /// Write the map as an SVG file.
     pub fn write_svg(&self, path: &Path) -> Result<(), String> {
         let err = |e: &dyn std::fmt::Display| format!("plot {}: {e}", self.name);
         let n = self.points.len();
-        let (count, colours) = match &self.colouring {
-            Colouring::Value { values, .. } => (values.len(), None),
-            Colouring::Category { names, of_point } => {
-                if let Some(&bad) = of_point.iter().find(|&&c| c >= names.len()) {
-                    return Err(err(&format!("category {bad} of {} names", names.len())));
-                }
-                (of_point.len(), Some(names.len()))
-            }
-        };
+        let count = self.colouring.count().map_err(|e| err(&e))?;
         if count != n {
             return Err(err(&format!("{count} colours for {n} points")));
         }
-        let bounds = self.bounds();
-        let size = self.canvas(bounds);
+        let value = matches!(self.colouring, Colouring::Value { .. });
+        let bounds = padded_bounds(&self.points);
+        let size = canvas(bounds, value);
         let root = SVGBackend::new(path, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| err(&e))?;
         let area = root
             .titled(&self.title, ("sans-serif", 18))
             .map_err(|e| err(&e))?;
         let (w, _) = area.dim_in_pixel();
-        let (map_area, bar_area) = match colours {
-            None => area.split_horizontally(w.saturating_sub(BAR)),
-            Some(_) => area.split_horizontally(w),
-        };
+        let (map_area, bar_area) =
+            area.split_horizontally(if value { w.saturating_sub(BAR) } else { w });
         let builder = |ranges: ((f64, f64), (f64, f64))| {
             let mut b = ChartBuilder::on(&map_area);
             b.margin(MARGIN)
@@ -199,12 +213,7 @@ impl PointMap {
             .map_err(|e| err(&e))?;
         match &self.colouring {
             Colouring::Value { values, label } => {
-                let (lo, hi) = values
-                    .iter()
-                    .filter(|v| v.is_finite())
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                        (a.min(v), b.max(v))
-                    });
+                let (lo, hi) = value_range(values);
                 let t = |v: f64| if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
                 chart
                     .draw_series(self.points.iter().zip(values).map(|(&p, &v)| {
@@ -285,7 +294,7 @@ fn legend<'a, DB: DrawingBackend + 'a>(
 
 /// The colour bar: the scale from `lo` (bottom) to `hi` (top) in 64
 /// bands, with five values beside it and `label` above.
-fn colour_bar<DB: DrawingBackend>(
+pub(crate) fn colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     label: &str,
     (lo, hi): (f64, f64),

@@ -1,5 +1,6 @@
 //! `granmpm plot OUT`: charts of a run's outputs, as SVG files in OUT/plots/.
 
+mod movie;
 mod table;
 
 use crate::Failure;
@@ -235,12 +236,14 @@ fn point_rows(files: &[(u64, PathBuf)], colours: &[Colour]) -> Result<(Vec<Row>,
 /// points files, `speed`, `grid_speed`, `phase` or `field`), in 2D and 3D as maps at
 /// true scale with the rigid bodies' outlines (3D seen along y), in 1D
 /// against x; the trajectories `x(t)` in 1D as in the paper's figures; the
-/// energies, and the number of fields and gas points over time. Returns
-/// the files written.
+/// energies, and the number of fields and gas points over time; with
+/// `movie`, the run as animated SVGs (`movie-field.svg` and one per colour).
+/// Returns the files written.
 pub fn plot(
     out: &Path,
     steps: Option<Vec<u64>>,
     colours: &[String],
+    movie: bool,
 ) -> Result<Vec<PathBuf>, Failure> {
     let colours: Vec<Colour> = colours
         .iter()
@@ -265,6 +268,7 @@ pub fn plot(
         Ok(())
     };
     let mut maps = Vec::new();
+    let mut movies = Vec::new();
     let files = points_files(out)?;
     if !files.is_empty() {
         let (rows, d) = point_rows(&files, &colours)?;
@@ -275,6 +279,9 @@ pub fn plot(
                 "{}: its points files hold no points",
                 out.display()
             )));
+        }
+        if movie {
+            movies = movie::movies(out, &dir, &rows, d, &colours)?;
         }
         let chosen = steps.unwrap_or_else(|| {
             let mut s = vec![
@@ -489,6 +496,7 @@ pub fn plot(
         map.write_svg(&path).map_err(|e| Failure::Run(anyhow!(e)))?;
         written.push(path);
     }
+    written.extend(movies);
     if written.is_empty() {
         return Err(Failure::Input(anyhow!(
             "{}: holds no points_<step>.csv or summary.csv to plot",
