@@ -221,9 +221,9 @@ impl PointMap {
                         Circle::new(p, 2, RGBColor(r, g, b).filled())
                     }))
                     .map_err(|e| err(&e))?;
-                self.outlines(&mut chart).map_err(|e| err(&e))?;
+                let drawn = self.outlines(&mut chart, ranges).map_err(|e| err(&e))?;
                 colour_bar(&bar_area, label, (lo, hi)).map_err(|e| err(&e))?;
-                if !self.outlines.is_empty() {
+                if drawn {
                     legend(&mut chart).map_err(|e| err(&e))?;
                 }
             }
@@ -245,8 +245,8 @@ impl PointMap {
                             .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
                     }
                 }
-                self.outlines(&mut chart).map_err(|e| err(&e))?;
-                if names.len() <= PALETTE.len() || !self.outlines.is_empty() {
+                let drawn = self.outlines(&mut chart, ranges).map_err(|e| err(&e))?;
+                if names.len() <= PALETTE.len() || drawn {
                     legend(&mut chart).map_err(|e| err(&e))?;
                 }
             }
@@ -255,28 +255,74 @@ impl PointMap {
         Ok(())
     }
 
-    /// Draw the outlines, black, over the points, named in the legend.
+    /// Draw the outlines, black, over the points, the parts of them inside
+    /// `ranges`, named in the legend. Returns whether any was drawn.
     fn outlines<DB: DrawingBackend>(
         &self,
-        chart: &mut ChartContext<
-            '_,
-            DB,
-            Cartesian2d<
-                plotters::coord::types::RangedCoordf64,
-                plotters::coord::types::RangedCoordf64,
-            >,
-        >,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        ranges: ((f64, f64), (f64, f64)),
+    ) -> Result<bool, DrawingAreaErrorKind<DB::ErrorType>> {
+        let mut drawn = false;
         for (name, line) in &self.outlines {
+            let pieces = clip_polyline(line, ranges);
+            if pieces.is_empty() {
+                continue;
+            }
+            drawn = true;
             chart
-                .draw_series(LineSeries::new(line.iter().copied(), BLACK.stroke_width(2)))?
+                .draw_series(
+                    pieces
+                        .into_iter()
+                        .map(|piece| PathElement::new(piece, BLACK.stroke_width(2))),
+                )?
                 .label(name.clone())
                 .legend(|(x, y)| {
                     PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2))
                 });
         }
-        Ok(())
+        Ok(drawn)
     }
+}
+
+/// The parts of the polyline `line` inside the box `((x0, x1), (y0, y1))`,
+/// each a polyline (Liang and Barsky's clipping, segment by segment).
+pub(crate) fn clip_polyline(
+    line: &[(f64, f64)],
+    ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
+) -> Vec<Vec<(f64, f64)>> {
+    let mut pieces: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut open = false;
+    for w in line.windows(2) {
+        let ((ax, ay), (bx, by)) = (w[0], w[1]);
+        let (dx, dy) = (bx - ax, by - ay);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let mut inside = true;
+        for (p, q) in [(-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)] {
+            if p == 0.0 {
+                if q < 0.0 {
+                    inside = false;
+                }
+            } else {
+                let t = q / p;
+                if p < 0.0 {
+                    t0 = t0.max(t);
+                } else {
+                    t1 = t1.min(t);
+                }
+            }
+        }
+        if !inside || t0 > t1 || !(t0.is_finite() && t1.is_finite()) {
+            open = false;
+            continue;
+        }
+        let (start, end) = ((ax + t0 * dx, ay + t0 * dy), (ax + t1 * dx, ay + t1 * dy));
+        if !(open && t0 == 0.0) {
+            pieces.push(vec![start]);
+        }
+        pieces.last_mut().expect("a piece was started").push(end);
+        open = t1 == 1.0;
+    }
+    pieces
 }
 
 /// The legend of the labelled series, in the upper right corner.
@@ -370,6 +416,26 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A square's outline across the box's upper edge keeps its lower part
+    /// (one piece from the edge, down, across and up to the edge); a line
+    /// wholly outside is dropped; one inside is kept as it is.
+    #[test]
+    fn outlines_are_clipped_to_the_box() {
+        let range = ((0.0, 1.0), (0.0, 1.0));
+        let square = [(0.2, 0.5), (0.2, 1.5), (0.6, 1.5), (0.6, 0.5), (0.2, 0.5)];
+        let pieces = clip_polyline(&square, range);
+        assert_eq!(
+            pieces,
+            vec![
+                vec![(0.2, 0.5), (0.2, 1.0)],
+                vec![(0.6, 1.0), (0.6, 0.5), (0.2, 0.5)]
+            ]
+        );
+        assert!(clip_polyline(&[(2.0, 2.0), (3.0, 2.0)], range).is_empty());
+        let inside = vec![(0.1, 0.1), (0.9, 0.1), (0.9, 0.9)];
+        assert_eq!(clip_polyline(&inside, range), vec![inside]);
     }
 
     #[test]
