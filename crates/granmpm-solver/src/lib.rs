@@ -86,3 +86,9 @@ pub use rigid_body::{BodyLoad, RigidBody};
 pub use simulation::{Simulation, SimulationState};
 pub use timings::StepTimings;
 pub use walls::Wall;
+
+/// The README's Rust example, compiled and run with this crate's doctests
+/// (`cargo test --workspace` runs it).
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeExample;
