@@ -46,6 +46,18 @@ impl From<DensitySwitch<SolidModel>> for MaterialModel {
     }
 }
 
+/// A solid model on its own (without a density switch).
+impl From<SolidModel> for MaterialModel {
+    fn from(m: SolidModel) -> Self {
+        match m {
+            SolidModel::LinearElastic(s) => s.into(),
+            SolidModel::NeoHookean(s) => s.into(),
+            SolidModel::DruckerPrager(s) => s.into(),
+            SolidModel::MuI(s) => s.into(),
+        }
+    }
+}
+
 /// A switch around a linear elastic solid (the paper's material).
 impl From<DensitySwitch<LinearElastic>> for MaterialModel {
     fn from(m: DensitySwitch<LinearElastic>) -> Self {

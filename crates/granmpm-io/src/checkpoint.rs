@@ -4,8 +4,11 @@
 //! Layout (format 4, as 2): the signature `GRANMPM\0` (8 bytes), the format
 //! version and the dimension (little-endian `u32` each), the length of the
 //! body (`u64`), the CRC-32 of everything else in the file (`u32`, header
-//! with this field zero, then the body), then the body: the [`Checkpoint`]
-//! in bincode 1.3.3. A foreign, older, newer, truncated or corrupt file is a
+//! with this field zero, then the body), then the body, in bincode 1.3.3:
+//! the scenario as TOML text (what [`Scenario::to_toml`] writes, parsed
+//! again on reading: a key added to the scenario with a default leaves the
+//! format as it is), the scenario's path, the run's steps, the
+//! [`SimulationState`] and the outputs' lengths. A foreign, older, newer, truncated or corrupt file is a
 //! clear error; a single flipped bit anywhere is caught by the checksum.
 //! What decodes is checked again by [`Simulation::from_state`] and by
 //! [`Checkpoint::check`].
@@ -19,7 +22,8 @@ use granmpm_solver::SimulationState;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The format this build writes and the only one it reads (9: the
+/// The format this build writes and the only one it reads (10: the
+/// scenario is stored as its TOML text, no longer as the struct; 9: the
 /// settings and the scenario carry the side walls; 8: the
 /// settings and the scenario carry the PIC fraction; 7: the
 /// outputs' lengths name the last output step, whose points file is one of
@@ -31,12 +35,12 @@ use std::path::{Path, PathBuf};
 /// state carries the model's internal variables and a density switch names
 /// its solid model; 2: the file carries its body's length and a checksum,
 /// the state the out-of-plane stress of plane strain).
-pub const FORMAT_VERSION: u32 = 9;
+pub const FORMAT_VERSION: u32 = 10;
 const SIGNATURE: &[u8; 8] = b"GRANMPM\0";
 const HEADER: usize = 28;
 
 /// Everything a resumed run needs.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Checkpoint<const D: usize> {
     /// The scenario, as parsed.
     pub scenario: Scenario,
@@ -48,6 +52,16 @@ pub struct Checkpoint<const D: usize> {
     pub state: SimulationState<D>,
     /// How far the output files had got.
     pub outputs: OutputLengths,
+}
+
+/// The body as written: [`Checkpoint`] with its scenario as text.
+#[derive(Serialize, Deserialize)]
+struct Body<S> {
+    scenario: String,
+    scenario_path: PathBuf,
+    total_steps: u64,
+    state: S,
+    outputs: OutputLengths,
 }
 
 impl<const D: usize> Checkpoint<D> {
@@ -78,7 +92,14 @@ fn options() -> impl Options {
 
 /// The whole file for `checkpoint`.
 pub fn encode<const D: usize>(checkpoint: &Checkpoint<D>) -> Result<Vec<u8>, String> {
-    let body = options().serialize(checkpoint).map_err(|e| e.to_string())?;
+    let body = Body {
+        scenario: checkpoint.scenario.to_toml(),
+        scenario_path: checkpoint.scenario_path.clone(),
+        total_steps: checkpoint.total_steps,
+        state: &checkpoint.state,
+        outputs: checkpoint.outputs.clone(),
+    };
+    let body = options().serialize(&body).map_err(|e| e.to_string())?;
     let mut bytes = Vec::with_capacity(HEADER + body.len());
     bytes.extend_from_slice(SIGNATURE);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -185,10 +206,23 @@ pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>
             message: format!("the run is {d}D, not {D}D"),
         });
     }
-    let checkpoint: Checkpoint<D> = options()
+    let body: Body<SimulationState<D>> = options()
         .with_limit(bytes.len() as u64)
         .deserialize(&bytes[HEADER..])
         .map_err(|e| corrupt(e.to_string()))?;
+    let scenario = Scenario::from_toml(&body.scenario, &body.scenario_path).map_err(|e| {
+        CheckpointError::Invalid {
+            path: path.to_path_buf(),
+            message: format!("its scenario (format {FORMAT_VERSION}) does not read: {e}"),
+        }
+    })?;
+    let checkpoint = Checkpoint {
+        scenario,
+        scenario_path: body.scenario_path,
+        total_steps: body.total_steps,
+        state: body.state,
+        outputs: body.outputs,
+    };
     checkpoint
         .check()
         .map_err(|message| CheckpointError::Invalid {

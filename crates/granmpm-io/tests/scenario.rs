@@ -502,3 +502,30 @@ fn a_flipped_version_or_dimension_bit_is_corruption() {
     std::fs::write(&path, &good).unwrap();
     assert_eq!(checkpoint::open(&path).unwrap().0, 2);
 }
+
+/// A checkpoint holds its scenario as TOML text (format 10), not as the
+/// struct: the text `to_toml` writes is in the file as it is. A stored
+/// scenario that no longer reads (here a key renamed inside the file, its
+/// checksum remade) is refused by name, with the format and the key.
+#[test]
+fn a_checkpoint_holds_its_scenario_as_text() {
+    let cp = one_point_checkpoint("", 2);
+    let bytes = checkpoint::encode(&cp).unwrap();
+    let text = cp.scenario.to_toml();
+    let at = bytes
+        .windows(text.len())
+        .position(|w| w == text.as_bytes())
+        .expect("the scenario's text is in the checkpoint");
+    let key = at + text.find("\ndt = ").expect("the text sets dt") + 1;
+    let mut renamed = bytes.clone();
+    renamed[key..key + 2].copy_from_slice(b"du");
+    renamed[24..28].fill(0);
+    let crc = crc32fast::hash(&renamed);
+    renamed[24..28].copy_from_slice(&crc.to_le_bytes());
+    let e = checkpoint::decode::<2>(Path::new("renamed.bin"), &renamed).unwrap_err();
+    let message = e.to_string();
+    assert!(
+        message.contains("its scenario (format 10) does not read") && message.contains("`du`"),
+        "{message}"
+    );
+}

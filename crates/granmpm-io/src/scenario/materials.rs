@@ -8,55 +8,6 @@ use granmpm_constitutive::{
     NeoHookean, SolidModel, StressFree,
 };
 
-/// The keys of one model's parameters (beyond `name` and `model`).
-fn parameters(kind: ModelKind) -> &'static [&'static str] {
-    const ELASTIC: &[&str] = &["youngs_modulus", "poisson_ratio"];
-    match kind {
-        ModelKind::LinearElastic | ModelKind::NeoHookean => ELASTIC,
-        ModelKind::DruckerPrager => &[
-            "youngs_modulus",
-            "poisson_ratio",
-            "friction_angle",
-            "dilatancy_angle",
-            "cohesion",
-            "tensile_strength",
-        ],
-        ModelKind::MuI => &[
-            "youngs_modulus",
-            "poisson_ratio",
-            "mu_s",
-            "mu_2",
-            "i0",
-            "grain_diameter",
-            "grain_density",
-        ],
-        ModelKind::StressFree => &[],
-        ModelKind::DensitySwitch => &["critical_density", "no_tension", "solid"],
-    }
-}
-
-impl MaterialSpec {
-    /// The parameter keys given, by name.
-    fn given(&self) -> [(&'static str, bool); 14] {
-        [
-            ("solid", self.solid.is_some()),
-            ("youngs_modulus", self.youngs_modulus.is_some()),
-            ("poisson_ratio", self.poisson_ratio.is_some()),
-            ("critical_density", self.critical_density.is_some()),
-            ("no_tension", self.no_tension.is_some()),
-            ("friction_angle", self.friction_angle.is_some()),
-            ("dilatancy_angle", self.dilatancy_angle.is_some()),
-            ("cohesion", self.cohesion.is_some()),
-            ("tensile_strength", self.tensile_strength.is_some()),
-            ("mu_s", self.mu_s.is_some()),
-            ("mu_2", self.mu_2.is_some()),
-            ("i0", self.i0.is_some()),
-            ("grain_diameter", self.grain_diameter.is_some()),
-            ("grain_density", self.grain_density.is_some()),
-        ]
-    }
-}
-
 /// Checks of material `i` of a scenario file.
 struct Check<'a, 'b> {
     ctx: &'a Ctx<'b>,
@@ -99,81 +50,65 @@ impl Check<'_, '_> {
         }
     }
 
-    /// A parameter the model needs.
-    fn needs(&self, k: &str, kind: ModelKind, v: Option<f64>) -> Result<f64, ScenarioError> {
-        v.ok_or_else(|| self.error(k, format!("missing: model \"{}\" needs it", kind.name())))
-    }
-
-    /// Every key given is one `kinds` use.
-    fn only(&self, kinds: &[ModelKind]) -> Result<(), ScenarioError> {
-        for (k, given) in self.m.given() {
-            if given && !kinds.iter().any(|&kind| parameters(kind).contains(&k)) {
-                let named = kinds
-                    .iter()
-                    .map(|k| format!("\"{}\"", k.name()))
-                    .collect::<Vec<_>>()
-                    .join(" with solid ");
-                return Err(self.error(k, format!("model {named} takes no {k}")));
-            }
-        }
-        Ok(())
-    }
-
-    fn elastic(&self, kind: ModelKind) -> Result<LinearElastic, ScenarioError> {
-        let e = self.needs("youngs_modulus", kind, self.m.youngs_modulus)?;
-        let nu = match (self.m.poisson_ratio, self.dimension) {
+    /// The elastic constants of a `model` (Poisson's ratio 0 in 1D when
+    /// absent, needed in 2D and 3D).
+    fn elastic(
+        &self,
+        youngs_modulus: f64,
+        nu: Option<f64>,
+    ) -> Result<LinearElastic, ScenarioError> {
+        let nu = match (nu, self.dimension) {
             (Some(nu), _) => nu,
             (None, 1) => 0.0,
             (None, d) => {
                 return Err(self.error("poisson_ratio", format!("missing: needed in {d}D")))
             }
         };
-        LinearElastic::new(e, nu).map_err(|e| self.model_error(e))
+        LinearElastic::new(youngs_modulus, nu).map_err(|e| self.model_error(e))
     }
 
-    /// A solid model of `kind`, made from the spec's keys.
-    fn solid(&self, kind: ModelKind) -> Result<SolidModel, ScenarioError> {
-        let m = self.m;
-        let model: SolidModel = match kind {
-            ModelKind::LinearElastic => self.elastic(kind)?.into(),
-            ModelKind::NeoHookean => {
-                let e = self.elastic(kind)?;
+    /// The solid model `spec` names, made from its keys: one arm per solid
+    /// model.
+    fn solid(&self, spec: &ModelSpec) -> Result<SolidModel, ScenarioError> {
+        let model: SolidModel = match spec {
+            ModelSpec::LinearElastic(s) => self.elastic(s.youngs_modulus, s.poisson_ratio)?.into(),
+            ModelSpec::NeoHookean(s) => {
+                let e = self.elastic(s.youngs_modulus, s.poisson_ratio)?;
                 NeoHookean::new(e.youngs_modulus(), e.poisson_ratio())
                     .map_err(|e| self.model_error(e))?
                     .into()
             }
-            ModelKind::DruckerPrager => {
-                let phi = self.needs("friction_angle", kind, m.friction_angle)?;
+            ModelSpec::DruckerPrager(s) => {
                 let dp = DruckerPrager::new(
-                    self.elastic(kind)?,
-                    phi,
-                    m.dilatancy_angle.unwrap_or(0.0),
-                    m.cohesion.unwrap_or(0.0),
+                    self.elastic(s.youngs_modulus, s.poisson_ratio)?,
+                    s.friction_angle,
+                    s.dilatancy_angle.unwrap_or(0.0),
+                    s.cohesion.unwrap_or(0.0),
                 )
                 .map_err(|e| self.model_error(e))?;
-                match m.tensile_strength {
+                match s.tensile_strength {
                     Some(t) => dp.with_tensile_strength(t),
                     None => Ok(dp),
                 }
                 .map_err(|e| self.model_error(e))?
                 .into()
             }
-            ModelKind::MuI => MuI::new(
-                self.elastic(kind)?,
-                self.needs("mu_s", kind, m.mu_s)?,
-                self.needs("mu_2", kind, m.mu_2)?,
-                self.needs("i0", kind, m.i0)?,
-                self.needs("grain_diameter", kind, m.grain_diameter)?,
-                self.needs("grain_density", kind, m.grain_density)?,
+            ModelSpec::MuI(s) => MuI::new(
+                self.elastic(s.youngs_modulus, s.poisson_ratio)?,
+                s.mu_s,
+                s.mu_2,
+                s.i0,
+                s.grain_diameter,
+                s.grain_density,
             )
             .map_err(|e| self.model_error(e))?
             .into(),
-            ModelKind::StressFree | ModelKind::DensitySwitch => {
+            ModelSpec::StressFree(_) | ModelSpec::DensitySwitch(_) => {
                 return Err(self.error(
                     "solid",
                     format!(
                         "must be a solid model (linear-elastic, neo-hookean, drucker-prager or mu-i), got \"{}\"",
-                        kind.name()
+                        spec.name()
                     ),
                 ))
             }
@@ -182,31 +117,15 @@ impl Check<'_, '_> {
     }
 
     fn model(&self) -> Result<MaterialModel, ScenarioError> {
-        let m = self.m;
-        let model: MaterialModel = match m.model {
-            ModelKind::StressFree => {
-                self.only(&[ModelKind::StressFree])?;
-                StressFree.into()
-            }
-            ModelKind::DensitySwitch => {
-                let solid_kind = m.solid.unwrap_or(ModelKind::LinearElastic);
-                let solid = self.solid(solid_kind)?;
-                self.only(&[ModelKind::DensitySwitch, solid_kind])?;
-                let rho_c = self.needs("critical_density", m.model, m.critical_density)?;
-                DensitySwitch::new(rho_c, solid)
+        let model: MaterialModel = match &self.m.model {
+            ModelSpec::StressFree(StressFreeSpec {}) => StressFree.into(),
+            ModelSpec::DensitySwitch(s) => {
+                DensitySwitch::new(s.critical_density, self.solid(&s.solid)?)
                     .map_err(|e| self.model_error(e))?
-                    .with_no_tension(m.no_tension.unwrap_or(false))
+                    .with_no_tension(s.no_tension)
                     .into()
             }
-            kind => {
-                self.only(&[kind])?;
-                match self.solid(kind)? {
-                    SolidModel::LinearElastic(s) => s.into(),
-                    SolidModel::NeoHookean(s) => s.into(),
-                    SolidModel::DruckerPrager(s) => s.into(),
-                    SolidModel::MuI(s) => s.into(),
-                }
-            }
+            solid => self.solid(solid)?.into(),
         };
         Ok(model)
     }
@@ -233,7 +152,7 @@ pub(super) fn materials<const D: usize>(
         }
         let model = check.model()?;
         if !ConstitutiveModel::<D>::supports_dimension(&model) {
-            let key = if m.model == ModelKind::DensitySwitch {
+            let key = if matches!(m.model, ModelSpec::DensitySwitch(_)) {
                 "solid"
             } else {
                 "model"

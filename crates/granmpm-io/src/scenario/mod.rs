@@ -2,6 +2,7 @@
 
 mod bodies;
 mod build;
+mod material_spec;
 mod materials;
 mod rigid_bodies;
 mod schema;

@@ -4,6 +4,8 @@ use granmpm_grid::ShapeFunction;
 use granmpm_solver::{Integrator, NewtonSettings, SideWalls, UpdateScheme};
 use serde::{Deserialize, Serialize};
 
+pub use super::material_spec::*;
+
 fn yes() -> bool {
     true
 }
@@ -104,97 +106,8 @@ pub struct GridSpec {
     pub cells: Vec<usize>,
     /// The periodic axes (`x`, `y`, `z`): the grid's length along each is
     /// its period, and material leaving one end comes in at the other.
-    /// (Always serialised: checkpoints hold the scenario in bincode, which
-    /// cannot skip a field.)
     #[serde(default)]
     pub periodic: Option<Vec<String>>,
-}
-
-/// The constitutive models a scenario can name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ModelKind {
-    /// Linear elasticity (rate form).
-    LinearElastic,
-    /// Compressible neo-Hookean.
-    NeoHookean,
-    /// Drucker-Prager elastoplasticity (2D, 3D).
-    DruckerPrager,
-    /// The mu(I) rheology (2D, 3D).
-    #[serde(rename = "mu-i")]
-    MuI,
-    /// Zero stress always.
-    StressFree,
-    /// Gas below the critical density, the `solid` model above.
-    DensitySwitch,
-}
-
-impl ModelKind {
-    /// The name a scenario file uses.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::LinearElastic => "linear-elastic",
-            Self::NeoHookean => "neo-hookean",
-            Self::DruckerPrager => "drucker-prager",
-            Self::MuI => "mu-i",
-            Self::StressFree => "stress-free",
-            Self::DensitySwitch => "density-switch",
-        }
-    }
-}
-
-/// `[[materials]]`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MaterialSpec {
-    /// The name points refer to.
-    pub name: String,
-    /// `linear-elastic`, `neo-hookean`, `drucker-prager`, `mu-i`,
-    /// `stress-free` or `density-switch`.
-    pub model: ModelKind,
-    /// `density-switch` only: the solid above the critical density
-    /// (`linear-elastic` by default, or `neo-hookean`, `drucker-prager`, `mu-i`).
-    #[serde(default)]
-    pub solid: Option<ModelKind>,
-    /// Young's modulus E (Pa).
-    #[serde(default)]
-    pub youngs_modulus: Option<f64>,
-    /// Poisson's ratio (needed in 2D and 3D; 0 in 1D when absent).
-    #[serde(default)]
-    pub poisson_ratio: Option<f64>,
-    /// Critical density rho_c (kg/m^3), for `density-switch`.
-    #[serde(default)]
-    pub critical_density: Option<f64>,
-    /// `density-switch` only: zero the stress under tension.
-    #[serde(default)]
-    pub no_tension: Option<bool>,
-    /// Drucker-Prager: friction angle phi (degrees).
-    #[serde(default)]
-    pub friction_angle: Option<f64>,
-    /// Drucker-Prager: dilatancy angle psi (degrees; 0 when absent).
-    #[serde(default)]
-    pub dilatancy_angle: Option<f64>,
-    /// Drucker-Prager: cohesion c (Pa; 0 when absent).
-    #[serde(default)]
-    pub cohesion: Option<f64>,
-    /// Drucker-Prager: tensile strength (Pa; the cone's apex when absent).
-    #[serde(default)]
-    pub tensile_strength: Option<f64>,
-    /// mu(I): static friction coefficient mu_s.
-    #[serde(default)]
-    pub mu_s: Option<f64>,
-    /// mu(I): limiting friction coefficient mu_2.
-    #[serde(default)]
-    pub mu_2: Option<f64>,
-    /// mu(I): the inertial number I0 at which mu is halfway.
-    #[serde(default)]
-    pub i0: Option<f64>,
-    /// mu(I): grain diameter d (m).
-    #[serde(default)]
-    pub grain_diameter: Option<f64>,
-    /// mu(I): grain density rho_s (kg/m^3).
-    #[serde(default)]
-    pub grain_density: Option<f64>,
 }
 
 /// `[[points]]`: one material point.

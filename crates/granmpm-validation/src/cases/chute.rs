@@ -64,13 +64,14 @@ struct Beads {
 
 impl Beads {
     fn of(s: &Scenario) -> Self {
-        let m = &s.materials[0];
+        let m = s.materials[0].mu_i();
+        let of = |f: fn(&granmpm_io::MuISpec) -> f64| m.map_or(f64::NAN, f);
         Self {
-            mu_s: m.mu_s.unwrap_or(f64::NAN),
-            mu_2: m.mu_2.unwrap_or(f64::NAN),
-            i0: m.i0.unwrap_or(f64::NAN),
-            grain_diameter: m.grain_diameter.unwrap_or(f64::NAN),
-            grain_density: m.grain_density.unwrap_or(f64::NAN),
+            mu_s: of(|m| m.mu_s),
+            mu_2: of(|m| m.mu_2),
+            i0: of(|m| m.i0),
+            grain_diameter: of(|m| m.grain_diameter),
+            grain_density: of(|m| m.grain_density),
         }
     }
 }

@@ -107,7 +107,10 @@ fn simulate_scenario<const D: usize>(
         })
         .collect();
     // The lateral stress against nu / (1 - nu) of the vertical one (3D).
-    let nu = scenario.materials[0].poisson_ratio.unwrap_or(0.0);
+    let nu = scenario.materials[0]
+        .elastic()
+        .and_then(|e| e.1)
+        .unwrap_or(0.0);
     let lateral = (0..p.len())
         .map(|k| {
             let s = p.stress(k);
@@ -259,9 +262,14 @@ fn run(ctx: &mut Context) -> CaseResult {
     // modulus M = E (1 - nu) / ((1 + nu) (1 - 2 nu)), the same problem.
     let twin = scenario("column-3d").and_then(|(three, _)| {
         let (mut one, path) = scenario("column")?;
-        let e = three.materials[0].youngs_modulus.unwrap_or(f64::NAN);
-        let nu = three.materials[0].poisson_ratio.unwrap_or(0.0);
-        one.materials[0].youngs_modulus = Some(e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu)));
+        let e = three.materials[0].elastic().map_or(f64::NAN, |e| e.0);
+        let nu = three.materials[0]
+            .elastic()
+            .and_then(|e| e.1)
+            .unwrap_or(0.0);
+        if let Some((one_e, _)) = one.materials[0].model.elastic_mut() {
+            *one_e = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
+        }
         Ok((one, path))
     });
     let (twin, twin_path) = match twin {

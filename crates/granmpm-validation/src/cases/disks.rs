@@ -101,7 +101,7 @@ fn simulate(
         .position(|o| o.starts_with("disks[1]"))
         .unwrap_or(0);
     let (steps, mut sim) = (setup.steps, setup.simulation);
-    let rho_c = s.materials[0].critical_density.unwrap_or(f64::NAN);
+    let rho_c = s.materials[0].critical_density().unwrap_or(f64::NAN);
     let n = sim.points().len();
     let geometric = super::first_overlap_step(&sim, 0..split, split..n, rho_c);
     let v0: Vec<Vector<2>> = sim.points().velocities().to_vec();
@@ -175,7 +175,7 @@ fn run(ctx: &mut Context) -> CaseResult {
     let closed_form_bound = match scenario("two-disks") {
         Ok((s, _)) => {
             let m = &s.materials[0];
-            let c = (m.youngs_modulus.unwrap_or(f64::NAN) / s.disks[0].density).sqrt();
+            let c = (m.elastic().map_or(f64::NAN, |e| e.0) / s.disks[0].density).sqrt();
             let v0 = s.disks[0].velocity.as_deref().unwrap_or(&[]);
             v0.iter().map(|v| v * v).sum::<f64>().sqrt() / c
         }

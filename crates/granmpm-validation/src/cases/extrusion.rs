@@ -47,7 +47,9 @@ pub(crate) fn extrude<const D: usize>(one: &Scenario, axis: usize) -> Scenario {
         .collect();
     s.gravity = one.gravity.as_ref().map(|g| spread(g[0], 0.0));
     for m in &mut s.materials {
-        m.poisson_ratio = Some(0.0);
+        if let Some((_, nu)) = m.model.elastic_mut() {
+            *nu = Some(0.0);
+        }
     }
     for p in &mut s.points {
         p.centre = spread(p.centre[0], 0.5 * h);
@@ -133,7 +135,7 @@ struct Source {
 fn sources() -> Result<Vec<Source>, RunError> {
     let (mut bar, bar_path) = scenario("vibrating-bar")?;
     let (length, cells) = (bar.blocks[0].upper[0], 32);
-    let c = (bar.materials[0].youngs_modulus.unwrap_or(f64::NAN) / bar.blocks[0].density).sqrt();
+    let c = (bar.materials[0].elastic().map_or(f64::NAN, |e| e.0) / bar.blocks[0].density).sqrt();
     let h = length / cells as f64;
     regrid(&mut bar, h, (0.0, length), (1, 3));
     bar.dt = 0.1 * h / c;

@@ -445,7 +445,7 @@ fn large_deformation_column(ctx: &mut Context, out: &mut CaseResult) {
     let height = base.blocks[0].upper[0];
     let (rho, e) = (
         base.blocks[0].density,
-        base.materials[0].youngs_modulus.unwrap_or(f64::NAN),
+        base.materials[0].elastic().map_or(f64::NAN, |e| e.0),
     );
     let g = -base.gravity.as_ref().map_or(0.0, |g| g[0]);
     let grids: &[usize] = if ctx.quick {

@@ -46,8 +46,11 @@ impl Mms {
     /// Load `tests/scenarios/validation/<name>.toml`.
     pub(super) fn load(name: &str) -> Result<Self, RunError> {
         let (scenario, path) = scenario(name)?;
-        let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
-        let nu = scenario.materials[0].poisson_ratio.unwrap_or(0.0);
+        let e = scenario.materials[0].elastic().map_or(f64::NAN, |e| e.0);
+        let nu = scenario.materials[0]
+            .elastic()
+            .and_then(|e| e.1)
+            .unwrap_or(0.0);
         // The library's model refuses an E or nu it cannot take; the body
         // force below uses the case's own Lame constants, not its.
         NeoHookean::new(e, nu).map_err(|err| {

@@ -63,10 +63,9 @@ pub fn cases() -> Vec<Case> {
 /// polygon when it has no block (`M = E (1 - nu) / ((1 + nu) (1 - 2 nu))`).
 pub(crate) fn wave_dt(s: &Scenario, h: f64, cfl: f64) -> f64 {
     let m = &s.materials[0];
-    let (e, nu) = (
-        m.youngs_modulus.unwrap_or(0.0),
-        m.poisson_ratio.unwrap_or(0.0),
-    );
+    let (e, nu) = m
+        .elastic()
+        .map_or((0.0, 0.0), |(e, nu)| (e, nu.unwrap_or(0.0)));
     let modulus = e * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu));
     let density = s.blocks.first().map_or_else(
         || s.polygons.first().map_or(f64::NAN, |p| p.density),

@@ -339,7 +339,9 @@ fn run(ctx: &mut Context) -> CaseResult {
             .push(Check::record(&variant, "its shift D0 (m)", d0, 2, ""));
         let rho = nodes.blocks[0].density;
         let g = nodes.gravity.as_ref().map_or(9.81, |g| g[1].abs());
-        let grain = nodes.materials[0].grain_diameter.unwrap_or(f64::NAN);
+        let grain = nodes.materials[0]
+            .mu_i()
+            .map_or(f64::NAN, |m| m.grain_diameter);
         let cell = match floor {
             Floor::Nodes | Floor::Hopper => h,
             Floor::Surfaces { refine } => h / refine as f64,

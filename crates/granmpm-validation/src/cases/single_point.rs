@@ -33,7 +33,7 @@ struct Problem {
 
 fn problem() -> Result<(Problem, granmpm_io::Scenario, std::path::PathBuf), RunError> {
     let (scenario, path) = scenario("single-point")?;
-    let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
+    let e = scenario.materials[0].elastic().map_or(f64::NAN, |e| e.0);
     let v0 = scenario.points[0].velocity.as_ref().map_or(0.0, |v| v[0]);
     let t_end = scenario.end_time.unwrap_or(f64::NAN);
     Ok((Problem { e, v0, t_end }, scenario, path))

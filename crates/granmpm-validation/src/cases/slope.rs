@@ -127,12 +127,12 @@ fn run(ctx: &mut Context) -> CaseResult {
         }
     };
     let m = &base.materials[0];
-    let phi = m.friction_angle.unwrap_or(f64::NAN);
-    let psi = m.dilatancy_angle.unwrap_or(0.0);
-    let (e, nu) = (
-        m.youngs_modulus.unwrap_or(f64::NAN),
-        m.poisson_ratio.unwrap_or(0.0),
-    );
+    let dp = m.drucker_prager();
+    let phi = dp.map_or(f64::NAN, |d| d.friction_angle);
+    let psi = dp.and_then(|d| d.dilatancy_angle).unwrap_or(0.0);
+    let (e, nu) = m
+        .elastic()
+        .map_or((f64::NAN, 0.0), |(e, nu)| (e, nu.unwrap_or(0.0)));
     let shear_modulus = e / (2.0 * (1.0 + nu));
     let (_, g) = slope_of(&base);
     let (sp, cp) = (phi.to_radians().sin(), psi.to_radians());

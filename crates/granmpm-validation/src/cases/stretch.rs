@@ -49,7 +49,7 @@ fn simulate(shape: ShapeFunction, h: f64) -> Result<Outcome, RunError> {
     let n = sim.points().len();
     // rho_0 / rho_c: V / V_0 beyond it means below the critical density.
     let ratio =
-        scenario.blocks[0].density / scenario.materials[0].critical_density.unwrap_or(f64::NAN);
+        scenario.blocks[0].density / scenario.materials[0].critical_density().unwrap_or(f64::NAN);
     let x0: Vec<f64> = (0..n).map(|p| sim.points().position(p)[0]).collect();
     let mut o = Outcome {
         steps,

@@ -50,7 +50,7 @@ impl Bar {
     pub(super) fn load() -> Result<Self, RunError> {
         let (scenario, path) = scenario("vibrating-bar")?;
         let l = scenario.blocks[0].upper[0];
-        let e = scenario.materials[0].youngs_modulus.unwrap_or(f64::NAN);
+        let e = scenario.materials[0].elastic().map_or(f64::NAN, |e| e.0);
         let rho = scenario.blocks[0].density;
         let c = (e / rho).sqrt();
         let beta = PI / (2.0 * l);

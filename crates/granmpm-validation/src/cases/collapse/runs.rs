@@ -109,7 +109,7 @@ fn set_up(s: &mut Scenario, spec: Spec) {
     }
     if let Some(w) = spec.walls {
         s.side_walls = Some(granmpm_solver::SideWalls {
-            friction: s.materials[0].mu_s.unwrap_or(0.0),
+            friction: s.materials[0].mu_i().map_or(0.0, |m| m.mu_s),
             width: w * width,
         });
     }

@@ -1,0 +1,319 @@
+//! `[[materials]]` as written: a name and a constitutive model, `model =
+//! "..."` selecting that model's own spec, whose keys are the only ones it
+//! takes (serde refuses any other by name, listing the model's keys). A
+//! density switch names its solid with `solid = "..."`, the solid's keys
+//! beside its own (`critical_density`, `no_tension`).
+//!
+//! Adding a model: its spec struct here, its arm in [`ModelSpec`], and its
+//! construction in `materials.rs` (docs/ARCHITECTURE.md).
+
+use serde::de::Error as _;
+use serde::ser::Error as _;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// `[[materials]]`: the name points refer to and the material's model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaterialSpec {
+    /// The name points refer to.
+    pub name: String,
+    /// The model and its parameters.
+    pub model: ModelSpec,
+}
+
+/// A constitutive model and its parameters, tagged by `model`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "kebab-case")]
+pub enum ModelSpec {
+    /// Linear elasticity (rate form).
+    LinearElastic(ElasticSpec),
+    /// Compressible neo-Hookean.
+    NeoHookean(ElasticSpec),
+    /// Drucker-Prager elastoplasticity (2D, 3D).
+    DruckerPrager(DruckerPragerSpec),
+    /// The mu(I) rheology (2D, 3D).
+    #[serde(rename = "mu-i")]
+    MuI(MuISpec),
+    /// Zero stress always.
+    StressFree(StressFreeSpec),
+    /// Gas below the critical density, its solid above.
+    DensitySwitch(DensitySwitchSpec),
+}
+
+impl ModelSpec {
+    /// The name a scenario file uses.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::LinearElastic(_) => "linear-elastic",
+            Self::NeoHookean(_) => "neo-hookean",
+            Self::DruckerPrager(_) => "drucker-prager",
+            Self::MuI(_) => "mu-i",
+            Self::StressFree(_) => "stress-free",
+            Self::DensitySwitch(_) => "density-switch",
+        }
+    }
+
+    /// Whether it may be a density switch's `solid`.
+    pub fn is_solid(&self) -> bool {
+        !matches!(self, Self::StressFree(_) | Self::DensitySwitch(_))
+    }
+}
+
+impl MaterialSpec {
+    /// The solid model: the density switch's solid, or the model itself.
+    pub fn solid(&self) -> &ModelSpec {
+        match &self.model {
+            ModelSpec::DensitySwitch(s) => &s.solid,
+            m => m,
+        }
+    }
+
+    /// The solid model, to change: as [`MaterialSpec::solid`].
+    pub fn solid_mut(&mut self) -> &mut ModelSpec {
+        match &mut self.model {
+            ModelSpec::DensitySwitch(s) => &mut s.solid,
+            m => m,
+        }
+    }
+
+    /// The density switch's critical density (none for another model).
+    pub fn critical_density(&self) -> Option<f64> {
+        match &self.model {
+            ModelSpec::DensitySwitch(s) => Some(s.critical_density),
+            _ => None,
+        }
+    }
+
+    /// The solid's Young's modulus and Poisson's ratio (none for a
+    /// stress-free material).
+    pub fn elastic(&self) -> Option<(f64, Option<f64>)> {
+        match self.solid() {
+            ModelSpec::LinearElastic(s) | ModelSpec::NeoHookean(s) => {
+                Some((s.youngs_modulus, s.poisson_ratio))
+            }
+            ModelSpec::DruckerPrager(s) => Some((s.youngs_modulus, s.poisson_ratio)),
+            ModelSpec::MuI(s) => Some((s.youngs_modulus, s.poisson_ratio)),
+            ModelSpec::StressFree(_) | ModelSpec::DensitySwitch(_) => None,
+        }
+    }
+
+    /// The solid's mu(I) parameters, when it is mu(I).
+    pub fn mu_i(&self) -> Option<&MuISpec> {
+        match self.solid() {
+            ModelSpec::MuI(s) => Some(s),
+            _ => None,
+        }
+    }
+
+    /// The solid's Drucker-Prager parameters, when it is Drucker-Prager.
+    pub fn drucker_prager(&self) -> Option<&DruckerPragerSpec> {
+        match self.solid() {
+            ModelSpec::DruckerPrager(s) => Some(s),
+            _ => None,
+        }
+    }
+}
+
+impl ModelSpec {
+    /// Its Young's modulus and Poisson's ratio, to change (a density
+    /// switch's are its solid's; a stress-free model has none).
+    pub fn elastic_mut(&mut self) -> Option<(&mut f64, &mut Option<f64>)> {
+        match self {
+            Self::LinearElastic(s) | Self::NeoHookean(s) => {
+                Some((&mut s.youngs_modulus, &mut s.poisson_ratio))
+            }
+            Self::DruckerPrager(s) => Some((&mut s.youngs_modulus, &mut s.poisson_ratio)),
+            Self::MuI(s) => Some((&mut s.youngs_modulus, &mut s.poisson_ratio)),
+            Self::StressFree(_) => None,
+            Self::DensitySwitch(s) => s.solid.elastic_mut(),
+        }
+    }
+}
+
+/// `linear-elastic` and `neo-hookean`: the elastic constants.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticSpec {
+    /// Young's modulus E (Pa).
+    pub youngs_modulus: f64,
+    /// Poisson's ratio (needed in 2D and 3D; 0 in 1D when absent).
+    #[serde(default)]
+    pub poisson_ratio: Option<f64>,
+}
+
+/// `drucker-prager`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DruckerPragerSpec {
+    /// Young's modulus E (Pa).
+    pub youngs_modulus: f64,
+    /// Poisson's ratio.
+    #[serde(default)]
+    pub poisson_ratio: Option<f64>,
+    /// Friction angle phi (degrees).
+    pub friction_angle: f64,
+    /// Dilatancy angle psi (degrees; 0 when absent).
+    #[serde(default)]
+    pub dilatancy_angle: Option<f64>,
+    /// Cohesion c (Pa; 0 when absent).
+    #[serde(default)]
+    pub cohesion: Option<f64>,
+    /// Tensile strength (Pa; the cone's apex when absent).
+    #[serde(default)]
+    pub tensile_strength: Option<f64>,
+}
+
+/// `mu-i`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MuISpec {
+    /// Young's modulus E (Pa).
+    pub youngs_modulus: f64,
+    /// Poisson's ratio.
+    #[serde(default)]
+    pub poisson_ratio: Option<f64>,
+    /// Static friction coefficient mu_s.
+    pub mu_s: f64,
+    /// Limiting friction coefficient mu_2.
+    pub mu_2: f64,
+    /// The inertial number I0 at which mu is halfway.
+    pub i0: f64,
+    /// Grain diameter d (m).
+    pub grain_diameter: f64,
+    /// Grain density rho_s (kg/m^3).
+    pub grain_density: f64,
+}
+
+/// `stress-free`: no parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StressFreeSpec {}
+
+/// `density-switch`: the critical density, the option to refuse tension,
+/// and the solid (`solid = "..."`, linear-elastic when absent) with its
+/// keys beside these.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DensitySwitchSpec {
+    /// Critical density rho_c (kg/m^3).
+    pub critical_density: f64,
+    /// Zero the stress under tension.
+    pub no_tension: bool,
+    /// The solid above the critical density.
+    pub solid: Box<ModelSpec>,
+}
+
+impl<'de> Deserialize<'de> for DensitySwitchSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut table = toml::Table::deserialize(d)?;
+        let critical_density = match table.remove("critical_density") {
+            Some(toml::Value::Float(v)) => v,
+            Some(toml::Value::Integer(v)) => v as f64,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "critical_density: must be a number, got {other}"
+                )))
+            }
+            None => return Err(D::Error::missing_field("critical_density")),
+        };
+        let no_tension = match table.remove("no_tension") {
+            Some(toml::Value::Boolean(b)) => b,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "no_tension: must be true or false, got {other}"
+                )))
+            }
+            None => false,
+        };
+        let solid = table
+            .remove("solid")
+            .unwrap_or_else(|| "linear-elastic".into());
+        let named = solid.as_str().unwrap_or("").to_string();
+        table.insert("model".into(), solid);
+        let solid = ModelSpec::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let message = e.message().trim_end();
+            let own = if message.starts_with("unknown field") {
+                " (and the switch's own: `critical_density`, `no_tension`, `solid`)"
+            } else {
+                ""
+            };
+            D::Error::custom(format!(
+                "model \"density-switch\" with solid \"{named}\": {message}{own}"
+            ))
+        })?;
+        if !solid.is_solid() {
+            return Err(D::Error::custom(format!(
+                "solid: must be a solid model (linear-elastic, neo-hookean, drucker-prager or mu-i), got \"{}\"",
+                solid.name()
+            )));
+        }
+        Ok(Self {
+            critical_density,
+            no_tension,
+            solid: Box::new(solid),
+        })
+    }
+}
+
+impl Serialize for DensitySwitchSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut table = toml::Table::try_from(&*self.solid).map_err(S::Error::custom)?;
+        if let Some(kind) = table.remove("model") {
+            table.insert("solid".into(), kind);
+        }
+        table.insert(
+            "critical_density".into(),
+            toml::Value::Float(self.critical_density),
+        );
+        table.insert("no_tension".into(), toml::Value::Boolean(self.no_tension));
+        table.serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for MaterialSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut table = toml::Table::deserialize(d)?;
+        let name = match table.remove("name") {
+            Some(toml::Value::String(name)) => name,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "name: must be a string, got {other}"
+                )))
+            }
+            None => return Err(D::Error::missing_field("name")),
+        };
+        let kind = match table.get("model") {
+            Some(toml::Value::String(kind)) => kind.clone(),
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "material \"{name}\": model: must be a string, got {other}"
+                )))
+            }
+            None => {
+                return Err(D::Error::custom(format!(
+                    "material \"{name}\": missing field `model`"
+                )))
+            }
+        };
+        let model = ModelSpec::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let message = e.message().trim_end();
+            // A density switch's message names its solid already, an
+            // unknown model's the model.
+            if ["model \"", "solid:", "unknown variant"]
+                .iter()
+                .any(|m| message.starts_with(m))
+            {
+                D::Error::custom(format!("material \"{name}\": {message}"))
+            } else {
+                D::Error::custom(format!("material \"{name}\": model \"{kind}\": {message}"))
+            }
+        })?;
+        Ok(Self { name, model })
+    }
+}
+
+impl Serialize for MaterialSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut table = toml::Table::try_from(&self.model).map_err(S::Error::custom)?;
+        table.insert("name".into(), toml::Value::String(self.name.clone()));
+        table.serialize(s)
+    }
+}
