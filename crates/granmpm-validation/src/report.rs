@@ -10,6 +10,8 @@ pub struct CaseResult {
     pub checks: Vec<Check>,
     /// The charts.
     pub plots: Vec<Plot>,
+    /// Movies of runs (animated SVGs), shown after the charts.
+    pub movies: Vec<granmpm_plot::Movie>,
     /// Findings worth a sentence in the report.
     pub notes: Vec<String>,
 }
@@ -298,6 +300,9 @@ pub fn markdown(runs: &[CaseRun], mode: &str) -> String {
         }
         for p in &r.result.plots {
             let _ = writeln!(s, "![{}]({}.svg)\n", p.title, p.name);
+        }
+        for m in &r.result.movies {
+            let _ = writeln!(s, "![{} (an animation)]({}.svg)\n", m.title, m.name);
         }
     }
     s

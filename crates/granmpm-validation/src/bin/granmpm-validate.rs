@@ -77,6 +77,11 @@ fn write_report(runs: &[CaseRun], dir: &Path, mode: &str) -> std::io::Result<()>
             plot.write_svg(&dir.join(format!("{}.svg", plot.name)))
                 .map_err(std::io::Error::other)?;
         }
+        for movie in &run.result.movies {
+            movie
+                .write_svg(&dir.join(format!("{}.svg", movie.name)))
+                .map_err(std::io::Error::other)?;
+        }
     }
     let tmp = dir.join("report.md.tmp");
     std::fs::write(&tmp, markdown(runs, mode))?;

@@ -6,6 +6,7 @@ mod runs;
 use super::scenario;
 use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Measured, Plot, Series};
+use granmpm_plot::Movie;
 use runs::{simulate, Outcome, Spec, CHANNELS, GATES};
 
 /// The case.
@@ -122,6 +123,7 @@ fn run(ctx: &mut Context) -> CaseResult {
                 if !ctx.quick || a == 2.0 {
                     specs.push(Spec {
                         gate: Some(gate),
+                        movie: n == grids[0] && a == 2.0 && gate == GATES[0],
                         ..Spec::plane(a, n, true)
                     });
                 }
@@ -456,6 +458,19 @@ fn run(ctx: &mut Context) -> CaseResult {
     out.plots.push(runout);
     out.plots.push(deposits);
     out.plots.push(gas);
+    if let Some((spec, o)) = table.iter().find(|(s, o)| s.movie && !o.frames.is_empty()) {
+        out.movies.push(Movie {
+            name: "collapse-movie".into(),
+            title: format!(
+                "Collapse released by the gate, a = {}, L0/{}: points by phase",
+                spec.a, spec.n
+            ),
+            x_label: "x (m)".into(),
+            y_label: "y (m)".into(),
+            frame_seconds: 8.0 / o.frames.len() as f64,
+            frames: o.frames.clone(),
+        });
+    }
     out
 }
 

@@ -4,6 +4,7 @@ use super::super::{build, wave_dt};
 use crate::paper::RunError;
 use granmpm_constitutive::Phase;
 use granmpm_io::Scenario;
+use granmpm_plot::{Colouring, Frame};
 
 /// The gates' lifting speeds, over the column's free-fall speed `sqrt(g H0)`.
 pub(super) const GATES: [f64; 2] = [1.0, 0.25];
@@ -22,7 +23,12 @@ pub(super) struct Spec {
     pub(super) fields: bool,
     pub(super) gate: Option<f64>,
     pub(super) walls: Option<f64>,
+    /// Keep [`MOVIE_FRAMES`] frames of the points for a movie.
+    pub(super) movie: bool,
 }
+
+/// The frames a run kept for a movie has, evenly in time.
+pub(super) const MOVIE_FRAMES: u64 = 60;
 
 /// What one run measured.
 pub(super) struct Outcome {
@@ -45,6 +51,9 @@ pub(super) struct Outcome {
     pub(super) rest: f64,
     /// The same from the grid velocities, the ones the points moved with.
     pub(super) rest_moving: f64,
+    /// The points by phase at [`MOVIE_FRAMES`] moments, when the spec
+    /// asked for them; none otherwise.
+    pub(super) frames: Vec<Frame>,
 }
 
 impl Spec {
@@ -56,6 +65,7 @@ impl Spec {
             fields,
             gate: None,
             walls: None,
+            movie: false,
         }
     }
 
@@ -147,8 +157,41 @@ pub(super) fn simulate(
             .map(|k| 0.5 * p.mass(k) * sim.grid_velocity(k).norm().powi(2))
             .sum::<f64>()
     };
+    let steps = (end / s.dt).round() as u64;
+    let frame_every = (steps / MOVIE_FRAMES).max(1);
+    let mut frames = Vec::new();
+    let mut keep = |sim: &granmpm_solver::Simulation<2>| {
+        let p = sim.points();
+        let bodies = granmpm_io::bodies_vtp(sim.rigid_bodies(), sim.grid(), sim.time());
+        frames.push(Frame {
+            caption: format!("t = {} s", granmpm_plot::significant(sim.time(), 3)),
+            points: p.positions().iter().map(|x| (x[0], x[1])).collect(),
+            colouring: Colouring::Category {
+                names: vec!["gas".into(), "solid".into()],
+                of_point: (0..p.len())
+                    .map(|k| usize::from(p.phase(k) == Phase::Solid))
+                    .collect(),
+            },
+            outlines: granmpm_io::read_outlines(&bodies)
+                .unwrap_or_default()
+                .into_iter()
+                .map(|(b, o)| {
+                    (
+                        format!("body {b}"),
+                        o.iter().map(|x| (x[0], x[1])).collect(),
+                    )
+                })
+                .collect(),
+        });
+    };
+    if spec.movie {
+        keep(&sim);
+    }
     while sim.time() < end - 0.5 * s.dt {
         sim.step()?;
+        if spec.movie && (sim.step_count() % frame_every == 0 || sim.step_count() == steps) {
+            keep(&sim);
+        }
         if sim.step_count() % every == 0 {
             peak = peak.max(sim.kinetic_energy());
             peak_moving = peak_moving.max(moving(&sim));
@@ -187,5 +230,6 @@ pub(super) fn simulate(
         deposit,
         rest: sim.kinetic_energy() / peak.max(f64::MIN_POSITIVE),
         rest_moving: moving(&sim) / peak_moving.max(f64::MIN_POSITIVE),
+        frames,
     })
 }
