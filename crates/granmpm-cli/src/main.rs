@@ -126,7 +126,8 @@ enum Command {
         /// Also colour the points by these, each its own chart
         /// (`<name>-<step>.svg`): any numeric column of the points files
         /// (pressure, density, plastic_strain, vx, grid_vx, ...), `speed`
-        /// (the points' own), `grid_speed` (what they moved with), `phase` or `field`.
+        /// (the points' own), `grid_speed` (what they moved with), `phase` or `field`
+        /// (the fields chart, drawn anyway). 3D runs are drawn as three projections.
         #[arg(long, value_delimiter = ',')]
         colour: Vec<String>,
         /// Also write the run as animated SVGs that a browser plays

@@ -904,6 +904,39 @@ fn plot_colours_the_points_by_any_column() {
     assert!(read(&one.join("plots/vx-00000000.svg")).contains("vx (m/s)"));
 }
 
+/// A 3D run is drawn as three orthogonal projections: along y (x across, z
+/// up), along z (`-top`) and along x (`-side`), each labelled with its axes;
+/// `--colour field` adds nothing to the fields maps drawn anyway.
+#[test]
+fn plot_draws_a_3d_run_in_three_projections() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ff3");
+    run_to(&scenarios().join("validation/free-flight-3d.toml"), &out);
+    let (code, stderr) = code_and_stderr(&[
+        "plot",
+        out.to_str().unwrap(),
+        "--steps",
+        "0",
+        "--colour",
+        "speed,field",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    for (suffix, seen, across, up) in [
+        ("", "seen along y", "x (m)", "z (m)"),
+        ("-top", "seen along z", "x (m)", "y (m)"),
+        ("-side", "seen along x", "y (m)", "z (m)"),
+    ] {
+        for name in ["fields", "speed"] {
+            let file = format!("{name}-00000000{suffix}.svg");
+            let svg = read(&out.join("plots").join(&file));
+            for text in [seen, across, up] {
+                assert!(svg.contains(text), "{file} does not say {text:?}");
+            }
+        }
+        assert!(!out.join(format!("plots/field-00000000{suffix}.svg")).exists());
+    }
+}
+
 /// `granmpm plot OUT --movie` writes the run as animated SVGs: one frame per
 /// output step (the paper's experiment 1 writes 41), each captioned with
 /// its time, drawing every point, in as many colours as the step has

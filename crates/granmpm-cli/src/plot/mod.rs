@@ -74,6 +74,49 @@ enum ColourSource {
     Field(usize),
 }
 
+/// One view of the points in a map: the axes drawn across and up, their
+/// labels, what the title says of it and the file name's suffix.
+struct View {
+    axes: (usize, usize),
+    labels: (&'static str, &'static str),
+    seen: &'static str,
+    suffix: &'static str,
+}
+
+/// The maps' views in dimension `d` (2 or 3): the plane in 2D; in 3D three
+/// orthogonal projections, along y (x across, z up: the file without a
+/// suffix), along z (`-top`) and along x (`-side`).
+fn views(d: usize) -> Vec<View> {
+    if d == 2 {
+        return vec![View {
+            axes: (0, 1),
+            labels: ("x (m)", "y (m)"),
+            seen: "",
+            suffix: "",
+        }];
+    }
+    vec![
+        View {
+            axes: (0, 2),
+            labels: ("x (m)", "z (m)"),
+            seen: ", seen along y",
+            suffix: "",
+        },
+        View {
+            axes: (0, 1),
+            labels: ("x (m)", "y (m)"),
+            seen: ", seen along z (from above)",
+            suffix: "-top",
+        },
+        View {
+            axes: (1, 2),
+            labels: ("y (m)", "z (m)"),
+            seen: ", seen along x",
+            suffix: "-side",
+        },
+    ]
+}
+
 /// At most this many points get a trajectory in the 1D chart.
 const MOST_TRAJECTORIES: usize = 200;
 
@@ -234,7 +277,8 @@ fn point_rows(files: &[(u64, PathBuf)], colours: &[Colour]) -> Result<(Vec<Row>,
 /// (default: the first, middle and last output steps) the points coloured
 /// by velocity field and by each of `colours` (any numeric column of the
 /// points files, `speed`, `grid_speed`, `phase` or `field`), in 2D and 3D as maps at
-/// true scale with the rigid bodies' outlines (3D seen along y), in 1D
+/// true scale with the rigid bodies' outlines (3D as three projections:
+/// along y, `-top` along z and `-side` along x), in 1D
 /// against x; the trajectories `x(t)` in 1D as in the paper's figures; the
 /// energies, and the number of fields and gas points over time; with
 /// `movie`, the run as animated SVGs (`movie-field.svg` and one per colour).
@@ -336,7 +380,12 @@ pub fn plot(
                     chart.push(Series::markers(format!("field {f}"), pts));
                 }
                 write(chart)?;
-                for (k, colour) in colours.iter().enumerate() {
+                // The fields chart is drawn anyway.
+                let others = colours
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, c)| **c != Colour::Field);
+                for (k, colour) in others {
                     write(
                         Plot::new(
                             &format!("{}-{step:08}", colour.name()),
@@ -353,14 +402,6 @@ pub fn plot(
                 }
                 continue;
             }
-            let (y_label, seen) = match d {
-                2 => ("y (m)", ""),
-                _ => ("z (m)", ", seen along y"),
-            };
-            let points: Vec<(f64, f64)> = at
-                .iter()
-                .map(|r| (r.position[0], r.position[d - 1]))
-                .collect();
             let bodies: Vec<(String, Vec<(f64, f64)>)> = if d == 2 {
                 outlines(out, step)?
                     .into_iter()
@@ -374,15 +415,6 @@ pub fn plot(
             } else {
                 Vec::new()
             };
-            let map = |name: String, what: &str, colouring: Colouring| PointMap {
-                name,
-                title: format!("{heading}{seen}, coloured by {what}"),
-                x_label: "x (m)".into(),
-                y_label: y_label.into(),
-                points: points.clone(),
-                colouring,
-                outlines: bodies.clone(),
-            };
             let by_field = |at: &[&Row]| {
                 let index: BTreeMap<u32, usize> =
                     fields.iter().enumerate().map(|(k, &f)| (f, k)).collect();
@@ -391,14 +423,15 @@ pub fn plot(
                     of_point: at.iter().map(|r| index[&r.field]).collect(),
                 }
             };
-            maps.push(map(
-                format!("fields-{step:08}"),
-                "velocity field",
+            let mut colourings = vec![(
+                "fields".to_string(),
+                "velocity field".to_string(),
                 by_field(&at),
-            ));
+            )];
             for (k, colour) in colours.iter().enumerate() {
                 let colouring = match colour {
-                    Colour::Field => by_field(&at),
+                    // The fields map is drawn anyway.
+                    Colour::Field => continue,
                     Colour::Phase => Colouring::Category {
                         names: vec!["gas".into(), "solid".into()],
                         of_point: at.iter().map(|r| r.colours[k] as usize).collect(),
@@ -408,11 +441,28 @@ pub fn plot(
                         values: at.iter().map(|r| r.colours[k]).collect(),
                     },
                 };
-                maps.push(map(
-                    format!("{}-{step:08}", colour.name()),
-                    colour.name(),
+                colourings.push((
+                    colour.name().to_string(),
+                    colour.name().to_string(),
                     colouring,
                 ));
+            }
+            for view in views(d) {
+                let points: Vec<(f64, f64)> = at
+                    .iter()
+                    .map(|r| (r.position[view.axes.0], r.position[view.axes.1]))
+                    .collect();
+                for (name, what, colouring) in &colourings {
+                    maps.push(PointMap {
+                        name: format!("{name}-{step:08}{}", view.suffix),
+                        title: format!("{heading}{}, coloured by {what}", view.seen),
+                        x_label: view.labels.0.into(),
+                        y_label: view.labels.1.into(),
+                        points: points.clone(),
+                        colouring: colouring.clone(),
+                        outlines: bodies.clone(),
+                    });
+                }
             }
         }
         if d == 1 {
