@@ -933,7 +933,9 @@ fn plot_draws_a_3d_run_in_three_projections() {
                 assert!(svg.contains(text), "{file} does not say {text:?}");
             }
         }
-        assert!(!out.join(format!("plots/field-00000000{suffix}.svg")).exists());
+        assert!(!out
+            .join(format!("plots/field-00000000{suffix}.svg"))
+            .exists());
     }
 }
 

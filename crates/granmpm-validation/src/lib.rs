@@ -22,6 +22,7 @@ mod cases;
 mod check;
 mod code_path;
 pub mod fit;
+mod movie;
 pub mod paper;
 mod report;
 

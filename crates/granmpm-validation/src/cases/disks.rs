@@ -1,12 +1,12 @@
 //! Two elastic disks colliding (Sulsky, Chen & Schreyer 1994).
 
 use super::{build, label, scenario, stopped};
+use crate::movie::{By, Recorder};
 use crate::paper::RunError;
 use crate::{Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_constitutive::Phase;
 use granmpm_grid::ShapeFunction;
 use granmpm_math::Vector;
-use granmpm_plot::{Colouring, Frame, Movie};
 use granmpm_solver::{Simulation, UpdateScheme};
 
 /// The case.
@@ -53,14 +53,10 @@ struct Outcome {
     energy: Vec<(f64, f64, f64, f64)>,
     /// The most gas points at any step.
     gas: usize,
-    /// The points at [`MOVIE_FRAMES`] moments (time, positions, fields):
-    /// kept for the movie's run only (cpGIMP with fields, dt as given, the
-    /// scenario's scheme), empty for the others.
-    frames: Vec<Snapshot>,
+    /// The points by field at [`MOVIE_FRAMES`] moments, for the movie's
+    /// run only (cpGIMP with fields, dt as given, the scenario's scheme).
+    frames: Option<Recorder>,
 }
-
-/// The points at one moment: the time, their positions and their fields.
-type Snapshot = (f64, Vec<(f64, f64)>, Vec<u32>);
 
 /// The frames of the movie, evenly in time.
 const MOVIE_FRAMES: u64 = 80;
@@ -129,24 +125,15 @@ fn simulate(
         .map(|k| sim.points().stress(k) * sim.points().volume(k))
         .collect();
     let movie = fields && refine == 1 && scheme.is_none() && shape == ShapeFunction::Cpgimp;
-    let mut frames = Vec::new();
-    let frame_every = (steps / MOVIE_FRAMES).max(1);
-    let mut keep = |sim: &Simulation<2>| {
-        let p = sim.points();
-        frames.push((
-            sim.time(),
-            p.positions().iter().map(|x| (x[0], x[1])).collect(),
-            p.fields().to_vec(),
-        ));
-    };
-    if movie {
-        keep(&sim);
+    let mut frames = movie.then(|| Recorder::new(steps, MOVIE_FRAMES, By::Field));
+    if let Some(r) = &mut frames {
+        r.offer(&sim);
     }
     for _ in 0..steps {
         let step = sim.step_count();
         sim.step()?;
-        if movie && (sim.step_count() % frame_every == 0 || sim.step_count() == steps) {
-            keep(&sim);
+        if let Some(r) = &mut frames {
+            r.offer(&sim);
         }
         let dt = sim.config().dt;
         for (k, vs0) in before.iter_mut().enumerate() {
@@ -188,35 +175,6 @@ fn simulate(
         gas,
         frames,
     })
-}
-
-/// The movie of a run's frames, the points coloured by velocity field.
-fn movie(frames: &[Snapshot]) -> Movie {
-    let most = frames
-        .iter()
-        .flat_map(|f| f.2.iter().copied())
-        .max()
-        .unwrap_or(0);
-    let names: Vec<String> = (0..=most).map(|f| format!("field {f}")).collect();
-    Movie {
-        name: "two-disks-movie".into(),
-        title: "Two disks, cpGIMP with velocity fields: points by field".into(),
-        x_label: "x (m)".into(),
-        y_label: "y (m)".into(),
-        frame_seconds: 8.0 / frames.len().max(1) as f64,
-        frames: frames
-            .iter()
-            .map(|(t, points, fields)| Frame {
-                caption: format!("t = {} s", granmpm_plot::significant(*t, 3)),
-                points: points.clone(),
-                colouring: Colouring::Category {
-                    names: names.clone(),
-                    of_point: fields.iter().map(|&f| f as usize).collect(),
-                },
-                outlines: Vec::new(),
-            })
-            .collect(),
-    }
 }
 
 /// The bound on the energy balance with the stress work (see `about`).
@@ -271,9 +229,12 @@ fn run(ctx: &mut Context) -> CaseResult {
                 simulate(shape, fields, 1, Some(UpdateScheme::Usl)),
             );
             let (o, fine, usl) = match outcomes {
-                (Ok(o), Ok(f), Ok(u)) => {
-                    if !o.frames.is_empty() {
-                        out.movies.push(movie(&o.frames));
+                (Ok(mut o), Ok(f), Ok(u)) => {
+                    if let Some(frames) = o.frames.take() {
+                        out.movies.push(
+                            frames
+                                .movie("two-disks-movie", "Two disks, cpGIMP with velocity fields"),
+                        );
                     }
                     (o, f, u)
                 }

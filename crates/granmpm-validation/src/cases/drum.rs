@@ -2,6 +2,7 @@
 //! the flowing layer's depth, and the torque on the drum.
 
 use super::{build, scenario};
+use crate::movie::{By, Recorder};
 use crate::paper::RunError;
 use crate::{Case, CaseResult, Check, Context, Kind, Legend, Measured, Plot, Series};
 use granmpm_constitutive::Phase;
@@ -65,7 +66,12 @@ struct Outcome {
     moment: (f64, f64),
     /// The share of gas points at the end.
     gas_share: f64,
+    /// The points by phase at [`MOVIE_FRAMES`] moments (the coarsest run's).
+    frames: Option<Recorder>,
 }
+
+/// The frames of the movie, evenly in time.
+const MOVIE_FRAMES: u64 = 90;
 
 /// The drum of `s` on cells of `R / n`: the grid, the half-disk of points
 /// a quarter cell inside the wall, and the step.
@@ -175,7 +181,13 @@ fn moments(sim: &Simulation<2>) -> (f64, f64, f64) {
     (m, mx / m, l)
 }
 
-fn simulate(base: &Scenario, path: &std::path::Path, n: usize) -> Result<Outcome, RunError> {
+/// One run on cells of R / n, keeping the frames of a movie if `movie`.
+fn simulate(
+    base: &Scenario,
+    path: &std::path::Path,
+    n: usize,
+    movie: bool,
+) -> Result<Outcome, RunError> {
     let mut s = base.clone();
     let radius = set_up(&mut s, n);
     let (h, end) = (s.grid.spacing, s.end_time.unwrap_or(3.0));
@@ -187,8 +199,16 @@ fn simulate(base: &Scenario, path: &std::path::Path, n: usize) -> Result<Outcome
     let (mut angles, mut steady, mut depths) = (Vec::new(), Vec::new(), Vec::new());
     let (mut moment, mut steps, mut xcm, mut samples) = (0.0, 0u64, 0.0, 0u64);
     let (mass, _, mut l_start) = moments(&sim);
+    let mut frames =
+        movie.then(|| Recorder::new((end / dt).round() as u64, MOVIE_FRAMES, By::Phase));
+    if let Some(r) = &mut frames {
+        r.offer(&sim);
+    }
     while sim.time() < end - 0.5 * dt {
         sim.step()?;
+        if let Some(r) = &mut frames {
+            r.offer(&sim);
+        }
         let k = sim.step_count();
         if k == first {
             l_start = moments(&sim).2;
@@ -223,6 +243,7 @@ fn simulate(base: &Scenario, path: &std::path::Path, n: usize) -> Result<Outcome
         depth: mean(&depths) / radius,
         moment: (moment / steps.max(1) as f64, balance),
         gas_share: gas as f64 / p.len() as f64,
+        frames,
     })
 }
 
@@ -239,7 +260,7 @@ fn run(ctx: &mut Context) -> CaseResult {
     for n in grids {
         ctx.progress(&format!("drum R/{n}"));
     }
-    let results = super::parallel(grids, |&n| simulate(&base, &path, n));
+    let results = super::parallel(grids, |&n| simulate(&base, &path, n, n == grids[0]));
     let mut plot = Plot::new(
         "drum",
         "Rotating drum: the surface's angle",
@@ -255,7 +276,11 @@ fn run(ctx: &mut Context) -> CaseResult {
     for (&n, r) in grids.iter().zip(results) {
         let variant = format!("R/{n}, fields");
         match r.unwrap_or(Err(RunError::Worker)) {
-            Ok(o) => {
+            Ok(mut o) => {
+                if let Some(frames) = o.frames.take() {
+                    out.movies
+                        .push(frames.movie("drum-movie", &format!("Rotating drum, R/{n}")));
+                }
                 let angle = 0.5 * (o.halves.0 + o.halves.1);
                 out.checks.push(Check::between(
                     Kind::Reference,

@@ -1,6 +1,7 @@
 //! Discharge of a flat-bottomed silo against Beverloo's law.
 
 use super::{build, parallel, scenario, stopped};
+use crate::movie::{By, Recorder};
 use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Measured, Plot, Series};
 use granmpm_constitutive::Phase;
@@ -49,6 +50,9 @@ the discharge (the jet below the orifice is the gaseous state, its disconnected 
 /// The orifice widths (m).
 const ORIFICES: [f64; 4] = [0.02, 0.03, 0.04, 0.05];
 
+/// The frames of the hopper's movie, evenly in time.
+const MOVIE_FRAMES: u64 = 40;
+
 /// The hopper's orifice (m), as in `hopper.toml`.
 const HOPPER_ORIFICE: f64 = 0.03;
 
@@ -57,6 +61,8 @@ const START: f64 = 0.2;
 
 /// What one discharge measured.
 struct Outcome {
+    /// The points by phase at [`MOVIE_FRAMES`] moments (the hopper's run).
+    frames: Option<Recorder>,
     /// Mass flow rate (kg/s per m).
     rate: f64,
     /// (t, mass below the floor).
@@ -179,8 +185,16 @@ fn simulate(
     let point_mass = sim.points().mass(0);
     let every = ((end / s.dt) as u64 / 100).max(1);
     let (mut history, mut fields, mut gas) = (Vec::new(), 0, 0);
+    let mut frames = matches!(spec.floor, Floor::Hopper)
+        .then(|| Recorder::new((end / s.dt).round() as u64, MOVIE_FRAMES, By::Phase));
+    if let Some(r) = &mut frames {
+        r.offer(&sim);
+    }
     while sim.time() < end - 0.5 * s.dt {
         sim.step()?;
+        if let Some(r) = &mut frames {
+            r.offer(&sim);
+        }
         if sim.step_count() % every == 0 {
             let p = sim.points();
             let mass: f64 = (0..p.len())
@@ -202,6 +216,7 @@ fn simulate(
         .fold(0.0, f64::max)
         / window;
     Ok(Outcome {
+        frames,
         rate,
         history,
         fields,
@@ -391,7 +406,15 @@ fn run(ctx: &mut Context) -> CaseResult {
             ));
         }
     }
-    for (spec, r) in results {
+    for (spec, mut r) in results {
+        if let Some(frames) = r
+            .as_mut()
+            .and_then(|r| r.as_mut().ok())
+            .and_then(|o| o.frames.take())
+        {
+            out.movies
+                .push(frames.movie("hopper-movie", &format!("Hopper, D = {} m", spec.d)));
+        }
         if let (Some(rate), Some(flat)) = (discharge(&mut out, spec, r), flat) {
             out.checks.push(Check::record(
                 &format!("D = {} m, {}", spec.d, spec.floor.name(h)),

@@ -6,7 +6,6 @@ mod runs;
 use super::scenario;
 use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Measured, Plot, Series};
-use granmpm_plot::Movie;
 use runs::{simulate, Outcome, Spec, CHANNELS, GATES};
 
 /// The case.
@@ -458,18 +457,19 @@ fn run(ctx: &mut Context) -> CaseResult {
     out.plots.push(runout);
     out.plots.push(deposits);
     out.plots.push(gas);
-    if let Some((spec, o)) = table.iter().find(|(s, o)| s.movie && !o.frames.is_empty()) {
-        out.movies.push(Movie {
-            name: "collapse-movie".into(),
-            title: format!(
-                "Collapse released by the gate, a = {}, L0/{}: points by phase",
-                spec.a, spec.n
-            ),
-            x_label: "x (m)".into(),
-            y_label: "y (m)".into(),
-            frame_seconds: 8.0 / o.frames.len() as f64,
-            frames: o.frames.clone(),
-        });
+    if let Some((spec, o)) = table
+        .iter_mut()
+        .find(|(s, o)| s.movie && o.frames.is_some())
+    {
+        if let Some(frames) = o.frames.take() {
+            out.movies.push(frames.movie(
+                "collapse-movie",
+                &format!(
+                    "Collapse released by the gate, a = {}, L0/{}",
+                    spec.a, spec.n
+                ),
+            ));
+        }
     }
     out
 }

@@ -1,10 +1,10 @@
 //! One collapse run: its parameters, its set-up and what it measures.
 
 use super::super::{build, wave_dt};
+use crate::movie::{By, Recorder};
 use crate::paper::RunError;
 use granmpm_constitutive::Phase;
 use granmpm_io::Scenario;
-use granmpm_plot::{Colouring, Frame};
 
 /// The gates' lifting speeds, over the column's free-fall speed `sqrt(g H0)`.
 pub(super) const GATES: [f64; 2] = [1.0, 0.25];
@@ -52,8 +52,8 @@ pub(super) struct Outcome {
     /// The same from the grid velocities, the ones the points moved with.
     pub(super) rest_moving: f64,
     /// The points by phase at [`MOVIE_FRAMES`] moments, when the spec
-    /// asked for them; none otherwise.
-    pub(super) frames: Vec<Frame>,
+    /// asked for them.
+    pub(super) frames: Option<Recorder>,
 }
 
 impl Spec {
@@ -157,40 +157,16 @@ pub(super) fn simulate(
             .map(|k| 0.5 * p.mass(k) * sim.grid_velocity(k).norm().powi(2))
             .sum::<f64>()
     };
-    let steps = (end / s.dt).round() as u64;
-    let frame_every = (steps / MOVIE_FRAMES).max(1);
-    let mut frames = Vec::new();
-    let mut keep = |sim: &granmpm_solver::Simulation<2>| {
-        let p = sim.points();
-        let bodies = granmpm_io::bodies_vtp(sim.rigid_bodies(), sim.grid(), sim.time());
-        frames.push(Frame {
-            caption: format!("t = {} s", granmpm_plot::significant(sim.time(), 3)),
-            points: p.positions().iter().map(|x| (x[0], x[1])).collect(),
-            colouring: Colouring::Category {
-                names: vec!["gas".into(), "solid".into()],
-                of_point: (0..p.len())
-                    .map(|k| usize::from(p.phase(k) == Phase::Solid))
-                    .collect(),
-            },
-            outlines: granmpm_io::read_outlines(&bodies)
-                .unwrap_or_default()
-                .into_iter()
-                .map(|(b, o)| {
-                    (
-                        format!("body {b}"),
-                        o.iter().map(|x| (x[0], x[1])).collect(),
-                    )
-                })
-                .collect(),
-        });
-    };
-    if spec.movie {
-        keep(&sim);
+    let mut frames = spec
+        .movie
+        .then(|| Recorder::new((end / s.dt).round() as u64, MOVIE_FRAMES, By::Phase));
+    if let Some(r) = &mut frames {
+        r.offer(&sim);
     }
     while sim.time() < end - 0.5 * s.dt {
         sim.step()?;
-        if spec.movie && (sim.step_count() % frame_every == 0 || sim.step_count() == steps) {
-            keep(&sim);
+        if let Some(r) = &mut frames {
+            r.offer(&sim);
         }
         if sim.step_count() % every == 0 {
             peak = peak.max(sim.kinetic_energy());

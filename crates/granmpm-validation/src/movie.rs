@@ -1,0 +1,130 @@
+//! Movies of 2D runs for the report: a [`Recorder`] keeps the points (and
+//! the rigid bodies' outlines) at evenly spaced steps of a run, then makes
+//! the [`Movie`], coloured by phase or by velocity field.
+
+use granmpm_constitutive::Phase;
+use granmpm_plot::{Colouring, Frame, Movie};
+use granmpm_solver::Simulation;
+
+/// A movie plays in about this many seconds.
+const PLAYS: f64 = 8.0;
+
+/// What a movie's points are coloured by.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum By {
+    /// Gas or solid.
+    Phase,
+    /// The velocity field.
+    Field,
+}
+
+/// The points at one moment.
+struct Snapshot {
+    time: f64,
+    points: Vec<(f64, f64)>,
+    /// Each point's phase (0 gas, 1 solid) or field.
+    categories: Vec<usize>,
+    outlines: Vec<(String, Vec<(f64, f64)>)>,
+}
+
+/// Frames of a run, kept every `every` steps (and at the start and the
+/// last step).
+pub(crate) struct Recorder {
+    by: By,
+    every: u64,
+    last: u64,
+    snapshots: Vec<Snapshot>,
+}
+
+impl Recorder {
+    /// A recorder for a run of `steps` steps that keeps about `frames`
+    /// frames of it, coloured `by`.
+    pub(crate) fn new(steps: u64, frames: u64, by: By) -> Self {
+        Self {
+            by,
+            every: (steps / frames.max(1)).max(1),
+            last: steps,
+            snapshots: Vec::new(),
+        }
+    }
+
+    /// Keep the frame of `sim` if its step is one to keep: the first call,
+    /// every `every` steps and the last step.
+    pub(crate) fn offer(&mut self, sim: &Simulation<2>) {
+        let step = sim.step_count();
+        if self.snapshots.is_empty() || step.is_multiple_of(self.every) || step == self.last {
+            self.keep(sim);
+        }
+    }
+
+    fn keep(&mut self, sim: &Simulation<2>) {
+        let p = sim.points();
+        let categories = match self.by {
+            By::Phase => (0..p.len())
+                .map(|k| usize::from(p.phase(k) == Phase::Solid))
+                .collect(),
+            By::Field => p.fields().iter().map(|&f| f as usize).collect(),
+        };
+        let outlines = if sim.rigid_bodies().is_empty() {
+            Vec::new()
+        } else {
+            let vtp = granmpm_io::bodies_vtp(sim.rigid_bodies(), sim.grid(), sim.time());
+            granmpm_io::read_outlines(&vtp)
+                .unwrap_or_default()
+                .into_iter()
+                .map(|(b, o)| {
+                    (
+                        format!("body {b}"),
+                        o.iter().map(|x| (x[0], x[1])).collect(),
+                    )
+                })
+                .collect()
+        };
+        self.snapshots.push(Snapshot {
+            time: sim.time(),
+            points: p.positions().iter().map(|x| (x[0], x[1])).collect(),
+            categories,
+            outlines,
+        });
+    }
+
+    /// The movie `name` of the frames kept, titled `title`.
+    pub(crate) fn movie(self, name: &str, title: &str) -> Movie {
+        let names: Vec<String> = match self.by {
+            By::Phase => vec!["gas".into(), "solid".into()],
+            By::Field => {
+                let most = self
+                    .snapshots
+                    .iter()
+                    .flat_map(|s| s.categories.iter().copied())
+                    .max()
+                    .unwrap_or(0);
+                (0..=most).map(|f| format!("field {f}")).collect()
+            }
+        };
+        let what = match self.by {
+            By::Phase => "points by phase",
+            By::Field => "points by velocity field",
+        };
+        Movie {
+            name: name.into(),
+            title: format!("{title}: {what}"),
+            x_label: "x (m)".into(),
+            y_label: "y (m)".into(),
+            frame_seconds: PLAYS / self.snapshots.len().max(1) as f64,
+            frames: self
+                .snapshots
+                .into_iter()
+                .map(|s| Frame {
+                    caption: format!("t = {} s", granmpm_plot::significant(s.time, 3)),
+                    points: s.points,
+                    colouring: Colouring::Category {
+                        names: names.clone(),
+                        of_point: s.categories,
+                    },
+                    outlines: s.outlines,
+                })
+                .collect(),
+        }
+    }
+}
