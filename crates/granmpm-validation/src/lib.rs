@@ -32,6 +32,21 @@ pub use code_path::on_code_path;
 pub use granmpm_plot::{significant, Legend, Plot, Series, Style};
 pub use report::{known_gaps, markdown, snapshot_table, table, CaseResult, CaseRun, Counts};
 
+/// The suite's set-ups, for studies beyond its rows (the example `fidelity`).
+pub mod setups {
+    use granmpm_io::Scenario;
+
+    /// Set `s` (`tests/scenarios/validation/collapse.toml`) up as the case
+    /// `collapse` sets up a column released at once on a plane: `a` times L0
+    /// high, on cells of L0 / `n`, velocity fields on or off; the grid long
+    /// enough for the run-out, the floor and the wall with their ghost
+    /// layers, dt half the wave's cell-crossing time, the end time
+    /// max(6 sqrt(H0 / g), 0.8 s).
+    pub fn collapse(s: &mut Scenario, a: f64, n: usize, fields: bool) {
+        crate::cases::collapse::set_up_plane(s, a, n, fields);
+    }
+}
+
 /// One validation case.
 #[derive(Clone, Copy, Debug)]
 pub struct Case {

@@ -7,7 +7,7 @@ use granmpm_io::{Scenario, Setup};
 use std::path::PathBuf;
 
 mod chute;
-mod collapse;
+pub(crate) mod collapse;
 mod column;
 mod disks;
 mod drum;

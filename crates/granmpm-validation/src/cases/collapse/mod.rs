@@ -94,6 +94,13 @@ const AT_REST: f64 = 0.01;
 /// the displacements: a deposit at rest moves by 1e-3 of the energy it had).
 const AT_REST_MOVING: f64 = 1e-3;
 
+/// Set `s` (`collapse.toml`) up as the case sets up a column released at
+/// once on a plane: `a` L0 high, cells of L0 / `n`, fields on or off, the
+/// grid, walls, dt and end time as the case has them.
+pub(crate) fn set_up_plane(s: &mut granmpm_io::Scenario, a: f64, n: usize, fields: bool) {
+    runs::set_up(s, Spec::plane(a, n, fields));
+}
+
 fn run(ctx: &mut Context) -> CaseResult {
     let mut out = CaseResult::default();
     let ((base, path), (gated, gated_path)) =

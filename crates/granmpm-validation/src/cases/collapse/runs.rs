@@ -89,7 +89,7 @@ impl Spec {
 }
 
 /// The column of `s` with aspect ratio `a` on cells of `L0 / n`.
-fn set_up(s: &mut Scenario, spec: Spec) {
+pub(super) fn set_up(s: &mut Scenario, spec: Spec) {
     let width = s.blocks[0].upper[0];
     let height = spec.a * width;
     let h = width / spec.n as f64;
