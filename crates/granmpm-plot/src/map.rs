@@ -57,7 +57,7 @@ const LEAST: (f64, f64) = (560.0, 180.0);
 /// areas below and to the left, the title above, the colour bar's width.
 pub(crate) const MARGIN: u32 = 12;
 pub(crate) const X_LABELS: u32 = 45;
-pub(crate) const Y_LABELS: u32 = 80;
+const Y_LABELS: u32 = 80;
 const TITLE: u32 = 36;
 pub(crate) const BAR: u32 = 130;
 
@@ -140,6 +140,46 @@ pub(crate) fn canvas(((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)), side: bool)
     )
 }
 
+/// The ranges of a map's axes, `((x0, x1), (y0, y1))`.
+pub(crate) type Ranges = ((f64, f64), (f64, f64));
+
+/// A map's chart: axes in plane coordinates.
+pub(crate) type MapChart<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The chart of a map on `area`: axes that hold `bounds` at one scale on
+/// both (the plotting area's size measured first, then the ranges made to
+/// fit it), labelled, without grid lines. Returns it and its ranges.
+pub(crate) fn true_scale_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, plotters::coord::Shift>,
+    bounds: ((f64, f64), (f64, f64)),
+    x_label: &str,
+    y_label: &str,
+) -> Result<(MapChart<'a, DB>, Ranges), DrawingAreaErrorKind<DB::ErrorType>> {
+    let builder = |ranges: ((f64, f64), (f64, f64))| {
+        let mut b = ChartBuilder::on(area);
+        b.margin(MARGIN)
+            .x_label_area_size(X_LABELS)
+            .y_label_area_size(Y_LABELS);
+        b.build_cartesian_2d(ranges.0 .0..ranges.0 .1, ranges.1 .0..ranges.1 .1)
+    };
+    let (pw, ph) = builder(bounds)?.plotting_area().dim_in_pixel();
+    let ranges = true_scale_ranges(bounds, (pw.max(1) as f64, ph.max(1) as f64));
+    let mut chart = builder(ranges)?;
+    let span = (ranges.0 .1 - ranges.0 .0).max(ranges.1 .1 - ranges.1 .0);
+    let tick = move |v: &f64| tick_label(*v, span);
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 13))
+        .draw()?;
+    Ok((chart, ranges))
+}
+
 /// The smallest and largest of the finite `values` (infinities when none).
 pub(crate) fn value_range<'a>(values: impl IntoIterator<Item = &'a f64>) -> (f64, f64) {
     values
@@ -185,31 +225,7 @@ impl PointMap {
         let (w, _) = area.dim_in_pixel();
         let (map_area, bar_area) =
             area.split_horizontally(if value { w.saturating_sub(BAR) } else { w });
-        let builder = |ranges: ((f64, f64), (f64, f64))| {
-            let mut b = ChartBuilder::on(&map_area);
-            b.margin(MARGIN)
-                .x_label_area_size(X_LABELS)
-                .y_label_area_size(Y_LABELS);
-            b.build_cartesian_2d(ranges.0 .0..ranges.0 .1, ranges.1 .0..ranges.1 .1)
-        };
-        // The plotting area's size, then the ranges at one scale in it.
-        let (pw, ph) = builder(bounds)
-            .map_err(|e| err(&e))?
-            .plotting_area()
-            .dim_in_pixel();
-        let ranges = true_scale_ranges(bounds, (pw.max(1) as f64, ph.max(1) as f64));
-        let mut chart = builder(ranges).map_err(|e| err(&e))?;
-        let span = (ranges.0 .1 - ranges.0 .0).max(ranges.1 .1 - ranges.1 .0);
-        let tick = move |v: &f64| tick_label(*v, span);
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .label_style(("sans-serif", 13))
-            .draw()
+        let (mut chart, ranges) = true_scale_chart(&map_area, bounds, &self.x_label, &self.y_label)
             .map_err(|e| err(&e))?;
         match &self.colouring {
             Colouring::Value { values, label } => {

@@ -3,9 +3,11 @@
 //! or a script, looping, the last frame held. A viewer that does not
 //! animate (an image converter) shows the last frame.
 
-use crate::map::{canvas, colour_bar, padded_bounds, value_range, BAR, MARGIN, X_LABELS, Y_LABELS};
-use crate::plot::{tick_label, PALETTE};
-use crate::{scale_colour, true_scale_ranges, Colouring};
+use crate::map::{
+    canvas, colour_bar, padded_bounds, true_scale_chart, value_range, BAR, MARGIN, X_LABELS,
+};
+use crate::plot::PALETTE;
+use crate::{scale_colour, Colouring};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -171,31 +173,8 @@ impl Movie {
             .map_err(|x| e(&x))?;
         let (w, _) = area.dim_in_pixel();
         let (map_area, side) = area.split_horizontally(w.saturating_sub(BAR));
-        let builder = |ranges: ((f64, f64), (f64, f64))| {
-            let mut b = ChartBuilder::on(&map_area);
-            b.margin(MARGIN)
-                .x_label_area_size(X_LABELS)
-                .y_label_area_size(Y_LABELS);
-            b.build_cartesian_2d(ranges.0 .0..ranges.0 .1, ranges.1 .0..ranges.1 .1)
-        };
-        let (pw, ph) = builder(bounds)
-            .map_err(|x| e(&x))?
-            .plotting_area()
-            .dim_in_pixel();
-        let ranges = true_scale_ranges(bounds, (pw.max(1) as f64, ph.max(1) as f64));
-        let mut chart = builder(ranges).map_err(|x| e(&x))?;
-        let span = (ranges.0 .1 - ranges.0 .0).max(ranges.1 .1 - ranges.1 .0);
-        let tick = move |v: &f64| tick_label(*v, span);
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(|x| e(&x))?;
+        let (chart, ranges) =
+            true_scale_chart(&map_area, bounds, &self.x_label, &self.y_label).map_err(|x| e(&x))?;
         let (a, b) = (
             chart.backend_coord(&(ranges.0 .0, ranges.1 .0)),
             chart.backend_coord(&(ranges.0 .1, ranges.1 .1)),
