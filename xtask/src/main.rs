@@ -189,6 +189,17 @@ fn bench(args: &[String]) -> ExitCode {
     }
 }
 
+/// The fuzzer's build, for `cargo run` and `cargo build` alike.
+const FUZZ_BUILD: [&str; 7] = [
+    "--profile",
+    "fuzz",
+    "--quiet",
+    "-p",
+    "granmpm-fuzz",
+    "--bin",
+    "granmpm-fuzz",
+];
+
 fn fuzz(args: &[String]) -> ExitCode {
     let mut pass_on: Vec<&str> = Vec::new();
     let mut i = 0;
@@ -205,17 +216,9 @@ fn fuzz(args: &[String]) -> ExitCode {
         }
         i += 1;
     }
-    let mut run = vec![
-        "run",
-        "--profile",
-        "fuzz",
-        "--quiet",
-        "-p",
-        "granmpm-fuzz",
-        "--bin",
-        "granmpm-fuzz",
-        "--",
-    ];
+    let mut run = vec!["run"];
+    run.extend(FUZZ_BUILD);
+    run.push("--");
     run.extend(&pass_on);
     let targets_scenarios = !pass_on
         .windows(2)
@@ -251,16 +254,8 @@ const FUZZ_ADDRESS_SPACE_KIB: u64 = 1 << 20;
 /// that an allocation the estimate lets through and the limit refuses is
 /// met; an abort (not a panic) fails the pass and leaves its input named.
 fn fuzz_under_address_limit(pass_on: &[&str]) -> bool {
-    let build = [
-        "build",
-        "--profile",
-        "fuzz",
-        "--quiet",
-        "-p",
-        "granmpm-fuzz",
-        "--bin",
-        "granmpm-fuzz",
-    ];
+    let mut build = vec!["build"];
+    build.extend(FUZZ_BUILD);
     if !cargo("fuzz build", &build, &[]) {
         return false;
     }
