@@ -117,6 +117,18 @@ impl MemoryEstimate {
         }
     }
 
+    /// The same with side walls ([`crate::SideWalls`]): their friction bound
+    /// per slot, a slot per support entry of a point with fields on (every
+    /// point its own field), a slot per node otherwise.
+    pub fn with_side_walls(self, velocity_fields: bool, support: usize) -> Self {
+        let f = size_of::<f64>() as u64;
+        let per_point = if velocity_fields { support as u64 * f } else { 0 };
+        Self {
+            per_point: self.per_point + per_point,
+            per_node: self.per_node + f,
+        }
+    }
+
     /// The bytes for `points` material points and `nodes` grid nodes (saturating).
     pub fn bytes(&self, points: u128, nodes: u128) -> u128 {
         points

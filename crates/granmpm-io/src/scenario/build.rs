@@ -234,7 +234,11 @@ impl Scenario {
         let (most, nodes) = (plan.most(), grid.node_count() as u128);
         let support =
             MemoryEstimate::support_nodes::<D>(self.variant, plan.widest() / grid.spacing());
-        let memory = MemoryEstimate::new::<D>(self.velocity_fields, support).bytes(most, nodes);
+        let mut estimate = MemoryEstimate::new::<D>(self.velocity_fields, support);
+        if self.side_walls.is_some() {
+            estimate = estimate.with_side_walls(self.velocity_fields, support);
+        }
+        let memory = estimate.bytes(most, nodes);
         if let Some(limit) = max_bytes {
             if memory > limit as u128 {
                 return Err(ScenarioError::TooLarge {
