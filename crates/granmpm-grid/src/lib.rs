@@ -19,6 +19,10 @@
 //! entries where they are read. All three are read through [`PointSupports`],
 //! the same entries bit for bit.
 //!
+//! [`bisect`] splits the grid's cells into rectangular [`CellBlock`]s, one
+//! per part, balanced by a weight per cell (recursive coordinate bisection):
+//! the decomposition a distributed run's ranks take their cells from.
+//!
 //! **Depends on:** `granmpm-math`, `serde`, `thiserror`. Never on the
 //! constitutive, connectivity, solver or I/O crates.
 //!
@@ -38,6 +42,7 @@
 
 mod cells;
 mod cpdi;
+mod decomposition;
 mod error;
 mod factors;
 mod gimp;
@@ -46,6 +51,7 @@ mod shape;
 mod supports;
 
 pub use cells::CellSupports;
+pub use decomposition::{bisect, imbalance, CellBlock, DecompositionError};
 pub use error::{GridError, SupportError};
 pub use factors::{EntryVisitor, FactorSupports, PointSupports};
 pub use grid::Grid;

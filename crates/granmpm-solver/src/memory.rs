@@ -122,7 +122,11 @@ impl MemoryEstimate {
     /// point its own field), a slot per node otherwise.
     pub fn with_side_walls(self, velocity_fields: bool, support: usize) -> Self {
         let f = size_of::<f64>() as u64;
-        let per_point = if velocity_fields { support as u64 * f } else { 0 };
+        let per_point = if velocity_fields {
+            support as u64 * f
+        } else {
+            0
+        };
         Self {
             per_point: self.per_point + per_point,
             per_node: self.per_node + f,
