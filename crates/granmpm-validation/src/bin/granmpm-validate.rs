@@ -3,15 +3,19 @@
 //!
 //!     granmpm-validate [--quick] [--case PATTERN] [--record] [--out DIR]
 //!
-//! Usually run through `cargo xtask validate`. `RUST_LOG=debug` shows the
-//! progress of every run inside a case.
+//! Usually run through `cargo xtask validate`. Each case is named as it
+//! finishes, and every minute the cases still running are named with how
+//! long they have run; `RUST_LOG=info` shows the runs inside each case.
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 use granmpm_validation::{
     cases, execute_all, known_gaps, markdown, table, CaseRun, Context, Counts,
 };
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 const USAGE: &str = "usage: granmpm-validate [--quick] [--case PATTERN] [--record] [--out DIR]
@@ -111,6 +115,41 @@ fn record(dir: &Path) -> std::io::Result<()> {
     std::fs::write(docs.join("validation.md"), report)
 }
 
+/// How often the cases still running are named (s).
+const HEARTBEAT: u64 = 60;
+
+/// The map of running cases, whatever a panicking case left in it.
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Every [`HEARTBEAT`] seconds until `finished`, name the cases `running`
+/// (their index in `cases`, with when they started) on standard error.
+fn heartbeat(
+    cases: &[granmpm_validation::Case],
+    running: &Mutex<BTreeMap<usize, Instant>>,
+    finished: &AtomicBool,
+) {
+    let mut last = Instant::now();
+    while !finished.load(Ordering::Relaxed) {
+        std::thread::sleep(std::time::Duration::from_millis(250));
+        if last.elapsed().as_secs() < HEARTBEAT {
+            continue;
+        }
+        last = Instant::now();
+        let now: Vec<String> = lock(running)
+            .iter()
+            .map(|(&k, start)| {
+                let s = start.elapsed().as_secs();
+                format!("{} ({}m {:02}s)", cases[k].name, s / 60, s % 60)
+            })
+            .collect();
+        if !now.is_empty() {
+            eprintln!("      ... running: {}", now.join(", "));
+        }
+    }
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -150,14 +189,23 @@ fn main() -> ExitCode {
     let mode = if options.quick { "quick" } else { "full" };
     eprintln!("granmpm validation, {mode} suite: {} cases", selected.len());
     let start = Instant::now();
-    // The cases run side by side, one per core (each on one thread).
+    // The cases run side by side, one per core (each on one thread); every
+    // minute the cases still running are named, with how long they have run.
     let total = selected.len();
-    let runs = execute_all(
-        &selected,
-        |_| Context::with_progress(options.quick, |m| tracing::info!("{m}")),
-        |k, run| {
-            let n = Counts::of_checks(&run.result.checks);
-            eprintln!(
+    let running: Mutex<BTreeMap<usize, Instant>> = Mutex::new(BTreeMap::new());
+    let finished = AtomicBool::new(false);
+    let runs = std::thread::scope(|scope| {
+        scope.spawn(|| heartbeat(&selected, &running, &finished));
+        let runs = execute_all(
+            &selected,
+            |k| {
+                lock(&running).insert(k, Instant::now());
+                Context::with_progress(options.quick, |m| tracing::info!("{m}"))
+            },
+            |k, run| {
+                lock(&running).remove(&k);
+                let n = Counts::of_checks(&run.result.checks);
+                eprintln!(
                 "[{}/{total}] {}: {}\n      {} asserted ({} reference, {} consistency), {}; {} recorded, {} known gaps; {:.1} s",
                 k + 1,
                 run.name,
@@ -174,8 +222,11 @@ fn main() -> ExitCode {
                 n.gaps,
                 run.seconds
             );
-        },
-    );
+            },
+        );
+        finished.store(true, Ordering::Relaxed);
+        runs
+    });
     println!("\n{}", table(&runs));
     let counts = Counts::of(&runs);
     if let Err(e) = write_report(&runs, &options.out, mode) {
