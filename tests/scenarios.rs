@@ -55,3 +55,49 @@ fn a_scenario_survives_a_round_trip_through_toml() {
     let again = Scenario::from_toml(&scenario.to_toml(), &path).unwrap();
     assert_eq!(scenario, again);
 }
+
+/// The keys of a TOML value, nested ones too, each by its bare name.
+fn keys(value: &toml::Value, out: &mut std::collections::BTreeSet<String>) {
+    match value {
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                out.insert(k.clone());
+                keys(v, out);
+            }
+        }
+        toml::Value::Array(a) => a.iter().for_each(|v| keys(v, out)),
+        _ => {}
+    }
+}
+
+/// Every key the shipped scenarios hold, as the schema writes them back
+/// (`to_toml` writes every key that has a value, the defaults too), is
+/// documented in docs/scenarios.md: named in backticks there, or inside
+/// the inline table of its row (`{ half_lengths = [..] }`).
+#[test]
+fn every_key_of_the_shipped_scenarios_is_documented() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let docs = std::fs::read_to_string(root.join("../docs/scenarios.md")).unwrap();
+    let mut found = std::collections::BTreeSet::new();
+    for dir in ["scenarios/paper", "scenarios/validation", "scenarios/bench"] {
+        for entry in std::fs::read_dir(root.join(dir)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let text = Scenario::load(&path).unwrap().to_toml();
+                keys(&toml::from_str(&text).unwrap(), &mut found);
+            }
+        }
+    }
+    assert!(found.len() >= 60, "{} keys: {found:?}", found.len());
+    let missing: Vec<&String> = found
+        .iter()
+        .filter(|k| {
+            !(docs.contains(&format!("`{k}`"))
+                || docs.contains(&format!("`[{k}]`"))
+                || docs.contains(&format!("`[[{k}]]`"))
+                || docs.contains(&format!("`{k} ="))
+                || docs.contains(&format!("{{ {k} =")))
+        })
+        .collect();
+    assert!(missing.is_empty(), "not in docs/scenarios.md: {missing:?}");
+}
