@@ -1,7 +1,7 @@
 //! Checkpoints: the complete state of a run, in one file, read and written
 //! here and nowhere else.
 //!
-//! Layout (format 4, as 2): the signature `GRANMPM\0` (8 bytes), the format
+//! Layout (the header unchanged since format 2): the signature `GRANMPM\0` (8 bytes), the format
 //! version and the dimension (little-endian `u32` each), the length of the
 //! body (`u64`), the CRC-32 of everything else in the file (`u32`, header
 //! with this field zero, then the body), then the body, in bincode 1.3.3:

@@ -201,6 +201,10 @@ pub struct DensitySwitchSpec {
     pub solid: Box<ModelSpec>,
 }
 
+/// The message for a density switch's `solid` that names no solid model.
+const NOT_A_SOLID: &str =
+    "solid: must be a solid model (linear-elastic, neo-hookean, drucker-prager or mu-i)";
+
 impl<'de> Deserialize<'de> for DensitySwitchSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let mut table = toml::Table::deserialize(d)?;
@@ -223,11 +227,19 @@ impl<'de> Deserialize<'de> for DensitySwitchSpec {
             }
             None => false,
         };
-        let solid = table
-            .remove("solid")
-            .unwrap_or_else(|| "linear-elastic".into());
-        let named = solid.as_str().unwrap_or("").to_string();
-        table.insert("model".into(), solid);
+        let named = match table.remove("solid") {
+            None => "linear-elastic".to_string(),
+            Some(toml::Value::String(name)) => name,
+            Some(other) => {
+                return Err(D::Error::custom(format!(
+                    "solid: must be the name of a solid model, got {other}"
+                )))
+            }
+        };
+        if named == "stress-free" || named == "density-switch" {
+            return Err(D::Error::custom(format!("{NOT_A_SOLID}, got \"{named}\"")));
+        }
+        table.insert("model".into(), toml::Value::String(named.clone()));
         let solid = ModelSpec::deserialize(toml::Value::Table(table)).map_err(|e| {
             let message = e.message().trim_end();
             let own = if message.starts_with("unknown field") {
@@ -241,7 +253,7 @@ impl<'de> Deserialize<'de> for DensitySwitchSpec {
         })?;
         if !solid.is_solid() {
             return Err(D::Error::custom(format!(
-                "solid: must be a solid model (linear-elastic, neo-hookean, drucker-prager or mu-i), got \"{}\"",
+                "{NOT_A_SOLID}, got \"{}\"",
                 solid.name()
             )));
         }
@@ -315,5 +327,37 @@ impl Serialize for MaterialSpec {
         let mut table = toml::Table::try_from(&self.model).map_err(S::Error::custom)?;
         table.insert("name".into(), toml::Value::String(self.name.clone()));
         table.serialize(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refusal(solid: &str) -> String {
+        let text = format!(
+            "name = \"sand\"\nmodel = \"density-switch\"\ncritical_density = 1400\nsolid = {solid}\nyoungs_modulus = 1e5\n"
+        );
+        toml::from_str::<MaterialSpec>(&text)
+            .unwrap_err()
+            .to_string()
+    }
+
+    /// A density switch's solid that is no solid, or no name, is refused as
+    /// such (not as a nested switch missing its critical density).
+    #[test]
+    fn a_solid_that_is_no_solid_is_refused_by_name() {
+        for (solid, says) in [
+            ("\"density-switch\"", "must be a solid model (linear-elastic, neo-hookean, drucker-prager or mu-i), got \"density-switch\""),
+            ("\"stress-free\"", "got \"stress-free\""),
+            ("3", "solid: must be the name of a solid model, got 3"),
+        ] {
+            let e = refusal(solid);
+            assert!(e.contains(says), "{solid}: {e}");
+        }
+        let ok = "name = \"sand\"\nmodel = \"density-switch\"\ncritical_density = 1400\nyoungs_modulus = 1e5\n";
+        let spec: MaterialSpec = toml::from_str(ok).unwrap();
+        assert_eq!(spec.solid().name(), "linear-elastic");
+        assert_eq!(spec.critical_density(), Some(1400.0));
     }
 }
