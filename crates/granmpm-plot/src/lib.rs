@@ -1,5 +1,7 @@
 //! Line and marker charts as SVG (plotters' SVG backend: text needs no font
-//! library), for the validation report and `granmpm plot`.
+//! library), for the validation report and `granmpm plot`; maps of material
+//! points at true scale ([`PointMap`]) and movies of them ([`Movie`], an
+//! animated SVG a browser plays).
 //!
 //! A [`Plot`] holds a title, axis labels with units and its [`Series`]; its
 //! tick labels are written to the digits that carry meaning ([`significant`]),
