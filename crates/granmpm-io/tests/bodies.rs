@@ -2,7 +2,7 @@
 //! time, read back as `granmpm plot` reads it.
 
 use granmpm_grid::Grid;
-use granmpm_io::{bodies_vtp, read_outlines};
+use granmpm_io::{bodies_vtp, body_outlines, read_outlines};
 use granmpm_math::Vector;
 use granmpm_solver::rigid_body::{Motion, Schedule, Shape, Surface};
 use granmpm_solver::RigidBody;
@@ -89,7 +89,11 @@ fn boxes_and_polygons_are_drawn_where_they_are() {
         motion,
     );
     let grid = Grid::new(Vector::new([-1.0; 3]), 0.1, [20; 3]).unwrap();
-    let triangles = read_outlines(&bodies_vtp(&[cube], &grid, 0.5)).unwrap();
+    let cube = [cube];
+    let triangles = read_outlines(&bodies_vtp(&cube, &grid, 0.5)).unwrap();
+    // The outlines without the file are the file's, to the bit (the file's
+    // numbers are written shortest round-trip).
+    assert_eq!(body_outlines(&cube, &grid, 0.5), triangles);
     assert_eq!(triangles.len(), 12);
     for (_, t) in &triangles {
         assert_eq!(t.len(), 3);
@@ -117,7 +121,9 @@ fn boxes_and_polygons_are_drawn_where_they_are() {
         Motion::fixed(Vector::new([0.5, 0.5])),
     );
     let grid = Grid::new(Vector::new([0.0, 0.0]), 0.1, [10, 10]).unwrap();
-    let outlines = read_outlines(&bodies_vtp(&[triangle, square], &grid, 0.0)).unwrap();
+    let both = [triangle, square];
+    let outlines = read_outlines(&bodies_vtp(&both, &grid, 0.0)).unwrap();
+    assert_eq!(body_outlines(&both, &grid, 0.0), outlines);
     assert_eq!(outlines.len(), 2);
     assert_eq!(outlines[0].0, 0);
     assert_eq!(outlines[0].1[0], [0.1, 0.1, 0.0]);

@@ -65,21 +65,15 @@ impl Recorder {
                 .collect(),
             By::Field => p.fields().iter().map(|&f| f as usize).collect(),
         };
-        let outlines = if sim.rigid_bodies().is_empty() {
-            Vec::new()
-        } else {
-            let vtp = granmpm_io::bodies_vtp(sim.rigid_bodies(), sim.grid(), sim.time());
-            granmpm_io::read_outlines(&vtp)
-                .unwrap_or_default()
-                .into_iter()
-                .map(|(b, o)| {
-                    (
-                        format!("body {b}"),
-                        o.iter().map(|x| (x[0], x[1])).collect(),
-                    )
-                })
-                .collect()
-        };
+        let outlines = granmpm_io::body_outlines(sim.rigid_bodies(), sim.grid(), sim.time())
+            .into_iter()
+            .map(|(b, o)| {
+                (
+                    format!("body {b}"),
+                    o.iter().map(|x| (x[0], x[1])).collect(),
+                )
+            })
+            .collect();
         self.snapshots.push(Snapshot {
             time: sim.time(),
             points: p.positions().iter().map(|x| (x[0], x[1])).collect(),

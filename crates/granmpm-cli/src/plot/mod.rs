@@ -120,10 +120,14 @@ fn views(d: usize) -> Vec<View> {
 /// At most this many points get a trajectory in the 1D chart.
 const MOST_TRAJECTORIES: usize = 200;
 
-/// The rigid bodies' outlines at output step `step`, from the run's
-/// `bodies_<step>.vtp` (none when the run wrote none: no bodies, or no
-/// ParaView series).
-fn outlines(out: &Path, step: u64) -> Result<Vec<granmpm_io::Outline>, Failure> {
+/// A rigid body's outline as the maps draw it: its name for the legend and
+/// its polyline in the (x, y) plane.
+type NamedOutline = (String, Vec<(f64, f64)>);
+
+/// The rigid bodies' outlines at output step `step` in the (x, y) plane,
+/// from the run's `bodies_<step>.vtp` (none when the run wrote none: no
+/// bodies, or no ParaView series).
+fn outlines(out: &Path, step: u64) -> Result<Vec<NamedOutline>, Failure> {
     let path = out.join(granmpm_io::bodies_vtp_name(step));
     if !path.is_file() {
         return Ok(Vec::new());
@@ -131,12 +135,21 @@ fn outlines(out: &Path, step: u64) -> Result<Vec<granmpm_io::Outline>, Failure> 
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("{}: cannot read", path.display()))
         .map_err(Failure::Input)?;
-    granmpm_io::read_outlines(&text).ok_or_else(|| {
+    let outlines = granmpm_io::read_outlines(&text).ok_or_else(|| {
         Failure::Input(anyhow!(
             "{}: is not a bodies file granmpm wrote",
             path.display()
         ))
-    })
+    })?;
+    Ok(outlines
+        .into_iter()
+        .map(|(b, o)| {
+            (
+                format!("body {b}"),
+                o.iter().map(|x| (x[0], x[1])).collect(),
+            )
+        })
+        .collect())
 }
 
 /// The run's points files, `points_<step>.csv`, in step order.
@@ -402,16 +415,8 @@ pub fn plot(
                 }
                 continue;
             }
-            let bodies: Vec<(String, Vec<(f64, f64)>)> = if d == 2 {
+            let bodies = if d == 2 {
                 outlines(out, step)?
-                    .into_iter()
-                    .map(|(b, o)| {
-                        (
-                            format!("body {b}"),
-                            o.iter().map(|x| (x[0], x[1])).collect(),
-                        )
-                    })
-                    .collect()
             } else {
                 Vec::new()
             };

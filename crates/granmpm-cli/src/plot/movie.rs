@@ -60,16 +60,7 @@ pub fn movies(
     let mut bodies = BTreeMap::new();
     if d == 2 {
         for &s in &steps {
-            let lines: Vec<(String, Vec<(f64, f64)>)> = outlines(out, s)?
-                .into_iter()
-                .map(|(b, o)| {
-                    (
-                        format!("body {b}"),
-                        o.iter().map(|x| (x[0], x[1])).collect(),
-                    )
-                })
-                .collect();
-            bodies.insert(s, lines);
+            bodies.insert(s, outlines(out, s)?);
         }
     }
     let mut chosen = vec![(None, Colour::Field)];

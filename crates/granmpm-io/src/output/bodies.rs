@@ -243,10 +243,13 @@ fn cells<const D: usize>(shape: &Shape<D>, frame: &Frame<D>) -> (Kind, Vec<Vec<V
     }
 }
 
-/// The `.vtp` text of `bodies` at time `t`, on `grid` (which bounds the
-/// unbounded surfaces): one piece per kind of cell, the body index as cell
-/// data `body`.
-pub fn bodies_vtp<const D: usize>(bodies: &[RigidBody<D>], grid: &Grid<D>, t: f64) -> String {
+/// The surfaces of `bodies` at time `t`, on `grid` (which bounds the
+/// unbounded ones), by kind of cell, in the order the `.vtp` writes them.
+fn surfaces<const D: usize>(
+    bodies: &[RigidBody<D>],
+    grid: &Grid<D>,
+    t: f64,
+) -> [(Kind, Surfaces); 3] {
     let (lo, hi) = (grid.origin(), grid.upper());
     let reach = (hi - lo).norm();
     let mid = (lo + hi) * 0.5;
@@ -277,6 +280,33 @@ pub fn bodies_vtp<const D: usize>(bodies: &[RigidBody<D>], grid: &Grid<D>, t: f6
             surfaces.add(b, &pose, part);
         }
     }
+    by_kind
+}
+
+/// The outlines of `bodies` at time `t` on `grid`: what [`read_outlines`]
+/// reads back from their [`bodies_vtp`], the same numbers, without the file.
+pub fn body_outlines<const D: usize>(
+    bodies: &[RigidBody<D>],
+    grid: &Grid<D>,
+    t: f64,
+) -> Vec<Outline> {
+    surfaces(bodies, grid, t)
+        .into_iter()
+        .flat_map(|(_, s)| {
+            let points = s.points;
+            s.cells
+                .into_iter()
+                .map(move |(b, cell)| (b, cell.iter().map(|&k| points[k]).collect()))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// The `.vtp` text of `bodies` at time `t`, on `grid` (which bounds the
+/// unbounded surfaces): one piece per kind of cell, the body index as cell
+/// data `body`.
+pub fn bodies_vtp<const D: usize>(bodies: &[RigidBody<D>], grid: &Grid<D>, t: f64) -> String {
+    let by_kind = surfaces(bodies, grid, t);
     // One piece per kind of cell there is, so that each holds one kind.
     let mut s = String::from(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PolyData>\n",

@@ -9,7 +9,7 @@
 //! grows with the run's length), before every checkpoint and at the end.
 
 mod bodies;
-pub use bodies::{bodies_vtp, bodies_vtp_name, read_outlines, Outline};
+pub use bodies::{bodies_vtp, bodies_vtp_name, body_outlines, read_outlines, Outline};
 mod columns;
 mod csv;
 mod vtk;
