@@ -37,22 +37,24 @@ pub(crate) struct Recorder {
 }
 
 impl Recorder {
-    /// A recorder for a run of `steps` steps that keeps about `frames`
-    /// frames of it, coloured `by`.
-    pub(crate) fn new(steps: u64, frames: u64, by: By) -> Self {
-        Self {
+    /// A recorder for the run of `sim`, `steps` steps from now, that keeps
+    /// about `frames` frames of it, coloured `by`: the first is `sim` now.
+    pub(crate) fn new(sim: &Simulation<2>, steps: u64, frames: u64, by: By) -> Self {
+        let mut recorder = Self {
             by,
             every: (steps / frames.max(1)).max(1),
-            last: steps,
+            last: sim.step_count() + steps,
             snapshots: Vec::new(),
-        }
+        };
+        recorder.keep(sim);
+        recorder
     }
 
-    /// Keep the frame of `sim` if its step is one to keep: the first call,
-    /// every `every` steps and the last step.
+    /// Keep the frame of `sim` if its step is one to keep: every `every`
+    /// steps and the last step.
     pub(crate) fn offer(&mut self, sim: &Simulation<2>) {
         let step = sim.step_count();
-        if self.snapshots.is_empty() || step.is_multiple_of(self.every) || step == self.last {
+        if step.is_multiple_of(self.every) || step == self.last {
             self.keep(sim);
         }
     }

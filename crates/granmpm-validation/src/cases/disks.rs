@@ -125,10 +125,7 @@ fn simulate(
         .map(|k| sim.points().stress(k) * sim.points().volume(k))
         .collect();
     let movie = fields && refine == 1 && scheme.is_none() && shape == ShapeFunction::Cpgimp;
-    let mut frames = movie.then(|| Recorder::new(steps, MOVIE_FRAMES, By::Field));
-    if let Some(r) = &mut frames {
-        r.offer(&sim);
-    }
+    let mut frames = movie.then(|| Recorder::new(&sim, steps, MOVIE_FRAMES, By::Field));
     for _ in 0..steps {
         let step = sim.step_count();
         sim.step()?;

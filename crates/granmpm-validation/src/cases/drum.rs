@@ -200,10 +200,7 @@ fn simulate(
     let (mut moment, mut steps, mut xcm, mut samples) = (0.0, 0u64, 0.0, 0u64);
     let (mass, _, mut l_start) = moments(&sim);
     let mut frames =
-        movie.then(|| Recorder::new((end / dt).round() as u64, MOVIE_FRAMES, By::Phase));
-    if let Some(r) = &mut frames {
-        r.offer(&sim);
-    }
+        movie.then(|| Recorder::new(&sim, (end / dt).round() as u64, MOVIE_FRAMES, By::Phase));
     while sim.time() < end - 0.5 * dt {
         sim.step()?;
         if let Some(r) = &mut frames {

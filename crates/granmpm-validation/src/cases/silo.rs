@@ -186,10 +186,7 @@ fn simulate(
     let every = ((end / s.dt) as u64 / 100).max(1);
     let (mut history, mut fields, mut gas) = (Vec::new(), 0, 0);
     let mut frames = matches!(spec.floor, Floor::Hopper)
-        .then(|| Recorder::new((end / s.dt).round() as u64, MOVIE_FRAMES, By::Phase));
-    if let Some(r) = &mut frames {
-        r.offer(&sim);
-    }
+        .then(|| Recorder::new(&sim, (end / s.dt).round() as u64, MOVIE_FRAMES, By::Phase));
     while sim.time() < end - 0.5 * s.dt {
         sim.step()?;
         if let Some(r) = &mut frames {

@@ -159,10 +159,7 @@ pub(super) fn simulate(
     };
     let mut frames = spec
         .movie
-        .then(|| Recorder::new((end / s.dt).round() as u64, MOVIE_FRAMES, By::Phase));
-    if let Some(r) = &mut frames {
-        r.offer(&sim);
-    }
+        .then(|| Recorder::new(&sim, (end / s.dt).round() as u64, MOVIE_FRAMES, By::Phase));
     while sim.time() < end - 0.5 * s.dt {
         sim.step()?;
         if let Some(r) = &mut frames {
