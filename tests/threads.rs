@@ -96,7 +96,7 @@ fn bits<const D: usize>(sim: &Simulation<D>) -> Vec<u64> {
                 .flat_map(|t| t.0.iter().flatten().map(|x| x.to_bits())),
         );
         out.extend([p.volume(k), p.stress_zz(k)].map(f64::to_bits));
-        out.extend(p.internal(k).map(f64::to_bits));
+        out.extend(p.internal(k).iter().map(|x| x.to_bits()));
         out.push(u64::from(p.field(k)));
     }
     out

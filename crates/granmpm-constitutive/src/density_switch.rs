@@ -110,17 +110,17 @@ impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySw
     }
 
     #[inline(always)]
-    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>, internal: &mut [f64]) {
         match self.phase_at(k.density) {
-            Phase::Gas => self.solid.release(state, Phase::Gas),
+            Phase::Gas => self.solid.release(state, internal, Phase::Gas),
             Phase::Solid => {
                 if state.phase == Phase::Gas {
                     state.release_stress(Phase::Solid);
                 }
-                self.solid.update(k, state);
+                self.solid.update(k, state, internal);
                 state.phase = Phase::Solid;
                 if self.no_tension && state.pressure() <= 0.0 {
-                    self.solid.release(state, Phase::Solid);
+                    self.solid.release(state, internal, Phase::Solid);
                 }
             }
         }
@@ -130,7 +130,12 @@ impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySw
     /// otherwise the solid's, from the state its update starts from (zero
     /// stress for a point that was a gas). The jump at `rho_c` is not
     /// differentiated.
-    fn tangent(&self, k: &Kinematics<D>, before: &MaterialState<D>) -> StressTangent<D> {
+    fn tangent(
+        &self,
+        k: &Kinematics<D>,
+        before: &MaterialState<D>,
+        internal: &[f64],
+    ) -> StressTangent<D> {
         match self.phase_at(k.density) {
             Phase::Gas => StressTangent::zeros(),
             Phase::Solid => {
@@ -140,12 +145,12 @@ impl<const D: usize, S: ConstitutiveModel<D>> ConstitutiveModel<D> for DensitySw
                 }
                 if self.no_tension {
                     let mut after = start;
-                    self.solid.update(k, &mut after);
+                    self.solid.update(k, &mut after, &mut internal.to_vec());
                     if after.pressure() <= 0.0 {
                         return StressTangent::zeros();
                     }
                 }
-                self.solid.tangent(k, &start)
+                self.solid.tangent(k, &start, internal)
             }
         }
     }

@@ -247,11 +247,11 @@ impl<const D: usize> ConstitutiveModel<D> for DruckerPrager {
         MaterialState::unstressed(Phase::Solid)
     }
 
-    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>, internal: &mut [f64]) {
         let t_tr = elastic_trial(&self.elastic, state, k);
         let (stress, plastic) = self.return_map(&t_tr);
         store_full_stress(&stress, state);
-        state.internal[0] += plastic;
+        internal[0] += plastic;
         state.phase = Phase::Solid;
     }
 

@@ -25,8 +25,9 @@
 //! The plastic models work on the full 3 x 3 stress ([`full_stress`]: in
 //! plane strain with `sigma_zz`) and are defined in 2D and 3D
 //! ([`ConstitutiveModel::supports_dimension`]). A model names its internal
-//! variables ([`ConstitutiveModel::internal_variables`]), kept per point in
-//! [`MaterialState::internal`].
+//! variables ([`ConstitutiveModel::internal_variables`]), as many as it
+//! needs; they are given to its methods as a slice beside the
+//! [`MaterialState`].
 //!
 //! [`MaterialModel`] gathers the built-in models in one serialisable enum.
 //!
@@ -38,15 +39,16 @@
 //! use granmpm_math::Tensor;
 //! let model = DensitySwitch::new(1400.0, LinearElastic::new(1.0e5, 0.0)?)?;
 //! let mut state = model.initial_state(1500.0);
+//! let internal = &mut []; // a linear elastic solid keeps no internal variables
 //! assert_eq!(state.phase, Phase::Solid);
 //! // Stretch at L = 10 /s for dt = 2e-5 s: d_eps = 2e-4, sigma = E d_eps = 20 Pa.
 //! let kin = Kinematics { velocity_gradient: Tensor::new([[10.0]]),
 //!     deformation_gradient: Tensor::new([[1.0002]]), dt: 2e-5, density: 1500.0 / 1.0002 };
-//! model.update(&kin, &mut state);
+//! model.update(&kin, &mut state, internal);
 //! assert!((state.stress[(0, 0)] - 20.0).abs() < 1e-9);
 //! // Below the critical density the point is a gas and carries no stress.
 //! let kin = Kinematics { density: 1399.0, ..kin };
-//! model.update(&kin, &mut state);
+//! model.update(&kin, &mut state, internal);
 //! assert_eq!((state.phase, state.stress[(0, 0)]), (Phase::Gas, 0.0));
 //! # Ok::<(), granmpm_constitutive::ModelError>(())
 //! ```
@@ -70,7 +72,7 @@ pub use error::ModelError;
 pub use full_stress::full_stress;
 pub use linear_elastic::LinearElastic;
 pub use material_model::MaterialModel;
-pub use model::{ConstitutiveModel, Kinematics, MaterialState, Phase, MAX_INTERNAL};
+pub use model::{ConstitutiveModel, Kinematics, MaterialState, Phase};
 pub use mu_i::MuI;
 pub use neo_hookean::NeoHookean;
 pub use solid_model::SolidModel;

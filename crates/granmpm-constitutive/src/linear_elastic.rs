@@ -126,7 +126,7 @@ impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
     }
 
     #[inline]
-    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>, _internal: &mut [f64]) {
         state.stress += self.stress_increment(&state.stress, &k.velocity_gradient, k.dt);
         if D == 2 {
             let (lambda, _) = self.lame();
@@ -137,7 +137,12 @@ impl<const D: usize> ConstitutiveModel<D> for LinearElastic {
 
     /// Exact: the update is affine in `H = L dt`, `d sigma / d H = C : sym +
     /// (the Jaumann rotation of the stress before the step) : skew`; `E` in 1D.
-    fn tangent(&self, _k: &Kinematics<D>, before: &MaterialState<D>) -> StressTangent<D> {
+    fn tangent(
+        &self,
+        _k: &Kinematics<D>,
+        before: &MaterialState<D>,
+        _internal: &[f64],
+    ) -> StressTangent<D> {
         let (lambda, mu) = if D == 1 {
             (0.0, 0.5 * self.youngs_modulus)
         } else {

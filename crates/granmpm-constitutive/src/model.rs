@@ -39,11 +39,9 @@ pub struct Kinematics<const D: usize> {
     pub density: f64,
 }
 
-/// The most internal variables a model may keep per material point
-/// ([`MaterialState::internal`]).
-pub const MAX_INTERNAL: usize = 2;
-
-/// The state a model keeps per material point.
+/// The stress and phase a model keeps per material point (its internal
+/// variables, as many as the model names, are kept beside it: see
+/// [`ConstitutiveModel::internal_variables`]).
 ///
 /// The stress is the full Cauchy stress of the dimension's idealisation: in
 /// 1D uniaxial stress (`sigma_xx`, the lateral stresses zero); in 2D plane
@@ -59,10 +57,6 @@ pub struct MaterialState<const D: usize> {
     pub stress_zz: f64,
     /// Solid or gas.
     pub phase: Phase,
-    /// The model's internal variables, in the order of
-    /// [`ConstitutiveModel::internal_variables`] (zero beyond them): e.g.
-    /// the accumulated plastic shear strain.
-    pub internal: [f64; MAX_INTERNAL],
 }
 
 impl<const D: usize> MaterialState<D> {
@@ -72,12 +66,10 @@ impl<const D: usize> MaterialState<D> {
             stress: Tensor::zeros(),
             stress_zz: 0.0,
             phase,
-            internal: [0.0; MAX_INTERNAL],
         }
     }
 
-    /// Zero the stress (`stress` and `sigma_zz`) and set `phase`, keeping the
-    /// internal variables.
+    /// Zero the stress (`stress` and `sigma_zz`) and set `phase`.
     pub fn release_stress(&mut self, phase: Phase) {
         self.stress = Tensor::zeros();
         self.stress_zz = 0.0;
@@ -107,22 +99,40 @@ impl<const D: usize> MaterialState<D> {
 /// Implement it in any crate; nothing else of granmpm is needed. It is
 /// `Sync`: a solver may update many points with one model on several
 /// threads.
+///
+/// A point's state is its [`MaterialState`] and its internal variables:
+/// `internal`, a slice of exactly as many values as the model names in
+/// [`ConstitutiveModel::internal_variables`] (empty for a model that keeps
+/// none), all zero when the point is made. The solver keeps them, as many
+/// per point as its materials need; a model keeps as many as it names.
 pub trait ConstitutiveModel<const D: usize>: Sync {
     /// The state of a fresh, unstressed material point at `density`.
     fn initial_state(&self, density: f64) -> MaterialState<D>;
 
-    /// Update `state` over one step with the point's `kinematics`.
-    fn update(&self, kinematics: &Kinematics<D>, state: &mut MaterialState<D>);
+    /// Update `state` and the point's `internal` variables over one step
+    /// with its `kinematics`.
+    fn update(
+        &self,
+        kinematics: &Kinematics<D>,
+        state: &mut MaterialState<D>,
+        internal: &mut [f64],
+    );
 
     /// The consistent tangent of [`ConstitutiveModel::update`]: the
     /// derivative of the updated stress with respect to the step's
     /// displacement-gradient increment `H = L dt`, at `kinematics`, from the
-    /// state `before` the step (what an implicit integrator's Newton
-    /// iteration needs). By default the algorithmic tangent by central
-    /// differences of `update` ([`StressTangent::central_difference`]); the
-    /// elastic models give theirs in closed form.
-    fn tangent(&self, kinematics: &Kinematics<D>, before: &MaterialState<D>) -> StressTangent<D> {
-        StressTangent::central_difference(self, kinematics, before)
+    /// state `before` the step and its `internal` variables then (what an
+    /// implicit integrator's Newton iteration needs). By default the
+    /// algorithmic tangent by central differences of `update`
+    /// ([`StressTangent::central_difference`]); the elastic models give
+    /// theirs in closed form.
+    fn tangent(
+        &self,
+        kinematics: &Kinematics<D>,
+        before: &MaterialState<D>,
+        internal: &[f64],
+    ) -> StressTangent<D> {
+        StressTangent::central_difference(self, kinematics, before, internal)
     }
 
     /// The fastest wave speed at `density` (for the CFL limit `h / c`); zero for a gas.
@@ -147,17 +157,17 @@ pub trait ConstitutiveModel<const D: usize>: Sync {
     }
 
     /// The names of the model's internal variables, in the order they take
-    /// in [`MaterialState::internal`] (at most [`MAX_INTERNAL`]); none by
-    /// default.
+    /// in the `internal` slice its methods are given (as many as it needs);
+    /// none by default.
     fn internal_variables(&self) -> &'static [&'static str] {
         &[]
     }
 
     /// The point loses contact (it turns gas, or a cut-off frees it): zero
-    /// stress and `phase`; the model keeps what it accumulates (the default
-    /// keeps every internal variable; a rate such as the inertial number is
-    /// zeroed).
-    fn release(&self, state: &mut MaterialState<D>, phase: Phase) {
+    /// stress and `phase`; the model keeps what it accumulates in
+    /// `internal` (the default keeps every internal variable; a rate such
+    /// as the inertial number is zeroed).
+    fn release(&self, state: &mut MaterialState<D>, _internal: &mut [f64], phase: Phase) {
         state.release_stress(phase);
     }
 

@@ -178,12 +178,12 @@ impl<const D: usize> ConstitutiveModel<D> for MuI {
         MaterialState::unstressed(Phase::Solid)
     }
 
-    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>, internal: &mut [f64]) {
         let t_tr = elastic_trial(&self.elastic, state, k);
         let (stress, plastic, inertial) = self.return_map(&t_tr, k.dt);
         store_full_stress(&stress, state);
-        state.internal[0] = inertial;
-        state.internal[1] += plastic;
+        internal[0] = inertial;
+        internal[1] += plastic;
         state.phase = Phase::Solid;
     }
 
@@ -201,9 +201,9 @@ impl<const D: usize> ConstitutiveModel<D> for MuI {
     }
 
     /// Zero stress and inertial number; the plastic strain is kept.
-    fn release(&self, state: &mut MaterialState<D>, phase: Phase) {
+    fn release(&self, state: &mut MaterialState<D>, internal: &mut [f64], phase: Phase) {
         state.release_stress(phase);
-        state.internal[0] = 0.0;
+        internal[0] = 0.0;
     }
 
     fn supports_dimension(&self) -> bool {

@@ -67,7 +67,7 @@ impl<const D: usize> ConstitutiveModel<D> for NeoHookean {
         MaterialState::unstressed(Phase::Solid)
     }
 
-    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>, _internal: &mut [f64]) {
         state.stress = self.stress(&k.deformation_gradient);
         if D == 2 {
             state.stress_zz = self.stress_zz(&k.deformation_gradient);
@@ -80,7 +80,12 @@ impl<const D: usize> ConstitutiveModel<D> for NeoHookean {
     /// `db_ab / dH_cd = delta_ac M_db + delta_bc M_da`, so
     /// `d sigma_ab / d H_cd = (-(mu / J)(b - I)_ab + lambda (1 - ln J) / J delta_ab) A^-1_dc +
     /// (mu / J) db_ab / dH_cd`.
-    fn tangent(&self, k: &Kinematics<D>, _before: &MaterialState<D>) -> StressTangent<D> {
+    fn tangent(
+        &self,
+        k: &Kinematics<D>,
+        _before: &MaterialState<D>,
+        _internal: &[f64],
+    ) -> StressTangent<D> {
         let (lambda, mu) = self.lame();
         let f = &k.deformation_gradient;
         let a = Tensor::identity() + k.velocity_gradient * k.dt;

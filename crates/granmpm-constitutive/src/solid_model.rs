@@ -67,12 +67,17 @@ impl<const D: usize> ConstitutiveModel<D> for SolidModel {
     // Inlined into the solver's loop over points: the dispatch costs a
     // call per point-step otherwise (a third of a 1D elastic update).
     #[inline(always)]
-    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>) {
-        dispatch!(self, m => m.update(k, state))
+    fn update(&self, k: &Kinematics<D>, state: &mut MaterialState<D>, internal: &mut [f64]) {
+        dispatch!(self, m => m.update(k, state, internal))
     }
 
-    fn tangent(&self, k: &Kinematics<D>, before: &MaterialState<D>) -> StressTangent<D> {
-        dispatch!(self, m => m.tangent(k, before))
+    fn tangent(
+        &self,
+        k: &Kinematics<D>,
+        before: &MaterialState<D>,
+        internal: &[f64],
+    ) -> StressTangent<D> {
+        dispatch!(self, m => m.tangent(k, before, internal))
     }
 
     fn wave_speed(&self, density: f64) -> f64 {
@@ -87,8 +92,8 @@ impl<const D: usize> ConstitutiveModel<D> for SolidModel {
         dispatch!(self, m => <_ as ConstitutiveModel<D>>::internal_variables(m))
     }
 
-    fn release(&self, state: &mut MaterialState<D>, phase: Phase) {
-        dispatch!(self, m => m.release(state, phase))
+    fn release(&self, state: &mut MaterialState<D>, internal: &mut [f64], phase: Phase) {
+        dispatch!(self, m => m.release(state, internal, phase))
     }
 
     fn supports_dimension(&self) -> bool {

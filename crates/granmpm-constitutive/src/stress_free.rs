@@ -13,12 +13,17 @@ impl<const D: usize> ConstitutiveModel<D> for StressFree {
     }
 
     #[inline]
-    fn update(&self, _k: &Kinematics<D>, state: &mut MaterialState<D>) {
+    fn update(&self, _k: &Kinematics<D>, state: &mut MaterialState<D>, _internal: &mut [f64]) {
         *state = MaterialState::unstressed(Phase::Gas);
     }
 
     /// Zero: the stress does not depend on the motion.
-    fn tangent(&self, _k: &Kinematics<D>, _before: &MaterialState<D>) -> StressTangent<D> {
+    fn tangent(
+        &self,
+        _k: &Kinematics<D>,
+        _before: &MaterialState<D>,
+        _internal: &[f64],
+    ) -> StressTangent<D> {
         StressTangent::zeros()
     }
 

@@ -61,7 +61,8 @@ impl<const D: usize> StressTangent<D> {
 
     /// The algorithmic tangent of any model by central differences of its
     /// [`ConstitutiveModel::update`] about `kinematics`, from the state
-    /// `before` the step: `(sigma(H + eps E_cd) - sigma(H - eps E_cd)) / 2 eps`
+    /// `before` the step with its `internal` variables then:
+    /// `(sigma(H + eps E_cd) - sigma(H - eps E_cd)) / 2 eps`
     /// with `eps = 1e-7` (strain). The truncation error is `O(eps^2)` of the
     /// stress's third derivative, the round-off `O(1e-16 |sigma| / eps)`;
     /// across a yield surface's kink the difference straddles it and is
@@ -71,6 +72,7 @@ impl<const D: usize> StressTangent<D> {
         model: &M,
         kinematics: &Kinematics<D>,
         before: &MaterialState<D>,
+        internal: &[f64],
     ) -> Self {
         const EPS: f64 = 1e-7;
         let dt = kinematics.dt;
@@ -82,7 +84,8 @@ impl<const D: usize> StressTangent<D> {
         };
         let f_start = a_inv * kinematics.deformation_gradient;
         let rho_start = kinematics.density * det_a;
-        let stress_at = |h: Tensor<D>| {
+        let mut scratch = internal.to_vec();
+        let mut stress_at = |h: Tensor<D>| {
             let a = Tensor::identity() + h;
             let k = Kinematics {
                 velocity_gradient: h * (1.0 / dt),
@@ -91,7 +94,8 @@ impl<const D: usize> StressTangent<D> {
                 density: rho_start / a.determinant(),
             };
             let mut s = *before;
-            model.update(&k, &mut s);
+            scratch.copy_from_slice(internal);
+            model.update(&k, &mut s, &mut scratch);
             s.stress
         };
         let mut t = Self::zeros();

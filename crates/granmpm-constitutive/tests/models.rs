@@ -26,7 +26,7 @@ fn linear_elastic_1d_is_e_times_strain_increment() {
     let m = LinearElastic::new(1.0e5, 0.3).unwrap();
     let mut s = ConstitutiveModel::<1>::initial_state(&m, 1500.0);
     for _ in 0..100 {
-        m.update(&kin1(-3.0, 2e-5, 1500.0), &mut s);
+        m.update(&kin1(-3.0, 2e-5, 1500.0), &mut s, &mut []);
     }
     // 100 increments of E * L * dt = 1e5 * -3 * 2e-5 = -6 Pa.
     assert!((s.stress[(0, 0)] + 600.0).abs() < 1e-10);
@@ -51,7 +51,7 @@ fn linear_elastic_3d_is_isotropic_hooke() {
         dt: 1e-3,
         density: 1000.0,
     };
-    m.update(&k, &mut s);
+    m.update(&k, &mut s, &mut []);
     let eps = l * 1e-3;
     for i in 0..3 {
         for j in 0..3 {
@@ -72,7 +72,6 @@ fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
         stress: Tensor::new([[100.0, 0.0], [0.0, -50.0]]),
         stress_zz: 30.0,
         phase: Phase::Solid,
-        internal: [0.0; MAX_INTERNAL],
     };
     let spin = Tensor::new([[0.0, -1.0], [1.0, 0.0]]);
     let k = Kinematics {
@@ -81,7 +80,7 @@ fn jaumann_rate_rotates_stress_without_changing_its_invariants() {
         dt: 1e-4,
         density: 1.0,
     };
-    m.update(&k, &mut s);
+    m.update(&k, &mut s, &mut []);
     assert!((s.stress.trace() - 50.0).abs() < 1e-12);
     // The in-plane spin leaves the out-of-plane stress alone.
     assert_eq!(s.stress_zz, 30.0);
@@ -95,9 +94,8 @@ fn stress_free_is_always_gas_with_zero_stress() {
         stress: Tensor::new([[7.0]]),
         stress_zz: 0.0,
         phase: Phase::Solid,
-        internal: [0.0; MAX_INTERNAL],
     };
-    StressFree.update(&kin1(5.0, 1e-3, 2000.0), &mut s);
+    StressFree.update(&kin1(5.0, 1e-3, 2000.0), &mut s, &mut []);
     assert_eq!(s, MaterialState::unstressed(Phase::Gas));
     assert_eq!(ConstitutiveModel::<1>::wave_speed(&StressFree, 1.0), 0.0);
     assert_eq!(ConstitutiveModel::<1>::critical_density(&StressFree), None);
@@ -117,15 +115,15 @@ fn density_switch_phases_and_restart_from_zero() {
         "rho = rho_c is solid"
     );
     let mut s = ConstitutiveModel::<1>::initial_state(&m, 1500.0);
-    m.update(&kin1(10.0, 2e-5, 1450.0), &mut s);
+    m.update(&kin1(10.0, 2e-5, 1450.0), &mut s, &mut []);
     assert!(
         (s.stress[(0, 0)] - 20.0).abs() < 1e-12,
         "solid carries tension by default"
     );
-    m.update(&kin1(10.0, 2e-5, 1399.9), &mut s);
+    m.update(&kin1(10.0, 2e-5, 1399.9), &mut s, &mut []);
     assert_eq!((s.phase, s.stress[(0, 0)]), (Phase::Gas, 0.0));
     // Back above rho_c under compression: starts from zero stress.
-    m.update(&kin1(-5.0, 2e-5, 1400.5), &mut s);
+    m.update(&kin1(-5.0, 2e-5, 1400.5), &mut s, &mut []);
     assert_eq!(s.phase, Phase::Solid);
     assert!((s.stress[(0, 0)] + 10.0).abs() < 1e-12);
 }
@@ -135,9 +133,9 @@ fn no_tension_option_zeroes_tensile_trial_stress() {
     let m = table1().with_no_tension(true);
     assert!(m.no_tension());
     let mut s = ConstitutiveModel::<1>::initial_state(&m, 1500.0);
-    m.update(&kin1(10.0, 2e-5, 1450.0), &mut s);
+    m.update(&kin1(10.0, 2e-5, 1450.0), &mut s, &mut []);
     assert_eq!((s.phase, s.stress[(0, 0)]), (Phase::Solid, 0.0));
-    m.update(&kin1(-10.0, 2e-5, 1460.0), &mut s);
+    m.update(&kin1(-10.0, 2e-5, 1460.0), &mut s, &mut []);
     assert!(
         (s.stress[(0, 0)] + 20.0).abs() < 1e-12,
         "compression is kept"
@@ -247,7 +245,7 @@ impl ConstitutiveModel<1> for Viscous {
     fn initial_state(&self, _: f64) -> MaterialState<1> {
         MaterialState::default()
     }
-    fn update(&self, k: &Kinematics<1>, s: &mut MaterialState<1>) {
+    fn update(&self, k: &Kinematics<1>, s: &mut MaterialState<1>, _: &mut [f64]) {
         s.stress = k.velocity_gradient * self.0;
     }
     fn wave_speed(&self, _: f64) -> f64 {
@@ -259,10 +257,53 @@ impl ConstitutiveModel<1> for Viscous {
 fn a_downstream_model_fits_the_density_switch() {
     let m = DensitySwitch::new(1000.0, Viscous(2.0)).unwrap();
     let mut s = m.initial_state(1200.0);
-    m.update(&kin1(3.0, 1e-3, 1200.0), &mut s);
+    m.update(&kin1(3.0, 1e-3, 1200.0), &mut s, &mut []);
     assert_eq!(s.stress[(0, 0)], 6.0);
-    m.update(&kin1(3.0, 1e-3, 900.0), &mut s);
+    m.update(&kin1(3.0, 1e-3, 900.0), &mut s, &mut []);
     assert_eq!(s.stress[(0, 0)], 0.0);
+}
+
+/// A downstream model with more internal variables than any built-in one:
+/// the steps it took as a solid, the time, the summed strain increment and
+/// the largest stress it carried.
+struct Tally(f64);
+
+impl ConstitutiveModel<1> for Tally {
+    fn initial_state(&self, _: f64) -> MaterialState<1> {
+        MaterialState::default()
+    }
+    fn update(&self, k: &Kinematics<1>, s: &mut MaterialState<1>, internal: &mut [f64]) {
+        let strain = k.velocity_gradient[(0, 0)] * k.dt;
+        s.stress[(0, 0)] += self.0 * strain;
+        internal[0] += 1.0;
+        internal[1] += k.dt;
+        internal[2] += strain;
+        internal[3] = internal[3].max(s.stress[(0, 0)].abs());
+    }
+    fn wave_speed(&self, _: f64) -> f64 {
+        0.0
+    }
+    fn internal_variables(&self) -> &'static [&'static str] {
+        &["steps", "time", "strain", "peak_stress"]
+    }
+}
+
+/// The switch passes the solid's internal variables through, as many as it
+/// names, and keeps them while the point is a gas (the default release).
+#[test]
+fn a_model_keeps_as_many_internal_variables_as_it_names() {
+    let m = DensitySwitch::new(1000.0, Tally(10.0)).unwrap();
+    assert_eq!(ConstitutiveModel::<1>::internal_variables(&m).len(), 4);
+    let mut s = m.initial_state(1200.0);
+    let mut internal = [0.0; 4];
+    for _ in 0..3 {
+        m.update(&kin1(2.0, 0.5, 1200.0), &mut s, &mut internal);
+    }
+    // Three steps of dt 0.5 and strain 1: stress 10 per step.
+    assert_eq!(internal, [3.0, 1.5, 3.0, 30.0]);
+    m.update(&kin1(2.0, 0.5, 900.0), &mut s, &mut internal);
+    assert_eq!((s.phase, s.stress[(0, 0)]), (Phase::Gas, 0.0));
+    assert_eq!(internal, [3.0, 1.5, 3.0, 30.0]);
 }
 
 /// Neo-Hookean in 1D is lambda ln F / F + mu (F - 1/F); it agrees with
@@ -293,7 +334,7 @@ fn neo_hookean_closed_forms() {
         density: 1.0,
     };
     let mut st = ConstitutiveModel::<1>::initial_state(&nu0, 1.0);
-    nu0.update(&k, &mut st);
+    nu0.update(&k, &mut st, &mut []);
     assert_eq!(st.stress, nu0.stress(&Tensor::new([[1.1]])));
     assert!((ConstitutiveModel::<1>::wave_speed(&nu0, 1000.0) - 100.0).abs() < 1e-12);
     let json = serde_json::to_string(&MaterialModel::from(nu0)).unwrap();
@@ -347,8 +388,8 @@ fn plane_strain_is_3d_without_out_of_plane_motion() {
                 dt: k2.dt,
                 density: k2.density,
             };
-            model.update(&k2, &mut s2);
-            model.update(&k3, &mut s3);
+            model.update(&k2, &mut s2, &mut []);
+            model.update(&k3, &mut s3, &mut []);
             let want = embed(&s2.stress, s2.stress_zz);
             let scale = s3
                 .stress
@@ -389,7 +430,7 @@ fn plane_strain_uniaxial_compression_loads_sigma_zz() {
         dt: 1e-3,
         density: 1000.0,
     };
-    m.update(&k, &mut s);
+    m.update(&k, &mut s, &mut []);
     assert!((s.stress[(0, 0)] + (lambda + 2.0 * mu) * 1e-3).abs() < 1e-9);
     assert!((s.stress[(1, 1)] + lambda * 1e-3).abs() < 1e-9);
     assert_eq!(s.stress_zz, s.stress[(1, 1)]);
@@ -399,13 +440,13 @@ fn plane_strain_uniaxial_compression_loads_sigma_zz() {
     // stretch that turns the pressure negative zeroes it, sigma_zz included.
     let cut = DensitySwitch::new(900.0, m).unwrap().with_no_tension(true);
     let mut t: MaterialState<2> = cut.initial_state(1000.0);
-    cut.update(&k, &mut t);
+    cut.update(&k, &mut t, &mut []);
     assert_eq!(t.stress, s.stress);
     assert_eq!(t.stress_zz, s.stress_zz);
     let stretch = Kinematics {
         velocity_gradient: Tensor::new([[2.0, 0.0], [0.0, 0.0]]),
         ..k
     };
-    cut.update(&stretch, &mut t);
+    cut.update(&stretch, &mut t, &mut []);
     assert_eq!(t, MaterialState::unstressed(Phase::Solid));
 }

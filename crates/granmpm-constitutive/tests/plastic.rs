@@ -44,8 +44,9 @@ fn steady_shear<const D: usize>(model: &MuI, inertial: f64) {
     let mut s = pressed::<D>(p);
     let dt = 1e-6 / inertial;
     let mut last = f64::NAN;
+    let mut internal = [0.0; 2];
     for _ in 0..20_000 {
-        model.update(&kin(l, dt), &mut s);
+        model.update(&kin(l, dt), &mut s, &mut internal);
         let ratio = s.shear_stress() / s.pressure();
         if (ratio - last).abs() < 1e-14 {
             break;
@@ -62,9 +63,9 @@ fn steady_shear<const D: usize>(model: &MuI, inertial: f64) {
     assert!((s.pressure() - p).abs() < 1e-9 * p);
     // The inertial number the model reports is the imposed one (to theta^2).
     assert!(
-        (s.internal[0] / inertial - 1.0).abs() < 1e-6,
+        (internal[0] / inertial - 1.0).abs() < 1e-6,
         "{}",
-        s.internal[0]
+        internal[0]
     );
 }
 
@@ -88,13 +89,14 @@ fn mu_i_is_elastic_below_mu_s_and_free_in_tension() {
     let mut s = pressed::<2>(1000.0);
     let mut l = Tensor::<2>::zeros();
     l[(0, 1)] = 1.0;
-    m.update(&kin(l, 1e-6), &mut s);
+    let mut internal = [0.0; 2];
+    m.update(&kin(l, 1e-6), &mut s, &mut internal);
     let (_, g) = m.elastic().lame();
     assert!((s.stress[(0, 1)] - g * 1e-6).abs() < 1e-9 * g * 1e-6);
-    assert_eq!(s.internal, [0.0, 0.0]);
+    assert_eq!(internal, [0.0, 0.0]);
     // A trial stress in tension: the grains part, zero stress.
     let mut s = pressed::<3>(-10.0);
-    m.update(&kin(Tensor::zeros(), 1e-6), &mut s);
+    m.update(&kin(Tensor::zeros(), 1e-6), &mut s, &mut internal);
     assert_eq!(s.stress, Tensor::zeros());
     assert_eq!(s.phase, Phase::Solid);
 }
@@ -105,20 +107,21 @@ fn the_switch_keeps_the_plastic_strain_through_the_gas() {
     let mut s = pressed::<2>(1000.0);
     let mut l = Tensor::<2>::zeros();
     l[(0, 1)] = 100.0;
+    let mut internal = [0.0; 2];
     for _ in 0..100 {
-        m.update(&kin(l, 1e-5), &mut s);
+        m.update(&kin(l, 1e-5), &mut s, &mut internal);
     }
-    let plastic = s.internal[1];
-    assert!(plastic > 0.0 && s.internal[0] > 0.0);
+    let plastic = internal[1];
+    assert!(plastic > 0.0 && internal[0] > 0.0);
     let gas = Kinematics {
         density: 1300.0,
         ..kin(l, 1e-5)
     };
-    m.update(&gas, &mut s);
+    m.update(&gas, &mut s, &mut internal);
     assert_eq!(s.phase, Phase::Gas);
     assert_eq!((s.stress, s.stress_zz), (Tensor::zeros(), 0.0));
     // The inertial number is a rate: zero in the gas; the plastic strain stays.
-    assert_eq!(s.internal, [0.0, plastic]);
+    assert_eq!(internal, [0.0, plastic]);
     assert_eq!(
         ConstitutiveModel::<2>::internal_variables(&m),
         ["inertial_number", "plastic_strain"]
@@ -154,20 +157,22 @@ proptest! {
         let m = sand(phi, phi * psi_share, c);
         let (e, nu) = (m.elastic().youngs_modulus(), m.elastic().poisson_ratio());
         let mut s = pressed::<3>(5000.0);
+        let mut plastic = [0.0];
         for g in path {
             let l = Tensor::new([[g[0], g[1], g[2]], [g[3], g[4], g[5]], [g[6], g[7], g[8]]]);
             let dt = 1e-4;
             let before = full_stress(&s);
             let mut trial = s;
-            m.elastic().update(&kin(l, dt), &mut trial);
-            m.update(&kin(l, dt), &mut s);
+            m.elastic().update(&kin(l, dt), &mut trial, &mut []);
+            let before_plastic = plastic[0];
+            m.update(&kin(l, dt), &mut s, &mut plastic);
             let after = full_stress(&s);
             let scale = 1.0 + before.double_dot(&before).sqrt() + full_stress(&trial).double_dot(&full_stress(&trial)).sqrt();
             prop_assert!(m.yield_function(&after) <= 1e-10 * scale, "f = {}", m.yield_function(&after));
             prop_assert!(s.pressure() >= -m.tensile_strength() - 1e-10 * scale);
             let dissipation = compliance_product(e, nu, &after, &(full_stress(&trial) - after));
             prop_assert!(dissipation >= -1e-10 * scale * scale / e, "dissipation {dissipation}");
-            prop_assert!(s.internal[0] >= 0.0);
+            prop_assert!(plastic[0] >= before_plastic);
         }
     }
 }
@@ -192,6 +197,7 @@ fn drucker_prager_reaches_the_mohr_coulomb_ratio_in_plane_strain() {
                 m.update(
                     &kin(Tensor::new([[lxx, 0.0], [0.0, axial]]), dt),
                     &mut trial,
+                    &mut [0.0],
                 );
                 trial
             };
@@ -225,14 +231,14 @@ fn drucker_prager_returns_to_the_apex_in_tension() {
     // Cohesionless: a trial stress in tension has nothing to carry it.
     let m = sand(30.0, 0.0, 0.0);
     let mut s = pressed::<3>(-100.0);
-    m.update(&kin(Tensor::zeros(), 1e-4), &mut s);
+    m.update(&kin(Tensor::zeros(), 1e-4), &mut s, &mut [0.0]);
     assert_eq!(s.stress, Tensor::zeros());
     // With cohesion the pressure stops at the tensile strength.
     let m = sand(30.0, 10.0, 1000.0)
         .with_tensile_strength(200.0)
         .unwrap();
     let mut s = pressed::<2>(-5000.0);
-    m.update(&kin(Tensor::zeros(), 1e-4), &mut s);
+    m.update(&kin(Tensor::zeros(), 1e-4), &mut s, &mut [0.0]);
     assert!((s.pressure() + 200.0).abs() < 1e-9);
     assert!(m.yield_function(&full_stress(&s)) <= 1e-9);
 }

@@ -58,8 +58,8 @@ fn stressed<const D: usize>() -> MaterialState<D> {
 fn check_exact<const D: usize, M: ConstitutiveModel<D>>(model: &M) {
     let (k, _) = step::<D>(1e-2);
     let before = stressed::<D>();
-    let exact = model.tangent(&k, &before);
-    let fd = StressTangent::central_difference(model, &k, &before);
+    let exact = model.tangent(&k, &before, &[]);
+    let fd = StressTangent::central_difference(model, &k, &before, &[]);
     // Central differences with eps = 1e-7 on stresses of order E * 1e-2:
     // truncation eps^2 E ~ 1e-14 E and round-off 1e-16 |sigma| / eps ~ 1e-11
     // E; 1e-7 of the largest entry leaves room and still fails on any wrong
@@ -101,14 +101,17 @@ fn density_switch_is_zero_as_a_gas_and_the_solid_above() {
         ..k
     };
     let before = stressed::<2>();
-    assert_eq!(model.tangent(&k, &before), solid.tangent(&k, &before));
+    assert_eq!(
+        model.tangent(&k, &before, &[]),
+        solid.tangent(&k, &before, &[])
+    );
     let gas = Kinematics {
         density: 1300.0,
         ..k
     };
-    assert_eq!(model.tangent(&gas, &before), StressTangent::zeros());
+    assert_eq!(model.tangent(&gas, &before, &[]), StressTangent::zeros());
     assert_eq!(
-        <StressFree as ConstitutiveModel<2>>::tangent(&StressFree, &k, &before),
+        <StressFree as ConstitutiveModel<2>>::tangent(&StressFree, &k, &before, &[]),
         StressTangent::zeros()
     );
 }
@@ -123,6 +126,9 @@ fn drucker_prager_inside_the_cone_is_elastic() {
     // Under a pressure of 1 MPa a strain of 1e-6 stays well inside the cone.
     let mut before = MaterialState::<3>::unstressed(Phase::Solid);
     before.stress = Tensor::identity() * -1.0e6;
-    let gap = relative_gap(&elastic.tangent(&k, &before), &dp.tangent(&k, &before));
+    let gap = relative_gap(
+        &elastic.tangent(&k, &before, &[]),
+        &dp.tangent(&k, &before, &[0.0]),
+    );
     assert!(gap < 1e-6, "gap {gap:e}");
 }

@@ -22,7 +22,9 @@ use granmpm_solver::SimulationState;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The format this build writes and the only one it reads (10: the
+/// The format this build writes and the only one it reads (11: the points
+/// keep their internal variables in one array, as many per point as the
+/// run's materials need, no longer two in each state; 10: the
 /// scenario is stored as its TOML text, no longer as the struct; 9: the
 /// settings and the scenario carry the side walls; 8: the
 /// settings and the scenario carry the PIC fraction; 7: the
@@ -35,7 +37,7 @@ use std::path::{Path, PathBuf};
 /// state carries the model's internal variables and a density switch names
 /// its solid model; 2: the file carries its body's length and a checksum,
 /// the state the out-of-plane stress of plane strain).
-pub const FORMAT_VERSION: u32 = 10;
+pub const FORMAT_VERSION: u32 = 11;
 const SIGNATURE: &[u8; 8] = b"GRANMPM\0";
 const HEADER: usize = 28;
 

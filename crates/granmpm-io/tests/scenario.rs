@@ -503,7 +503,70 @@ fn a_flipped_version_or_dimension_bit_is_corruption() {
     assert_eq!(checkpoint::open(&path).unwrap().0, 2);
 }
 
-/// A checkpoint holds its scenario as TOML text (format 10), not as the
+/// A checkpoint keeps every point's internal variables (format 11: one
+/// array, as many per point as the run's materials name): a run of an
+/// elastic sand beside a mu(I) sand that yields, saved after 10 steps and
+/// read back, is the same state, its width 2 (mu(I)'s two), the elastic
+/// points' row zero; the resumed run's next 10 steps are the same bits as
+/// the run that went on.
+#[test]
+fn a_checkpoint_keeps_the_internal_variables_of_each_material() {
+    let blocks = r#"
+[[materials]]
+name = "beads"
+model = "density-switch"
+critical_density = 1400
+youngs_modulus = 1e5
+poisson_ratio = 0.3
+solid = "mu-i"
+mu_s = 0.3819
+mu_2 = 0.6435
+i0 = 0.279
+grain_diameter = 0.001
+grain_density = 2450
+[[blocks]]
+material = "beads"
+lower = [0.03, 0.03]
+upper = [0.05, 0.07]
+points_per_cell = [2, 2]
+density = 1500
+velocity_gradient = [[-20.0, 0.0], [0.0, 0.0]]
+[[blocks]]
+material = "sand"
+lower = [0.05, 0.03]
+upper = [0.07, 0.07]
+points_per_cell = [2, 2]
+density = 1500
+velocity_gradient = [[-20.0, 0.0], [0.0, 0.0]]
+"#;
+    let text = format!("{}{blocks}", HEAD_2D.trim_end());
+    let scenario = parse(&text);
+    let mut setup = scenario.build::<2>(Path::new("t.toml")).unwrap();
+    setup.simulation.run(10).unwrap();
+    let cp = Checkpoint {
+        scenario,
+        scenario_path: "t.toml".into(),
+        total_steps: 20,
+        state: setup.simulation.state(),
+        outputs: OutputLengths::default(),
+    };
+    let back =
+        checkpoint::decode::<2>(Path::new("c.bin"), &checkpoint::encode(&cp).unwrap()).unwrap();
+    assert_eq!(back, cp);
+    let pts = &back.state.points;
+    assert_eq!(pts.internal_width(), 2);
+    let yielded = (0..pts.len()).filter(|&k| pts.material(k) == 1 && pts.internal(k)[1] > 0.0);
+    assert!(yielded.count() > 0, "no mu(I) point yielded");
+    for k in (0..pts.len()).filter(|&k| pts.material(k) == 0) {
+        assert_eq!(pts.internal(k), [0.0, 0.0], "elastic point {k}");
+    }
+    let mut resumed = granmpm_solver::Simulation::from_state(back.state).unwrap();
+    resumed.run(10).unwrap();
+    setup.simulation.run(10).unwrap();
+    assert_eq!(resumed.state(), setup.simulation.state());
+}
+
+/// A checkpoint holds its scenario as TOML text (since format 10), not as the
 /// struct: the text `to_toml` writes is in the file as it is. A stored
 /// scenario that no longer reads (here a key renamed inside the file, its
 /// checksum remade) is refused by name, with the format and the key.
@@ -525,7 +588,7 @@ fn a_checkpoint_holds_its_scenario_as_text() {
     let e = checkpoint::decode::<2>(Path::new("renamed.bin"), &renamed).unwrap_err();
     let message = e.to_string();
     assert!(
-        message.contains("its scenario (format 10) does not read") && message.contains("`du`"),
+        message.contains("its scenario (format 11) does not read") && message.contains("`du`"),
         "{message}"
     );
 }

@@ -158,6 +158,32 @@ pub enum SolverError {
         /// The number of positions.
         points: usize,
     },
+    /// A saved store of material points whose internal variables are not
+    /// `width` per point.
+    #[error(
+        "the material points' internal variables have {len} entries, not {width} for each of {points} points"
+    )]
+    InconsistentInternal {
+        /// The entries kept.
+        len: usize,
+        /// The internal variables per point.
+        width: usize,
+        /// The number of points.
+        points: usize,
+    },
+    /// A saved store of material points that keeps fewer internal
+    /// variables per point than a material's model names.
+    #[error(
+        "the material points keep {width} internal variables each, but material {material}'s model names {needs}"
+    )]
+    TooFewInternal {
+        /// The internal variables per point.
+        width: usize,
+        /// The material whose model names more.
+        material: usize,
+        /// How many it names.
+        needs: usize,
+    },
     /// An initial condition set after the run has started.
     #[error("initial conditions are set before the first step; the run is at step {step}")]
     AlreadyStarted {

@@ -133,6 +133,15 @@ impl MemoryEstimate {
         }
     }
 
+    /// The same with `width` internal variables per point (the most any
+    /// material of the run names).
+    pub fn with_internal_variables(self, width: usize) -> Self {
+        Self {
+            per_point: self.per_point + (width * size_of::<f64>()) as u64,
+            ..self
+        }
+    }
+
     /// The bytes for `points` material points and `nodes` grid nodes (saturating).
     pub fn bytes(&self, points: u128, nodes: u128) -> u128 {
         points

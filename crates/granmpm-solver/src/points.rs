@@ -1,7 +1,7 @@
 //! The material-point store (structure of arrays).
 
 use crate::SolverError;
-use granmpm_constitutive::{MaterialState, Phase, MAX_INTERNAL};
+use granmpm_constitutive::{MaterialState, Phase};
 use granmpm_math::{Tensor, Vector};
 use serde::{Deserialize, Serialize};
 
@@ -55,6 +55,11 @@ pub struct MaterialPoints<const D: usize> {
     pub(crate) initial_domain: Vec<Tensor<D>>,
     pub(crate) domain: Vec<Tensor<D>>,
     pub(crate) state: Vec<MaterialState<D>>,
+    /// The internal variables, `internal_width` per point (point `p`'s from
+    /// `p * internal_width`): its material's, as many as its model names,
+    /// then zeros up to the width (the most any material of the run names).
+    pub(crate) internal: Vec<f64>,
+    pub(crate) internal_width: usize,
     pub(crate) material: Vec<u32>,
     pub(crate) field: Vec<u32>,
 }
@@ -98,6 +103,8 @@ impl<const D: usize> MaterialPoints<D> {
             initial_domain: Vec::with_capacity(n),
             domain: Vec::with_capacity(n),
             state: Vec::with_capacity(n),
+            internal: Vec::new(),
+            internal_width: 0,
             material: Vec::with_capacity(n),
             field: Vec::with_capacity(n),
         }
@@ -128,6 +135,8 @@ impl<const D: usize> MaterialPoints<D> {
             initial_domain: room(n)?,
             domain: room(n)?,
             state: room(n)?,
+            internal: Vec::new(),
+            internal_width: 0,
             material: room(n)?,
             field: room(n)?,
         })
@@ -175,6 +184,8 @@ impl<const D: usize> MaterialPoints<D> {
         self.initial_domain.push(half_axes);
         self.domain.push(half_axes);
         self.state.push(MaterialState::default());
+        let width = self.internal_width;
+        self.internal.resize(self.internal.len() + width, 0.0);
         self.material.push(p.material as u32);
         self.field.push(0);
         Ok(i)
@@ -239,6 +250,7 @@ impl<const D: usize> MaterialPoints<D> {
             + bytes(&self.initial_domain)
             + bytes(&self.domain)
             + bytes(&self.state)
+            + bytes(&self.internal)
             + bytes(&self.material)
             + bytes(&self.field)
     }
@@ -340,10 +352,44 @@ impl<const D: usize> MaterialPoints<D> {
         self.state[p].shear_stress()
     }
 
-    /// The material model's internal variables (named by
-    /// `ConstitutiveModel::internal_variables`; zero beyond them).
-    pub fn internal(&self, p: usize) -> [f64; MAX_INTERNAL] {
-        self.state[p].internal
+    /// Point `p`'s internal variables: its material model's, in the order
+    /// `ConstitutiveModel::internal_variables` names them, then zeros up to
+    /// [`Self::internal_width`].
+    pub fn internal(&self, p: usize) -> &[f64] {
+        let w = self.internal_width;
+        &self.internal[p * w..(p + 1) * w]
+    }
+
+    /// How many internal variables each point keeps: the most any material
+    /// of the run names (zero until a simulation is made of the points).
+    pub fn internal_width(&self) -> usize {
+        self.internal_width
+    }
+
+    /// Point `p`'s state and its first `count` internal variables (its
+    /// model's), to update.
+    pub(crate) fn state_mut(
+        &mut self,
+        p: usize,
+        count: usize,
+    ) -> (&mut MaterialState<D>, &mut [f64]) {
+        let start = p * self.internal_width;
+        (&mut self.state[p], &mut self.internal[start..start + count])
+    }
+
+    /// Keep `width` internal variables per point, all zero.
+    pub(crate) fn reset_internal(&mut self, width: usize) -> Result<(), SolverError> {
+        let len = self
+            .len()
+            .checked_mul(width)
+            .ok_or(SolverError::OutOfMemory {
+                what: "internal variables",
+                bytes: u64::MAX,
+            })?;
+        self.internal.clear();
+        crate::memory::try_resize(&mut self.internal, len, 0.0, "internal variables")?;
+        self.internal_width = width;
+        Ok(())
     }
 
     /// Solid or gas.
@@ -385,6 +431,13 @@ impl<const D: usize> MaterialPoints<D> {
             return Err(SolverError::InconsistentPoints {
                 array,
                 len,
+                points: n,
+            });
+        }
+        if Some(self.internal.len()) != n.checked_mul(self.internal_width) {
+            return Err(SolverError::InconsistentInternal {
+                len: self.internal.len(),
+                width: self.internal_width,
                 points: n,
             });
         }

@@ -55,6 +55,8 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) config: SimulationConfig<D>,
     pub(crate) grid: Grid<D>,
     pub(crate) materials: Vec<M>,
+    /// How many internal variables each material's model names.
+    pub(crate) internal_counts: Vec<usize>,
     pub(crate) points: MaterialPoints<D>,
     pub(crate) step: u64,
     /// Fixed axes and walls.
@@ -97,6 +99,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         materials: Vec<M>,
         mut points: MaterialPoints<D>,
     ) -> Result<Self, SolverError> {
+        let width = materials
+            .iter()
+            .map(|m| m.internal_variables().len())
+            .max()
+            .unwrap_or(0);
+        points.reset_internal(width)?;
         for p in 0..points.len() {
             let model = material_of(&materials, &points, p)?;
             points.state[p] = model.initial_state(points.density(p));
@@ -151,6 +159,18 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             return Err(SolverError::ModelDimension {
                 material,
                 dimension: D,
+            });
+        }
+        let internal_counts: Vec<usize> = materials
+            .iter()
+            .map(|m| m.internal_variables().len())
+            .collect();
+        let width = points.internal_width;
+        if let Some(material) = internal_counts.iter().position(|&c| c > width) {
+            return Err(SolverError::TooFewInternal {
+                width,
+                material,
+                needs: internal_counts[material],
             });
         }
         let boundary = Boundary::new(
@@ -212,6 +232,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             config,
             grid,
             materials,
+            internal_counts,
             points,
             step,
         };
@@ -399,7 +420,9 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 dt: 0.0,
                 density: pts.mass[p] / volume,
             };
-            self.materials[pts.material[p] as usize].update(&kinematics, &mut pts.state[p]);
+            let material = pts.material[p] as usize;
+            let (state, internal) = pts.state_mut(p, self.internal_counts[material]);
+            self.materials[material].update(&kinematics, state, internal);
         }
         self.prepare()
     }

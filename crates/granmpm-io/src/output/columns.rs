@@ -10,7 +10,7 @@ use granmpm_solver::MaterialPoints;
 #[derive(Clone, Debug, Default)]
 pub(super) struct InternalColumns {
     pub(super) names: Vec<&'static str>,
-    /// `slot[material][column]`: index in `MaterialState::internal`, or none
+    /// `slot[material][column]`: index in its points' internal variables, or none
     /// (the column is zero for that material's points).
     slot: Vec<Vec<Option<usize>>>,
 }

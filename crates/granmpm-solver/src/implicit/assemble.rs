@@ -71,9 +71,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 }
             }
             let inc = self.point_increment(p, h)?;
-            let model = &self.materials[pts.material[p] as usize];
+            let material = pts.material[p] as usize;
+            let model = &self.materials[material];
             let mut state = pts.state[p];
-            model.update(&inc.kinematics, &mut state);
+            // The update starts from the step's start every trial.
+            let start = p * pts.internal_width;
+            let own = start..start + self.internal_counts[material];
+            s.internal_variables[own.clone()].copy_from_slice(&pts.internal[own.clone()]);
+            model.update(&inc.kinematics, &mut state, &mut s.internal_variables[own]);
             if !(state.stress.is_finite() && state.stress_zz.is_finite()) {
                 return Err(Trial::Invalid);
             }
@@ -123,8 +128,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             let (det_a, a_inv) = (inc.det_a, inc.a_inv);
             let q = s.state[p].stress * a_inv.transpose();
             let v_n = pts.volume[p];
-            let model = &self.materials[pts.material[p] as usize];
-            let tangent = model.tangent(&inc.kinematics, &pts.state[p]);
+            let material = pts.material[p] as usize;
+            let model = &self.materials[material];
+            let start = p * pts.internal_width;
+            let internal = &pts.internal[start..start + self.internal_counts[material]];
+            let tangent = model.tangent(&inc.kinematics, &pts.state[p], internal);
             // dP_ac / dH_bd, indexed [a][c][b][d].
             let mut dp = [[[[0.0; D]; D]; D]; D];
             for (ai, dp_a) in dp.iter_mut().enumerate() {

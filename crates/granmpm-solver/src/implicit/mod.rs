@@ -105,8 +105,10 @@ pub(crate) struct ImplicitScratch<const D: usize> {
     correction: Vec<f64>,
     residual: Vec<f64>,
     trial_residual: Vec<f64>,
-    /// Per point, at the last increment evaluated.
+    /// Per point, at the last increment evaluated (the internal variables
+    /// as the points keep them, `internal_width` per point).
     state: Vec<MaterialState<D>>,
+    internal_variables: Vec<f64>,
     deformation: Vec<Tensor<D>>,
     volume: Vec<f64>,
     increment: Vec<Tensor<D>>,
@@ -135,7 +137,8 @@ impl<const D: usize> ImplicitScratch<D> {
                 + self.correction.capacity()
                 + self.residual.capacity()
                 + self.trial_residual.capacity()
-                + self.volume.capacity())
+                + self.volume.capacity()
+                + self.internal_variables.capacity())
                 * size_of::<f64>()
             + self.free.capacity()
             + self.gradient.capacity() * size_of::<[Vector<D>; D]>()
@@ -188,6 +191,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.project_to_slots(s);
         let n = self.points.len();
         s.state.resize(n, MaterialState::default());
+        s.internal_variables.clone_from(&self.points.internal);
         s.deformation.resize(n, Tensor::zeros());
         s.volume.resize(n, 0.0);
         s.increment.resize(n, Tensor::zeros());
@@ -493,5 +497,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             pts.state[p] = s.state[p];
             self.velocity_gradient[p] = s.increment[p] * (1.0 / dt);
         }
+        pts.internal.copy_from_slice(&s.internal_variables);
     }
 }

@@ -235,7 +235,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
                 pool,
             ),
             Phase::UpdateStress => stress::update_stress(
-                &self.materials,
+                (&self.materials, &self.internal_counts),
                 (self.config.shape_function, dt, step),
                 &self.velocity_gradient,
                 pts,

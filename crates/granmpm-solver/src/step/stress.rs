@@ -16,13 +16,14 @@ enum Failure {
 /// Steps 5 and 6: from each point's velocity gradient `grad` over `dt`, its
 /// deformation gradient, volume, particle domain (as `shape` evolves it),
 /// then its material's update at `rho = m / V`: writes the points'
-/// deformation gradients, volumes, domains and states, reads their masses,
+/// deformation gradients, volumes, domains, states and internal variables
+/// (of each material, `internal_counts` of them), reads their masses,
 /// initial volumes and domains and materials; checks each point's state is
 /// finite. In chunks of points, on the rayon pool with `pool` (each point's
 /// update is its own, so the bits do not depend on the threads); a failure
 /// names the first failing point in storage order, at step `step`.
 pub(super) fn update_stress<const D: usize, M: ConstitutiveModel<D>>(
-    materials: &[M],
+    (materials, internal_counts): (&[M], &[usize]),
     (shape, dt, step): (ShapeFunction, f64, u64),
     grad: &[Tensor<D>],
     pts: &mut MaterialPoints<D>,
@@ -39,14 +40,27 @@ pub(super) fn update_stress<const D: usize, M: ConstitutiveModel<D>>(
     let (domain, domain0) = (&mut pts.domain[..n], &pts.initial_domain[..n]);
     let (mass, material, state) = (&pts.mass[..n], &pts.material[..n], &mut pts.state[..n]);
     let (position, velocity) = (&pts.position[..n], &pts.velocity[..n]);
+    // The internal variables of each chunk of points (empty slices when no
+    // material keeps any).
+    let width = pts.internal_width;
+    let internal: Vec<&mut [f64]> = if width == 0 {
+        (0..n.div_ceil(CHUNK)).map(|_| Default::default()).collect()
+    } else {
+        pts.internal[..n * width]
+            .chunks_mut(CHUNK * width)
+            .collect()
+    };
     type Chunk<'a, const D: usize> = (
         usize,
         (
-            ((&'a mut [Tensor<D>], &'a mut [f64]), &'a mut [Tensor<D>]),
-            &'a mut [MaterialState<D>],
+            (
+                ((&'a mut [Tensor<D>], &'a mut [f64]), &'a mut [Tensor<D>]),
+                &'a mut [MaterialState<D>],
+            ),
+            &'a mut [f64],
         ),
     );
-    let body = |(c, (((f_all, volume_all), domain), state)): Chunk<'_, D>| {
+    let body = |(c, ((((f_all, volume_all), domain), state), internal)): Chunk<'_, D>| {
         for i in 0..f_all.len() {
             let p = c * CHUNK + i;
             let l = grad[p];
@@ -63,7 +77,10 @@ pub(super) fn update_stress<const D: usize, M: ConstitutiveModel<D>>(
                 dt,
                 density: mass[p] / volume,
             };
-            materials[material[p] as usize].update(&kinematics, &mut state[i]);
+            let m = material[p] as usize;
+            let start = i * width;
+            let internal = &mut internal[start..start + internal_counts[m]];
+            materials[m].update(&kinematics, &mut state[i], internal);
             // One test on a sum catches any NaN or infinity (they
             // propagate through it); only then find which quantity.
             let sum = position[p].0.iter().sum::<f64>()
@@ -85,6 +102,7 @@ pub(super) fn update_stress<const D: usize, M: ConstitutiveModel<D>>(
             .zip(volume_all.par_chunks_mut(CHUNK))
             .zip(domain.par_chunks_mut(CHUNK))
             .zip(state.par_chunks_mut(CHUNK))
+            .zip(internal)
             .enumerate()
             .filter_map(body)
             .min_by_key(|(p, _)| *p)
@@ -94,6 +112,7 @@ pub(super) fn update_stress<const D: usize, M: ConstitutiveModel<D>>(
             .zip(volume_all.chunks_mut(CHUNK))
             .zip(domain.chunks_mut(CHUNK))
             .zip(state.chunks_mut(CHUNK))
+            .zip(internal)
             .enumerate()
             .find_map(body)
     };
