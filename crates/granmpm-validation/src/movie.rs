@@ -1,6 +1,7 @@
 //! Movies of 2D runs for the report: a [`Recorder`] keeps the points (and
 //! the rigid bodies' outlines) at evenly spaced steps of a run, then makes
-//! the [`Movie`], coloured by phase or by velocity field.
+//! the [`Movie`], coloured by phase, by velocity field or by a number per
+//! point.
 
 use granmpm_constitutive::Phase;
 use granmpm_plot::{Colouring, Frame, Movie};
@@ -10,20 +11,33 @@ use granmpm_solver::Simulation;
 const PLAYS: f64 = 8.0;
 
 /// What a movie's points are coloured by.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub(crate) enum By {
     /// Gas or solid.
     Phase,
     /// The velocity field.
     Field,
+    /// A number per point of the run, named with its unit (one colour
+    /// scale for the whole movie).
+    Value(&'static str, fn(&Simulation<2>, usize) -> f64),
 }
+
+/// The points' speed `|v_p|`.
+pub(crate) const SPEED: By = By::Value("speed (m/s)", |sim, p| sim.points().velocity(p).norm());
+
+/// The points' initial `x` (a marker: the colours move with the material).
+pub(crate) const INITIAL_X: By = By::Value("initial x (m)", |sim, p| {
+    sim.points().initial_position(p)[0]
+});
 
 /// The points at one moment.
 struct Snapshot {
     time: f64,
     points: Vec<(f64, f64)>,
-    /// Each point's phase (0 gas, 1 solid) or field.
+    /// Each point's phase (0 gas, 1 solid) or field; empty for a value.
     categories: Vec<usize>,
+    /// Each point's value (for [`By::Value`]).
+    values: Vec<f64>,
     outlines: Vec<(String, Vec<(f64, f64)>)>,
 }
 
@@ -61,11 +75,15 @@ impl Recorder {
 
     fn keep(&mut self, sim: &Simulation<2>) {
         let p = sim.points();
-        let categories = match self.by {
-            By::Phase => (0..p.len())
-                .map(|k| usize::from(p.phase(k) == Phase::Solid))
-                .collect(),
-            By::Field => p.fields().iter().map(|&f| f as usize).collect(),
+        let (categories, values) = match self.by {
+            By::Phase => (
+                (0..p.len())
+                    .map(|k| usize::from(p.phase(k) == Phase::Solid))
+                    .collect(),
+                Vec::new(),
+            ),
+            By::Field => (p.fields().iter().map(|&f| f as usize).collect(), Vec::new()),
+            By::Value(_, f) => (Vec::new(), (0..p.len()).map(|k| f(sim, k)).collect()),
         };
         let outlines = granmpm_io::body_outlines(sim.rigid_bodies(), sim.grid(), sim.time())
             .into_iter()
@@ -80,6 +98,7 @@ impl Recorder {
             time: sim.time(),
             points: p.positions().iter().map(|x| (x[0], x[1])).collect(),
             categories,
+            values,
             outlines,
         });
     }
@@ -87,7 +106,7 @@ impl Recorder {
     /// The movie `name` of the frames kept, titled `title`.
     pub(crate) fn movie(self, name: &str, title: &str) -> Movie {
         let names: Vec<String> = match self.by {
-            By::Phase => vec!["gas".into(), "solid".into()],
+            By::Phase | By::Value(..) => vec!["gas".into(), "solid".into()],
             By::Field => {
                 let most = self
                     .snapshots
@@ -99,9 +118,13 @@ impl Recorder {
             }
         };
         let what = match self.by {
-            By::Phase => "points by phase",
-            By::Field => "points by velocity field",
+            By::Phase => "points by phase".to_string(),
+            By::Field => "points by velocity field".to_string(),
+            By::Value(label, _) => {
+                format!("points by {}", label.split(" (").next().unwrap_or(label))
+            }
         };
+        let by = self.by;
         Movie {
             name: name.into(),
             title: format!("{title}: {what}"),
@@ -114,9 +137,15 @@ impl Recorder {
                 .map(|s| Frame {
                     caption: format!("t = {} s", granmpm_plot::significant(s.time, 3)),
                     points: s.points,
-                    colouring: Colouring::Category {
-                        names: names.clone(),
-                        of_point: s.categories,
+                    colouring: match by {
+                        By::Value(label, _) => Colouring::Value {
+                            label: label.into(),
+                            values: s.values,
+                        },
+                        By::Phase | By::Field => Colouring::Category {
+                            names: names.clone(),
+                            of_point: s.categories,
+                        },
                     },
                     outlines: s.outlines,
                 })

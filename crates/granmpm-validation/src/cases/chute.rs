@@ -3,6 +3,7 @@
 
 use super::layer::{depth, incline, mean_velocity, regrid, slope_of};
 use super::{build, scenario, stopped};
+use crate::movie::{Recorder, SPEED};
 use crate::paper::RunError;
 use crate::{fit, significant, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_io::Scenario;
@@ -114,7 +115,12 @@ struct Steady {
     unsteady: f64,
     /// (z / H, u / u(H)) of every point at the end.
     profile: Vec<(f64, f64)>,
+    /// The points by speed (the movie's run only).
+    frames: Option<Recorder>,
 }
+
+/// The run the movie shows: the first slope on H/10.
+const MOVIE: (f64, usize) = (SLOPES[0], 10);
 
 fn steady(theta: f64, n: usize) -> Result<(Steady, Bagnold), RunError> {
     let (mut s, path) = scenario("chute")?;
@@ -125,11 +131,16 @@ fn steady(theta: f64, n: usize) -> Result<(Steady, Bagnold), RunError> {
     let bagnold = Bagnold::new(&Beads::of(&s), theta, g, s.blocks[0].density, depth(&s));
     let mut sim = build::<2>(&s, &path)?.simulation;
     let mut before = None;
+    let steps = (end / s.dt).round() as u64;
+    let mut frames = ((theta, n) == MOVIE).then(|| Recorder::new(&sim, steps, 40, SPEED));
     while sim.time() < end - 0.5 * s.dt {
         if before.is_none() && sim.time() >= end - 0.5 {
             before = Some(mean_velocity(&sim));
         }
         sim.step()?;
+        if let Some(r) = &mut frames {
+            r.offer(&sim);
+        }
     }
     let u_top = bagnold.velocity(bagnold.depth);
     let p = sim.points();
@@ -148,6 +159,7 @@ fn steady(theta: f64, n: usize) -> Result<(Steady, Bagnold), RunError> {
             surface: top / u_top,
             unsteady,
             profile,
+            frames,
         },
         bagnold,
     ))
@@ -179,13 +191,17 @@ fn run(ctx: &mut Context) -> CaseResult {
         for &n in asserted.iter().chain(finer) {
             let variant = format!("{theta} deg, H/{n}");
             let result = results.next().flatten().unwrap_or(Err(RunError::Worker));
-            let (o, b) = match result {
+            let (mut o, b) = match result {
                 Ok(r) => r,
                 Err(e) => {
                     out.checks.push(stopped(&variant, "run", &e));
                     continue;
                 }
             };
+            if let Some(frames) = o.frames.take() {
+                out.movies
+                    .push(frames.movie("chute-movie", &format!("Chute flow from rest, {variant}")));
+            }
             let h = 1.0 / n as f64;
             if finer.contains(&n) {
                 out.checks.push(Check::gap(

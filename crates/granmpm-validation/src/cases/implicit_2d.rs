@@ -3,6 +3,7 @@
 
 use super::disks::{centre_of_mass_velocity, shared};
 use super::{build, label, scenario, stopped};
+use crate::movie::{By, Recorder};
 use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
@@ -66,6 +67,8 @@ struct Pair {
     com: [Vector<2>; 2],
     /// (t, distance) after every step.
     history: Vec<(f64, f64)>,
+    /// The Newmark run's points by velocity field, when asked for.
+    frames: Option<Recorder>,
 }
 
 /// The disks' scenario in `shape`, with `integrator`, at `dt`.
@@ -94,9 +97,15 @@ fn disks_at(
     Ok((setup.simulation, setup.steps, split))
 }
 
-fn disk_pair(s: &Scenario, path: &Path, shape: ShapeFunction, dt: f64) -> Result<Pair, RunError> {
+fn disk_pair(
+    s: &Scenario,
+    path: &Path,
+    (shape, dt): (ShapeFunction, f64),
+    movie: bool,
+) -> Result<Pair, RunError> {
     let (mut a, steps, split) = disks_at(s, path, shape, dt, Integrator::Explicit)?;
     let (mut b, _, _) = disks_at(s, path, shape, dt, Integrator::Newmark)?;
+    let mut frames = movie.then(|| Recorder::new(&b, steps, 60, By::Field));
     let (mut merge, mut part) = ([None, None], [None, None]);
     let (mut until_parting, mut whole_run): (f64, f64) = (0.0, 0.0);
     let mut history = Vec::new();
@@ -104,6 +113,9 @@ fn disk_pair(s: &Scenario, path: &Path, shape: ShapeFunction, dt: f64) -> Result
         let step = a.step_count();
         a.step()?;
         b.step()?;
+        if let Some(r) = &mut frames {
+            r.offer(&b);
+        }
         for ((m, p), sim) in merge.iter_mut().zip(&mut part).zip([&a, &b]) {
             let both = shared(sim, split);
             if m.is_none() && both {
@@ -138,6 +150,7 @@ fn disk_pair(s: &Scenario, path: &Path, shape: ShapeFunction, dt: f64) -> Result
             centre_of_mass_velocity(&b, 0..split),
         ],
         history,
+        frames,
     })
 }
 
@@ -169,8 +182,15 @@ fn disks(ctx: &mut Context, out: &mut CaseResult) {
         for &dt in dts {
             let variant = format!("{} dt {dt:e}", label(shape, true));
             ctx.progress(&format!("implicit-2d {variant}"));
-            match disk_pair(&base, &path, shape, dt) {
-                Ok(p) => {
+            let movie = shape == shapes[0] && dt == dts[0];
+            match disk_pair(&base, &path, (shape, dt), movie) {
+                Ok(mut p) => {
+                    if let Some(frames) = p.frames.take() {
+                        out.movies.push(frames.movie(
+                            "implicit-2d-disks-movie",
+                            &format!("Two disks, Newmark, {variant}"),
+                        ));
+                    }
                     out.checks.push(Check::record(
                         &variant,
                         "musl-newmark max RMS distance / radius, until parting",

@@ -1,6 +1,7 @@
 //! A block on an inclined plane, the plane a rigid body off the grid lines.
 
 use super::{build, scenario, stopped};
+use crate::movie::{Recorder, SPEED};
 use crate::{Case, CaseResult, Check, Context, Kind, Plot, Series};
 use granmpm_grid::ShapeFunction;
 use granmpm_io::Scenario;
@@ -115,10 +116,16 @@ fn run(ctx: &mut Context) -> CaseResult {
             let (mut v1, mut t1, mut x1, mut normal, mut summed) = (0.0, 0.0, 0.0, 0.0, 0u64);
             let mut series = Vec::new();
             let mut failed = None;
+            // The movie: uGIMP on the rough plane that it slides down.
+            let movie = shape == ShapeFunction::Ugimp && (degrees, mu) == SLOPES[1];
+            let mut frames = movie.then(|| Recorder::new(&sim, steps, 40, SPEED));
             for n in 1..=steps {
                 if let Err(e) = sim.step() {
                     failed = Some(e);
                     break;
+                }
+                if let Some(r) = &mut frames {
+                    r.offer(&sim);
                 }
                 if n == first {
                     (v1, t1, x1) = (down(&sim), sim.time(), centre(&sim));
@@ -135,6 +142,12 @@ fn run(ctx: &mut Context) -> CaseResult {
             if let Some(e) = failed {
                 out.checks.push(stopped(&variant, "run", &e));
                 continue;
+            }
+            if let Some(frames) = frames {
+                out.movies.push(frames.movie(
+                    "inclined-plane-movie",
+                    &format!("Block on an inclined plane, {variant}"),
+                ));
             }
             let (v2, t2) = (down(&sim), sim.time());
             let expect = G * (theta.sin() - mu * theta.cos());

@@ -1,6 +1,7 @@
 //! The paper's experiment 1 in 2D.
 
 use super::{build, label, stopped};
+use crate::movie::{By, Recorder};
 use crate::paper::{first_shared_field_step, scenario_dir, RunError, Sample};
 use crate::{Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
@@ -22,9 +23,12 @@ original MPM when a solid reaches a node of its cell.",
     run,
 };
 
-/// The 2D experiment in `shape`, fields on or off: point 3 after every
-/// step, and its |v_y| after every step.
-fn recorded_2d(shape: ShapeFunction, fields: bool) -> Result<(Vec<Sample>, Vec<f64>), RunError> {
+/// What a 2D run recorded: point 3 after every step, its |v_y| after every
+/// step, and (when asked for) the points by velocity field.
+type Recorded = (Vec<Sample>, Vec<f64>, Option<Recorder>);
+
+/// The 2D experiment in `shape`, fields on or off, with a `movie` or not.
+fn recorded_2d(shape: ShapeFunction, fields: bool, movie: bool) -> Result<Recorded, RunError> {
     let path = scenario_dir().join("paper").join("experiment-1-2d.toml");
     let mut scenario = Scenario::load(&path)?;
     scenario.variant = shape;
@@ -34,12 +38,16 @@ fn recorded_2d(shape: ShapeFunction, fields: bool) -> Result<(Vec<Sample>, Vec<f
     let x0 = sim.points().position(WATCHED)[0];
     let mut samples = vec![Sample::of(&sim, WATCHED, x0)];
     let mut lateral = vec![sim.points().velocity(WATCHED)[1].abs()];
+    let mut frames = movie.then(|| Recorder::new(&sim, setup.steps, 50, By::Field));
     for _ in 0..setup.steps {
         sim.step()?;
         samples.push(Sample::of(&sim, WATCHED, x0));
         lateral.push(sim.points().velocity(WATCHED)[1].abs());
+        if let Some(r) = &mut frames {
+            r.offer(&sim);
+        }
     }
-    Ok((samples, lateral))
+    Ok((samples, lateral, frames))
 }
 
 /// Point 3, the disconnected one.
@@ -58,8 +66,17 @@ fn run(ctx: &mut Context) -> CaseResult {
         for fields in [true, false] {
             let variant = label(shape, fields);
             ctx.progress(&format!("paper-1-2d {variant}"));
-            let (samples, lateral) = match recorded_2d(shape, fields) {
-                Ok(s) => s,
+            let movie = shape == ShapeFunction::Ugimp && fields;
+            let (samples, lateral) = match recorded_2d(shape, fields, movie) {
+                Ok((samples, lateral, frames)) => {
+                    if let Some(frames) = frames {
+                        out.movies.push(frames.movie(
+                            "paper-1-2d-movie",
+                            &format!("Experiment 1 in 2D, {variant}"),
+                        ));
+                    }
+                    (samples, lateral)
+                }
                 Err(e) => {
                     out.checks.push(stopped(&variant, "run", &e));
                     continue;

@@ -1,6 +1,7 @@
 //! An elastic disk in rigid rotation.
 
 use super::{build, scenario, stopped};
+use crate::movie::{Recorder, INITIAL_X};
 use crate::paper::RunError;
 use crate::{fit, Case, CaseResult, Check, Context, Kind, Legend, Plot, Series};
 use granmpm_grid::ShapeFunction;
@@ -38,7 +39,13 @@ struct Outcome {
     angular_drift: f64,
     /// (t, RMS |sigma|) at the sampled steps.
     history: Vec<(f64, f64)>,
+    /// The points coloured by their initial x, when asked for.
+    frames: Option<Recorder>,
 }
+
+/// The movie's frames, and the run it shows.
+const MOVIE_FRAMES: u64 = 40;
+const MOVIE_SPACING: f64 = 0.025;
 
 fn angular_momentum(sim: &granmpm_solver::Simulation<2>, centre: Vector<2>) -> f64 {
     let p = sim.points();
@@ -50,7 +57,7 @@ fn angular_momentum(sim: &granmpm_solver::Simulation<2>, centre: Vector<2>) -> f
         .sum()
 }
 
-fn simulate(shape: ShapeFunction, h: f64) -> Result<Outcome, RunError> {
+fn simulate(shape: ShapeFunction, h: f64, movie: bool) -> Result<Outcome, RunError> {
     let (mut s, path) = scenario("spinning-disk")?;
     s.variant = shape;
     s.dt = 0.01 * h;
@@ -64,8 +71,12 @@ fn simulate(shape: ShapeFunction, h: f64) -> Result<Outcome, RunError> {
     let every = (steps / 400).max(1);
     let (mut rms_stress, mut max_stress) = (0.0_f64, 0.0_f64);
     let mut history = Vec::new();
+    let mut frames = movie.then(|| Recorder::new(&sim, steps, MOVIE_FRAMES, INITIAL_X));
     for k in 0..steps {
         sim.step()?;
+        if let Some(r) = &mut frames {
+            r.offer(&sim);
+        }
         if k % every == 0 || k + 1 == steps {
             let p = sim.points();
             let norms: Vec<f64> = (0..p.len())
@@ -85,6 +96,7 @@ fn simulate(shape: ShapeFunction, h: f64) -> Result<Outcome, RunError> {
         max_stress,
         angular_drift: (angular_momentum(&sim, centre) - l0).abs() / l0,
         history,
+        frames,
     })
 }
 
@@ -107,8 +119,15 @@ fn run(ctx: &mut Context) -> CaseResult {
         for &h in grids {
             let variant = format!("{} h = {h}", shape.name());
             ctx.progress(&format!("spinning-disk {variant}"));
-            match simulate(shape, h) {
+            let movie = shape == ShapeFunction::Ugimp && h == MOVIE_SPACING;
+            match simulate(shape, h, movie) {
                 Ok(o) => {
+                    if let Some(frames) = o.frames {
+                        out.movies.push(frames.movie(
+                            "spinning-disk-movie",
+                            &format!("Spinning disk, one revolution, {variant} m"),
+                        ));
+                    }
                     out.checks.push(Check::record(
                         &variant,
                         "largest RMS |sigma| (Pa)",
@@ -168,7 +187,7 @@ fn run(ctx: &mut Context) -> CaseResult {
     // cpGIMP: the box r0_i F_ii collapses near a quarter turn.
     ctx.progress("spinning-disk cpgimp");
     let h = grids[0];
-    let (seen, pass) = match simulate(ShapeFunction::Cpgimp, h) {
+    let (seen, pass) = match simulate(ShapeFunction::Cpgimp, h, false) {
         Ok(_) => ("ran a whole revolution".to_string(), false),
         Err(e) => {
             let text = e.summary();
@@ -200,7 +219,7 @@ fn run(ctx: &mut Context) -> CaseResult {
     ));
     ctx.progress("spinning-disk mpm");
     let variant = format!("mpm h = {h}");
-    match simulate(ShapeFunction::Mpm, h) {
+    match simulate(ShapeFunction::Mpm, h, false) {
         Ok(o) => out.checks.push(Check::record(
             &variant,
             "largest RMS |sigma| (Pa)",
