@@ -101,3 +101,43 @@ fn every_key_of_the_shipped_scenarios_is_documented() {
         .collect();
     assert!(missing.is_empty(), "not in docs/scenarios.md: {missing:?}");
 }
+
+/// The other direction: every key a table row of docs/scenarios.md names
+/// (its first column, one or more keys in backticks) is a field of the
+/// schema (`pub key:` in the scenario's spec structs or the solver's Newton
+/// settings, or a serde rename to it), so the reference documents no key
+/// that is not read.
+#[test]
+fn every_documented_key_is_a_key_of_the_schema() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let docs = std::fs::read_to_string(root.join("../docs/scenarios.md")).unwrap();
+    // The scenario's spec structs, and the solver's settings that it reads
+    // as they are (`[newton]`).
+    let dir = root.join("../crates/granmpm-io/src/scenario");
+    let mut schema: String = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+        .collect();
+    schema +=
+        &std::fs::read_to_string(root.join("../crates/granmpm-solver/src/config.rs")).unwrap();
+    let mut documented = std::collections::BTreeSet::new();
+    for line in docs.lines().filter(|l| l.starts_with("| `")) {
+        let first = line.split('|').nth(1).unwrap_or("");
+        for key in first.split('`').skip(1).step_by(2) {
+            documented.insert(key.to_string());
+        }
+    }
+    assert!(documented.len() >= 60, "{documented:?}");
+    let unknown: Vec<&String> = documented
+        .iter()
+        .filter(|k| {
+            !(schema.contains(&format!("pub {k}:"))
+                || schema.contains(&format!("pub r#{k}:"))
+                || schema.contains(&format!("rename = \"{k}\"")))
+        })
+        .collect();
+    assert!(
+        unknown.is_empty(),
+        "documented but not in the schema: {unknown:?}"
+    );
+}
