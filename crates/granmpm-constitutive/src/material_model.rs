@@ -2,43 +2,36 @@
 
 use crate::StressTangent;
 use crate::{
-    ConstitutiveModel, DensitySwitch, DruckerPrager, Kinematics, LinearElastic, MaterialState, MuI,
-    NeoHookean, Phase, SolidModel, StressFree,
+    ConstitutiveModel, DensitySwitch, Kinematics, LinearElastic, MaterialState, Phase, SolidModel,
+    StressFree,
 };
 use granmpm_math::Tensor;
 use serde::{Deserialize, Serialize};
 
-/// One of the built-in constitutive models, dispatched statically.
+/// One of the built-in constitutive models, dispatched statically: a
+/// solid on its own, a gas, or a density switch around a solid. The solids
+/// are listed once, in [`SolidModel`]; a solid model converts into this
+/// enum with `From`.
 ///
-/// Serialised externally tagged (`{"density-switch": {...}}`), which
-/// non-self-describing formats such as bincode can read back.
+/// Serialised externally tagged (`{"density-switch": {...}}`,
+/// `{"solid": {"mu-i": {...}}}`), which non-self-describing formats such
+/// as bincode can read back.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MaterialModel {
-    /// See [`LinearElastic`].
-    LinearElastic(LinearElastic),
-    /// See [`NeoHookean`].
-    NeoHookean(NeoHookean),
-    /// See [`DruckerPrager`] (no gas state).
-    DruckerPrager(DruckerPrager),
-    /// See [`MuI`] (no gas state).
-    MuI(MuI),
+    /// A solid with no gas state (see [`SolidModel`]).
+    Solid(SolidModel),
     /// See [`StressFree`].
     StressFree(StressFree),
     /// See [`DensitySwitch`], around any [`SolidModel`].
     DensitySwitch(DensitySwitch<SolidModel>),
 }
 
-macro_rules! impl_from {
-    ($($t:ident),*) => {$(
-        impl From<$t> for MaterialModel {
-            fn from(m: $t) -> Self {
-                Self::$t(m)
-            }
-        }
-    )*};
+impl From<StressFree> for MaterialModel {
+    fn from(m: StressFree) -> Self {
+        Self::StressFree(m)
+    }
 }
-impl_from!(LinearElastic, NeoHookean, DruckerPrager, MuI, StressFree);
 
 impl From<DensitySwitch<SolidModel>> for MaterialModel {
     fn from(m: DensitySwitch<SolidModel>) -> Self {
@@ -49,12 +42,7 @@ impl From<DensitySwitch<SolidModel>> for MaterialModel {
 /// A solid model on its own (without a density switch).
 impl From<SolidModel> for MaterialModel {
     fn from(m: SolidModel) -> Self {
-        match m {
-            SolidModel::LinearElastic(s) => s.into(),
-            SolidModel::NeoHookean(s) => s.into(),
-            SolidModel::DruckerPrager(s) => s.into(),
-            SolidModel::MuI(s) => s.into(),
-        }
+        Self::Solid(m)
     }
 }
 
@@ -68,10 +56,7 @@ impl From<DensitySwitch<LinearElastic>> for MaterialModel {
 macro_rules! dispatch {
     ($self:ident, $m:ident => $e:expr) => {
         match $self {
-            MaterialModel::LinearElastic($m) => $e,
-            MaterialModel::NeoHookean($m) => $e,
-            MaterialModel::DruckerPrager($m) => $e,
-            MaterialModel::MuI($m) => $e,
+            MaterialModel::Solid($m) => $e,
             MaterialModel::StressFree($m) => $e,
             MaterialModel::DensitySwitch($m) => $e,
         }

@@ -227,14 +227,17 @@ fn material_model_serde_checks_parameters() {
     assert_eq!(m, MaterialModel::from(table1()));
     let back: MaterialModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
     assert_eq!(back, m);
-    let err = serde_json::from_str::<MaterialModel>(r#"{"linear-elastic":{"youngs_modulus":-3}}"#)
-        .unwrap_err()
-        .to_string();
+    let err = serde_json::from_str::<MaterialModel>(
+        r#"{"solid":{"linear-elastic":{"youngs_modulus":-3}}}"#,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("youngs_modulus must be > 0"), "{err}");
-    let err =
-        serde_json::from_str::<MaterialModel>(r#"{"linear-elastic":{"youngs_modulus":3,"E":1}}"#)
-            .unwrap_err()
-            .to_string();
+    let err = serde_json::from_str::<MaterialModel>(
+        r#"{"solid":{"linear-elastic":{"youngs_modulus":3,"E":1}}}"#,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("unknown field"), "{err}");
 }
 

@@ -24,7 +24,8 @@ use std::path::{Path, PathBuf};
 
 /// The format this build writes and the only one it reads (11: the points
 /// keep their internal variables in one array, as many per point as the
-/// run's materials need, no longer two in each state; 10: the
+/// run's materials need, no longer two in each state, and a material model
+/// that is a solid on its own is stored as one (`solid`); 10: the
 /// scenario is stored as its TOML text, no longer as the struct; 9: the
 /// settings and the scenario carry the side walls; 8: the
 /// settings and the scenario carry the PIC fraction; 7: the

@@ -4,9 +4,11 @@
 //! density switch names its solid with `solid = "..."`, the solid's keys
 //! beside its own (`critical_density`, `no_tension`).
 //!
-//! Adding a model: its spec struct here, its arm in [`ModelSpec`], and its
-//! construction in `materials.rs` (docs/ARCHITECTURE.md).
+//! Adding a solid model: its spec struct here, with its [`SolidSpec`] (its
+//! elastic constants and the model it makes), and its line in the list of
+//! `model_specs!` (docs/ARCHITECTURE.md).
 
+use granmpm_constitutive::{DruckerPrager, LinearElastic, ModelError, MuI, NeoHookean, SolidModel};
 use serde::de::Error as _;
 use serde::ser::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -20,41 +22,103 @@ pub struct MaterialSpec {
     pub model: ModelSpec,
 }
 
-/// A constitutive model and its parameters, tagged by `model`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "kebab-case")]
-pub enum ModelSpec {
+/// What the spec of a solid model (one a density switch can hold) gives:
+/// its elastic constants as written, and the model it makes.
+pub trait SolidSpec {
+    /// Young's modulus and Poisson's ratio, as written.
+    fn elastic(&self) -> (f64, Option<f64>);
+    /// The same, to change.
+    fn elastic_mut(&mut self) -> (&mut f64, &mut Option<f64>);
+    /// The model, from its `elastic` part (made from [`SolidSpec::elastic`]
+    /// and checked) and its own keys, checked by the model's constructor.
+    fn model(&self, elastic: LinearElastic) -> Result<SolidModel, ModelError>;
+}
+
+/// Declares [`ModelSpec`] from the list of solid models' specs, each with
+/// the name scenario files give `model` (or a density switch's `solid`),
+/// beside the two models that are not solids. Adding a solid model is its
+/// spec struct (with its [`SolidSpec`]) and its line in the list below.
+macro_rules! model_specs {
+    ($($(#[$doc:meta])* $variant:ident($spec:ty) = $name:literal,)*) => {
+        /// A constitutive model and its parameters, tagged by `model`.
+        #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(tag = "model")]
+        pub enum ModelSpec {
+            $($(#[$doc])* #[serde(rename = $name)] $variant($spec),)*
+            /// Zero stress always.
+            #[serde(rename = "stress-free")]
+            StressFree(StressFreeSpec),
+            /// Gas below the critical density, its solid above.
+            #[serde(rename = "density-switch")]
+            DensitySwitch(DensitySwitchSpec),
+        }
+
+        impl ModelSpec {
+            /// The solid models' names, as a scenario file writes them.
+            pub const SOLIDS: &'static [&'static str] = &[$($name),*];
+
+            /// The name a scenario file uses.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $(Self::$variant(_) => $name,)*
+                    Self::StressFree(_) => "stress-free",
+                    Self::DensitySwitch(_) => "density-switch",
+                }
+            }
+
+            /// The spec as a solid's, if it is one (one a density switch
+            /// may hold).
+            pub fn as_solid(&self) -> Option<&dyn SolidSpec> {
+                match self {
+                    $(Self::$variant(s) => Some(s),)*
+                    Self::StressFree(_) | Self::DensitySwitch(_) => None,
+                }
+            }
+
+            /// The same, to change.
+            pub fn as_solid_mut(&mut self) -> Option<&mut dyn SolidSpec> {
+                match self {
+                    $(Self::$variant(s) => Some(s),)*
+                    Self::StressFree(_) | Self::DensitySwitch(_) => None,
+                }
+            }
+        }
+    };
+}
+
+model_specs! {
     /// Linear elasticity (rate form).
-    LinearElastic(ElasticSpec),
+    LinearElastic(LinearElasticSpec) = "linear-elastic",
     /// Compressible neo-Hookean.
-    NeoHookean(ElasticSpec),
+    NeoHookean(NeoHookeanSpec) = "neo-hookean",
     /// Drucker-Prager elastoplasticity (2D, 3D).
-    DruckerPrager(DruckerPragerSpec),
+    DruckerPrager(DruckerPragerSpec) = "drucker-prager",
     /// The mu(I) rheology (2D, 3D).
-    #[serde(rename = "mu-i")]
-    MuI(MuISpec),
-    /// Zero stress always.
-    StressFree(StressFreeSpec),
-    /// Gas below the critical density, its solid above.
-    DensitySwitch(DensitySwitchSpec),
+    MuI(MuISpec) = "mu-i",
+}
+
+/// The solid models' names in words: `a, b, c or d`.
+pub(crate) fn solid_names() -> String {
+    match ModelSpec::SOLIDS.split_last() {
+        Some((last, [])) => last.to_string(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
 }
 
 impl ModelSpec {
-    /// The name a scenario file uses.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Self::LinearElastic(_) => "linear-elastic",
-            Self::NeoHookean(_) => "neo-hookean",
-            Self::DruckerPrager(_) => "drucker-prager",
-            Self::MuI(_) => "mu-i",
-            Self::StressFree(_) => "stress-free",
-            Self::DensitySwitch(_) => "density-switch",
-        }
-    }
-
     /// Whether it may be a density switch's `solid`.
     pub fn is_solid(&self) -> bool {
-        !matches!(self, Self::StressFree(_) | Self::DensitySwitch(_))
+        self.as_solid().is_some()
+    }
+
+    /// Its Young's modulus and Poisson's ratio, to change (a density
+    /// switch's are its solid's; a stress-free model has none).
+    pub fn elastic_mut(&mut self) -> Option<(&mut f64, &mut Option<f64>)> {
+        match self {
+            Self::DensitySwitch(s) => s.solid.elastic_mut(),
+            m => m.as_solid_mut().map(|s| s.elastic_mut()),
+        }
     }
 }
 
@@ -86,14 +150,7 @@ impl MaterialSpec {
     /// The solid's Young's modulus and Poisson's ratio (none for a
     /// stress-free material).
     pub fn elastic(&self) -> Option<(f64, Option<f64>)> {
-        match self.solid() {
-            ModelSpec::LinearElastic(s) | ModelSpec::NeoHookean(s) => {
-                Some((s.youngs_modulus, s.poisson_ratio))
-            }
-            ModelSpec::DruckerPrager(s) => Some((s.youngs_modulus, s.poisson_ratio)),
-            ModelSpec::MuI(s) => Some((s.youngs_modulus, s.poisson_ratio)),
-            ModelSpec::StressFree(_) | ModelSpec::DensitySwitch(_) => None,
-        }
+        self.solid().as_solid().map(|s| s.elastic())
     }
 
     /// The solid's mu(I) parameters, when it is mu(I).
@@ -113,31 +170,44 @@ impl MaterialSpec {
     }
 }
 
-impl ModelSpec {
-    /// Its Young's modulus and Poisson's ratio, to change (a density
-    /// switch's are its solid's; a stress-free model has none).
-    pub fn elastic_mut(&mut self) -> Option<(&mut f64, &mut Option<f64>)> {
-        match self {
-            Self::LinearElastic(s) | Self::NeoHookean(s) => {
-                Some((&mut s.youngs_modulus, &mut s.poisson_ratio))
-            }
-            Self::DruckerPrager(s) => Some((&mut s.youngs_modulus, &mut s.poisson_ratio)),
-            Self::MuI(s) => Some((&mut s.youngs_modulus, &mut s.poisson_ratio)),
-            Self::StressFree(_) => None,
-            Self::DensitySwitch(s) => s.solid.elastic_mut(),
-        }
-    }
-}
-
-/// `linear-elastic` and `neo-hookean`: the elastic constants.
+/// `linear-elastic`: the elastic constants.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ElasticSpec {
+pub struct LinearElasticSpec {
     /// Young's modulus E (Pa).
     pub youngs_modulus: f64,
     /// Poisson's ratio (needed in 2D and 3D; 0 in 1D when absent).
     #[serde(default)]
     pub poisson_ratio: Option<f64>,
+}
+
+impl SolidSpec for LinearElasticSpec {
+    fn elastic(&self) -> (f64, Option<f64>) {
+        (self.youngs_modulus, self.poisson_ratio)
+    }
+    fn elastic_mut(&mut self) -> (&mut f64, &mut Option<f64>) {
+        (&mut self.youngs_modulus, &mut self.poisson_ratio)
+    }
+    fn model(&self, elastic: LinearElastic) -> Result<SolidModel, ModelError> {
+        Ok(elastic.into())
+    }
+}
+
+/// `neo-hookean`: the elastic constants, as `linear-elastic`'s.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct NeoHookeanSpec(pub LinearElasticSpec);
+
+impl SolidSpec for NeoHookeanSpec {
+    fn elastic(&self) -> (f64, Option<f64>) {
+        self.0.elastic()
+    }
+    fn elastic_mut(&mut self) -> (&mut f64, &mut Option<f64>) {
+        self.0.elastic_mut()
+    }
+    fn model(&self, e: LinearElastic) -> Result<SolidModel, ModelError> {
+        Ok(NeoHookean::new(e.youngs_modulus(), e.poisson_ratio())?.into())
+    }
 }
 
 /// `drucker-prager`.
@@ -162,6 +232,28 @@ pub struct DruckerPragerSpec {
     pub tensile_strength: Option<f64>,
 }
 
+impl SolidSpec for DruckerPragerSpec {
+    fn elastic(&self) -> (f64, Option<f64>) {
+        (self.youngs_modulus, self.poisson_ratio)
+    }
+    fn elastic_mut(&mut self) -> (&mut f64, &mut Option<f64>) {
+        (&mut self.youngs_modulus, &mut self.poisson_ratio)
+    }
+    fn model(&self, elastic: LinearElastic) -> Result<SolidModel, ModelError> {
+        let dp = DruckerPrager::new(
+            elastic,
+            self.friction_angle,
+            self.dilatancy_angle.unwrap_or(0.0),
+            self.cohesion.unwrap_or(0.0),
+        )?;
+        Ok(match self.tensile_strength {
+            Some(t) => dp.with_tensile_strength(t)?,
+            None => dp,
+        }
+        .into())
+    }
+}
+
 /// `mu-i`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -183,6 +275,27 @@ pub struct MuISpec {
     pub grain_density: f64,
 }
 
+impl SolidSpec for MuISpec {
+    fn elastic(&self) -> (f64, Option<f64>) {
+        (self.youngs_modulus, self.poisson_ratio)
+    }
+    fn elastic_mut(&mut self) -> (&mut f64, &mut Option<f64>) {
+        (&mut self.youngs_modulus, &mut self.poisson_ratio)
+    }
+    fn model(&self, elastic: LinearElastic) -> Result<SolidModel, ModelError> {
+        let (mu_s, mu_2, i0) = (self.mu_s, self.mu_2, self.i0);
+        Ok(MuI::new(
+            elastic,
+            mu_s,
+            mu_2,
+            i0,
+            self.grain_diameter,
+            self.grain_density,
+        )?
+        .into())
+    }
+}
+
 /// `stress-free`: no parameters.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -200,10 +313,6 @@ pub struct DensitySwitchSpec {
     /// The solid above the critical density.
     pub solid: Box<ModelSpec>,
 }
-
-/// The message for a density switch's `solid` that names no solid model.
-const NOT_A_SOLID: &str =
-    "solid: must be a solid model (linear-elastic, neo-hookean, drucker-prager or mu-i)";
 
 impl<'de> Deserialize<'de> for DensitySwitchSpec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
@@ -237,7 +346,10 @@ impl<'de> Deserialize<'de> for DensitySwitchSpec {
             }
         };
         if named == "stress-free" || named == "density-switch" {
-            return Err(D::Error::custom(format!("{NOT_A_SOLID}, got \"{named}\"")));
+            return Err(D::Error::custom(format!(
+                "solid: must be a solid model ({}), got \"{named}\"",
+                solid_names()
+            )));
         }
         table.insert("model".into(), toml::Value::String(named.clone()));
         let solid = ModelSpec::deserialize(toml::Value::Table(table)).map_err(|e| {
@@ -253,7 +365,8 @@ impl<'de> Deserialize<'de> for DensitySwitchSpec {
         })?;
         if !solid.is_solid() {
             return Err(D::Error::custom(format!(
-                "{NOT_A_SOLID}, got \"{}\"",
+                "solid: must be a solid model ({}), got \"{}\"",
+                solid_names(),
                 solid.name()
             )));
         }

@@ -4,8 +4,8 @@ use super::build::Ctx;
 use super::schema::*;
 use crate::ScenarioError;
 use granmpm_constitutive::{
-    ConstitutiveModel, DensitySwitch, DruckerPrager, LinearElastic, MaterialModel, ModelError, MuI,
-    NeoHookean, SolidModel, StressFree,
+    ConstitutiveModel, DensitySwitch, LinearElastic, MaterialModel, ModelError, SolidModel,
+    StressFree,
 };
 
 /// Checks of material `i` of a scenario file.
@@ -67,53 +67,24 @@ impl Check<'_, '_> {
         LinearElastic::new(youngs_modulus, nu).map_err(|e| self.model_error(e))
     }
 
-    /// The solid model `spec` names, made from its keys: one arm per solid
-    /// model.
+    /// The solid model `spec` names, made from its keys by its
+    /// [`SolidSpec`]: the elastic constants checked here, the rest by the
+    /// model's constructor.
     fn solid(&self, spec: &ModelSpec) -> Result<SolidModel, ScenarioError> {
-        let model: SolidModel = match spec {
-            ModelSpec::LinearElastic(s) => self.elastic(s.youngs_modulus, s.poisson_ratio)?.into(),
-            ModelSpec::NeoHookean(s) => {
-                let e = self.elastic(s.youngs_modulus, s.poisson_ratio)?;
-                NeoHookean::new(e.youngs_modulus(), e.poisson_ratio())
-                    .map_err(|e| self.model_error(e))?
-                    .into()
-            }
-            ModelSpec::DruckerPrager(s) => {
-                let dp = DruckerPrager::new(
-                    self.elastic(s.youngs_modulus, s.poisson_ratio)?,
-                    s.friction_angle,
-                    s.dilatancy_angle.unwrap_or(0.0),
-                    s.cohesion.unwrap_or(0.0),
-                )
-                .map_err(|e| self.model_error(e))?;
-                match s.tensile_strength {
-                    Some(t) => dp.with_tensile_strength(t),
-                    None => Ok(dp),
-                }
-                .map_err(|e| self.model_error(e))?
-                .into()
-            }
-            ModelSpec::MuI(s) => MuI::new(
-                self.elastic(s.youngs_modulus, s.poisson_ratio)?,
-                s.mu_s,
-                s.mu_2,
-                s.i0,
-                s.grain_diameter,
-                s.grain_density,
-            )
-            .map_err(|e| self.model_error(e))?
-            .into(),
-            ModelSpec::StressFree(_) | ModelSpec::DensitySwitch(_) => {
-                return Err(self.error(
-                    "solid",
-                    format!(
-                        "must be a solid model (linear-elastic, neo-hookean, drucker-prager or mu-i), got \"{}\"",
-                        spec.name()
-                    ),
-                ))
-            }
+        let Some(solid) = spec.as_solid() else {
+            return Err(self.error(
+                "solid",
+                format!(
+                    "must be a solid model ({}), got \"{}\"",
+                    super::material_spec::solid_names(),
+                    spec.name()
+                ),
+            ));
         };
-        Ok(model)
+        let (youngs_modulus, nu) = solid.elastic();
+        solid
+            .model(self.elastic(youngs_modulus, nu)?)
+            .map_err(|e| self.model_error(e))
     }
 
     fn model(&self) -> Result<MaterialModel, ScenarioError> {
