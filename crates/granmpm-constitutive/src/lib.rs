@@ -72,7 +72,7 @@ pub use error::ModelError;
 pub use full_stress::full_stress;
 pub use linear_elastic::LinearElastic;
 pub use material_model::MaterialModel;
-pub use model::{ConstitutiveModel, Kinematics, MaterialState, Phase};
+pub use model::{most_internal_variables, ConstitutiveModel, Kinematics, MaterialState, Phase};
 pub use mu_i::MuI;
 pub use neo_hookean::NeoHookean;
 pub use solid_model::SolidModel;

@@ -94,6 +94,16 @@ impl<const D: usize> MaterialState<D> {
     }
 }
 
+/// The most internal variables any of `models` names: how many a solver
+/// keeps per point for a run of them.
+pub fn most_internal_variables<const D: usize, M: ConstitutiveModel<D>>(models: &[M]) -> usize {
+    models
+        .iter()
+        .map(|m| m.internal_variables().len())
+        .max()
+        .unwrap_or(0)
+}
+
 /// A constitutive model: updates a material point's state over one step.
 ///
 /// Implement it in any crate; nothing else of granmpm is needed. It is

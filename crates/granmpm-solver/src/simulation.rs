@@ -99,12 +99,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         materials: Vec<M>,
         mut points: MaterialPoints<D>,
     ) -> Result<Self, SolverError> {
-        let width = materials
-            .iter()
-            .map(|m| m.internal_variables().len())
-            .max()
-            .unwrap_or(0);
-        points.reset_internal(width)?;
+        points.reset_internal(granmpm_constitutive::most_internal_variables(&materials))?;
         for p in 0..points.len() {
             let model = material_of(&materials, &points, p)?;
             points.state[p] = model.initial_state(points.density(p));

@@ -106,7 +106,9 @@ impl Recorder {
     /// The movie `name` of the frames kept, titled `title`.
     pub(crate) fn movie(self, name: &str, title: &str) -> Movie {
         let names: Vec<String> = match self.by {
-            By::Phase | By::Value(..) => vec!["gas".into(), "solid".into()],
+            By::Phase => vec!["gas".into(), "solid".into()],
+            // A value has a colour scale, no categories.
+            By::Value(..) => Vec::new(),
             By::Field => {
                 let most = self
                     .snapshots

@@ -2,7 +2,6 @@
 
 use super::schema::*;
 use crate::ScenarioError;
-use granmpm_constitutive::ConstitutiveModel;
 use granmpm_grid::{Grid, GridError};
 use granmpm_math::Vector;
 use granmpm_solver::{Integrator, MemoryEstimate, Simulation, SimulationConfig, SolverError};
@@ -235,11 +234,7 @@ impl Scenario {
         let (most, nodes) = (plan.most(), grid.node_count() as u128);
         let support =
             MemoryEstimate::support_nodes::<D>(self.variant, plan.widest() / grid.spacing());
-        let width = materials
-            .iter()
-            .map(|m| ConstitutiveModel::<D>::internal_variables(m).len())
-            .max()
-            .unwrap_or(0);
+        let width = granmpm_constitutive::most_internal_variables::<D, _>(&materials);
         let mut estimate =
             MemoryEstimate::new::<D>(self.velocity_fields, support).with_internal_variables(width);
         if self.side_walls.is_some() {
