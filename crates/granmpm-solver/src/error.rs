@@ -239,6 +239,25 @@ pub enum SolverError {
         /// What to do instead.
         instead: &'static str,
     },
+    /// A material point index that is not in the store.
+    #[error("material point {point} does not exist (the store has {count} points)")]
+    NoSuchPoint {
+        /// The index given.
+        point: usize,
+        /// How many points the store has.
+        count: usize,
+    },
+    /// Two stores of material points that cannot be joined.
+    #[error("the material points cannot be joined: {0}")]
+    MismatchedPoints(&'static str),
+    /// Velocity field labels given from outside that do not fit the points.
+    #[error("velocity field labels: {what} (the simulation has {points} material points)")]
+    BadFieldLabels {
+        /// What is wrong with them.
+        what: &'static str,
+        /// How many points the simulation has.
+        points: usize,
+    },
     /// A combination this version does not implement.
     #[error("not implemented: {0}")]
     Unsupported(&'static str),
@@ -253,6 +272,20 @@ pub enum SolverError {
 }
 
 impl SolverError {
+    /// The material point the error names, if it names one (its index in
+    /// the simulation's store).
+    pub fn point(&self) -> Option<usize> {
+        match self {
+            Self::BadPoint { point, .. }
+            | Self::UnknownMaterial { point, .. }
+            | Self::PointLeftGrid { point, .. }
+            | Self::NonFinite { point, .. }
+            | Self::InvertedVolume { point, .. }
+            | Self::NoSuchPoint { point, .. } => Some(*point),
+            _ => None,
+        }
+    }
+
     /// Whether the error is a run breaking down during a step (a point left
     /// the grid, became non-finite or inverted), as opposed to a bad set-up.
     pub fn is_breakdown(&self) -> bool {

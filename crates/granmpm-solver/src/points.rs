@@ -440,6 +440,12 @@ impl<const D: usize> MaterialPoints<D> {
         Ok(())
     }
 
+    /// The half-axes of the initial particle domain (the columns; a
+    /// diagonal of half-lengths for a box).
+    pub fn initial_domain(&self, p: usize) -> Tensor<D> {
+        self.initial_domain[p]
+    }
+
     /// Solid or gas.
     pub fn phase(&self, p: usize) -> Phase {
         self.state[p].phase

@@ -265,13 +265,19 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             .extend_from_slice(&sim.points.velocity[..n]);
         // Every point must start inside the grid; the field labels are those
         // the next step will use.
-        let widest = (0..n)
-            .map(|p| 2.0 * sim.points.domain[p].diagonal().max_abs() / sim.grid.spacing())
-            .fold(1.0, f64::max);
-        sim.supports.per_point_bound =
-            MemoryEstimate::support_nodes::<D>(sim.config.shape_function, widest);
+        sim.bound_supports();
         sim.prepare()?;
         Ok(sim)
+    }
+
+    /// Size the support store for the widest particle domain of the points.
+    pub(crate) fn bound_supports(&mut self) {
+        let h = self.grid.spacing();
+        let widest = (0..self.points.len())
+            .map(|p| 2.0 * self.points.domain[p].diagonal().max_abs() / h)
+            .fold(1.0, f64::max);
+        self.supports.per_point_bound =
+            MemoryEstimate::support_nodes::<D>(self.config.shape_function, widest);
     }
 
     /// The supports and velocity fields for the current points (as the
@@ -833,7 +839,7 @@ fn check_side_walls<const D: usize>(config: &SimulationConfig<D>) -> Result<(), 
 }
 
 /// The material of point `p`, or an error naming the point.
-fn material_of<'a, const D: usize, M>(
+pub(crate) fn material_of<'a, const D: usize, M>(
     materials: &'a [M],
     points: &MaterialPoints<D>,
     p: usize,

@@ -27,6 +27,9 @@ pub(crate) struct VelocityFields<const D: usize> {
     domains: Vec<DomainOfInteraction<D>>,
     /// Fields of the last assignment.
     pub(crate) count: usize,
+    /// Whether the next assignment's labels were given from outside
+    /// ([`crate::Simulation::set_next_field_labels`]): it keeps them.
+    pub(crate) given: bool,
 }
 
 impl<const D: usize> VelocityFields<D> {
@@ -62,7 +65,35 @@ impl<const D: usize> VelocityFields<D> {
             assigner: field_assigner(grid, code_path),
             domains: Vec::new(),
             count: usize::from(!initial_domain.is_empty()),
+            given: false,
         }
+    }
+
+    /// Take new points (a subdomain's, [`crate::Simulation::replace_points`]):
+    /// their critical volumes and initial particle domains, keeping the
+    /// pair search's scratch.
+    pub(crate) fn reset_points(
+        &mut self,
+        critical_volume: Vec<f64>,
+        initial_domain: &[Tensor<D>],
+        shape: ShapeFunction,
+    ) {
+        self.critical_half_side.clear();
+        self.critical_half_side
+            .extend(critical_volume.iter().map(|&v| critical_half_side::<D>(v)));
+        self.fixed_interaction.clear();
+        if !shape.domain_follows_deformation() {
+            let half_side = &self.critical_half_side;
+            self.fixed_interaction.extend(
+                half_side
+                    .iter()
+                    .zip(initial_domain)
+                    .map(|(&side, r0)| scaled_half_lengths(r0.diagonal(), side)),
+            );
+        }
+        self.critical_volume = critical_volume;
+        self.count = usize::from(!initial_domain.is_empty());
+        self.given = false;
     }
 
     /// Search pairs as `code_path` does from now on (the same fields).
@@ -83,6 +114,9 @@ impl<const D: usize> VelocityFields<D> {
         pool: bool,
     ) -> Result<(), ConnectivityError> {
         let n = points.len();
+        if std::mem::take(&mut self.given) {
+            return Ok(());
+        }
         let labels = &mut points.field;
         if !self.enabled {
             labels.clear();
