@@ -79,6 +79,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("granmpm-cli", &BELOW_TOP),
     (VALIDATION, &BELOW_TOP),
     ("granmpm-fuzz", &BELOW_TOP),
+    ("granmpm-mpi", &BELOW_TOP),
     ("granmpm-tests", &BELOW_TESTS),
     ("xtask", &[]),
 ];

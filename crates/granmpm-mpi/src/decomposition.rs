@@ -1,0 +1,198 @@
+//! The grid's cells cut into one rectangular block per rank by recursive
+//! bisection, balanced by material-point count; which rank owns a position,
+//! and how far a position lies from a block.
+
+use crate::MpiError;
+use granmpm_grid::{CellBlock, Grid};
+use granmpm_math::Vector;
+
+/// One block of cells per rank, together covering the grid: rank `r` owns
+/// the material points whose positions lie in `blocks[r]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decomposition<const D: usize> {
+    blocks: Vec<CellBlock<D>>,
+    origin: Vector<D>,
+    spacing: f64,
+    cells: [usize; D],
+    period: [Option<f64>; D],
+}
+
+impl<const D: usize> Decomposition<D> {
+    /// Cut `grid` into `ranks` blocks by recursive coordinate bisection
+    /// ([`granmpm_grid::bisect`]), each cell weighed by the points of
+    /// `positions` in it. The same positions give the same blocks on every
+    /// rank. A grid too small for the ranks is [`MpiError::TooManyRanks`].
+    pub fn bisect(grid: &Grid<D>, positions: &[Vector<D>], ranks: usize) -> Result<Self, MpiError> {
+        let mut d = Self {
+            blocks: Vec::new(),
+            origin: grid.origin(),
+            spacing: grid.spacing(),
+            cells: grid.cells(),
+            period: std::array::from_fn(|k| grid.period(k)),
+        };
+        let mut weights = vec![0u64; d.cells.iter().product()];
+        for x in positions {
+            let c = d.cell_of(x);
+            let mut index = 0;
+            for k in (0..D).rev() {
+                index = index * d.cells[k] + c[k];
+            }
+            weights[index] += 1;
+        }
+        // Any width will do: a rank takes its ghosts from every block
+        // within reach, not from its neighbours alone.
+        d.blocks = granmpm_grid::bisect(d.cells, &weights, ranks, 1).map_err(|e| {
+            MpiError::TooManyRanks {
+                ranks,
+                reason: e.to_string(),
+            }
+        })?;
+        Ok(d)
+    }
+
+    /// The blocks, rank by rank.
+    pub fn blocks(&self) -> &[CellBlock<D>] {
+        &self.blocks
+    }
+
+    /// The number of ranks.
+    pub fn ranks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// The cell holding `x` (clamped into the grid: a position is inside
+    /// it while its support is).
+    pub fn cell_of(&self, x: &Vector<D>) -> [usize; D] {
+        std::array::from_fn(|k| {
+            let c = ((x[k] - self.origin[k]) / self.spacing).floor();
+            if c.is_nan() || c < 0.0 {
+                0
+            } else {
+                (c as usize).min(self.cells[k] - 1)
+            }
+        })
+    }
+
+    /// The rank owning position `x`.
+    pub fn owner(&self, x: &Vector<D>) -> usize {
+        let c = self.cell_of(x);
+        self.blocks.iter().position(|b| b.contains(c)).unwrap_or(0)
+    }
+
+    /// The largest distance along any axis from `x` to rank `rank`'s block
+    /// (zero inside it), through the periodic images along periodic axes.
+    pub fn distance(&self, rank: usize, x: &Vector<D>) -> f64 {
+        let b = &self.blocks[rank];
+        let mut d: f64 = 0.0;
+        for k in 0..D {
+            let lo = self.origin[k] + b.lower[k] as f64 * self.spacing;
+            let hi = self.origin[k] + b.upper[k] as f64 * self.spacing;
+            let gap = |y: f64| (lo - y).max(y - hi).max(0.0);
+            let mut g = gap(x[k]);
+            if let Some(period) = self.period[k] {
+                g = g.min(gap(x[k] - period)).min(gap(x[k] + period));
+            }
+            d = d.max(g);
+        }
+        d
+    }
+
+    /// The largest rank's point count over the mean (1 when balanced).
+    pub fn imbalance(counts: &[usize]) -> f64 {
+        let total: usize = counts.iter().sum();
+        if total == 0 || counts.is_empty() {
+            return 1.0;
+        }
+        let mean = total as f64 / counts.len() as f64;
+        counts.iter().copied().max().unwrap_or(0) as f64 / mean
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn grid(cells: [usize; 2]) -> Grid<2> {
+        Grid::new(Vector::new([0.0, 0.0]), 0.1, cells).unwrap()
+    }
+
+    #[test]
+    fn one_rank_holds_the_whole_grid() {
+        let g = grid([8, 4]);
+        let d = Decomposition::bisect(&g, &[], 1).unwrap();
+        assert_eq!(
+            d.blocks(),
+            &[CellBlock {
+                lower: [0, 0],
+                upper: [8, 4]
+            }]
+        );
+    }
+
+    #[test]
+    fn points_bunched_on_one_side_pull_the_cut_to_them() {
+        // 100 points in cells 0..2 of a 10-cell row: the halves split them.
+        let g = grid([10, 1]);
+        let xs: Vec<Vector<2>> = (0..100)
+            .map(|i| Vector::new([0.01 + 0.19 * i as f64 / 100.0, 0.05]))
+            .collect();
+        let d = Decomposition::bisect(&g, &xs, 2).unwrap();
+        assert_eq!(
+            d.blocks()[0].upper[0],
+            1,
+            "cell 0 holds 48 of the 100 points, cells 0-1 all"
+        );
+        let counts = [0, 1].map(|r| xs.iter().filter(|x| d.owner(x) == r).count());
+        assert_eq!(counts, [48, 52]);
+    }
+
+    #[test]
+    fn a_grid_too_small_for_the_ranks_is_refused() {
+        let g = grid([2, 1]);
+        let e = Decomposition::bisect(&g, &[], 3).unwrap_err();
+        assert!(e.to_string().contains("do not fit the grid"), "{e}");
+    }
+
+    #[test]
+    fn distance_goes_through_the_periodic_image() {
+        let g = grid([10, 2]).with_periodic([true, false]).unwrap();
+        let xs: Vec<Vector<2>> = (0..10)
+            .map(|i| Vector::new([0.05 + 0.1 * i as f64, 0.05]))
+            .collect();
+        let d = Decomposition::bisect(&g, &xs, 2).unwrap();
+        // Rank 1 holds x in [0.5, 1.0); x = 0.02 is 0.02 from its upper end.
+        assert!((d.distance(1, &Vector::new([0.02, 0.05])) - 0.02).abs() < 1e-12);
+        assert_eq!(d.distance(0, &Vector::new([0.02, 0.05])), 0.0);
+    }
+
+    proptest! {
+        /// Every point has exactly one owner, the blocks tile the grid, and
+        /// the counts are balanced within what one cell layer can hold.
+        #[test]
+        fn blocks_tile_the_grid(
+            xs in prop::collection::vec((0.0..1.6f64, 0.0..0.8f64), 0..300),
+            ranks in 1usize..7,
+        ) {
+            let g = grid([16, 8]);
+            let xs: Vec<Vector<2>> = xs.into_iter().map(|(x, y)| Vector::new([x, y])).collect();
+            let d = Decomposition::bisect(&g, &xs, ranks).unwrap();
+            prop_assert_eq!(d.ranks(), ranks);
+            let mut covered = 0;
+            for b in d.blocks() {
+                covered += b.width(0) * b.width(1);
+            }
+            prop_assert_eq!(covered, 16 * 8);
+            for i in 0..16 {
+                for j in 0..8 {
+                    let n = d.blocks().iter().filter(|b| b.contains([i, j])).count();
+                    prop_assert_eq!(n, 1);
+                }
+            }
+            for x in &xs {
+                let r = d.owner(x);
+                prop_assert_eq!(d.distance(r, x), 0.0);
+            }
+        }
+    }
+}

@@ -1,0 +1,55 @@
+//! granmpm over MPI ranks: domain decomposition with the paper's velocity
+//! fields intact across rank boundaries, and the same bits as one rank.
+//!
+//! The grid's cells are cut into one rectangular block per rank by
+//! recursive bisection, balanced by point count ([`Decomposition`]); a rank
+//! owns the material points in its block. Each step a rank receives copies
+//! of the points within twice the largest reach of its block (ghosts:
+//! [`largest_reach`]) and runs the ordinary [`Simulation`] step on its own
+//! points and the ghosts together, in global-id order: every grid node a
+//! point of its own reads then sums the same contributions in the same order
+//! as on one rank, so its points come out bit for bit as one rank's, at any
+//! rank count. Velocity fields are split per rank and joined across ranks
+//! through the points they share ([`fields`]): the same partition as one
+//! rank. The ghosts' own updates are dropped; points that leave a block
+//! move to its neighbour.
+//!
+//! Without the `mpi` feature this crate is the decomposition and the field
+//! join alone (no MPI needed to build or test them); with it,
+//! [`RankSimulation`] runs a [`Simulation`] over the ranks of an MPI
+//! communicator through the `mpi` crate (rsmpi), and the binary
+//! `granmpm-mpi` runs a scenario on the ranks of `mpirun`: `check` beside
+//! one process, comparing the two bit for bit; `time` alone, timing it.
+//!
+//! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
+//! `granmpm-solver`, `granmpm-io` (the binary reads scenarios),
+//! serde, bincode 1.3.3, thiserror, tracing; with `mpi`, the `mpi` crate and
+//! a system MPI. Nothing depends on it but the binaries.
+//!
+//! ```
+//! use granmpm_grid::Grid;
+//! use granmpm_math::Vector;
+//! use granmpm_mpi::Decomposition;
+//! let grid = Grid::new(Vector::new([0.0, 0.0]), 0.1, [8, 4])?;
+//! let points: Vec<Vector<2>> = (0..8).map(|i| Vector::new([0.05 + 0.1 * i as f64, 0.05])).collect();
+//! let d = Decomposition::bisect(&grid, &points, 2)?;
+//! assert_eq!(d.owner(&points[0]), 0);
+//! assert_eq!(d.owner(&points[7]), 1);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! [`Simulation`]: granmpm_solver::Simulation
+
+mod decomposition;
+mod error;
+pub mod fields;
+mod halo;
+#[cfg(feature = "mpi")]
+mod rank;
+
+pub use decomposition::Decomposition;
+pub use error::MpiError;
+pub use fields::{dense_labels, join, local_names};
+pub use halo::largest_reach;
+#[cfg(feature = "mpi")]
+pub use rank::{RankSimulation, Traffic, REBALANCE_ABOVE};

@@ -1,0 +1,209 @@
+//! Runs over 1 to 4 MPI ranks (oversubscribed on a small machine) against
+//! one process, bit for bit: `granmpm-mpi check` under `mpirun` for each
+//! scenario and rank count. Needs the `mpi` feature and a system MPI
+//! (`.ci/run` installs Open MPI where it is missing):
+//!
+//! ```sh
+//! cargo test -p granmpm-mpi --features mpi
+//! ```
+#![cfg(feature = "mpi")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The scenario `name` of this crate's tests, or of the workspace's.
+fn scenario(name: &str) -> PathBuf {
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let own = here.join("tests/scenarios").join(name);
+    if own.exists() {
+        own
+    } else {
+        here.join("../../tests/scenarios/validation").join(name)
+    }
+}
+
+/// `granmpm-mpi check ARGS` on `ranks` ranks, through Open MPI's `mpirun`
+/// (oversubscribed, allowed as root: CI runs as root) or MPICH's `mpiexec`.
+fn on_ranks(ranks: usize, args: &[&str]) -> Output {
+    let bin = env!("CARGO_BIN_EXE_granmpm-mpi");
+    let open_mpi = Command::new("mpirun")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains("Open MPI"));
+    let mut cmd = if open_mpi {
+        let mut c = Command::new("mpirun");
+        c.args(["--oversubscribe", "-np", &ranks.to_string()])
+            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+        c
+    } else {
+        let mut c = Command::new("mpiexec");
+        c.args(["-n", &ranks.to_string()]);
+        c
+    };
+    cmd.arg(bin).arg("check").args(args);
+    cmd.output()
+        .expect("mpirun (or mpiexec) runs: is MPI installed?")
+}
+
+/// The check's report: its first line of standard error.
+fn report(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).to_string()
+}
+
+/// The first `n` numbers after `before` in `text` ("spanning up to 3 ranks").
+fn numbers_after(text: &str, before: &str, n: usize) -> Vec<usize> {
+    let at = text
+        .find(before)
+        .unwrap_or_else(|| panic!("no '{before}' in: {text}"));
+    let found: Vec<usize> = text[at + before.len()..]
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|s| !s.is_empty())
+        .take(n)
+        .map(|s| s.parse().unwrap())
+        .collect();
+    assert_eq!(found.len(), n, "{n} numbers after '{before}' in: {text}");
+    found
+}
+
+/// The number after `before` in `text`.
+fn number_after(text: &str, before: &str) -> usize {
+    numbers_after(text, before, 1)[0]
+}
+
+/// Same bits on every rank count from 1 to 4, comparing every `every`
+/// steps; returns the reports.
+fn same_bits_on_1_to_4(name: &str, extra: &[&str]) -> Vec<String> {
+    let path = scenario(name);
+    let path = path.to_str().expect("a UTF-8 path");
+    (1..=4)
+        .map(|ranks| {
+            let mut args = vec![path];
+            args.extend_from_slice(extra);
+            let out = on_ranks(ranks, &args);
+            let text = report(&out);
+            assert!(
+                out.status.success() && text.starts_with("same bits"),
+                "{name} on {ranks} ranks: {text}"
+            );
+            text
+        })
+        .collect()
+}
+
+/// The 2D column collapse (uGIMP, mu(I) in a density switch, velocity
+/// fields, a gaseous front, contact walls; USL): 2500 steps compared every
+/// 25. Its front runs across the blocks: points move to another rank, and
+/// one velocity field spans three ranks and then four.
+#[test]
+fn the_collapse_gives_one_ranks_bits_on_every_rank_count() {
+    let reports = same_bits_on_1_to_4("collapse.toml", &["--every", "25"]);
+    for (i, text) in reports.iter().enumerate().skip(1) {
+        let ranks = i + 1;
+        assert!(number_after(text, "handed") > 0, "{text}");
+        assert!(
+            number_after(text, "spanning up to") >= 3.min(ranks),
+            "{text}"
+        );
+    }
+    let [_, most] = numbers_after(&reports[3], "velocity fields:", 2)[..] else {
+        unreachable!()
+    };
+    assert!(most > 1, "{}", reports[3]);
+}
+
+/// The two disks (cpGIMP, MUSL: the halo is four reaches wide), their full
+/// 3000 steps: they meet in one field across the blocks and rebound.
+#[test]
+fn the_two_disks_give_one_ranks_bits_on_every_rank_count() {
+    let reports = same_bits_on_1_to_4("two-disks.toml", &["--every", "50"]);
+    assert!(
+        number_after(&reports[2], "spanning up to") >= 3,
+        "{}",
+        reports[2]
+    );
+}
+
+/// A 3D gas cloud (uGIMP, APIC, USF) thrown at a dense block: its points,
+/// hundreds of fields of one point, merge into the block's field as they
+/// hit it, across the blocks of cells.
+#[test]
+fn a_3d_cloud_whose_fields_merge_gives_one_ranks_bits_on_every_rank_count() {
+    let reports = same_bits_on_1_to_4("cloud-3d.toml", &["--every", "20"]);
+    for text in &reports {
+        assert_eq!(number_after(text, "bits:"), 992, "{text}");
+        let [fewest, most] = numbers_after(text, "velocity fields:", 2)[..] else {
+            unreachable!()
+        };
+        assert!(fewest < 10 && most > 500, "{text}");
+    }
+}
+
+/// The chute: periodic along the slope; ghosts cross the seam.
+#[test]
+fn a_periodic_axis_gives_one_ranks_bits() {
+    let path = scenario("chute.toml");
+    for ranks in [2, 3] {
+        let out = on_ranks(ranks, &[path.to_str().unwrap(), "--steps", "1000"]);
+        let text = report(&out);
+        assert!(
+            out.status.success() && text.starts_with("same bits"),
+            "{ranks} ranks: {text}"
+        );
+    }
+}
+
+/// The check can fail: ghosts from half the halo miss contributions, and
+/// the collapse drifts from one process within 20 steps.
+#[test]
+fn a_halo_too_narrow_is_caught() {
+    let path = scenario("collapse.toml");
+    let out = on_ranks(
+        2,
+        &[
+            path.to_str().unwrap(),
+            "--steps",
+            "40",
+            "--every",
+            "20",
+            "--halo-scale",
+            "0.5",
+        ],
+    );
+    let text = report(&out);
+    assert_eq!(out.status.code(), Some(1), "{text}");
+    assert!(text.starts_with("differs: after step 20"), "{text}");
+}
+
+/// Set-ups a run over ranks refuses, each with its reason.
+#[test]
+fn what_the_ranks_refuse_is_named() {
+    let dir = std::env::temp_dir().join(format!("granmpm-mpi-refusals-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(scenario("two-disks.toml")).unwrap();
+    let implicit = base.replace("scheme = \"musl\"\n", "integrator = \"newmark\"\n");
+    assert_ne!(implicit, base);
+    let one_cell = std::fs::read_to_string(scenario("single-point.toml")).unwrap();
+    for (name, text, ranks, expected) in [
+        (
+            "implicit.toml",
+            implicit,
+            2,
+            "not implemented over MPI ranks: an implicit integrator",
+        ),
+        (
+            "one-cell.toml",
+            one_cell,
+            2,
+            "2 ranks: 2 parts do not fit the grid",
+        ),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = on_ranks(ranks, &[path.to_str().unwrap(), "--steps", "1"]);
+        let text = report(&out);
+        assert_eq!(out.status.code(), Some(2), "{name}: {text}");
+        assert!(text.contains(expected), "{name}: {text}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
