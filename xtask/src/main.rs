@@ -17,6 +17,11 @@
 //!   implicit step on a 2D quasi-static column, and the step's cost and
 //!   memory per point from 1e3 to 1e7 points (with a 1e7-point 2D run's peak
 //!   memory); each prints its ratios or figures, measured in the same run.
+//! * `bench-mpi [--reps N] [--ranks K]`: strong scaling over MPI ranks: the
+//!   1e6-point 2D step (`crates/granmpm-mpi/benches/scaling-2d.toml`) on 1
+//!   rank and on K (default 2), one thread each, in turn N times (default
+//!   3), with the ratio pair by pair; needs a system MPI (`.ci/run` says
+//!   which packages).
 //! * `kill [--python PATH]`: a 190,000-point run killed at 50 moments, every
 //!   output folder read by pandas and VTK's reader (the ignored test of
 //!   `crates/granmpm-cli/tests/kill.rs`; `cargo test` runs it at 7,600 points).
@@ -48,6 +53,10 @@ commands:
       sparse-LU time on a 2D quasi-static column, the step's cost and bytes per point as the
       points grow (1D to 1e7, 2D and 3D to 1e6, every variant) and a 1e7-point 2D cpGIMP run's
       peak memory; --quick: the smaller sizes (a few minutes)
+  bench-mpi [--reps N] [--ranks K]
+      strong scaling over MPI ranks: the 1e6-point 2D step on 1 rank and on K (default 2), one thread
+      each, in turn N times (default 3), the time per step and its ratio pair by pair, the bytes and
+      messages a rank sends per step and its time in MPI calls; needs mpirun and MPI's headers
   kill [--python PATH]
       a 190,000-point run killed (SIGKILL) at 50 moments, every output folder then read by pandas and
       VTK's vtkXMLPolyDataReader: whole output steps only (about ten minutes, 3 GB of disk at the
@@ -61,6 +70,7 @@ fn main() -> ExitCode {
         Some("validate") => validate(&args[1..]),
         Some("fuzz") => fuzz(&args[1..]),
         Some("bench") => bench(&args[1..]),
+        Some("bench-mpi") => bench_mpi(&args[1..]),
         Some("kill") => kill(&args[1..]),
         Some("help") | Some("--help") | Some("-h") | None => {
             println!("{USAGE}");
@@ -189,6 +199,99 @@ fn bench(args: &[String]) -> ExitCode {
     } else {
         ExitCode::FAILURE
     }
+}
+
+fn bench_mpi(args: &[String]) -> ExitCode {
+    let (mut reps, mut ranks) = (3usize, 2usize);
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        let value = it.next().and_then(|v| v.parse::<usize>().ok());
+        match (flag.as_str(), value) {
+            ("--reps", Some(n)) if n > 0 => reps = n,
+            ("--ranks", Some(k)) if k > 1 => ranks = k,
+            _ => {
+                eprintln!(
+                    "xtask bench-mpi: bad option `{}`\n\n{USAGE}",
+                    args.join(" ")
+                );
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let build = [
+        "build",
+        "--release",
+        "-p",
+        "granmpm-mpi",
+        "--features",
+        "mpi",
+    ];
+    if !cargo("build granmpm-mpi", &build, &[]) {
+        return ExitCode::FAILURE;
+    }
+    let root = root();
+    let bin = root.join("target/release/granmpm-mpi");
+    let scenario = root.join("crates/granmpm-mpi/benches/scaling-2d.toml");
+    let open_mpi = Command::new("mpirun")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains("Open MPI"));
+    // The time per step a run reports ("... 1.2e-1 s per step ...").
+    let run = |n: usize| -> Option<(f64, String)> {
+        let mut cmd = if open_mpi {
+            let mut c = Command::new("mpirun");
+            c.args([
+                "--oversubscribe",
+                "--bind-to",
+                "none",
+                "-np",
+                &n.to_string(),
+            ])
+            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+            c
+        } else {
+            let mut c = Command::new("mpiexec");
+            c.args(["-n", &n.to_string()]);
+            c
+        };
+        let out = cmd
+            .arg(&bin)
+            .arg("time")
+            .arg(&scenario)
+            .env("RAYON_NUM_THREADS", "1")
+            .output()
+            .ok()?;
+        let text = String::from_utf8_lossy(&out.stderr).trim().to_string();
+        if !out.status.success() {
+            eprintln!("xtask bench-mpi: {n} ranks failed: {text}");
+            return None;
+        }
+        let before = text.split(" s per step").next()?;
+        let t = before.rsplit(' ').next()?.parse().ok()?;
+        Some((t, text))
+    };
+    let mut ratios = Vec::new();
+    for rep in 1..=reps {
+        let (Some((one, t1)), Some((many, tk))) = (run(1), run(ranks)) else {
+            return ExitCode::FAILURE;
+        };
+        println!("rep {rep}: {t1}");
+        println!("rep {rep}: {tk}");
+        println!(
+            "rep {rep}: 1 rank / {ranks} ranks, time per step: {:.3}",
+            one / many
+        );
+        ratios.push(one / many);
+    }
+    ratios.sort_by(f64::total_cmp);
+    println!(
+        "speed-up on {ranks} ranks over 1 (pairs in turn, median of {reps}): {:.3} (range {:.3}-{:.3})",
+        ratios[reps / 2],
+        ratios[0],
+        ratios[reps - 1]
+    );
+    ExitCode::SUCCESS
 }
 
 /// The fuzzer's build, for `cargo run` and `cargo build` alike.
