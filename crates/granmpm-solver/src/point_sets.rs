@@ -9,40 +9,136 @@ impl<const D: usize> MaterialPoints<D> {
     /// repeat), with every quantity they carry: a store of their own.
     /// An index not in the store is [`SolverError::NoSuchPoint`].
     pub fn select(&self, indices: &[usize]) -> Result<Self, SolverError> {
-        let count = self.len();
+        let mut out = Self::new();
+        out.extend_from(self, indices)?;
+        Ok(out)
+    }
+
+    /// No points, keeping the arrays' room (to be filled again without
+    /// allocating) and the internal variables per point.
+    pub fn clear(&mut self) {
+        self.position.clear();
+        self.initial_position.clear();
+        self.velocity.clear();
+        self.body_acceleration.clear();
+        self.mass.clear();
+        self.initial_volume.clear();
+        self.volume.clear();
+        self.deformation_gradient.clear();
+        self.initial_domain.clear();
+        self.domain.clear();
+        self.state.clear();
+        self.internal.clear();
+        self.material.clear();
+        self.field.clear();
+        self.affine.clear();
+    }
+
+    /// Whether points of `other` may join this store: the same internal
+    /// variables per point and affine velocities on both or neither (an
+    /// empty store takes any, and `other`'s width).
+    fn joinable(&mut self, other: &Self) -> Result<(), SolverError> {
+        if self.is_empty() {
+            self.internal_width = other.internal_width;
+            return Ok(());
+        }
+        if self.internal_width != other.internal_width {
+            return Err(SolverError::MismatchedPoints(
+                "they keep different numbers of internal variables per point",
+            ));
+        }
+        if !other.is_empty() && self.affine.is_empty() != other.affine.is_empty() {
+            return Err(SolverError::MismatchedPoints(
+                "one carries affine velocities (APIC) and the other does not",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Add the points `indices` of `other` after this store's, in that
+    /// order ([`Self::append`]'s conditions; an index not in `other` is
+    /// [`SolverError::NoSuchPoint`]).
+    pub fn extend_from(&mut self, other: &Self, indices: &[usize]) -> Result<(), SolverError> {
+        let count = other.len();
         if let Some(&point) = indices.iter().find(|&&p| p >= count) {
             return Err(SolverError::NoSuchPoint { point, count });
         }
-        fn pick<T: Copy>(from: &[T], indices: &[usize]) -> Vec<T> {
-            indices.iter().map(|&p| from[p]).collect()
+        if indices.is_empty() {
+            return Ok(());
         }
-        let w = self.internal_width;
-        let mut internal = Vec::with_capacity(indices.len() * w);
+        self.joinable(other)?;
+        fn pick<T: Copy>(to: &mut Vec<T>, from: &[T], indices: &[usize]) {
+            to.extend(indices.iter().map(|&p| from[p]));
+        }
+        pick(&mut self.position, &other.position, indices);
+        pick(&mut self.initial_position, &other.initial_position, indices);
+        pick(&mut self.velocity, &other.velocity, indices);
+        pick(
+            &mut self.body_acceleration,
+            &other.body_acceleration,
+            indices,
+        );
+        pick(&mut self.mass, &other.mass, indices);
+        pick(&mut self.initial_volume, &other.initial_volume, indices);
+        pick(&mut self.volume, &other.volume, indices);
+        pick(
+            &mut self.deformation_gradient,
+            &other.deformation_gradient,
+            indices,
+        );
+        pick(&mut self.initial_domain, &other.initial_domain, indices);
+        pick(&mut self.domain, &other.domain, indices);
+        pick(&mut self.state, &other.state, indices);
+        let w = other.internal_width;
         for &p in indices {
-            internal.extend_from_slice(&self.internal[p * w..(p + 1) * w]);
+            self.internal
+                .extend_from_slice(&other.internal[p * w..(p + 1) * w]);
         }
-        Ok(Self {
-            position: pick(&self.position, indices),
-            initial_position: pick(&self.initial_position, indices),
-            velocity: pick(&self.velocity, indices),
-            body_acceleration: pick(&self.body_acceleration, indices),
-            mass: pick(&self.mass, indices),
-            initial_volume: pick(&self.initial_volume, indices),
-            volume: pick(&self.volume, indices),
-            deformation_gradient: pick(&self.deformation_gradient, indices),
-            initial_domain: pick(&self.initial_domain, indices),
-            domain: pick(&self.domain, indices),
-            state: pick(&self.state, indices),
-            internal,
-            internal_width: w,
-            material: pick(&self.material, indices),
-            field: pick(&self.field, indices),
-            affine: if self.affine.is_empty() {
-                Vec::new()
-            } else {
-                pick(&self.affine, indices)
-            },
-        })
+        pick(&mut self.material, &other.material, indices);
+        pick(&mut self.field, &other.field, indices);
+        if !other.affine.is_empty() {
+            pick(&mut self.affine, &other.affine, indices);
+        }
+        Ok(())
+    }
+
+    /// Overwrite point `at` with point `from` of `other`, every quantity
+    /// ([`Self::append`]'s conditions; a point not in either store is
+    /// [`SolverError::NoSuchPoint`]).
+    pub fn copy_point(&mut self, at: usize, other: &Self, from: usize) -> Result<(), SolverError> {
+        if at >= self.len() {
+            return Err(SolverError::NoSuchPoint {
+                point: at,
+                count: self.len(),
+            });
+        }
+        if from >= other.len() {
+            return Err(SolverError::NoSuchPoint {
+                point: from,
+                count: other.len(),
+            });
+        }
+        self.joinable(other)?;
+        self.position[at] = other.position[from];
+        self.initial_position[at] = other.initial_position[from];
+        self.velocity[at] = other.velocity[from];
+        self.body_acceleration[at] = other.body_acceleration[from];
+        self.mass[at] = other.mass[from];
+        self.initial_volume[at] = other.initial_volume[from];
+        self.volume[at] = other.volume[from];
+        self.deformation_gradient[at] = other.deformation_gradient[from];
+        self.initial_domain[at] = other.initial_domain[from];
+        self.domain[at] = other.domain[from];
+        self.state[at] = other.state[from];
+        let w = self.internal_width;
+        self.internal[at * w..(at + 1) * w]
+            .copy_from_slice(&other.internal[from * w..(from + 1) * w]);
+        self.material[at] = other.material[from];
+        self.field[at] = other.field[from];
+        if !self.affine.is_empty() {
+            self.affine[at] = other.affine[from];
+        }
+        Ok(())
     }
 
     /// Name the points' velocity fields `labels`, one per point (what a
@@ -65,42 +161,8 @@ impl<const D: usize> MaterialPoints<D> {
     /// affine velocities or neither (an empty store joins any):
     /// [`SolverError::MismatchedPoints`] otherwise.
     pub fn append(&mut self, other: &Self) -> Result<(), SolverError> {
-        if other.is_empty() {
-            return Ok(());
-        }
-        if self.is_empty() {
-            *self = other.clone();
-            return Ok(());
-        }
-        if self.internal_width != other.internal_width {
-            return Err(SolverError::MismatchedPoints(
-                "they keep different numbers of internal variables per point",
-            ));
-        }
-        if self.affine.is_empty() != other.affine.is_empty() {
-            return Err(SolverError::MismatchedPoints(
-                "one carries affine velocities (APIC) and the other does not",
-            ));
-        }
-        self.position.extend_from_slice(&other.position);
-        self.initial_position
-            .extend_from_slice(&other.initial_position);
-        self.velocity.extend_from_slice(&other.velocity);
-        self.body_acceleration
-            .extend_from_slice(&other.body_acceleration);
-        self.mass.extend_from_slice(&other.mass);
-        self.initial_volume.extend_from_slice(&other.initial_volume);
-        self.volume.extend_from_slice(&other.volume);
-        self.deformation_gradient
-            .extend_from_slice(&other.deformation_gradient);
-        self.initial_domain.extend_from_slice(&other.initial_domain);
-        self.domain.extend_from_slice(&other.domain);
-        self.state.extend_from_slice(&other.state);
-        self.internal.extend_from_slice(&other.internal);
-        self.material.extend_from_slice(&other.material);
-        self.field.extend_from_slice(&other.field);
-        self.affine.extend_from_slice(&other.affine);
-        Ok(())
+        let all: Vec<usize> = (0..other.len()).collect();
+        self.extend_from(other, &all)
     }
 }
 
@@ -127,6 +189,23 @@ mod tests {
         assert_eq!(reversed.position(0), s.position(3));
         assert_eq!(reversed.velocity(3), s.velocity(0));
         assert_eq!(reversed.mass(1), s.mass(2));
+    }
+
+    #[test]
+    fn copy_point_overwrites_every_quantity() {
+        let s = store(&[0.0, 1.0, 2.0]);
+        let mut t = s.clone();
+        t.copy_point(0, &s, 2).unwrap();
+        assert_eq!(t.select(&[0]).unwrap(), s.select(&[2]).unwrap());
+        let mut cleared = s.clone();
+        cleared.clear();
+        assert!(cleared.is_empty());
+        cleared.extend_from(&s, &[1, 2]).unwrap();
+        assert_eq!(cleared, s.select(&[1, 2]).unwrap());
+        assert!(matches!(
+            t.copy_point(3, &s, 0),
+            Err(SolverError::NoSuchPoint { point: 3, count: 3 })
+        ));
     }
 
     #[test]

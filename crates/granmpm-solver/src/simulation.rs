@@ -85,6 +85,10 @@ pub struct Simulation<const D: usize, M = MaterialModel> {
     pub(crate) timings: StepTimings,
     /// Points from which the per-point phases run on the rayon pool.
     pub(crate) pool_min_points: usize,
+    /// The supports are those of the points as they are (made by
+    /// [`Simulation::assign_velocity_fields`]): the next step's supports
+    /// phase keeps them.
+    pub(crate) supports_current: bool,
 }
 
 /// See [`Simulation::set_pool_min_points`].
@@ -243,6 +247,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             implicit: ImplicitScratch::default(),
             timings: StepTimings::default(),
             pool_min_points: DEFAULT_POOL_MIN_POINTS,
+            supports_current: false,
             config,
             grid,
             materials,
@@ -412,6 +417,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
             return Err(SolverError::AlreadyStarted { step: self.step });
         }
         let shape = self.config.shape_function;
+        self.supports_current = false;
         let pts = &mut self.points;
         for p in 0..pts.len() {
             let (x, def) = f(p, pts.initial_position[p]);
@@ -483,6 +489,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// The material points, to set body accelerations
     /// ([`MaterialPoints::set_body_acceleration`]) between steps.
     pub fn points_mut(&mut self) -> &mut MaterialPoints<D> {
+        self.supports_current = false;
         &mut self.points
     }
 

@@ -73,6 +73,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         )?;
         self.grid_velocity.extend_from_slice(&points.velocity);
         let old = std::mem::replace(&mut self.points, points);
+        self.supports_current = false;
         self.bound_supports();
         Ok(old)
     }
@@ -95,12 +96,15 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     }
 
     /// The velocity fields the next step would assign from the points as
-    /// they are (after their supports, which find a point off the grid):
-    /// one label per point, `0..count`.
+    /// they are (after their supports, which find a point off the grid, and
+    /// which the next step then keeps): one label per point, `0..count`.
     pub fn assign_velocity_fields(&mut self) -> Result<&[u32], SolverError> {
         self.fields.given = false;
+        self.supports_current = false;
         self.run_phase(crate::step::Phase::Supports)?;
         self.run_phase(crate::step::Phase::Fields)?;
+        // The next step's supports are these (until the points change).
+        self.supports_current = true;
         Ok(&self.points.field)
     }
 

@@ -78,18 +78,33 @@ impl<const D: usize> VelocityFields<D> {
         initial_domain: &[Tensor<D>],
         shape: ShapeFunction,
     ) {
+        // The points of a block share their mass and initial domain, and
+        // come in runs: each value is taken again from the point before
+        // when its inputs are the same (the same bits, a root less).
         self.critical_half_side.clear();
+        let mut last: Option<(f64, f64)> = None;
         self.critical_half_side
-            .extend(critical_volume.iter().map(|&v| critical_half_side::<D>(v)));
+            .extend(critical_volume.iter().map(|&v| {
+                let side = match last {
+                    Some((was, side)) if was == v => side,
+                    _ => critical_half_side::<D>(v),
+                };
+                last = Some((v, side));
+                side
+            }));
         self.fixed_interaction.clear();
         if !shape.domain_follows_deformation() {
+            let mut last: Option<(f64, Tensor<D>, Vector<D>)> = None;
             let half_side = &self.critical_half_side;
-            self.fixed_interaction.extend(
-                half_side
-                    .iter()
-                    .zip(initial_domain)
-                    .map(|(&side, r0)| scaled_half_lengths(r0.diagonal(), side)),
-            );
+            self.fixed_interaction
+                .extend(half_side.iter().zip(initial_domain).map(|(&side, r0)| {
+                    let l = match last {
+                        Some((s, r, l)) if s == side && r == *r0 => l,
+                        _ => scaled_half_lengths(r0.diagonal(), side),
+                    };
+                    last = Some((side, *r0, l));
+                    l
+                }));
         }
         self.critical_volume = critical_volume;
         self.count = usize::from(!initial_domain.is_empty());

@@ -156,6 +156,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         let threshold = self.mass_threshold;
         let gravity = self.config.gravity_at(step);
         match phase {
+            Phase::Supports if std::mem::take(&mut self.supports_current) => {}
             Phase::Supports => {
                 let how = (
                     supports::layout(&self.config),
