@@ -18,10 +18,10 @@
 //!   memory per point from 1e3 to 1e7 points (with a 1e7-point 2D run's peak
 //!   memory); each prints its ratios or figures, measured in the same run.
 //! * `bench-mpi [--reps N] [--ranks K]`: strong scaling over MPI ranks: the
-//!   1e6-point 2D step (`crates/granmpm-mpi/benches/scaling-2d.toml`) on 1
-//!   rank and on K (default 2), one thread each, in turn N times (default
-//!   3), with the ratio pair by pair; needs a system MPI (`.ci/run` says
-//!   which packages).
+//!   1e6-point 2D step (`crates/granmpm-mpi/benches/scaling-2d.toml`) as a
+//!   plain simulation, on 1 rank and on K (default 2), one thread each, in
+//!   turn N times (default 3), with the ratios run by run; needs a system
+//!   MPI (`.ci/run` says which packages).
 //! * `kill [--python PATH]`: a 190,000-point run killed at 50 moments, every
 //!   output folder read by pandas and VTK's reader (the ignored test of
 //!   `crates/granmpm-cli/tests/kill.rs`; `cargo test` runs it at 7,600 points).
@@ -54,9 +54,10 @@ commands:
       points grow (1D to 1e7, 2D and 3D to 1e6, every variant) and a 1e7-point 2D cpGIMP run's
       peak memory; --quick: the smaller sizes (a few minutes)
   bench-mpi [--reps N] [--ranks K]
-      strong scaling over MPI ranks: the 1e6-point 2D step on 1 rank and on K (default 2), one thread
-      each, in turn N times (default 3), the time per step and its ratio pair by pair, the bytes and
-      messages a rank sends per step and its time in MPI calls; needs mpirun and MPI's headers
+      strong scaling over MPI ranks: the 1e6-point 2D step as a plain simulation, on 1 rank and on K
+      (default 2), one thread each, in turn N times (default 3), the time per step and its ratios run
+      by run, the bytes and messages a rank sends per step and its time in MPI calls; needs mpirun
+      and MPI's headers
   kill [--python PATH]
       a 190,000-point run killed (SIGKILL) at 50 moments, every output folder then read by pandas and
       VTK's vtkXMLPolyDataReader: whole output steps only (about ten minutes, 3 GB of disk at the
@@ -236,8 +237,11 @@ fn bench_mpi(args: &[String]) -> ExitCode {
         .arg("--version")
         .output()
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains("Open MPI"));
-    // The time per step a run reports ("... 1.2e-1 s per step ...").
+    // The time per step a run reports ("... 1.2e-1 s per step ..."); 0
+    // ranks: the plain simulation on one process.
     let run = |n: usize| -> Option<(f64, String)> {
+        let plain = n == 0;
+        let n = n.max(1);
         let mut cmd = if open_mpi {
             let mut c = Command::new("mpirun");
             c.args([
@@ -255,13 +259,11 @@ fn bench_mpi(args: &[String]) -> ExitCode {
             c.args(["-n", &n.to_string()]);
             c
         };
-        let out = cmd
-            .arg(&bin)
-            .arg("time")
-            .arg(&scenario)
-            .env("RAYON_NUM_THREADS", "1")
-            .output()
-            .ok()?;
+        cmd.arg(&bin).arg("time").arg(&scenario);
+        if plain {
+            cmd.arg("--plain");
+        }
+        let out = cmd.env("RAYON_NUM_THREADS", "1").output().ok()?;
         let text = String::from_utf8_lossy(&out.stderr).trim().to_string();
         if !out.status.success() {
             eprintln!("xtask bench-mpi: {n} ranks failed: {text}");
@@ -271,25 +273,37 @@ fn bench_mpi(args: &[String]) -> ExitCode {
         let t = before.rsplit(' ').next()?.parse().ok()?;
         Some((t, text))
     };
-    let mut ratios = Vec::new();
+    let (mut over_one, mut over_plain) = (Vec::new(), Vec::new());
     for rep in 1..=reps {
-        let (Some((one, t1)), Some((many, tk))) = (run(1), run(ranks)) else {
+        let (Some((plain, t0)), Some((one, t1)), Some((many, tk))) = (run(0), run(1), run(ranks))
+        else {
             return ExitCode::FAILURE;
         };
-        println!("rep {rep}: {t1}");
-        println!("rep {rep}: {tk}");
+        for t in [t0, t1, tk] {
+            println!("rep {rep}: {t}");
+        }
         println!(
-            "rep {rep}: 1 rank / {ranks} ranks, time per step: {:.3}",
-            one / many
+            "rep {rep}: time per step, 1 rank / {ranks} ranks {:.3}, plain / {ranks} ranks {:.3}, 1 rank / plain {:.3}",
+            one / many,
+            plain / many,
+            one / plain
         );
-        ratios.push(one / many);
+        over_one.push(one / many);
+        over_plain.push(plain / many);
     }
-    ratios.sort_by(f64::total_cmp);
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        format!(
+            "{:.3} (range {:.3}-{:.3})",
+            v[v.len() / 2],
+            v[0],
+            v[v.len() - 1]
+        )
+    };
     println!(
-        "speed-up on {ranks} ranks over 1 (pairs in turn, median of {reps}): {:.3} (range {:.3}-{:.3})",
-        ratios[reps / 2],
-        ratios[0],
-        ratios[reps - 1]
+        "speed-up on {ranks} ranks, median of {reps} runs in turn: over 1 rank {}, over the plain simulation {}",
+        median(&mut over_one),
+        median(&mut over_plain)
     );
     ExitCode::SUCCESS
 }

@@ -11,6 +11,8 @@ use granmpm_math::Vector;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decomposition<const D: usize> {
     blocks: Vec<CellBlock<D>>,
+    /// Each block's lower and upper corner (m).
+    corners: Vec<(Vector<D>, Vector<D>)>,
     origin: Vector<D>,
     spacing: f64,
     cells: [usize; D],
@@ -25,6 +27,7 @@ impl<const D: usize> Decomposition<D> {
     pub fn bisect(grid: &Grid<D>, positions: &[Vector<D>], ranks: usize) -> Result<Self, MpiError> {
         let mut d = Self {
             blocks: Vec::new(),
+            corners: Vec::new(),
             origin: grid.origin(),
             spacing: grid.spacing(),
             cells: grid.cells(),
@@ -47,6 +50,16 @@ impl<const D: usize> Decomposition<D> {
                 reason: e.to_string(),
             }
         })?;
+        let corner = |c: [usize; D]| {
+            Vector::new(std::array::from_fn(|k| {
+                d.origin[k] + c[k] as f64 * d.spacing
+            }))
+        };
+        d.corners = d
+            .blocks
+            .iter()
+            .map(|b| (corner(b.lower), corner(b.upper)))
+            .collect();
         Ok(d)
     }
 
@@ -79,14 +92,28 @@ impl<const D: usize> Decomposition<D> {
         self.blocks.iter().position(|b| b.contains(c)).unwrap_or(0)
     }
 
+    /// The rank owning position `x`, where `rank` likely does (the point's
+    /// owner before it moved): tested first, with two comparisons per axis
+    /// and a margin of round-off on the block's faces (a position on a face
+    /// is left to [`Self::owner`], which decides it by its cell).
+    pub fn owner_near(&self, rank: usize, x: &Vector<D>) -> usize {
+        let (lo, hi) = &self.corners[rank];
+        let margin = 1e-9 * self.spacing;
+        let inside = (0..D).all(|k| lo[k] + margin < x[k] && x[k] < hi[k] - margin);
+        if inside {
+            rank
+        } else {
+            self.owner(x)
+        }
+    }
+
     /// The largest distance along any axis from `x` to rank `rank`'s block
     /// (zero inside it), through the periodic images along periodic axes.
     pub fn distance(&self, rank: usize, x: &Vector<D>) -> f64 {
-        let b = &self.blocks[rank];
+        let (lo, hi) = &self.corners[rank];
         let mut d: f64 = 0.0;
         for k in 0..D {
-            let lo = self.origin[k] + b.lower[k] as f64 * self.spacing;
-            let hi = self.origin[k] + b.upper[k] as f64 * self.spacing;
+            let (lo, hi) = (lo[k], hi[k]);
             let gap = |y: f64| (lo - y).max(y - hi).max(0.0);
             let mut g = gap(x[k]);
             if let Some(period) = self.period[k] {
@@ -192,6 +219,9 @@ mod tests {
             for x in &xs {
                 let r = d.owner(x);
                 prop_assert_eq!(d.distance(r, x), 0.0);
+                for hint in 0..ranks {
+                    prop_assert_eq!(d.owner_near(hint, x), r);
+                }
             }
         }
     }

@@ -11,8 +11,8 @@
 
 use std::collections::HashMap;
 
-/// For each point (global ids `ids`, ascending, and this rank's field
-/// labels `labels`, `0..count`), the smallest id in its field here.
+/// For each of this rank's fields (the points' global ids `ids`, and their
+/// labels `labels`, `0..count`), its name: the smallest id in it.
 pub fn local_names(ids: &[u64], labels: &[u32]) -> Vec<u64> {
     let count = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
     let mut smallest = vec![u64::MAX; count];
@@ -20,7 +20,7 @@ pub fn local_names(ids: &[u64], labels: &[u32]) -> Vec<u64> {
         let s = &mut smallest[l as usize];
         *s = (*s).min(id);
     }
-    labels.iter().map(|&l| smallest[l as usize]).collect()
+    smallest
 }
 
 /// Global field names from ties `(point id, its field's name on one rank)`
@@ -75,6 +75,24 @@ pub fn dense_labels(names: &[u64]) -> Vec<u32> {
         .collect()
 }
 
+/// The labels `0..count` by first appearance of points whose fields on
+/// this rank are `labels` (numbered by first appearance, as the solver
+/// numbers them) and whose fields' global names are `names` (one per label):
+/// [`dense_labels`] of the points' names, with one lookup per field rather
+/// than per point. The first point of a name is the first point of the
+/// smallest label it names.
+pub fn dense_labels_of(labels: &[u32], names: &[u64]) -> Vec<u32> {
+    let mut number: HashMap<u64, u32> = HashMap::new();
+    let of_label: Vec<u32> = names
+        .iter()
+        .map(|n| {
+            let next = number.len() as u32;
+            *number.entry(*n).or_insert(next)
+        })
+        .collect();
+    labels.iter().map(|&l| of_label[l as usize]).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -82,7 +100,24 @@ mod tests {
 
     #[test]
     fn names_are_the_smallest_id_in_the_field() {
-        assert_eq!(local_names(&[3, 5, 8, 9], &[0, 1, 0, 1]), vec![3, 5, 3, 5]);
+        assert_eq!(local_names(&[3, 5, 8, 9], &[0, 1, 0, 1]), vec![3, 5]);
+    }
+
+    proptest! {
+        /// Labels from the fields' names are those from the points' names,
+        /// for labels numbered by first appearance.
+        #[test]
+        fn dense_labels_of_fields_are_those_of_points(
+            raw in prop::collection::vec(0u32..12, 0..80),
+            merge in prop::collection::vec(0u64..6, 12),
+        ) {
+            // Labels by first appearance, as the solver numbers them.
+            let labels = dense_labels(&raw.iter().map(|&l| u64::from(l)).collect::<Vec<_>>());
+            let count = labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+            let names: Vec<u64> = (0..count).map(|l| merge[l]).collect();
+            let per_point: Vec<u64> = labels.iter().map(|&l| names[l as usize]).collect();
+            prop_assert_eq!(dense_labels_of(&labels, &names), dense_labels(&per_point));
+        }
     }
 
     #[test]

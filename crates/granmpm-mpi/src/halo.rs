@@ -20,38 +20,41 @@ fn volume<const D: usize>(r: &Tensor<D>) -> f64 {
     r.determinant().abs() * f64::from(1u32 << D)
 }
 
-/// The largest reach of any point of `points` from its position along any
-/// axis, on a grid of spacing `h`, with `critical_density(material)` the
-/// critical density of a material (`None` without velocity fields).
+/// The largest reach along any axis of the points `indices` of `points`
+/// from their positions, on a grid of spacing `h`, with
+/// `critical_density(material)` a material's critical density (`None`
+/// without velocity fields).
 ///
 /// The support reaches at most a cell beyond the particle domain's corners
 /// (original MPM: a cell; uGIMP and cpGIMP: the domain's half-length and a
 /// cell; CPDI: the corners' hats). The domain of interaction is the current
-/// or initial particle domain scaled to the critical volume `m / rho_c`
-/// (docs/digest): its extent is that domain's times
-/// `(V_c / V_domain)^(1/D)`, bounded here over both domains.
+/// or initial particle domain scaled to the critical volume `m / rho_c`:
+/// its extent is that domain's times `(V_c / V_domain)^(1/D)`, bounded here
+/// over both domains (the largest `extent^D V_c / V_domain`, its root taken
+/// once).
 pub fn largest_reach<const D: usize>(
     points: &MaterialPoints<D>,
+    indices: &[usize],
     h: f64,
     critical_density: impl Fn(usize) -> Option<f64>,
 ) -> f64 {
-    let mut reach: f64 = 0.0;
-    for p in 0..points.len() {
+    let mut support: f64 = 0.0;
+    let mut interaction_pow: f64 = 0.0;
+    for &p in indices {
         let (r, r0) = (points.domain(p), points.initial_domain(p));
-        let support = h + extent(&r).max_abs().max(extent(&r0).max_abs());
-        reach = reach.max(support);
+        let (e, e0) = (extent(&r).max_abs(), extent(&r0).max_abs());
+        support = support.max(h + e.max(e0));
         if let Some(rho_c) = critical_density(points.material(p)) {
             let critical_volume = points.mass(p) / rho_c;
-            for d in [r, r0] {
+            for (d, e) in [(r, e), (r0, e0)] {
                 let v = volume(&d);
                 if v > 0.0 {
-                    let scale = (critical_volume / v).powf(1.0 / D as f64);
-                    reach = reach.max(scale * extent(&d).max_abs());
+                    interaction_pow = interaction_pow.max(e.powi(D as i32) * critical_volume / v);
                 }
             }
         }
     }
-    reach
+    support.max(interaction_pow.powf(1.0 / D as f64))
 }
 
 #[cfg(test)]
@@ -70,15 +73,15 @@ mod tests {
             0,
         ))
         .unwrap();
-        let r = largest_reach(&pts, 0.1, |_| None);
+        let r = largest_reach(&pts, &[0], 0.1, |_| None);
         assert!((r - 0.125).abs() < 1e-15, "{r}");
         // A critical density above the density: the domain of interaction
         // is smaller than the particle domain, the support reaches further.
-        let r = largest_reach(&pts, 0.1, |_| Some(1470.0 * 100.0));
+        let r = largest_reach(&pts, &[0], 0.1, |_| Some(1470.0 * 100.0));
         assert!((r - 0.125).abs() < 1e-15, "{r}");
         // A hundredth of the density: the critical volume is a hundred
         // times the domain's, its sides ten times, a half-length of 0.25 m.
-        let r = largest_reach(&pts, 0.1, |_| Some(14.70));
+        let r = largest_reach(&pts, &[0], 0.1, |_| Some(14.70));
         assert!((r - 0.25).abs() < 1e-12, "{r}");
     }
 }

@@ -40,6 +40,8 @@
 //!
 //! [`Simulation`]: granmpm_solver::Simulation
 
+#[cfg(feature = "mpi")]
+mod comm;
 mod decomposition;
 mod error;
 pub mod fields;
@@ -49,7 +51,7 @@ mod rank;
 
 pub use decomposition::Decomposition;
 pub use error::MpiError;
-pub use fields::{dense_labels, join, local_names};
+pub use fields::{dense_labels, dense_labels_of, join, local_names};
 pub use halo::largest_reach;
 #[cfg(feature = "mpi")]
 pub use rank::{RankSimulation, Traffic, REBALANCE_ABOVE};

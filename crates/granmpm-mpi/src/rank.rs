@@ -1,38 +1,39 @@
 //! One rank's part of a run over MPI ranks (the `mpi` feature).
 //!
-//! A step on a rank:
-//! 1. the largest reach of any point (an all-reduce), and from it the halo:
-//!    twice that reach around each block, four times for USF and MUSL
-//!    (their second pass reads what the first updated: `halo_width`);
-//! 2. each rank sends copies of its points within another's halo to it
-//!    (ghosts, with their whole state: an all-to-all of bincode bytes);
-//! 3. it joins its own points and the ghosts in global-id order, the
-//!    order of the one-rank run, and hands them to its [`Simulation`];
-//! 4. velocity fields: its own split of those points, then the ties of the
-//!    points it shares gathered from every rank and joined ([`crate::fields`]);
-//! 5. the ordinary step; every slot a point of its own reads receives the
-//!    same contributions in the same order as on one rank, so the same bits;
-//! 6. the ghosts are dropped, and points that left the block go to their
-//!    new owner (an all-to-all); the blocks are cut again when the largest
-//!    rank holds more than `rebalance_above` times the mean.
+//! A rank's [`Simulation`] holds its own points and its ghosts, in
+//! global-id order, from step to step. A step on a rank:
+//! 1. the largest reach of its own points (an all-reduce), and from it the
+//!    halo: twice that reach around each block, four times for USF and
+//!    MUSL (their second pass reads what the first updated: `halo_width`);
+//! 2. copies of its own points within another block's halo go there
+//!    (ghosts, whole: an all-to-all of bincode bytes);
+//! 3. the ghosts take their places: overwritten where the same points were
+//!    held already (a settled flow: no copy of the rest), or the store is
+//!    made again, its own points and the ghosts merged in id order;
+//! 4. velocity fields: the rank's own split of the points it holds, then
+//!    the ties of the points two ranks hold, gathered and joined
+//!    ([`crate::fields`]);
+//! 5. the ordinary step; every node an own point reads sums the same
+//!    contributions in the same order as on one rank: the same bits;
+//! 6. own points that left the block go to their new owner, which held
+//!    them as ghosts (overwritten in place) or takes them in; the blocks
+//!    are cut again when the largest rank holds more than
+//!    `rebalance_above` times the mean.
 //!
 //! A failure on any rank stops every rank at the same collective: each
-//! step's fallible part ends with an all-reduce of who failed.
+//! fallible part ends with an all-reduce of who failed.
 
-use crate::{dense_labels, join, largest_reach, local_names, Decomposition, MpiError};
+use crate::comm::Comm;
+use crate::{
+    dense_labels, dense_labels_of, join, largest_reach, local_names, Decomposition, MpiError,
+};
 use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
 use granmpm_solver::{Integrator, MaterialPoints, Simulation, SolverError, UpdateScheme};
-use mpi::collective::SystemOperation;
-use mpi::datatype::Equivalence;
-use mpi::datatype::{Partition, PartitionMut};
 use mpi::topology::SimpleCommunicator;
-use mpi::traits::*;
-use mpi::Count;
-use std::cell::Cell;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-/// What a rank sent over the run (ghost copies and migrations; the
-/// field ties and the reductions are small beside them).
+/// What a rank sent over the run (ghost copies and migrations; the field
+/// ties and the reductions are small beside them) and its time in MPI.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Traffic {
     /// Steps taken.
@@ -43,39 +44,62 @@ pub struct Traffic {
     pub messages_sent: u64,
     /// Ghost copies received, summed over the steps.
     pub ghosts_received: u64,
-    /// Times the blocks were cut again.
-    pub rebalances: u64,
     /// Points this rank handed to another as they left its block.
     pub migrated: u64,
+    /// Times the blocks were cut again.
+    pub rebalances: u64,
+    /// Times the store of held points was made again (its membership
+    /// changed), against overwriting the ghosts in place.
+    pub rebuilds: u64,
     /// Wall time in MPI calls (waiting for the others included).
     pub communication: Duration,
 }
 
-/// One rank's points between steps: its own, in global-id order, with the
-/// name of the velocity field each was in (the smallest global id in it).
-struct Owned<const D: usize> {
-    points: MaterialPoints<D>,
-    ids: Vec<u64>,
-    names: Vec<u64>,
+/// Points sent between ranks: global ids, field names, states.
+type Batch<const D: usize> = (Vec<u64>, Vec<u64>, MaterialPoints<D>);
+
+/// Where a point of a store being merged comes from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Source {
+    /// The points held.
+    Held,
+    /// The incoming batch of that index.
+    Incoming(usize),
 }
 
-/// A run over the ranks of `world`: this rank's blocks, points and
+/// What the rank knows of each point its simulation holds, in its order.
+#[derive(Default)]
+struct Held {
+    /// Global ids, ascending.
+    ids: Vec<u64>,
+    /// Whether this rank owns it (else a ghost, or a point that left).
+    owned: Vec<bool>,
+    /// The name of its velocity field in the last step (smallest global id).
+    names: Vec<u64>,
+    /// Whether it was sent as a ghost this step.
+    sent: Vec<bool>,
+}
+
+/// A run over the ranks of a communicator: this rank's blocks and
 /// [`Simulation`].
 pub struct RankSimulation<const D: usize, M = MaterialModel> {
-    world: SimpleCommunicator,
-    rank: usize,
-    size: usize,
+    comm: Comm,
     decomposition: Decomposition<D>,
     sim: Simulation<D, M>,
-    owned: Owned<D>,
+    held: Held,
+    /// A store to merge into, its room kept from step to step.
+    spare: MaterialPoints<D>,
     critical_density: Vec<Option<f64>>,
+    /// The largest reach of any point of the run where it cannot change
+    /// (original MPM and uGIMP: the particle domains keep their size, and
+    /// masses are constant); `None` where the domains follow the motion.
+    fixed_reach: Option<f64>,
+    fields: bool,
     rebalance_above: f64,
     /// The imbalance just after the blocks were last cut.
     imbalance_after_cut: f64,
     halo_scale: f64,
     traffic: Traffic,
-    /// Time in MPI calls so far (the collectives take `&self`).
-    in_mpi: Cell<Duration>,
 }
 
 /// The imbalance (largest rank's points over the mean) above which the
@@ -90,8 +114,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
     /// (an implicit integrator is [`MpiError::Unsupported`]), and no rigid
     /// body free to move (its load is a sum over every rank).
     pub fn new(world: SimpleCommunicator, mut sim: Simulation<D, M>) -> Result<Self, MpiError> {
-        let rank = world.rank() as usize;
-        let size = world.size() as usize;
+        let comm = Comm::new(world);
+        let rank = comm.rank;
         if sim.config().integrator != Integrator::Explicit {
             return Err(MpiError::Unsupported {
                 what: "an implicit integrator",
@@ -104,49 +128,56 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 instead: "run it on one rank, or prescribe the body's motion",
             });
         }
+        let solver = |error| MpiError::Solver {
+            rank,
+            error,
+            point_id: None,
+        };
         let largest_mass = {
             let p = sim.points();
             (0..p.len()).map(|i| p.mass(i)).fold(0.0, f64::max)
         };
-        let solver = |source| MpiError::Solver {
-            rank,
-            error: source,
-            point_id: None,
-        };
         sim.set_largest_point_mass(largest_mass).map_err(solver)?;
+        let fields = sim.config().velocity_fields;
         let critical_density = sim
             .materials()
             .iter()
-            .map(|m| {
-                if sim.config().velocity_fields {
-                    m.critical_density()
-                } else {
-                    None
-                }
-            })
+            .map(|m| m.critical_density().filter(|_| fields))
             .collect();
-        let all = sim.replace_points(MaterialPoints::new()).map_err(solver)?;
-        let decomposition = Decomposition::bisect(sim.grid(), all.positions(), size)?;
+        let decomposition = Decomposition::bisect(sim.grid(), sim.points().positions(), comm.size)?;
+        let all = sim.points();
+        let fixed_reach = (!sim.config().shape_function.domain_follows_deformation()).then(|| {
+            let every: Vec<usize> = (0..all.len()).collect();
+            let crit: &Vec<Option<f64>> = &critical_density;
+            largest_reach(all, &every, sim.grid().spacing(), |m| {
+                crit.get(m).copied().flatten()
+            })
+        });
         let mine: Vec<usize> = (0..all.len())
             .filter(|&p| decomposition.owner(&all.position(p)) == rank)
             .collect();
         let points = all.select(&mine).map_err(solver)?;
+        let spare = sim.replace_points(points).map_err(solver)?;
         let ids: Vec<u64> = mine.iter().map(|&p| p as u64).collect();
-        let names = ids.clone();
         tracing::debug!(rank, points = ids.len(), "rank set up");
         Ok(Self {
-            world,
-            rank,
-            size,
+            comm,
             decomposition,
             sim,
-            owned: Owned { points, ids, names },
+            held: Held {
+                owned: vec![true; ids.len()],
+                names: ids.clone(),
+                sent: vec![false; ids.len()],
+                ids,
+            },
+            spare,
             critical_density,
+            fixed_reach,
+            fields,
             rebalance_above: REBALANCE_ABOVE,
             imbalance_after_cut: 1.0,
             halo_scale: 1.0,
             traffic: Traffic::default(),
-            in_mpi: Cell::new(Duration::ZERO),
         })
     }
 
@@ -159,31 +190,21 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
     }
 
     /// Take ghosts within `scale` times the halo that gives one rank's bits
-    /// (twice the largest reach; 1 by default). Below 1 a rank misses
-    /// contributions and its points drift from one rank's: the rank tests
-    /// take 0.5 to show that their comparison can fail.
+    /// (1 by default). Below 1 a rank misses contributions and its points
+    /// drift from one rank's: the rank tests take 0.5 to show that their
+    /// comparison can fail.
     pub fn set_halo_scale(&mut self, scale: f64) {
         self.halo_scale = scale;
     }
 
     /// This rank's number.
     pub fn rank(&self) -> usize {
-        self.rank
+        self.comm.rank
     }
 
     /// The blocks, rank by rank.
     pub fn decomposition(&self) -> &Decomposition<D> {
         &self.decomposition
-    }
-
-    /// The points this rank owns, in global-id order.
-    pub fn owned_points(&self) -> &MaterialPoints<D> {
-        &self.owned.points
-    }
-
-    /// Their global ids (their indices in the one-rank run).
-    pub fn owned_ids(&self) -> &[u64] {
-        &self.owned.ids
     }
 
     /// Steps taken.
@@ -194,128 +215,105 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
     /// What this rank sent so far, and its time in MPI calls.
     pub fn traffic(&self) -> Traffic {
         Traffic {
-            communication: self.in_mpi.get(),
+            communication: self.comm.time(),
             ..self.traffic
         }
     }
 
-    /// Run `f` (an MPI call), adding its wall time to the communication's.
-    fn mpi<T>(&self, f: impl FnOnce() -> T) -> T {
-        let t = Instant::now();
-        let out = f();
-        self.in_mpi.set(self.in_mpi.get() + t.elapsed());
-        out
+    /// The indices of the held points this rank owns.
+    fn own(&self) -> Vec<usize> {
+        (0..self.held.ids.len())
+            .filter(|&i| self.held.owned[i])
+            .collect()
+    }
+
+    fn solver_error(&self, error: SolverError) -> MpiError {
+        MpiError::Solver {
+            rank: self.comm.rank,
+            point_id: error.point().and_then(|p| self.held.ids.get(p).copied()),
+            error,
+        }
     }
 
     /// Take one step on every rank (collective: every rank calls it).
     pub fn step(&mut self) -> Result<(), MpiError> {
         let step = self.sim.step_count();
+        let own = self.own();
         let h = self.sim.grid().spacing();
         let crit = &self.critical_density;
-        let local_reach = largest_reach(&self.owned.points, h, |m| crit.get(m).copied().flatten());
-        let mut reach = 0.0;
-        self.mpi(|| {
-            self.world
-                .all_reduce_into(&local_reach, &mut reach, SystemOperation::max())
-        });
+        let reach = match self.fixed_reach {
+            Some(reach) => reach,
+            None => self
+                .comm
+                .max(largest_reach(self.sim.points(), &own, h, |m| {
+                    crit.get(m).copied().flatten()
+                })),
+        };
         let halo = halo_width(self.sim.config().scheme, reach) * self.halo_scale;
 
-        // Ghosts: copies of the points within another block's halo.
-        let mut sends: Vec<Vec<usize>> = vec![Vec::new(); self.size];
-        let mut shared = vec![false; self.owned.ids.len()];
-        for p in 0..self.owned.ids.len() {
-            let x = self.owned.points.position(p);
+        // Ghosts: copies of the own points within another block's halo.
+        let (rank, size) = (self.comm.rank, self.comm.size);
+        let mut sends: Vec<Vec<usize>> = vec![Vec::new(); size];
+        self.held.sent.iter_mut().for_each(|s| *s = false);
+        for &i in &own {
+            let x = self.sim.points().position(i);
             for (r, to) in sends.iter_mut().enumerate() {
-                if r != self.rank && self.decomposition.distance(r, &x) <= halo {
-                    to.push(p);
-                    shared[p] = true;
+                if r != rank && self.decomposition.distance(r, &x) <= halo {
+                    to.push(i);
+                    self.held.sent[i] = true;
                 }
             }
         }
-        let received = self.exchange(&sends, step)?;
+        let ghosts = self.exchange(&sends, step)?;
+        self.traffic.ghosts_received += ghosts.iter().map(|g| g.0.len() as u64).sum::<u64>();
+        let placed = self.place(&ghosts, false);
+        self.comm.agree(placed, step)?;
 
-        // This rank's points and the ghosts, in global-id order.
-        let (mut all, mut ids) = (
-            std::mem::take(&mut self.owned.points),
-            std::mem::take(&mut self.owned.ids),
-        );
-        let mut is_shared = shared;
-        let own_count = ids.len();
-        let mut joined = Ok(());
-        for (ghost_ids, _names, ghosts) in &received {
-            self.traffic.ghosts_received += ghost_ids.len() as u64;
-            ids.extend_from_slice(ghost_ids);
-            is_shared.extend(std::iter::repeat_n(true, ghost_ids.len()));
-            if joined.is_ok() {
-                joined = all.append(ghosts);
-            }
-        }
-        let mut order: Vec<usize> = (0..ids.len()).collect();
-        order.sort_unstable_by_key(|&i| ids[i]);
-        let ordered = joined.and_then(|()| all.select(&order));
-        let local_ids: Vec<u64> = order.iter().map(|&i| ids[i]).collect();
-        let owned_here: Vec<bool> = order.iter().map(|&i| i < own_count).collect();
-        let shared_here: Vec<bool> = order.iter().map(|&i| is_shared[i]).collect();
-        drop(all);
-
-        let rank = self.rank;
-        let ids_here = &local_ids;
-        let solver = move |error: SolverError| MpiError::Solver {
-            rank,
-            point_id: error.point().and_then(|p| ids_here.get(p).copied()),
-            error,
-        };
-        let names = ordered
-            .and_then(|points| self.sim.replace_points(points).map(drop))
-            .and_then(|()| self.local_field_names(&local_ids))
-            .map_err(solver);
-        let names = self.agree(names, step)?;
-        let names = if self.critical_density.iter().any(Option::is_some) {
-            self.resolve_fields(&local_ids, names, &shared_here)
+        // Velocity fields: this rank's split, joined over the ranks.
+        let (labels, names) = if self.fields {
+            let split = self
+                .sim
+                .assign_velocity_fields()
+                .map(drop)
+                .map_err(|e| self.solver_error(e));
+            self.comm.agree(split, step)?;
+            let labels = self.sim.points().fields();
+            let field_names = self.resolve_fields(labels, local_names(&self.held.ids, labels));
+            let names: Vec<u64> = labels.iter().map(|&l| field_names[l as usize]).collect();
+            (dense_labels_of(labels, &field_names), names)
         } else {
-            vec![0; local_ids.len()]
+            let n = self.held.ids.len();
+            (vec![0; n], vec![0; n])
         };
-        let labels = dense_labels(&names);
         let stepped = self
             .sim
             .set_next_field_labels(&labels)
             .and_then(|()| self.sim.step())
-            .map_err(solver);
-        self.agree(stepped, step)?;
+            .map_err(|e| self.solver_error(e));
+        self.comm.agree(stepped, step)?;
+        self.held.names = names;
 
-        // Keep this rank's own points; the ghosts go.
-        let local = self
-            .sim
-            .replace_points(MaterialPoints::new())
-            .map_err(solver)?;
-        let keep: Vec<usize> = (0..local_ids.len()).filter(|&i| owned_here[i]).collect();
-        self.owned = Owned {
-            points: local.select(&keep).map_err(solver)?,
-            ids: keep.iter().map(|&i| local_ids[i]).collect(),
-            names: keep.iter().map(|&i| names[i]).collect(),
-        };
         self.migrate(step)?;
         self.rebalance(step)?;
         self.traffic.steps += 1;
         Ok(())
     }
 
-    /// Each local point's field name from this rank's own split.
-    fn local_field_names(&mut self, ids: &[u64]) -> Result<Vec<u64>, SolverError> {
-        let labels = self.sim.assign_velocity_fields()?;
-        Ok(local_names(ids, labels))
-    }
-
-    /// Global field names: the ties of every shared point, from every rank,
-    /// joined.
-    fn resolve_fields(&self, ids: &[u64], names: Vec<u64>, shared: &[bool]) -> Vec<u64> {
+    /// Global names of this rank's fields (labels `labels` per point,
+    /// `names` per field): the ties of every point two ranks hold, from
+    /// every rank, joined.
+    fn resolve_fields(&self, labels: &[u32], names: Vec<u64>) -> Vec<u64> {
+        let held = &self.held;
         let mut ties: Vec<u64> = Vec::new();
-        for i in 0..ids.len() {
-            if shared[i] {
-                ties.extend_from_slice(&[ids[i], names[i]]);
+        for i in 0..held.ids.len() {
+            if !held.owned[i] || held.sent[i] {
+                ties.extend_from_slice(&[held.ids[i], names[labels[i] as usize]]);
             }
         }
-        let all = self.all_gather(&ties);
+        let all = self.comm.all_gather(&ties);
+        if all.is_empty() {
+            return names;
+        }
         let pairs: Vec<(u64, u64)> = all.chunks_exact(2).map(|c| (c[0], c[1])).collect();
         let joined = join(&pairs);
         names
@@ -324,32 +322,130 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             .collect()
     }
 
-    /// Points that left this rank's block go to their new owners.
-    fn migrate(&mut self, step: u64) -> Result<(), MpiError> {
-        let mut sends: Vec<Vec<usize>> = vec![Vec::new(); self.size];
-        let mut stay = Vec::with_capacity(self.owned.ids.len());
-        for p in 0..self.owned.ids.len() {
-            let r = self.decomposition.owner(&self.owned.points.position(p));
-            if r == self.rank {
-                stay.push(p);
+    /// Put `incoming` among the held points (owned by this rank if
+    /// `owned`): overwritten in place where every one of them is held
+    /// already and nothing is to go, else the store is merged anew in id
+    /// order. Ghosts (`owned` false) replace every point this rank does not
+    /// own; arrivals (`owned` true) keep them.
+    fn place(&mut self, incoming: &[Batch<D>], owned: bool) -> Result<(), MpiError> {
+        let mut order: Vec<(u64, usize, usize)> = Vec::new();
+        for (b, (ids, _, _)) in incoming.iter().enumerate() {
+            order.extend(ids.iter().enumerate().map(|(j, &id)| (id, b, j)));
+        }
+        order.sort_unstable();
+        let held = &self.held;
+        let at: Vec<Option<usize>> = order
+            .iter()
+            .map(|(id, _, _)| held.ids.binary_search(id).ok())
+            .collect();
+        let mut refreshed = vec![false; held.ids.len()];
+        for i in at.iter().flatten() {
+            refreshed[*i] = true;
+        }
+        // A point this rank does not own and no ghost refreshes must go.
+        let stale = (0..held.ids.len()).any(|i| !owned && !held.owned[i] && !refreshed[i]);
+        if !stale && at.iter().all(Option::is_some) {
+            for (&(_, b, j), i) in order.iter().zip(&at) {
+                let i = i.expect("every incoming point is held");
+                let (_, names, points) = &incoming[b];
+                self.sim
+                    .points_mut()
+                    .copy_point(i, points, j)
+                    .map_err(|e| self.solver_error(e))?;
+                self.held.names[i] = names[j];
+                self.held.owned[i] |= owned;
+            }
+            return Ok(());
+        }
+        self.merge(incoming, &order, &refreshed, owned)
+    }
+
+    /// Make the store of held points again: the held points kept (own ones;
+    /// with `owned`, every one) not refreshed, and `incoming` in `order`,
+    /// merged by id.
+    fn merge(
+        &mut self,
+        incoming: &[Batch<D>],
+        order: &[(u64, usize, usize)],
+        refreshed: &[bool],
+        owned: bool,
+    ) -> Result<(), MpiError> {
+        let held = &self.held;
+        let kept: Vec<usize> = (0..held.ids.len())
+            .filter(|&i| (owned || held.owned[i]) && !refreshed[i])
+            .collect();
+        let mut next = Held::default();
+        let mut picks: Vec<(Source, usize)> = Vec::with_capacity(kept.len() + order.len());
+        let (mut a, mut b) = (0, 0);
+        while a < kept.len() || b < order.len() {
+            let take_held = b == order.len() || (a < kept.len() && held.ids[kept[a]] < order[b].0);
+            if take_held {
+                let i = kept[a];
+                picks.push((Source::Held, i));
+                next.ids.push(held.ids[i]);
+                next.owned.push(held.owned[i]);
+                next.names.push(held.names[i]);
+                next.sent.push(held.sent[i]);
+                a += 1;
             } else {
-                sends[r].push(p);
+                let (id, s, j) = order[b];
+                picks.push((Source::Incoming(s), j));
+                next.ids.push(id);
+                next.owned.push(owned);
+                next.names.push(incoming[s].1[j]);
+                next.sent.push(false);
+                b += 1;
+            }
+        }
+        // Copy runs of points from one source at a time.
+        let mut spare = std::mem::take(&mut self.spare);
+        spare.clear();
+        let mut copied = Ok(());
+        let mut start = 0;
+        for k in 1..=picks.len() {
+            if k == picks.len() || picks[k].0 != picks[start].0 {
+                let run: Vec<usize> = picks[start..k].iter().map(|&(_, i)| i).collect();
+                let source = match picks[start].0 {
+                    Source::Held => self.sim.points(),
+                    Source::Incoming(b) => &incoming[b].2,
+                };
+                copied = copied.and_then(|()| spare.extend_from(source, &run));
+                start = k;
+            }
+        }
+        copied.map_err(|e| self.solver_error(e))?;
+        let old = self
+            .sim
+            .replace_points(spare)
+            .map_err(|e| self.solver_error(e))?;
+        self.spare = old;
+        self.held = next;
+        self.traffic.rebuilds += 1;
+        Ok(())
+    }
+
+    /// Own points that left the block go to their new owners.
+    fn migrate(&mut self, step: u64) -> Result<(), MpiError> {
+        let mut sends: Vec<Vec<usize>> = vec![Vec::new(); self.comm.size];
+        for i in self.own() {
+            let x = self.sim.points().position(i);
+            let r = self.decomposition.owner_near(self.comm.rank, &x);
+            if r != self.comm.rank {
+                sends[r].push(i);
+                self.held.owned[i] = false;
                 self.traffic.migrated += 1;
             }
         }
         // A collective even when nothing leaves: others may send here.
-        let received = self.exchange(&sends, step)?;
-        self.join_arrivals(stay, received)
+        let arrivals = self.exchange(&sends, step)?;
+        let placed = self.place(&arrivals, true);
+        self.comm.agree(placed, step)
     }
 
-    /// Send the points `sends[r]` of this rank's own to rank `r` (each with
-    /// its global id and field name) and receive what the others send here.
-    #[allow(clippy::type_complexity)]
-    fn exchange(
-        &mut self,
-        sends: &[Vec<usize>],
-        step: u64,
-    ) -> Result<Vec<(Vec<u64>, Vec<u64>, MaterialPoints<D>)>, MpiError> {
+    /// Send the held points `sends[r]` to rank `r` (each with its global id
+    /// and field name) and receive what the others send here.
+    fn exchange(&mut self, sends: &[Vec<usize>], step: u64) -> Result<Vec<Batch<D>>, MpiError> {
+        let rank = self.comm.rank;
         let encoded: Result<Vec<Vec<u8>>, MpiError> = sends
             .iter()
             .map(|to| {
@@ -357,74 +453,38 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                     return Ok(Vec::new());
                 }
                 let pts = self
-                    .owned
-                    .points
+                    .sim
+                    .points()
                     .select(to)
-                    .map_err(|source| MpiError::Solver {
-                        rank: self.rank,
-                        error: source,
-                        point_id: None,
-                    })?;
-                let ids: Vec<u64> = to.iter().map(|&p| self.owned.ids[p]).collect();
-                let names: Vec<u64> = to.iter().map(|&p| self.owned.names[p]).collect();
+                    .map_err(|e| self.solver_error(e))?;
+                let ids: Vec<u64> = to.iter().map(|&p| self.held.ids[p]).collect();
+                let names: Vec<u64> = to.iter().map(|&p| self.held.names[p]).collect();
                 bincode::serialize(&(ids, names, pts)).map_err(|e| MpiError::Exchange {
-                    rank: self.rank,
-                    from: self.rank,
+                    rank,
+                    from: rank,
                     message: e.to_string(),
                 })
             })
             .collect();
-        let encoded = self.agree(encoded, step)?;
-        let bytes = self.agree(self.all_to_all_bytes(&encoded), step)?;
+        let encoded = self.comm.agree(encoded, step)?;
+        let bytes = self
+            .comm
+            .agree(self.comm.all_to_all_bytes(&encoded), step)?;
         self.traffic.bytes_sent += encoded.iter().map(|b| b.len() as u64).sum::<u64>();
         self.traffic.messages_sent += encoded.iter().filter(|b| !b.is_empty()).count() as u64;
-        let decoded: Result<Vec<_>, MpiError> = bytes
+        let decoded: Result<Vec<Batch<D>>, MpiError> = bytes
             .iter()
             .enumerate()
             .filter(|(_, b)| !b.is_empty())
             .map(|(from, b)| {
-                bincode::deserialize::<(Vec<u64>, Vec<u64>, MaterialPoints<D>)>(b).map_err(|e| {
-                    MpiError::Exchange {
-                        rank: self.rank,
-                        from,
-                        message: e.to_string(),
-                    }
+                bincode::deserialize::<Batch<D>>(b).map_err(|e| MpiError::Exchange {
+                    rank,
+                    from,
+                    message: e.to_string(),
                 })
             })
             .collect();
-        self.agree(decoded, step)
-    }
-
-    /// This rank's points `stay` and the arrivals, in global-id order.
-    fn join_arrivals(
-        &mut self,
-        stay: Vec<usize>,
-        arrivals: Vec<(Vec<u64>, Vec<u64>, MaterialPoints<D>)>,
-    ) -> Result<(), MpiError> {
-        let solver = |source| MpiError::Solver {
-            rank: self.rank,
-            error: source,
-            point_id: None,
-        };
-        if arrivals.is_empty() && stay.len() == self.owned.ids.len() {
-            return Ok(());
-        }
-        let mut pts = self.owned.points.select(&stay).map_err(solver)?;
-        let mut ids: Vec<u64> = stay.iter().map(|&p| self.owned.ids[p]).collect();
-        let mut names: Vec<u64> = stay.iter().map(|&p| self.owned.names[p]).collect();
-        for (i, n, p) in &arrivals {
-            ids.extend_from_slice(i);
-            names.extend_from_slice(n);
-            pts.append(p).map_err(solver)?;
-        }
-        let mut order: Vec<usize> = (0..ids.len()).collect();
-        order.sort_unstable_by_key(|&i| ids[i]);
-        self.owned = Owned {
-            points: pts.select(&order).map_err(solver)?,
-            ids: order.iter().map(|&i| ids[i]).collect(),
-            names: order.iter().map(|&i| names[i]).collect(),
-        };
-        Ok(())
+        self.comm.agree(decoded, step)
     }
 
     /// Cut the blocks again if the ranks' counts are out of balance.
@@ -433,21 +493,21 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         if !(imbalance > self.rebalance_above && imbalance > 1.1 * self.imbalance_after_cut) {
             return Ok(());
         }
-        let mut mine = Vec::with_capacity(self.owned.ids.len() * D);
-        for p in 0..self.owned.ids.len() {
-            mine.extend_from_slice(&self.owned.points.position(p).0);
+        let mut mine = Vec::new();
+        for i in self.own() {
+            mine.extend_from_slice(&self.sim.points().position(i).0);
         }
-        let all = self.all_gather(&mine);
+        let all = self.comm.all_gather(&mine);
         let positions: Vec<granmpm_math::Vector<D>> = all
             .chunks_exact(D)
             .map(|c| granmpm_math::Vector::new(std::array::from_fn(|k| c[k])))
             .collect();
-        self.decomposition = Decomposition::bisect(self.sim.grid(), &positions, self.size)?;
+        self.decomposition = Decomposition::bisect(self.sim.grid(), &positions, self.comm.size)?;
         self.traffic.rebalances += 1;
         self.migrate(step)?;
         self.imbalance_after_cut = Decomposition::<D>::imbalance(&self.counts());
         tracing::debug!(
-            rank = self.rank,
+            rank = self.comm.rank,
             step,
             before = imbalance,
             after = self.imbalance_after_cut,
@@ -458,67 +518,51 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
 
     /// Every rank's count of its own points, rank by rank. Collective.
     pub fn counts(&self) -> Vec<usize> {
-        let count = self.owned.ids.len() as u64;
-        let mut counts = vec![0u64; self.size];
-        self.mpi(|| self.world.all_gather_into(&count, &mut counts[..]));
-        counts.iter().map(|&c| c as usize).collect()
+        let count = self.held.owned.iter().filter(|&&o| o).count() as u64;
+        self.comm
+            .all_gather(&[count])
+            .iter()
+            .map(|&c| c as usize)
+            .collect()
     }
 
     /// The most ranks whose own points share one velocity field (1 when no
     /// field crosses a block's boundary). Collective.
     pub fn widest_field_span(&self) -> usize {
-        let mut names = self.owned.names.clone();
+        let mut names: Vec<u64> = self.own().iter().map(|&i| self.held.names[i]).collect();
         names.sort_unstable();
         names.dedup();
-        let all = self.all_gather(&names);
         let mut count: std::collections::HashMap<u64, usize> = Default::default();
-        for n in all {
+        for n in self.comm.all_gather(&names) {
             *count.entry(n).or_insert(0) += 1;
         }
         count.values().copied().max().unwrap_or(0)
     }
 
-    /// Every rank's points, in global-id order, on rank 0 (`None` on the
+    /// Every rank's own points, in global-id order, on rank 0 (`None` on the
     /// others), with the fields numbered as one rank numbers them (by first
     /// appearance). Collective.
     pub fn gather(&self) -> Result<Option<MaterialPoints<D>>, MpiError> {
-        let solver = |source| MpiError::Solver {
-            rank: self.rank,
-            error: source,
-            point_id: None,
-        };
-        let bytes = bincode::serialize(&(&self.owned.ids, &self.owned.names, &self.owned.points))
-            .map_err(|e| MpiError::Exchange {
-            rank: self.rank,
-            from: self.rank,
+        let rank = self.comm.rank;
+        let own = self.own();
+        let solver = |e| self.solver_error(e);
+        let points = self.sim.points().select(&own).map_err(solver)?;
+        let ids: Vec<u64> = own.iter().map(|&i| self.held.ids[i]).collect();
+        let names: Vec<u64> = own.iter().map(|&i| self.held.names[i]).collect();
+        let bytes = bincode::serialize(&(ids, names, points)).map_err(|e| MpiError::Exchange {
+            rank,
+            from: rank,
             message: e.to_string(),
         })?;
-        let count = Count::try_from(bytes.len()).map_err(|_| MpiError::MessageTooLarge {
-            rank: self.rank,
-            bytes: bytes.len(),
-        })?;
-        let root = self.world.process_at_rank(0);
-        if self.rank != 0 {
-            root.gather_into(&count);
-            root.gather_varcount_into(&bytes[..]);
+        let Some(parts) = self.comm.gather_bytes(&bytes)? else {
             return Ok(None);
-        }
-        let mut counts = vec![0 as Count; self.size];
-        root.gather_into_root(&count, &mut counts[..]);
-        let displs = displacements(&counts, self.rank)?;
-        let total: usize = counts.iter().map(|&c| c as usize).sum();
-        let mut buf = vec![0u8; total];
-        {
-            let mut part = PartitionMut::new(&mut buf[..], &counts[..], &displs[..]);
-            root.gather_varcount_into_root(&bytes[..], &mut part);
-        }
+        };
         let (mut ids, mut names, mut pts) = (Vec::new(), Vec::new(), MaterialPoints::new());
-        for r in 0..self.size {
-            let from = &buf[displs[r] as usize..][..counts[r] as usize];
-            let (i, n, p): (Vec<u64>, Vec<u64>, MaterialPoints<D>) = bincode::deserialize(from)
-                .map_err(|e| MpiError::Exchange {
-                    rank: self.rank,
-                    from: r,
+        for (from, part) in parts.iter().enumerate() {
+            let (i, n, p): Batch<D> =
+                bincode::deserialize(part).map_err(|e| MpiError::Exchange {
+                    rank,
+                    from,
                     message: e.to_string(),
                 })?;
             ids.extend(i);
@@ -532,95 +576,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         all.set_field_labels(&dense_labels(&names))
             .map_err(solver)?;
         Ok(Some(all))
-    }
-
-    /// `local` if every rank succeeded; this rank's error if it failed;
-    /// [`MpiError::OtherRank`] naming the lowest failed rank otherwise.
-    /// Collective.
-    fn agree<T>(&self, local: Result<T, MpiError>, step: u64) -> Result<T, MpiError> {
-        let flag: u32 = if local.is_err() {
-            self.rank as u32
-        } else {
-            u32::MAX
-        };
-        let mut lowest = u32::MAX;
-        self.mpi(|| {
-            self.world
-                .all_reduce_into(&flag, &mut lowest, SystemOperation::min())
-        });
-        match local {
-            Err(e) => {
-                tracing::debug!(rank = self.rank, step, "{e}");
-                Err(e)
-            }
-            Ok(_) if lowest != u32::MAX => Err(MpiError::OtherRank {
-                rank: self.rank,
-                failed: lowest as usize,
-                step,
-            }),
-            Ok(v) => Ok(v),
-        }
-    }
-
-    /// An all-to-all of byte buffers, one per rank.
-    fn all_to_all_bytes(&self, send: &[Vec<u8>]) -> Result<Vec<Vec<u8>>, MpiError> {
-        let counts: Vec<Count> = send
-            .iter()
-            .map(|b| {
-                Count::try_from(b.len()).map_err(|_| MpiError::MessageTooLarge {
-                    rank: self.rank,
-                    bytes: b.len(),
-                })
-            })
-            .collect::<Result<_, _>>()?;
-        let mut recv_counts = vec![0 as Count; self.size];
-        self.world
-            .all_to_all_into(&counts[..], &mut recv_counts[..]);
-        let displs = displacements(&counts, self.rank)?;
-        let recv_displs = displacements(&recv_counts, self.rank)?;
-        // Never empty: two empty buffers share Rust's dangling pointer, and
-        // MPI refuses a send buffer that is the receive buffer.
-        let mut flat: Vec<u8> = send.concat();
-        flat.push(0);
-        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
-        let mut buf = vec![0u8; total + 1];
-        {
-            let part = Partition::new(&flat[..], &counts[..], &displs[..]);
-            let mut recv = PartitionMut::new(&mut buf[..], &recv_counts[..], &recv_displs[..]);
-            self.mpi(|| self.world.all_to_all_varcount_into(&part, &mut recv));
-        }
-        Ok((0..self.size)
-            .map(|r| buf[recv_displs[r] as usize..][..recv_counts[r] as usize].to_vec())
-            .collect())
-    }
-
-    /// Every rank's `mine`, concatenated in rank order. Collective.
-    fn all_gather<T: Equivalence + Copy + Default>(&self, mine: &[T]) -> Vec<T> {
-        let count = mine.len() as Count;
-        let mut counts = vec![0 as Count; self.size];
-        self.mpi(|| self.world.all_gather_into(&count, &mut counts[..]));
-        let displs: Vec<Count> = counts
-            .iter()
-            .scan(0, |at, &c| {
-                let d = *at;
-                *at += c;
-                Some(d)
-            })
-            .collect();
-        let total: usize = counts.iter().map(|&c| c as usize).sum();
-        // Never empty (see all_to_all_bytes).
-        let mut buf = vec![T::default(); total + 1];
-        let mut send = mine.to_vec();
-        send.push(T::default());
-        {
-            let mut part = PartitionMut::new(&mut buf[..], &counts[..], &displs[..]);
-            self.mpi(|| {
-                self.world
-                    .all_gather_varcount_into(&send[..mine.len()], &mut part)
-            });
-        }
-        buf.truncate(total);
-        buf
     }
 }
 
@@ -639,15 +594,4 @@ fn halo_width(scheme: UpdateScheme, reach: f64) -> f64 {
         UpdateScheme::Usf | UpdateScheme::Musl => 2.0,
     };
     2.0 * passes * reach * (1.0 + 1e-9)
-}
-
-/// Offsets of consecutive buffers of `counts` bytes.
-fn displacements(counts: &[Count], rank: usize) -> Result<Vec<Count>, MpiError> {
-    let mut at: usize = 0;
-    let mut out = Vec::with_capacity(counts.len());
-    for &c in counts {
-        out.push(Count::try_from(at).map_err(|_| MpiError::MessageTooLarge { rank, bytes: at })?);
-        at += c as usize;
-    }
-    Ok(out)
 }

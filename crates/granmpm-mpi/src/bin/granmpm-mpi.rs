@@ -67,6 +67,10 @@ struct TimeArgs {
     /// Steps to time (default: the scenario's).
     #[arg(long)]
     steps: Option<u64>,
+    /// Time the plain simulation on this process instead (no ranks, no
+    /// ghosts: what a run over ranks costs beside it).
+    #[arg(long)]
+    plain: bool,
 }
 
 /// How a run over ranks came out against one process.
@@ -139,13 +143,15 @@ fn check(args: &CheckArgs, world: SimpleCommunicator, size: i32) -> Result<ExitC
                 eprintln!(
                     "same bits: {points} material points, {steps} steps, {size} ranks; \
                      velocity fields: {} to {}, one spanning up to {widest_span} ranks; rank 0 sent {} bytes \
-                     in {} messages, received {} ghosts, handed {} points on, the blocks were cut again {} times",
+                     in {} messages, received {} ghosts, handed {} points on, made its store again {} times, \
+                     the blocks were cut again {} times",
                     fields.0,
                     fields.1,
                     traffic.bytes_sent,
                     traffic.messages_sent,
                     traffic.ghosts_received,
                     traffic.migrated,
+                    traffic.rebuilds,
                     traffic.rebalances
                 );
             }
@@ -289,6 +295,24 @@ fn time_in<const D: usize>(
         .with_context(|| format!("setting up {}", args.scenario.display()))?;
     let steps = args.steps.unwrap_or(setup.steps).max(1);
     let (rank, size) = (world.rank(), world.size() as usize);
+    if args.plain {
+        let mut sim = setup.simulation;
+        sim.step()?;
+        let start = std::time::Instant::now();
+        for _ in 1..steps {
+            sim.step()?;
+        }
+        let wall = start.elapsed().as_secs_f64();
+        if rank == 0 {
+            eprintln!(
+                "plain, one process: {} material points: {:.4e} s per step over {} steps",
+                sim.points().len(),
+                wall / (steps - 1).max(1) as f64,
+                steps - 1
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let comm = world.duplicate();
     let mut ranks = RankSimulation::new(world, setup.simulation)?;
     // The first step builds the scratch (pair search, slots): not timed.
@@ -307,21 +331,24 @@ fn time_in<const D: usize>(
         (after.bytes_sent - before.bytes_sent) as f64 / timed,
         (after.messages_sent - before.messages_sent) as f64 / timed,
         (after.communication - before.communication).as_secs_f64() / timed,
+        (after.rebuilds - before.rebuilds) as f64,
     ];
-    let mut largest = [0.0f64; 3];
+    let mut largest = [0.0f64; 4];
     comm.all_reduce_into(&mine[..], &mut largest[..], SystemOperation::max());
     let counts = ranks.counts();
     if rank == 0 {
         eprintln!(
             "{size} ranks, {} material points ({:?} per rank at the end): {:.4e} s per step over {} steps; \
-             per step and rank at most {:.0} bytes in {:.1} messages sent and {:.4e} s in MPI calls",
+             per step and rank at most {:.0} bytes in {:.1} messages sent and {:.4e} s in MPI calls; \
+             a rank made its store again at most {} times",
             counts.iter().sum::<usize>(),
             counts,
             wall / timed,
             steps - 1,
             largest[0],
             largest[1],
-            largest[2]
+            largest[2],
+            largest[3]
         );
     }
     Ok(ExitCode::SUCCESS)

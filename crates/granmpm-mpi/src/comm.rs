@@ -1,0 +1,185 @@
+//! The MPI calls a rank makes (the `mpi` feature), each timed: reductions,
+//! the all-to-all of byte buffers, all-gathers, the gather to rank 0, and
+//! the agreement on failure that keeps every rank at the same collective.
+
+use crate::MpiError;
+use mpi::collective::SystemOperation;
+use mpi::datatype::{Equivalence, Partition, PartitionMut};
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use mpi::Count;
+use std::cell::Cell;
+use std::time::{Duration, Instant};
+
+/// A communicator and the time spent in its calls.
+pub(crate) struct Comm {
+    world: SimpleCommunicator,
+    pub(crate) rank: usize,
+    pub(crate) size: usize,
+    in_mpi: Cell<Duration>,
+}
+
+impl Comm {
+    pub(crate) fn new(world: SimpleCommunicator) -> Self {
+        let (rank, size) = (world.rank() as usize, world.size() as usize);
+        Self {
+            world,
+            rank,
+            size,
+            in_mpi: Cell::new(Duration::ZERO),
+        }
+    }
+
+    /// Wall time in MPI calls so far.
+    pub(crate) fn time(&self) -> Duration {
+        self.in_mpi.get()
+    }
+
+    fn timed<T>(&self, f: impl FnOnce() -> T) -> T {
+        let t = Instant::now();
+        let out = f();
+        self.in_mpi.set(self.in_mpi.get() + t.elapsed());
+        out
+    }
+
+    /// The largest `x` over the ranks.
+    pub(crate) fn max(&self, x: f64) -> f64 {
+        let mut out = 0.0;
+        self.timed(|| {
+            self.world
+                .all_reduce_into(&x, &mut out, SystemOperation::max())
+        });
+        out
+    }
+
+    /// `local` if every rank succeeded; this rank's error if it failed;
+    /// [`MpiError::OtherRank`] naming the lowest failed rank otherwise.
+    pub(crate) fn agree<T>(&self, local: Result<T, MpiError>, step: u64) -> Result<T, MpiError> {
+        let flag: u32 = if local.is_err() {
+            self.rank as u32
+        } else {
+            u32::MAX
+        };
+        let mut lowest = u32::MAX;
+        self.timed(|| {
+            self.world
+                .all_reduce_into(&flag, &mut lowest, SystemOperation::min())
+        });
+        match local {
+            Err(e) => {
+                tracing::debug!(rank = self.rank, step, "{e}");
+                Err(e)
+            }
+            Ok(_) if lowest != u32::MAX => Err(MpiError::OtherRank {
+                rank: self.rank,
+                failed: lowest as usize,
+                step,
+            }),
+            Ok(v) => Ok(v),
+        }
+    }
+
+    fn count(&self, bytes: usize) -> Result<Count, MpiError> {
+        Count::try_from(bytes).map_err(|_| MpiError::MessageTooLarge {
+            rank: self.rank,
+            bytes,
+        })
+    }
+
+    /// Offsets of consecutive buffers of `counts` elements.
+    fn displacements(&self, counts: &[Count]) -> Result<Vec<Count>, MpiError> {
+        let mut at: usize = 0;
+        let mut out = Vec::with_capacity(counts.len());
+        for &c in counts {
+            out.push(self.count(at)?);
+            at += c as usize;
+        }
+        Ok(out)
+    }
+
+    /// An all-to-all of byte buffers, one per rank: what each rank sent
+    /// here, rank by rank.
+    pub(crate) fn all_to_all_bytes(&self, send: &[Vec<u8>]) -> Result<Vec<Vec<u8>>, MpiError> {
+        let counts: Vec<Count> = send
+            .iter()
+            .map(|b| self.count(b.len()))
+            .collect::<Result<_, _>>()?;
+        let mut recv_counts = vec![0 as Count; self.size];
+        self.timed(|| {
+            self.world
+                .all_to_all_into(&counts[..], &mut recv_counts[..])
+        });
+        let displs = self.displacements(&counts)?;
+        let recv_displs = self.displacements(&recv_counts)?;
+        // Never empty: two empty buffers share Rust's dangling pointer, and
+        // MPI refuses a send buffer that is the receive buffer.
+        let mut flat: Vec<u8> = send.concat();
+        flat.push(0);
+        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
+        let mut buf = vec![0u8; total + 1];
+        {
+            let part = Partition::new(&flat[..], &counts[..], &displs[..]);
+            let mut recv = PartitionMut::new(&mut buf[..], &recv_counts[..], &recv_displs[..]);
+            self.timed(|| self.world.all_to_all_varcount_into(&part, &mut recv));
+        }
+        Ok((0..self.size)
+            .map(|r| buf[recv_displs[r] as usize..][..recv_counts[r] as usize].to_vec())
+            .collect())
+    }
+
+    /// Every rank's `mine`, concatenated in rank order.
+    pub(crate) fn all_gather<T: Equivalence + Copy + Default>(&self, mine: &[T]) -> Vec<T> {
+        let count = mine.len() as Count;
+        let mut counts = vec![0 as Count; self.size];
+        self.timed(|| self.world.all_gather_into(&count, &mut counts[..]));
+        let displs: Vec<Count> = counts
+            .iter()
+            .scan(0, |at, &c| {
+                let d = *at;
+                *at += c;
+                Some(d)
+            })
+            .collect();
+        let total: usize = counts.iter().map(|&c| c as usize).sum();
+        // Never empty (see all_to_all_bytes).
+        let mut buf = vec![T::default(); total + 1];
+        let mut send = mine.to_vec();
+        send.push(T::default());
+        {
+            let mut part = PartitionMut::new(&mut buf[..], &counts[..], &displs[..]);
+            self.timed(|| {
+                self.world
+                    .all_gather_varcount_into(&send[..mine.len()], &mut part)
+            });
+        }
+        buf.truncate(total);
+        buf
+    }
+
+    /// Every rank's `bytes` on rank 0, rank by rank (`None` on the others).
+    pub(crate) fn gather_bytes(&self, bytes: &[u8]) -> Result<Option<Vec<Vec<u8>>>, MpiError> {
+        let count = self.count(bytes.len())?;
+        let root = self.world.process_at_rank(0);
+        if self.rank != 0 {
+            self.timed(|| {
+                root.gather_into(&count);
+                root.gather_varcount_into(bytes);
+            });
+            return Ok(None);
+        }
+        let mut counts = vec![0 as Count; self.size];
+        self.timed(|| root.gather_into_root(&count, &mut counts[..]));
+        let displs = self.displacements(&counts)?;
+        let total: usize = counts.iter().map(|&c| c as usize).sum();
+        let mut buf = vec![0u8; total + 1];
+        {
+            let mut part = PartitionMut::new(&mut buf[..], &counts[..], &displs[..]);
+            self.timed(|| root.gather_varcount_into_root(bytes, &mut part));
+        }
+        Ok(Some(
+            (0..self.size)
+                .map(|r| buf[displs[r] as usize..][..counts[r] as usize].to_vec())
+                .collect(),
+        ))
+    }
+}
