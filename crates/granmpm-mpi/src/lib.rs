@@ -54,4 +54,4 @@ pub use error::MpiError;
 pub use fields::{dense_labels, dense_labels_of, join, local_names};
 pub use halo::largest_reach;
 #[cfg(feature = "mpi")]
-pub use rank::{RankSimulation, Traffic, REBALANCE_ABOVE};
+pub use rank::{Gathered, RankSimulation, Traffic, REBALANCE_ABOVE};

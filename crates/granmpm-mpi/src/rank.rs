@@ -28,6 +28,7 @@ use crate::{
     dense_labels, dense_labels_of, join, largest_reach, local_names, Decomposition, MpiError,
 };
 use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
+use granmpm_math::Vector;
 use granmpm_solver::{Integrator, MaterialPoints, Simulation, SolverError, UpdateScheme};
 use mpi::topology::SimpleCommunicator;
 use std::time::Duration;
@@ -156,6 +157,14 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         let mine: Vec<usize> = (0..all.len())
             .filter(|&p| decomposition.owner(&all.position(p)) == rank)
             .collect();
+        // The fields before the first step are those the simulation made
+        // for it, over every point (as one rank's outputs show at step 0).
+        let every: Vec<u64> = (0..all.len() as u64).collect();
+        let field_names = local_names(&every, all.fields());
+        let names: Vec<u64> = mine
+            .iter()
+            .map(|&p| field_names[all.field(p) as usize])
+            .collect();
         let points = all.select(&mine).map_err(solver)?;
         let spare = sim.replace_points(points).map_err(solver)?;
         let ids: Vec<u64> = mine.iter().map(|&p| p as u64).collect();
@@ -166,7 +175,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             sim,
             held: Held {
                 owned: vec![true; ids.len()],
-                names: ids.clone(),
+                names,
                 sent: vec![false; ids.len()],
                 ids,
             },
@@ -541,25 +550,29 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
 
     /// Every rank's own points, in global-id order, on rank 0 (`None` on the
     /// others), with the fields numbered as one rank numbers them (by first
-    /// appearance). Collective.
-    pub fn gather(&self) -> Result<Option<MaterialPoints<D>>, MpiError> {
+    /// appearance), and the velocity each moved with over the last step.
+    /// Collective.
+    pub fn gather(&self) -> Result<Option<Gathered<D>>, MpiError> {
         let rank = self.comm.rank;
         let own = self.own();
         let solver = |e| self.solver_error(e);
         let points = self.sim.points().select(&own).map_err(solver)?;
         let ids: Vec<u64> = own.iter().map(|&i| self.held.ids[i]).collect();
         let names: Vec<u64> = own.iter().map(|&i| self.held.names[i]).collect();
-        let bytes = bincode::serialize(&(ids, names, points)).map_err(|e| MpiError::Exchange {
-            rank,
-            from: rank,
-            message: e.to_string(),
-        })?;
+        let moved: Vec<Vector<D>> = own.iter().map(|&i| self.sim.grid_velocity(i)).collect();
+        let bytes =
+            bincode::serialize(&((ids, names, points), moved)).map_err(|e| MpiError::Exchange {
+                rank,
+                from: rank,
+                message: e.to_string(),
+            })?;
         let Some(parts) = self.comm.gather_bytes(&bytes)? else {
             return Ok(None);
         };
-        let (mut ids, mut names, mut pts) = (Vec::new(), Vec::new(), MaterialPoints::new());
+        let (mut ids, mut names, mut pts, mut moved) =
+            (Vec::new(), Vec::new(), MaterialPoints::new(), Vec::new());
         for (from, part) in parts.iter().enumerate() {
-            let (i, n, p): Batch<D> =
+            let ((i, n, p), v): (Batch<D>, Vec<Vector<D>>) =
                 bincode::deserialize(part).map_err(|e| MpiError::Exchange {
                     rank,
                     from,
@@ -567,16 +580,31 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 })?;
             ids.extend(i);
             names.extend(n);
+            moved.extend(v);
             pts.append(&p).map_err(solver)?;
         }
         let mut order: Vec<usize> = (0..ids.len()).collect();
         order.sort_unstable_by_key(|&i| ids[i]);
-        let mut all = pts.select(&order).map_err(solver)?;
+        let mut points = pts.select(&order).map_err(solver)?;
         let names: Vec<u64> = order.iter().map(|&i| names[i]).collect();
-        all.set_field_labels(&dense_labels(&names))
+        points
+            .set_field_labels(&dense_labels(&names))
             .map_err(solver)?;
-        Ok(Some(all))
+        let grid_velocity = order.iter().map(|&i| moved[i]).collect();
+        Ok(Some(Gathered {
+            points,
+            grid_velocity,
+        }))
     }
+}
+
+/// The whole run's points on rank 0 ([`RankSimulation::gather`]).
+pub struct Gathered<const D: usize> {
+    /// Every point, in global-id order, the fields numbered as one rank
+    /// numbers them.
+    pub points: MaterialPoints<D>,
+    /// The velocity each moved with over the last step, in the same order.
+    pub grid_velocity: Vec<Vector<D>>,
 }
 
 /// How far beyond a block a rank needs ghosts, for points that reach at

@@ -22,9 +22,9 @@ fn scenario(name: &str) -> PathBuf {
     }
 }
 
-/// `granmpm-mpi check ARGS` on `ranks` ranks, through Open MPI's `mpirun`
+/// `granmpm-mpi ARGS` on `ranks` ranks, through Open MPI's `mpirun`
 /// (oversubscribed, allowed as root: CI runs as root) or MPICH's `mpiexec`.
-fn on_ranks(ranks: usize, args: &[&str]) -> Output {
+fn launch(ranks: usize, args: &[&str]) -> Output {
     let bin = env!("CARGO_BIN_EXE_granmpm-mpi");
     let open_mpi = Command::new("mpirun")
         .arg("--version")
@@ -41,9 +41,16 @@ fn on_ranks(ranks: usize, args: &[&str]) -> Output {
         c.args(["-n", &ranks.to_string()]);
         c
     };
-    cmd.arg(bin).arg("check").args(args);
+    cmd.arg(bin).args(args);
     cmd.output()
         .expect("mpirun (or mpiexec) runs: is MPI installed?")
+}
+
+/// `granmpm-mpi check ARGS` on `ranks` ranks.
+fn on_ranks(ranks: usize, args: &[&str]) -> Output {
+    let mut all = vec!["check"];
+    all.extend_from_slice(args);
+    launch(ranks, &all)
 }
 
 /// The check's report: its first line of standard error.
@@ -205,5 +212,135 @@ fn what_the_ranks_refuse_is_named() {
         assert_eq!(out.status.code(), Some(2), "{name}: {text}");
         assert!(text.contains(expected), "{name}: {text}");
     }
+    // A free body's load is a sum over every rank; any body's loads are
+    // outputs of a run.
+    let intruder = scenario("drum.toml").with_file_name("intruder.toml");
+    let drum = scenario("drum.toml");
+    for (args, expected) in [
+        (
+            vec!["check", intruder.to_str().unwrap(), "--steps", "1"],
+            "not implemented over MPI ranks: a rigid body free to move",
+        ),
+        (
+            vec![
+                "run",
+                drum.to_str().unwrap(),
+                "--out",
+                dir.join("drum").to_str().unwrap(),
+            ],
+            "not implemented over MPI ranks: rigid bodies",
+        ),
+    ] {
+        let out = launch(2, &args);
+        let text = report(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {text}");
+        assert!(text.contains(expected), "{args:?}: {text}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The collapse with outputs every 100 steps and checkpoints every 1000,
+/// written to `dir`: the scenario's path.
+fn collapse_with_outputs(dir: &Path) -> PathBuf {
+    let mut text = std::fs::read_to_string(scenario("collapse.toml")).unwrap();
+    text.push_str("\n[output]\nevery = 100\ncheckpoint_every = 1000\n");
+    let path = dir.join("collapse.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// One process's outputs of `path` in `out`, written as `granmpm run`
+/// writes them (granmpm-io's writers, every output step and the last).
+fn one_process_outputs(path: &Path, out: &Path) {
+    let scenario = granmpm_io::Scenario::load(path).unwrap();
+    let setup = scenario.build::<2>(path).unwrap();
+    let mut sim = setup.simulation;
+    let mut outputs = granmpm_io::Outputs::<2>::create(
+        out,
+        1,
+        &scenario.output.files,
+        (sim.materials(), sim.rigid_bodies()),
+        None,
+    )
+    .unwrap();
+    outputs.write(&mut sim).unwrap();
+    for step in 1..=setup.steps {
+        sim.step().unwrap();
+        if step % scenario.output.every == 0 || step == setup.steps {
+            outputs.write(&mut sim).unwrap();
+        }
+    }
+    outputs.publish().unwrap();
+}
+
+/// The output files (points, summary, ParaView) of a folder, by name.
+fn output_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            name.ends_with(".csv") || name.ends_with(".vtp") || name.ends_with(".pvd")
+        })
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().to_string();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn assert_same_files(expected: &Path, got: &Path, what: &str) {
+    let (a, b) = (output_files(expected), output_files(got));
+    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&a), names(&b), "{what}: the files written");
+    assert!(a.len() > 20, "{what}: {} files", a.len());
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{what}: {name} differs from one process's");
+    }
+}
+
+/// `granmpm-mpi run` writes, on 2 and 3 ranks, the files one process
+/// writes (every points file, the summary, the ParaView series) byte for
+/// byte; a checkpoint it wrote resumes on another rank count (and a
+/// one-process checkpoint on three ranks) to the same files again.
+#[test]
+fn a_run_over_ranks_writes_one_process_files_and_resumes_on_any_rank_count() {
+    let dir = std::env::temp_dir().join(format!("granmpm-mpi-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = collapse_with_outputs(&dir);
+    let one = dir.join("one");
+    one_process_outputs(&path, &one);
+    for ranks in [2, 3] {
+        let out = dir.join(format!("ranks-{ranks}"));
+        let args = [
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        let run = launch(ranks, &args);
+        assert!(run.status.success(), "{ranks} ranks: {}", report(&run));
+        assert_same_files(&one, &out, &format!("run on {ranks} ranks"));
+    }
+    // The 2-rank run's checkpoint at step 1000, resumed on 3 ranks in a
+    // copy of its folder: its later files written again, the same.
+    let copy = dir.join("resumed");
+    std::fs::create_dir_all(&copy).unwrap();
+    for entry in std::fs::read_dir(dir.join("ranks-2")).unwrap() {
+        let p = entry.unwrap().path();
+        std::fs::copy(&p, copy.join(p.file_name().unwrap())).unwrap();
+    }
+    let checkpoint = copy.join("checkpoint_00001000.bin");
+    let resumed = launch(3, &["resume", checkpoint.to_str().unwrap()]);
+    let text = report(&resumed);
+    assert!(resumed.status.success(), "{text}");
+    assert!(
+        text.contains("resuming at step 1000 of 2500 on 3 ranks"),
+        "{text}"
+    );
+    assert_same_files(&one, &copy, "resumed on 3 ranks");
     std::fs::remove_dir_all(&dir).unwrap();
 }

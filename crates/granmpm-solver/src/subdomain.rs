@@ -5,7 +5,7 @@
 
 use crate::{MaterialPoints, Simulation, SolverError, Transfer};
 use granmpm_constitutive::ConstitutiveModel;
-use granmpm_math::Tensor;
+use granmpm_math::{Tensor, Vector};
 
 impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     /// Swap the material points for `points` (a store keeping as many
@@ -132,6 +132,23 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.points.field.extend_from_slice(labels);
         self.fields.count = largest.map_or(0, |l| l as usize + 1);
         self.fields.given = true;
+        Ok(())
+    }
+
+    /// Take `velocities` as the velocity each point moved with over the
+    /// last step ([`Simulation::grid_velocity`]): what a run split over
+    /// processes computed for the points a mirror of the whole run holds,
+    /// to write them. Refused unless one per point.
+    pub fn set_grid_velocities(&mut self, velocities: &[Vector<D>]) -> Result<(), SolverError> {
+        if velocities.len() != self.points.len() {
+            return Err(SolverError::InconsistentPoints {
+                array: "grid velocities",
+                len: velocities.len(),
+                points: self.points.len(),
+            });
+        }
+        self.grid_velocity.clear();
+        self.grid_velocity.extend_from_slice(velocities);
         Ok(())
     }
 }
