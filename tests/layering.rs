@@ -59,6 +59,17 @@ const PLOT: &str = "granmpm-plot";
 const BELOW_SOLVER: [&str; 4] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2]];
 const BELOW_IO: [&str; 5] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER];
 const BELOW_TOP: [&str; 7] = [MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, IO, PLOT];
+/// The CLI may also run over MPI ranks (its `mpi` feature).
+const BELOW_CLI: [&str; 8] = [
+    MATH,
+    MIDDLE[0],
+    MIDDLE[1],
+    MIDDLE[2],
+    SOLVER,
+    IO,
+    PLOT,
+    "granmpm-mpi",
+];
 const BELOW_TESTS: [&str; 8] = [
     MATH, MIDDLE[0], MIDDLE[1], MIDDLE[2], SOLVER, IO, PLOT, VALIDATION,
 ];
@@ -76,7 +87,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("granmpm-connectivity", &[MATH]),
     (SOLVER, &BELOW_SOLVER),
     (IO, &BELOW_IO),
-    ("granmpm-cli", &BELOW_TOP),
+    ("granmpm-cli", &BELOW_CLI),
     (VALIDATION, &BELOW_TOP),
     ("granmpm-fuzz", &BELOW_TOP),
     ("granmpm-mpi", &BELOW_TOP),

@@ -39,6 +39,7 @@ macro_rules! tell {
 
 mod plot;
 mod progress;
+mod ranks;
 mod run;
 
 use anyhow::Context as _;
@@ -57,6 +58,9 @@ pub enum Failure {
     Input(anyhow::Error),
     /// The run itself failed (exit 1).
     Run(anyhow::Error),
+    /// Over MPI ranks: another rank failed and said why; this one exits
+    /// with the code and no message of its own.
+    Quiet(u8),
 }
 
 #[derive(Parser)]
@@ -162,7 +166,12 @@ fn main() -> ExitCode {
     // signal; `check` and `plot` keep the default (a signal ends them: they
     // have no steps to finish, and a `check` blocked reading a pipe must
     // not ignore SIGTERM).
-    if matches!(cli.command, Command::Run { .. } | Command::Resume { .. }) {
+    let steps = matches!(cli.command, Command::Run { .. } | Command::Resume { .. });
+    // Under `mpirun` with more than one rank (the `mpi` feature), the run
+    // goes over the ranks (`ranks.rs`); signals then end it as mpirun
+    // forwards them.
+    let over = if steps { ranks::Ranks::several() } else { None };
+    if steps && over.is_none() {
         watch_signals(stop.clone());
     }
     let result = match cli.command {
@@ -183,6 +192,7 @@ fn main() -> ExitCode {
                 max_memory: max_memory.map(|mb| mb.saturating_mul(1 << 20)),
             },
             &stop,
+            over.as_ref(),
         ),
         Command::Check { scenario } => check(&scenario).map(|_| Ended::Finished),
         Command::Plot {
@@ -196,7 +206,10 @@ fn main() -> ExitCode {
             }
             Ended::Finished
         }),
-        Command::Resume { checkpoint, out } => resume(&checkpoint, out, &stop),
+        Command::Resume { checkpoint, out } => match &over {
+            Some(ranks) => ranks.resume(&checkpoint, out.as_deref()),
+            None => resume(&checkpoint, out, &stop),
+        },
     };
     match result {
         Ok(Ended::Finished) => ExitCode::SUCCESS,
@@ -215,6 +228,7 @@ fn main() -> ExitCode {
             tell!("granmpm: run failed: {}", error_text(&e));
             ExitCode::from(1)
         }
+        Err(Failure::Quiet(code)) => ExitCode::from(code),
     }
 }
 
@@ -290,7 +304,12 @@ macro_rules! by_dimension {
     };
 }
 
-fn run_scenario(path: &Path, options: RunOptions, stop: &AtomicI32) -> Result<Ended, Failure> {
+fn run_scenario(
+    path: &Path,
+    options: RunOptions,
+    stop: &AtomicI32,
+    over: Option<&ranks::Ranks>,
+) -> Result<Ended, Failure> {
     let mut scenario = load(path)?;
     if let Some(v) = options.variant {
         scenario.variant = match v {
@@ -312,6 +331,9 @@ fn run_scenario(path: &Path, options: RunOptions, stop: &AtomicI32) -> Result<En
     let d = scenario
         .check_dimension(path)
         .map_err(|e| Failure::Input(e.into()))?;
+    if let Some(ranks) = over {
+        return ranks.run(d, scenario, path, &out, options.overwrite);
+    }
     // The folder first: an unusable one is an error before any set-up; but
     // nothing in it is removed or written until the set-up has passed.
     let inputs = scenario.input_files(path);

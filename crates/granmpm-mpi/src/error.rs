@@ -1,5 +1,6 @@
 //! The crate's error type.
 
+use granmpm_io::{CheckpointError, FolderError, OutputError, ScenarioError};
 use granmpm_solver::SolverError;
 
 /// What can go wrong in a run over ranks.
@@ -61,4 +62,45 @@ pub enum MpiError {
         /// The bytes it needed.
         bytes: usize,
     },
+    /// The scenario could not be read or set up.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The output folder cannot take the run.
+    #[error(transparent)]
+    Folder(#[from] FolderError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A checkpoint could not be read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// A checkpoint could not be written.
+    #[error("writing a checkpoint: {0}")]
+    CheckpointWrite(CheckpointError),
+    /// Another rank failed on input; this one stopped with it.
+    #[error(
+        "rank {rank} stopped: rank {failed} found the input at fault (its message is in its log)"
+    )]
+    OtherRankInput {
+        /// This rank.
+        rank: usize,
+        /// The lowest rank that failed.
+        failed: usize,
+    },
+}
+
+impl MpiError {
+    /// Whether the input is at fault (a scenario, checkpoint, folder or
+    /// set-up the ranks refuse), as opposed to the run failing.
+    pub fn is_input(&self) -> bool {
+        matches!(
+            self,
+            Self::TooManyRanks { .. }
+                | Self::Unsupported { .. }
+                | Self::Scenario(_)
+                | Self::Folder(_)
+                | Self::Checkpoint(_)
+                | Self::OtherRankInput { .. }
+        ) || matches!(self, Self::Solver { error, .. } if !error.is_breakdown())
+    }
 }

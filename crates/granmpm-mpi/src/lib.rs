@@ -48,6 +48,13 @@ pub mod fields;
 mod halo;
 #[cfg(feature = "mpi")]
 mod rank;
+#[cfg(feature = "mpi")]
+pub mod run;
+
+/// The `mpi` crate (rsmpi) this crate runs on, for a binary to initialise
+/// MPI with (`granmpm_mpi::mpi::initialize()`).
+#[cfg(feature = "mpi")]
+pub use mpi;
 
 pub use decomposition::Decomposition;
 pub use error::MpiError;

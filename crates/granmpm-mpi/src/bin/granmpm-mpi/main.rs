@@ -69,13 +69,17 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            // A rank that stopped for another's failure says so once, on
-            // rank 0; the failed rank gives its own message.
-            let other = matches!(
-                e.downcast_ref::<granmpm_mpi::MpiError>(),
-                Some(granmpm_mpi::MpiError::OtherRank { .. })
-            );
-            if !other || rank == 0 {
+            // Every rank reads the same input, so rank 0 says what is wrong
+            // with it; a rank stopped by another's failure says nothing.
+            let quiet = e.downcast_ref::<granmpm_mpi::MpiError>().is_some_and(|e| {
+                e.is_input()
+                    || matches!(
+                        e,
+                        granmpm_mpi::MpiError::OtherRank { .. }
+                            | granmpm_mpi::MpiError::OtherRankInput { .. }
+                    )
+            });
+            if !quiet || rank == 0 {
                 eprintln!("error: {e:#}");
             }
             ExitCode::from(2)
