@@ -137,8 +137,13 @@ fn the_two_disks_give_one_ranks_bits_on_every_rank_count() {
 #[test]
 fn a_3d_cloud_whose_fields_merge_gives_one_ranks_bits_on_every_rank_count() {
     let reports = same_bits_on_1_to_4("cloud-3d.toml", &["--every", "20"]);
-    for text in &reports {
+    for (i, text) in reports.iter().enumerate() {
         assert_eq!(number_after(text, "bits:"), 992, "{text}");
+        // Points cross from block to block as the fields merge (on 2
+        // ranks the cut lies where none crosses).
+        if i > 1 {
+            assert!(number_after(text, "handed") > 0, "{text}");
+        }
         let [fewest, most] = numbers_after(text, "velocity fields:", 2)[..] else {
             unreachable!()
         };
@@ -337,10 +342,7 @@ fn a_run_over_ranks_writes_one_process_files_and_resumes_on_any_rank_count() {
     let resumed = launch(3, &["resume", checkpoint.to_str().unwrap()]);
     let text = report(&resumed);
     assert!(resumed.status.success(), "{text}");
-    assert!(
-        text.contains("resuming at step 1000 of 2500 on 3 ranks"),
-        "{text}"
-    );
+    assert!(text.contains("1500 steps on 3 ranks"), "{text}");
     assert_same_files(&one, &copy, "resumed on 3 ranks");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -65,15 +65,15 @@ pub(crate) fn check(args: &CheckArgs, world: SimpleCommunicator, size: i32) -> R
                 eprintln!(
                     "same bits: {points} material points, {steps} steps, {size} ranks; \
                      velocity fields: {} to {}, one spanning up to {widest_span} ranks; rank 0 sent {} bytes \
-                     in {} messages, received {} ghosts, handed {} points on, made its store again {} times, \
+                     in {} messages, received {} ghosts, made its store again {} times, the ranks handed {} points on, \
                      the blocks were cut again {} times",
                     fields.0,
                     fields.1,
                     traffic.bytes_sent,
                     traffic.messages_sent,
                     traffic.ghosts_received,
-                    traffic.migrated,
                     traffic.rebuilds,
+                    traffic.migrated,
                     traffic.rebalances
                 );
             }
@@ -139,7 +139,16 @@ fn check_in<const D: usize>(
         widest_span,
         fields,
     };
-    Ok((same, ranks.traffic()))
+    // Points handed on, summed over the ranks.
+    let mut traffic = ranks.traffic();
+    let mut migrated = 0u64;
+    comm.all_reduce_into(
+        &traffic.migrated,
+        &mut migrated,
+        mpi::collective::SystemOperation::sum(),
+    );
+    traffic.migrated = migrated;
+    Ok((same, traffic))
 }
 
 /// The first difference between one process's points and the gathered
