@@ -13,23 +13,9 @@ use std::process::{Command, Output};
 const GRANMPM: &str = env!("CARGO_BIN_EXE_granmpm");
 
 /// `granmpm ARGS` on `ranks` ranks, through Open MPI's `mpirun`
-/// (oversubscribed, allowed as root) or MPICH's `mpiexec`.
+/// ([`granmpm_mpi::launcher`]).
 fn on_ranks(ranks: usize, args: &[&str]) -> Output {
-    let open_mpi = Command::new("mpirun")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains("Open MPI"));
-    let mut cmd = if open_mpi {
-        let mut c = Command::new("mpirun");
-        c.args(["--oversubscribe", "-np", &ranks.to_string()])
-            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
-        c
-    } else {
-        let mut c = Command::new("mpiexec");
-        c.args(["-n", &ranks.to_string()]);
-        c
-    };
+    let mut cmd = granmpm_mpi::launcher(ranks);
     cmd.arg(GRANMPM).args(args);
     cmd.output()
         .expect("mpirun (or mpiexec) runs: is MPI installed?")

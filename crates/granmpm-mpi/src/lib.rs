@@ -51,6 +51,31 @@ mod rank;
 #[cfg(feature = "mpi")]
 pub mod run;
 
+/// The command that starts `ranks` ranks of a program on this machine
+/// (the program and its arguments are added after): Open MPI's `mpirun`,
+/// oversubscribed (more ranks than cores) and allowed as root (containers
+/// and CI run as root), where `mpirun --version` names Open MPI; MPICH's
+/// `mpiexec` otherwise. What the rank tests and benches launch with.
+#[cfg(feature = "mpi")]
+pub fn launcher(ranks: usize) -> std::process::Command {
+    use std::process::Command;
+    let open_mpi = Command::new("mpirun")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).contains("Open MPI"));
+    if open_mpi {
+        let mut c = Command::new("mpirun");
+        c.args(["--oversubscribe", "-np", &ranks.to_string()])
+            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+        c
+    } else {
+        let mut c = Command::new("mpiexec");
+        c.args(["-n", &ranks.to_string()]);
+        c
+    }
+}
+
 /// The `mpi` crate (rsmpi) this crate runs on, for a binary to initialise
 /// MPI with (`granmpm_mpi::mpi::initialize()`).
 #[cfg(feature = "mpi")]
