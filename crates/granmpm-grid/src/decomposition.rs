@@ -140,11 +140,19 @@ fn split<const D: usize>(
         return Ok(());
     }
     let (low, high) = (n / 2, n - n / 2);
+    // How many blocks `min_width` wide a block holds at most, as a lattice:
+    // a side that cannot hold its share of the parts makes a cut a dead end.
+    let capacity = |b: &CellBlock<D>| -> usize {
+        (0..D)
+            .map(|a| b.width(a) / min_width)
+            .fold(1usize, |c, w| c.saturating_mul(w))
+    };
     // On each axis that can be cut, the cut after `k` slabs (each side at
     // least `min_width`) whose lower weight is nearest `low / n` of the
-    // total (with no weight at all, whose width is); of those the nearest,
-    // ties to the longer axis, then the first axis, then the lower cut.
-    let mut chosen: Option<(u128, usize, usize)> = None;
+    // total (with no weight at all, whose width is); of those the nearest
+    // among the cuts whose sides can hold their shares (any cut if none
+    // can), ties to the longer axis, then the first axis, then the lower cut.
+    let mut chosen: Option<(bool, u128, usize, usize)> = None;
     for axis in (0..D).filter(|&a| block.width(a) >= 2 * min_width) {
         let sums = slabs(&block, axis, cells, weights);
         let total: u64 = sums.iter().sum();
@@ -160,18 +168,26 @@ fn split<const D: usize>(
             } else {
                 (below as i128 * n as i128 - total as i128 * low as i128).unsigned_abs()
             };
+            let (mut lower, mut upper) = (block, block);
+            lower.upper[axis] = block.lower[axis] + k;
+            upper.lower[axis] = block.lower[axis] + k;
+            let dead_end = capacity(&lower) < low || capacity(&upper) < high;
             // The total is the block's on every axis, so the misses compare
             // across axes (with no weight at all they count cells).
             let better = match chosen {
                 None => true,
-                Some((m, a, _)) => miss < m || (miss == m && block.width(axis) > block.width(a)),
+                Some((d, m, a, _)) => {
+                    (!dead_end && d)
+                        || (dead_end == d
+                            && (miss < m || (miss == m && block.width(axis) > block.width(a))))
+                }
             };
             if better {
-                chosen = Some((miss, axis, k));
+                chosen = Some((dead_end, miss, axis, k));
             }
         }
     }
-    let (_, axis, k) = chosen.ok_or_else(|| DecompositionError::TooManyParts {
+    let (_, _, axis, k) = chosen.ok_or_else(|| DecompositionError::TooManyParts {
         parts,
         cells: (0..D).map(|a| block.width(a)).collect(),
         share: n,
@@ -299,6 +315,17 @@ mod tests {
                 ),
             }
         }
+    }
+
+    #[test]
+    fn all_the_weight_in_one_cell_still_leaves_room_for_every_part() {
+        // One weighed cell in a row of 40: every cut misses the halves
+        // alike; the cuts chosen leave each side cells for its parts.
+        let mut weights = vec![0u64; 40];
+        weights[17] = 1;
+        let blocks = bisect([40], &weights, 4, 1).unwrap();
+        assert_eq!(blocks.len(), 4);
+        assert!(tiles(&blocks, [40]));
     }
 
     #[test]
