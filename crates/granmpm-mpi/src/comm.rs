@@ -42,6 +42,25 @@ impl Comm {
         out
     }
 
+    /// Whether `ok` holds on every rank.
+    pub(crate) fn all_ok(&self, ok: bool) -> bool {
+        let mut all = 0u8;
+        self.timed(|| {
+            self.world
+                .all_reduce_into(&u8::from(ok), &mut all, SystemOperation::min())
+        });
+        all == 1
+    }
+
+    /// `MessageTooLarge` for this rank, or naming no bytes where another
+    /// rank's message was the one too large.
+    fn too_large(&self, bytes: usize) -> MpiError {
+        MpiError::MessageTooLarge {
+            rank: self.rank,
+            bytes,
+        }
+    }
+
     /// The largest `x` over the ranks.
     pub(crate) fn max(&self, x: f64) -> f64 {
         let mut out = 0.0;
@@ -98,24 +117,33 @@ impl Comm {
     }
 
     /// An all-to-all of byte buffers, one per rank: what each rank sent
-    /// here, rank by rank.
+    /// here, rank by rank. Every rank learns whether the counts fit MPI's
+    /// before any data moves, so that all return the error together.
     pub(crate) fn all_to_all_bytes(&self, send: &[Vec<u8>]) -> Result<Vec<Vec<u8>>, MpiError> {
-        let counts: Vec<Count> = send
-            .iter()
-            .map(|b| self.count(b.len()))
-            .collect::<Result<_, _>>()?;
+        let largest = send.iter().map(Vec::len).max().unwrap_or(0);
+        let counts: Result<Vec<Count>, MpiError> =
+            send.iter().map(|b| self.count(b.len())).collect();
+        let displs = counts.as_ref().ok().map(|c| self.displacements(c));
+        let fits = matches!(displs, Some(Ok(_)));
+        if !self.all_ok(fits) {
+            return Err(self.too_large(if fits { 0 } else { largest }));
+        }
+        let (counts, displs) = (counts?, displs.expect("checked")?);
         let mut recv_counts = vec![0 as Count; self.size];
         self.timed(|| {
             self.world
                 .all_to_all_into(&counts[..], &mut recv_counts[..])
         });
-        let displs = self.displacements(&counts)?;
-        let recv_displs = self.displacements(&recv_counts)?;
+        let recv_displs = self.displacements(&recv_counts);
+        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
+        if !self.all_ok(recv_displs.is_ok()) {
+            return Err(self.too_large(if recv_displs.is_ok() { 0 } else { total }));
+        }
+        let recv_displs = recv_displs?;
         // Never empty: two empty buffers share Rust's dangling pointer, and
         // MPI refuses a send buffer that is the receive buffer.
         let mut flat: Vec<u8> = send.concat();
         flat.push(0);
-        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
         let mut buf = vec![0u8; total + 1];
         {
             let part = Partition::new(&flat[..], &counts[..], &displs[..]);
@@ -157,20 +185,31 @@ impl Comm {
     }
 
     /// Every rank's `bytes` on rank 0, rank by rank (`None` on the others).
+    /// Every rank learns whether the counts fit MPI's before any data
+    /// moves, so that all return the error together.
     pub(crate) fn gather_bytes(&self, bytes: &[u8]) -> Result<Option<Vec<Vec<u8>>>, MpiError> {
-        let count = self.count(bytes.len())?;
+        let count = self.count(bytes.len());
+        if !self.all_ok(count.is_ok()) {
+            return Err(self.too_large(if count.is_ok() { 0 } else { bytes.len() }));
+        }
+        let count = count?;
         let root = self.world.process_at_rank(0);
         if self.rank != 0 {
-            self.timed(|| {
-                root.gather_into(&count);
-                root.gather_varcount_into(bytes);
-            });
+            self.timed(|| root.gather_into(&count));
+            if !self.all_ok(true) {
+                return Err(self.too_large(0));
+            }
+            self.timed(|| root.gather_varcount_into(bytes));
             return Ok(None);
         }
         let mut counts = vec![0 as Count; self.size];
         self.timed(|| root.gather_into_root(&count, &mut counts[..]));
-        let displs = self.displacements(&counts)?;
         let total: usize = counts.iter().map(|&c| c as usize).sum();
+        let displs = self.displacements(&counts);
+        if !self.all_ok(displs.is_ok()) {
+            return Err(self.too_large(total));
+        }
+        let displs = displs?;
         let mut buf = vec![0u8; total + 1];
         {
             let mut part = PartitionMut::new(&mut buf[..], &counts[..], &displs[..]);

@@ -2,12 +2,14 @@
 //! own and its ghosts) into fields by their domains of interaction, as one
 //! rank does; a field is named by the smallest global point id in it. A
 //! point held by more than one rank ties the fields it is in on each of
-//! them together. Joining those ties over every rank gives each field one
-//! global name, the smallest global id in the whole field, and so the same
-//! partition as one rank: every overlap of two domains of interaction is
-//! seen by the rank owning either point (the other is its ghost), and a
-//! field seen in pieces on several ranks is joined through the points the
-//! pieces share.
+//! them together: the ranks pass the names of those fields to each other
+//! and keep the smaller, round by round (`RankSimulation`'s
+//! `resolve_fields`), until each field is named by the smallest global id
+//! in the whole of it, and so the same partition as one rank: every
+//! overlap of two domains of interaction is seen by the rank owning either
+//! point (the other is its ghost), and a field seen in pieces on several
+//! ranks is joined through the points the pieces share. Here: the names and
+//! the labels by first appearance.
 
 use std::collections::HashMap;
 
@@ -21,46 +23,6 @@ pub fn local_names(ids: &[u64], labels: &[u32]) -> Vec<u64> {
         *s = (*s).min(id);
     }
     smallest
-}
-
-/// Global field names from ties `(point id, its field's name on one rank)`
-/// gathered from every rank: a map from every id and name in them to the
-/// smallest id joined to it. Any order of the ties gives the same map.
-pub fn join(ties: &[(u64, u64)]) -> HashMap<u64, u64> {
-    let mut parent: HashMap<u64, u64> = HashMap::with_capacity(2 * ties.len());
-    fn find(parent: &mut HashMap<u64, u64>, x: u64) -> u64 {
-        let mut root = x;
-        while let Some(&p) = parent.get(&root) {
-            if p == root {
-                break;
-            }
-            root = p;
-        }
-        // Compress the path.
-        let mut y = x;
-        while y != root {
-            let next = parent[&y];
-            parent.insert(y, root);
-            y = next;
-        }
-        root
-    }
-    for &(a, b) in ties {
-        parent.entry(a).or_insert(a);
-        parent.entry(b).or_insert(b);
-        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-        // The smaller name is the root: the result is the component's minimum.
-        if ra < rb {
-            parent.insert(rb, ra);
-        } else if rb < ra {
-            parent.insert(ra, rb);
-        }
-    }
-    let keys: Vec<u64> = parent.keys().copied().collect();
-    for k in keys {
-        find(&mut parent, k);
-    }
-    parent
 }
 
 /// Labels `0..count` numbered by first appearance, from names.
@@ -121,58 +83,7 @@ mod tests {
     }
 
     #[test]
-    fn a_chain_over_three_ranks_joins_into_one_field() {
-        // Rank 0 sees 1-2 joined (name 1), rank 1 sees 2-7 (name 2),
-        // rank 2 sees 7-9 (name 7): one field, named 1.
-        let ties = [(1, 1), (2, 1), (2, 2), (7, 2), (7, 7), (9, 7)];
-        let m = join(&ties);
-        for id in [1, 2, 7, 9] {
-            assert_eq!(m[&id], 1);
-        }
-    }
-
-    #[test]
     fn dense_labels_number_by_first_appearance() {
         assert_eq!(dense_labels(&[7, 3, 7, 9, 3]), vec![0, 1, 0, 2, 1]);
-    }
-
-    proptest! {
-        /// The join is a union-find: every id maps to the smallest id of
-        /// its component, whatever the order of the ties.
-        #[test]
-        fn join_gives_each_component_its_smallest_id(
-            ties in prop::collection::vec((0u64..40, 0u64..40), 0..60),
-            seed in 0u64..1000,
-        ) {
-            let m = join(&ties);
-            // Components by brute force: repeated relaxation to the minimum.
-            let mut label: HashMap<u64, u64> = HashMap::new();
-            for &(a, b) in &ties {
-                label.insert(a, a);
-                label.insert(b, b);
-            }
-            loop {
-                let mut changed = false;
-                for &(a, b) in &ties {
-                    let l = label[&a].min(label[&b]);
-                    for x in [a, b] {
-                        if label[&x] != l {
-                            label.insert(x, l);
-                            changed = true;
-                        }
-                    }
-                }
-                if !changed {
-                    break;
-                }
-            }
-            prop_assert_eq!(&m, &label);
-            let mut shuffled = ties.clone();
-            let n = shuffled.len();
-            for i in 0..n {
-                shuffled.swap(i, (seed as usize * 7 + i * 13) % n);
-            }
-            prop_assert_eq!(join(&shuffled), m);
-        }
     }
 }

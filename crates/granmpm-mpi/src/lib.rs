@@ -10,8 +10,9 @@
 //! point of its own reads then sums the same contributions in the same order
 //! as on one rank, so its points come out bit for bit as one rank's, at any
 //! rank count. Velocity fields are split per rank and joined across ranks
-//! through the points they share ([`fields`]): the same partition as one
-//! rank. The ghosts' own updates are dropped; points that leave a block
+//! through the points they share, the ranks passing the fields' names to
+//! their neighbours until none changes ([`fields`]): the same partition as
+//! one rank. The ghosts' own updates are dropped; points that leave a block
 //! move to its neighbour.
 //!
 //! Without the `mpi` feature this crate is the decomposition and the field
@@ -83,7 +84,7 @@ pub use mpi;
 
 pub use decomposition::Decomposition;
 pub use error::MpiError;
-pub use fields::{dense_labels, dense_labels_of, join, local_names};
+pub use fields::{dense_labels, dense_labels_of, local_names};
 pub use halo::largest_reach;
 #[cfg(feature = "mpi")]
 pub use rank::{Gathered, RankSimulation, Traffic, REBALANCE_ABOVE};

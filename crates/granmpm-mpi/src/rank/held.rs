@@ -11,6 +11,14 @@ use granmpm_solver::MaterialPoints;
 /// Points sent between ranks: global ids, field names, states.
 pub(super) type Batch<const D: usize> = (Vec<u64>, Vec<u64>, MaterialPoints<D>);
 
+/// What the other ranks sent here: the senders, and a batch from each.
+pub(super) struct Received<const D: usize> {
+    /// The rank each batch came from.
+    pub(super) from: Vec<usize>,
+    /// The batches.
+    pub(super) batches: Vec<Batch<D>>,
+}
+
 /// Where a point of a store being merged comes from.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Source {
@@ -29,8 +37,6 @@ pub(super) struct Held {
     pub(super) owned: Vec<bool>,
     /// The name of its velocity field in the last step (smallest global id).
     pub(super) names: Vec<u64>,
-    /// Whether it was sent as a ghost this step.
-    pub(super) sent: Vec<bool>,
 }
 
 impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
@@ -97,7 +103,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 next.ids.push(held.ids[i]);
                 next.owned.push(held.owned[i]);
                 next.names.push(held.names[i]);
-                next.sent.push(held.sent[i]);
                 a += 1;
             } else {
                 let (id, s, j) = order[b];
@@ -105,7 +110,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 next.ids.push(id);
                 next.owned.push(owned);
                 next.names.push(incoming[s].1[j]);
-                next.sent.push(false);
                 b += 1;
             }
         }
@@ -150,7 +154,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         }
         // A collective even when nothing leaves: others may send here.
         let arrivals = self.exchange(&sends, step)?;
-        let placed = self.place(&arrivals, true);
+        let placed = self.place(&arrivals.batches, true);
         self.comm.agree(placed, step)
     }
 
@@ -160,7 +164,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         &mut self,
         sends: &[Vec<usize>],
         step: u64,
-    ) -> Result<Vec<Batch<D>>, MpiError> {
+    ) -> Result<Received<D>, MpiError> {
         let rank = self.comm.rank;
         let encoded: Result<Vec<Vec<u8>>, MpiError> = sends
             .iter()
@@ -188,19 +192,22 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             .agree(self.comm.all_to_all_bytes(&encoded), step)?;
         self.traffic.bytes_sent += encoded.iter().map(|b| b.len() as u64).sum::<u64>();
         self.traffic.messages_sent += encoded.iter().filter(|b| !b.is_empty()).count() as u64;
+        let mut from = Vec::new();
         let decoded: Result<Vec<Batch<D>>, MpiError> = bytes
             .iter()
             .enumerate()
             .filter(|(_, b)| !b.is_empty())
-            .map(|(from, b)| {
+            .map(|(r, b)| {
+                from.push(r);
                 bincode::deserialize::<Batch<D>>(b).map_err(|e| MpiError::Exchange {
                     rank,
-                    from,
+                    from: r,
                     message: e.to_string(),
                 })
             })
             .collect();
-        self.comm.agree(decoded, step)
+        let batches = self.comm.agree(decoded, step)?;
+        Ok(Received { from, batches })
     }
 
     /// Cut the blocks again if the ranks' counts are out of balance.

@@ -26,9 +26,7 @@
 mod held;
 
 use crate::comm::Comm;
-use crate::{
-    dense_labels, dense_labels_of, join, largest_reach, local_names, Decomposition, MpiError,
-};
+use crate::{dense_labels, dense_labels_of, largest_reach, local_names, Decomposition, MpiError};
 use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
 use granmpm_math::Vector;
 use granmpm_solver::{Integrator, MaterialPoints, Simulation, SolverError, UpdateScheme};
@@ -154,7 +152,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             held: Held {
                 owned: vec![true; ids.len()],
                 names,
-                sent: vec![false; ids.len()],
                 ids,
             },
             spare,
@@ -241,19 +238,28 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         // Ghosts: copies of the own points within another block's halo.
         let (rank, size) = (self.comm.rank, self.comm.size);
         let mut sends: Vec<Vec<usize>> = vec![Vec::new(); size];
-        self.held.sent.iter_mut().for_each(|s| *s = false);
         for &i in &own {
             let x = self.sim.points().position(i);
             for (r, to) in sends.iter_mut().enumerate() {
                 if r != rank && self.decomposition.distance(r, &x) <= halo {
                     to.push(i);
-                    self.held.sent[i] = true;
                 }
             }
         }
         let ghosts = self.exchange(&sends, step)?;
-        self.traffic.ghosts_received += ghosts.iter().map(|g| g.0.len() as u64).sum::<u64>();
-        let placed = self.place(&ghosts, false);
+        self.traffic.ghosts_received +=
+            ghosts.batches.iter().map(|g| g.0.len() as u64).sum::<u64>();
+        // The points this rank shares with each other (both ranks list
+        // them in id order): its own it sent there and the ghosts from there.
+        let mut shared: Vec<Vec<u64>> = sends
+            .iter()
+            .map(|to| to.iter().map(|&i| self.held.ids[i]).collect())
+            .collect();
+        for (&r, (ids, _, _)) in ghosts.from.iter().zip(&ghosts.batches) {
+            shared[r].extend_from_slice(ids);
+            shared[r].sort_unstable();
+        }
+        let placed = self.place(&ghosts.batches, false);
         self.comm.agree(placed, step)?;
 
         // Velocity fields: this rank's split, joined over the ranks.
@@ -265,7 +271,19 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 .map_err(|e| self.solver_error(e));
             self.comm.agree(split, step)?;
             let labels = self.sim.points().fields();
-            let field_names = self.resolve_fields(labels, local_names(&self.held.ids, labels));
+            let links: Vec<Vec<u32>> = shared
+                .iter()
+                .map(|ids| {
+                    let at = |id| {
+                        self.held
+                            .ids
+                            .binary_search(id)
+                            .expect("a shared point is held")
+                    };
+                    ids.iter().map(|id| labels[at(id)]).collect()
+                })
+                .collect();
+            let field_names = self.resolve_fields(&links, local_names(&self.held.ids, labels))?;
             let names: Vec<u64> = labels.iter().map(|&l| field_names[l as usize]).collect();
             (dense_labels_of(labels, &field_names), names)
         } else {
@@ -286,27 +304,46 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         Ok(())
     }
 
-    /// Global names of this rank's fields (labels `labels` per point,
-    /// `names` per field): the ties of every point two ranks hold, from
-    /// every rank, joined.
-    fn resolve_fields(&self, labels: &[u32], names: Vec<u64>) -> Vec<u64> {
-        let held = &self.held;
-        let mut ties: Vec<u64> = Vec::new();
-        for i in 0..held.ids.len() {
-            if !held.owned[i] || held.sent[i] {
-                ties.extend_from_slice(&[held.ids[i], names[labels[i] as usize]]);
+    /// Global names of this rank's fields (`names`, one per field), where
+    /// `links[r]` lists the fields of the points it shares with rank `r`, in
+    /// the order both list them: each round every rank sends each other the
+    /// names of those points' fields and takes the smaller, until no name
+    /// changes anywhere. A field seen in pieces on several ranks is joined
+    /// through the points the pieces share, so each ends named by the
+    /// smallest global id in it, as one rank names it, after as many rounds
+    /// as the ranks it crosses in a chain (and one to see that nothing
+    /// changed). Collective.
+    fn resolve_fields(
+        &self,
+        links: &[Vec<u32>],
+        mut names: Vec<u64>,
+    ) -> Result<Vec<u64>, MpiError> {
+        loop {
+            let messages: Vec<Vec<u8>> = links
+                .iter()
+                .map(|fields| {
+                    fields
+                        .iter()
+                        .flat_map(|&f| names[f as usize].to_le_bytes())
+                        .collect()
+                })
+                .collect();
+            // Refused on every rank together where a count is over MPI's.
+            let received = self.comm.all_to_all_bytes(&messages)?;
+            let mut changed = false;
+            for (fields, bytes) in links.iter().zip(&received) {
+                for (&f, chunk) in fields.iter().zip(bytes.chunks_exact(8)) {
+                    let theirs = u64::from_le_bytes(chunk.try_into().expect("8 bytes"));
+                    if theirs < names[f as usize] {
+                        names[f as usize] = theirs;
+                        changed = true;
+                    }
+                }
+            }
+            if self.comm.all_ok(!changed) {
+                return Ok(names);
             }
         }
-        let all = self.comm.all_gather(&ties);
-        if all.is_empty() {
-            return names;
-        }
-        let pairs: Vec<(u64, u64)> = all.chunks_exact(2).map(|c| (c[0], c[1])).collect();
-        let joined = join(&pairs);
-        names
-            .into_iter()
-            .map(|n| joined.get(&n).copied().unwrap_or(n))
-            .collect()
     }
 
     /// Every rank's count of its own points, rank by rank. Collective.
