@@ -2,7 +2,7 @@
 //! the all-to-all of byte buffers, all-gathers, the gather to rank 0, and
 //! the agreement on failure that keeps every rank at the same collective.
 
-use crate::MpiError;
+use crate::error::MpiError;
 use mpi::collective::SystemOperation;
 use mpi::datatype::{Equivalence, Partition, PartitionMut};
 use mpi::topology::SimpleCommunicator;

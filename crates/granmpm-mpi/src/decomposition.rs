@@ -2,7 +2,7 @@
 //! bisection, balanced by material-point count; which rank owns a position,
 //! and how far a position lies from a block.
 
-use crate::MpiError;
+use crate::error::MpiError;
 use granmpm_grid::{CellBlock, Grid};
 use granmpm_math::Vector;
 

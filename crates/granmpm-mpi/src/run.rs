@@ -7,7 +7,8 @@
 //! those of a one-process run. A checkpoint is the one-process format: it
 //! resumes on any number of ranks, or on one process with `granmpm resume`.
 
-use crate::{Gathered, MpiError, RankSimulation};
+use crate::error::MpiError;
+use crate::rank::{Gathered, RankSimulation};
 use granmpm_io::checkpoint::{self, Checkpoint};
 use granmpm_io::{OutputLengths, Outputs, RunFolder, Scenario};
 use granmpm_solver::{Simulation, SimulationState};

@@ -4,7 +4,8 @@
 //! blocks cut again.
 
 use super::RankSimulation;
-use crate::{Decomposition, MpiError};
+use crate::decomposition::Decomposition;
+use crate::error::MpiError;
 use granmpm_constitutive::ConstitutiveModel;
 use granmpm_solver::MaterialPoints;
 

@@ -26,7 +26,10 @@
 mod held;
 
 use crate::comm::Comm;
-use crate::{dense_labels, dense_labels_of, largest_reach, local_names, Decomposition, MpiError};
+use crate::decomposition::Decomposition;
+use crate::error::MpiError;
+use crate::fields::{dense_labels, dense_labels_of, local_names};
+use crate::halo::largest_reach;
 use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
 use granmpm_math::Vector;
 use granmpm_solver::{Integrator, MaterialPoints, Simulation, SolverError, UpdateScheme};
