@@ -171,7 +171,11 @@ fn main() -> ExitCode {
     // goes over the ranks (`ranks.rs`); signals then end it as mpirun
     // forwards them.
     let over = if steps { ranks::Ranks::several() } else { None };
-    if steps && over.is_none() {
+    if steps {
+        // Over ranks too: mpirun forwards the signal to every rank, which
+        // agree on it after the step and checkpoint (Open MPI sends SIGKILL
+        // a few seconds after SIGTERM: a checkpoint not written by then is
+        // not written at all, never in part).
         watch_signals(stop.clone());
     }
     let result = match cli.command {
@@ -207,7 +211,7 @@ fn main() -> ExitCode {
             Ended::Finished
         }),
         Command::Resume { checkpoint, out } => match &over {
-            Some(ranks) => ranks.resume(&checkpoint, out.as_deref()),
+            Some(ranks) => ranks.resume(&checkpoint, out.as_deref(), &stop),
             None => resume(&checkpoint, out, &stop),
         },
     };
@@ -332,7 +336,7 @@ fn run_scenario(
         .check_dimension(path)
         .map_err(|e| Failure::Input(e.into()))?;
     if let Some(ranks) = over {
-        return ranks.run(d, scenario, path, &out, options.overwrite);
+        return ranks.run(d, scenario, (path, &out, options.overwrite), stop);
     }
     // The folder first: an unusable one is an error before any set-up; but
     // nothing in it is removed or written until the set-up has passed.

@@ -8,6 +8,7 @@ use crate::run::Ended;
 use crate::Failure;
 use granmpm_io::Scenario;
 use std::path::Path;
+use std::sync::atomic::AtomicI32;
 
 /// The ranks of an MPI job of more than one process.
 #[cfg(feature = "mpi")]
@@ -31,14 +32,18 @@ impl Ranks {
         &self,
         _: usize,
         _: Scenario,
-        _: &Path,
-        _: &Path,
-        _: bool,
+        _: (&Path, &Path, bool),
+        _: &AtomicI32,
     ) -> Result<Ended, Failure> {
         match *self {}
     }
 
-    pub(crate) fn resume(&self, _: &Path, _: Option<&Path>) -> Result<Ended, Failure> {
+    pub(crate) fn resume(
+        &self,
+        _: &Path,
+        _: Option<&Path>,
+        _: &AtomicI32,
+    ) -> Result<Ended, Failure> {
         match *self {}
     }
 }
@@ -57,30 +62,36 @@ impl Ranks {
         })
     }
 
-    /// `granmpm run` over the ranks.
+    /// `granmpm run` over the ranks (`how`: the scenario's path, the
+    /// output folder, `--overwrite`); a signal in `stop` ends it with a
+    /// checkpoint.
     pub(crate) fn run(
         &self,
         d: usize,
         scenario: Scenario,
-        path: &Path,
-        out: &Path,
-        overwrite: bool,
+        how: (&Path, &Path, bool),
+        stop: &AtomicI32,
     ) -> Result<Ended, Failure> {
         use granmpm_mpi::mpi::traits::*;
         use granmpm_mpi::run::run_scenario;
         let world = self.world.duplicate();
         let result = match d {
-            1 => run_scenario::<1>(world, scenario, path, out, overwrite),
-            2 => run_scenario::<2>(world, scenario, path, out, overwrite),
-            _ => run_scenario::<3>(world, scenario, path, out, overwrite),
+            1 => run_scenario::<1>(world, scenario, how, stop),
+            2 => run_scenario::<2>(world, scenario, how, stop),
+            _ => run_scenario::<3>(world, scenario, how, stop),
         };
         self.finish(result)
     }
 
     /// `granmpm resume` over the ranks.
-    pub(crate) fn resume(&self, path: &Path, out: Option<&Path>) -> Result<Ended, Failure> {
+    pub(crate) fn resume(
+        &self,
+        path: &Path,
+        out: Option<&Path>,
+        stop: &AtomicI32,
+    ) -> Result<Ended, Failure> {
         use granmpm_mpi::mpi::traits::*;
-        let result = granmpm_mpi::run::resume(self.world.duplicate(), path, out);
+        let result = granmpm_mpi::run::resume(self.world.duplicate(), path, out, stop);
         self.finish(result)
     }
 
@@ -92,6 +103,14 @@ impl Ranks {
         use granmpm_mpi::MpiError;
         let root = self.world.rank() == 0;
         match result {
+            Ok(granmpm_mpi::run::RunSummary {
+                interrupted: Some((signal, checkpoint)),
+                ..
+            }) => match checkpoint {
+                Some(checkpoint) => Ok(Ended::Interrupted { checkpoint, signal }),
+                // Rank 0 says where the checkpoint is.
+                None => Err(Failure::Quiet((128 + signal) as u8)),
+            },
             Ok(s) => {
                 if root {
                     say!(

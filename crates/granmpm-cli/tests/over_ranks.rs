@@ -101,3 +101,92 @@ fn granmpm_run_under_mpirun_writes_one_process_files() {
     same(&expected, &output_files(&two), "resumed on 3 ranks");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// SIGTERM to `mpirun`: it passes the signal on, the ranks agree on it
+/// after their step and write one checkpoint, rank 0 names it; resumed on
+/// 3 ranks, the run's files are one process's uninterrupted run's.
+#[test]
+fn a_signal_to_mpirun_stops_every_rank_after_a_checkpoint() {
+    let dir =
+        std::env::temp_dir().join(format!("granmpm-over-ranks-signal-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let source = here.join("../granmpm-mpi/tests/scenarios/collapse.toml");
+    let text = std::fs::read_to_string(source).unwrap();
+    // 2 s of collapse, 12 500 steps: long enough to be stopped part-way
+    // (about 2 s of them remain at this machine's rate on 2 ranks).
+    let text = text.replace("end_time = 0.4\n", "end_time = 2.0\n");
+    assert!(text.contains("end_time = 2.0"));
+    let scenario = dir.join("long.toml");
+    std::fs::write(&scenario, format!("{text}\n[output]\nevery = 500\n")).unwrap();
+    let s = scenario.to_str().unwrap();
+
+    let two = dir.join("two");
+    let mut cmd = granmpm_mpi::launcher(2);
+    cmd.arg(GRANMPM)
+        .args(["run", s, "--out", two.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped());
+    let child = cmd.spawn().unwrap();
+    // Stop it once it has written its output of step 2000.
+    let started = std::time::Instant::now();
+    while !two.join("points_00002000.csv").exists() {
+        assert!(
+            started.elapsed().as_secs() < 300,
+            "no output of step 2000 in 300 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let said = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "{said}");
+    let checkpoints: Vec<PathBuf> = std::fs::read_dir(&two)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bin"))
+        .collect();
+    assert_eq!(checkpoints.len(), 1, "{checkpoints:?}: {said}");
+    let checkpoint = &checkpoints[0];
+    assert!(
+        said.contains(&format!(
+            "resume with `granmpm resume {}`",
+            checkpoint.display()
+        )),
+        "{said}"
+    );
+
+    let resumed = on_ranks(3, &["resume", checkpoint.to_str().unwrap()]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let one = dir.join("one");
+    let status = Command::new(GRANMPM)
+        .args(["run", s, "--out", one.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let files = output_files(&one);
+    assert_eq!(
+        files.len(),
+        2 * 26 + 2,
+        "points csv and vtp per output step, the summary, the series"
+    );
+    same(
+        &files,
+        &output_files(&two),
+        "stopped on 2 ranks, resumed on 3",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

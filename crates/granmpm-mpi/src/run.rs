@@ -16,6 +16,7 @@ use mpi::collective::SystemOperation;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicI32, Ordering};
 use std::time::Instant;
 
 /// How a run over ranks ended.
@@ -29,6 +30,9 @@ pub struct RunSummary {
     pub seconds: f64,
     /// The output folder.
     pub out: PathBuf,
+    /// Stopped early by this signal (set in `stop` on any rank), after a
+    /// checkpoint: its path on rank 0 (`None` on the others).
+    pub interrupted: Option<(i32, Option<PathBuf>)>,
 }
 
 /// `result` where it is fine on every rank; this rank's error where it
@@ -143,13 +147,14 @@ impl<const D: usize> Writer<D> {
 /// Run `scenario` (read from `path`) over the ranks of `world`, writing to
 /// `out` (replacing an earlier run's outputs with `overwrite`), as
 /// `granmpm run` does on one process. Collective: every rank calls it with
-/// the same arguments; rank 0 writes.
+/// the same arguments; rank 0 writes. A signal number stored in `stop` on
+/// any rank (a signal handler's) ends the run after the step under way,
+/// with a checkpoint.
 pub fn run_scenario<const D: usize>(
     world: SimpleCommunicator,
     scenario: Scenario,
-    path: &Path,
-    out: &Path,
-    overwrite: bool,
+    (path, out, overwrite): (&Path, &Path, bool),
+    stop: &AtomicI32,
 ) -> Result<RunSummary, MpiError> {
     let comm = world.duplicate();
     let root = world.rank() == 0;
@@ -171,21 +176,29 @@ pub fn run_scenario<const D: usize>(
         .transpose();
     let writer = agreed(&comm, writer)?;
     let ranks = RankSimulation::new(world, setup.simulation)?;
-    drive(&comm, ranks, writer, (&scenario, setup.steps, true), out)
+    drive(
+        &comm,
+        ranks,
+        writer,
+        (&scenario, setup.steps, true),
+        (out, stop),
+    )
 }
 
 /// Resume the run of the checkpoint at `path` over the ranks of `world`,
-/// writing to `out` (default: the checkpoint's folder). Collective.
+/// writing to `out` (default: the checkpoint's folder); `stop` as for
+/// [`run_scenario`]. Collective.
 pub fn resume(
     world: SimpleCommunicator,
     path: &Path,
     out: Option<&Path>,
+    stop: &AtomicI32,
 ) -> Result<RunSummary, MpiError> {
     let (d, bytes) = checkpoint::open(path)?;
     match d {
-        1 => resume_in::<1>(world, path, &bytes, out),
-        2 => resume_in::<2>(world, path, &bytes, out),
-        3 => resume_in::<3>(world, path, &bytes, out),
+        1 => resume_in::<1>(world, (path, &bytes), out, stop),
+        2 => resume_in::<2>(world, (path, &bytes), out, stop),
+        3 => resume_in::<3>(world, (path, &bytes), out, stop),
         _ => Err(MpiError::Unsupported {
             what: "a checkpoint of a dimension other than 1, 2 or 3",
             instead: "resume it with the granmpm that wrote it",
@@ -195,9 +208,9 @@ pub fn resume(
 
 fn resume_in<const D: usize>(
     world: SimpleCommunicator,
-    path: &Path,
-    bytes: &[u8],
+    (path, bytes): (&Path, &[u8]),
     out: Option<&Path>,
+    stop: &AtomicI32,
 ) -> Result<RunSummary, MpiError> {
     let comm = world.duplicate();
     let root = world.rank() == 0;
@@ -247,7 +260,7 @@ fn resume_in<const D: usize>(
         ranks,
         writer,
         (&cp.scenario, cp.total_steps, false),
-        &out,
+        (&out, stop),
     )
 }
 
@@ -272,13 +285,14 @@ fn drive<const D: usize>(
     mut ranks: RankSimulation<D>,
     mut writer: Option<Writer<D>>,
     (scenario, total, new): (&Scenario, u64, bool),
-    out: &Path,
+    (out, stop): (&Path, &AtomicI32),
 ) -> Result<RunSummary, MpiError> {
     let (every, checkpoint_every) = (scenario.output.every, scenario.output.checkpoint_every);
     let start = Instant::now();
     let first = ranks.step_count();
     let mut report = Instant::now();
-    // Gather the points and write what this step asks for (collective).
+    // Gather the points and write what this step asks for (collective);
+    // the checkpoint's path on rank 0.
     let mut output = |ranks: &RankSimulation<D>, write: bool, save: bool| {
         let gathered = ranks.gather()?;
         let written = match (writer.as_mut(), gathered) {
@@ -290,10 +304,11 @@ fn drive<const D: usize>(
                 if save {
                     let path = w.checkpoint(&mirror)?;
                     tracing::info!(path = %path.display(), "checkpoint written");
+                    return Ok(Some(path));
                 }
-                Ok(())
+                Ok(None)
             })(),
-            _ => Ok(()),
+            _ => Ok(None),
         };
         agreed(comm, written)
     };
@@ -306,8 +321,27 @@ fn drive<const D: usize>(
         let last = step == total;
         let write = step.is_multiple_of(every) || last;
         let save = (checkpoint_every > 0 && step.is_multiple_of(checkpoint_every)) || last;
-        if write || save {
-            output(&ranks, write, save)?;
+        // A signal on any rank stops every rank after this step.
+        let mut signal = 0;
+        comm.all_reduce_into(
+            &stop.load(Ordering::SeqCst),
+            &mut signal,
+            SystemOperation::max(),
+        );
+        let save = save || signal != 0;
+        let checkpoint = if write || save {
+            output(&ranks, write, save)?
+        } else {
+            None
+        };
+        if signal != 0 && !last {
+            return Ok(RunSummary {
+                steps: ranks.step_count() - first,
+                ranks: comm.size() as usize,
+                seconds: start.elapsed().as_secs_f64(),
+                out: out.to_path_buf(),
+                interrupted: Some((signal, checkpoint)),
+            });
         }
         if comm.rank() == 0 && (report.elapsed().as_secs_f64() > 10.0 || last) {
             report = Instant::now();
@@ -319,5 +353,6 @@ fn drive<const D: usize>(
         ranks: comm.size() as usize,
         seconds: start.elapsed().as_secs_f64(),
         out: out.to_path_buf(),
+        interrupted: None,
     })
 }

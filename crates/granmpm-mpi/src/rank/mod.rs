@@ -11,7 +11,8 @@
 //!    held already (a settled flow: no copy of the rest), or the store is
 //!    made again, its own points and the ghosts merged in id order;
 //! 4. velocity fields: the rank's own split of the points it holds, then
-//!    the ties of the points two ranks hold, gathered and joined
+//!    rounds in which ranks that share points pass each other the names of
+//!    those points' fields and keep the smaller, until none changes
 //!    ([`crate::fields`]);
 //! 5. the ordinary step; every node an own point reads sums the same
 //!    contributions in the same order as on one rank: the same bits;
@@ -38,7 +39,7 @@ use mpi::topology::SimpleCommunicator;
 use std::time::Duration;
 
 /// What a rank sent over the run (ghost copies and migrations; the field
-/// ties and the reductions are small beside them) and its time in MPI.
+/// names and the reductions are small beside them) and its time in MPI.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Traffic {
     /// Steps taken.

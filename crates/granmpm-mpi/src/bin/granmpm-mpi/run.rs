@@ -7,6 +7,7 @@ use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::AtomicI32;
 
 #[derive(clap::Args)]
 pub(crate) struct RunArgs {
@@ -39,10 +40,14 @@ pub(crate) fn run(args: &RunArgs, world: SimpleCommunicator) -> Result<ExitCode>
         PathBuf::from(format!("{stem}.out"))
     });
     let rank = world.rank();
+    // No signal handler here: a signal ends the ranks (`granmpm run` under
+    // mpirun checkpoints first).
+    let never = AtomicI32::new(0);
+    let how = (path.as_path(), out.as_path(), args.overwrite);
     let summary = match scenario.check_dimension(path)? {
-        1 => granmpm_mpi::run::run_scenario::<1>(world, scenario, path, &out, args.overwrite)?,
-        2 => granmpm_mpi::run::run_scenario::<2>(world, scenario, path, &out, args.overwrite)?,
-        3 => granmpm_mpi::run::run_scenario::<3>(world, scenario, path, &out, args.overwrite)?,
+        1 => granmpm_mpi::run::run_scenario::<1>(world, scenario, how, &never)?,
+        2 => granmpm_mpi::run::run_scenario::<2>(world, scenario, how, &never)?,
+        3 => granmpm_mpi::run::run_scenario::<3>(world, scenario, how, &never)?,
         d => bail!("dimension {d}: 1, 2 or 3"),
     };
     report(rank, &summary);
@@ -51,7 +56,8 @@ pub(crate) fn run(args: &RunArgs, world: SimpleCommunicator) -> Result<ExitCode>
 
 pub(crate) fn resume(args: &ResumeArgs, world: SimpleCommunicator) -> Result<ExitCode> {
     let rank = world.rank();
-    let summary = granmpm_mpi::run::resume(world, &args.checkpoint, args.out.as_deref())?;
+    let never = AtomicI32::new(0);
+    let summary = granmpm_mpi::run::resume(world, &args.checkpoint, args.out.as_deref(), &never)?;
     report(rank, &summary);
     Ok(ExitCode::SUCCESS)
 }
