@@ -4,8 +4,8 @@
 //! The grid's cells are cut into one rectangular block per rank by
 //! recursive bisection, balanced by point count ([`Decomposition`]); a rank
 //! owns the material points in its block. Each step a rank receives copies
-//! of the points within twice the largest reach of its block (ghosts:
-//! [`largest_reach`]) and runs the ordinary [`Simulation`] step on its own
+//! of the points within twice the largest reach of its block (four times
+//! for USF and MUSL; ghosts: [`largest_reach`]) and runs the ordinary [`Simulation`] step on its own
 //! points and the ghosts together, in global-id order: every grid node a
 //! point of its own reads then sums the same contributions in the same order
 //! as on one rank, so its points come out bit for bit as one rank's, at any
@@ -13,19 +13,21 @@
 //! through the points they share, the ranks passing the fields' names to
 //! their neighbours until none changes ([`fields`]): the same partition as
 //! one rank. The ghosts' own updates are dropped; points that leave a block
-//! move to its neighbour.
+//! move to its owner.
 //!
 //! Without the `mpi` feature this crate is the decomposition and the field
 //! join alone (no MPI needed to build or test them); with it,
-//! [`RankSimulation`] runs a [`Simulation`] over the ranks of an MPI
-//! communicator through the `mpi` crate (rsmpi), and the binary
-//! `granmpm-mpi` runs a scenario on the ranks of `mpirun`: `check` beside
-//! one process, comparing the two bit for bit; `time` alone, timing it.
+//! `RankSimulation` runs a [`Simulation`] over the ranks of an MPI
+//! communicator through the `mpi` crate (rsmpi), `run` runs a scenario
+//! with `granmpm run`'s outputs and checkpoints (what `granmpm run` under
+//! `mpirun` calls), and the binary `granmpm-mpi` runs, resumes, checks a
+//! run against one process bit for bit (`check`) and times it (`time`).
 //!
 //! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
 //! `granmpm-solver`, `granmpm-io` (the binary reads scenarios),
 //! serde, bincode 1.3.3, thiserror, tracing; with `mpi`, the `mpi` crate and
-//! a system MPI. Nothing depends on it but the binaries.
+//! a system MPI. Only the binaries depend on it (granmpm-cli through its
+//! `mpi` feature).
 //!
 //! ```
 //! use granmpm_grid::Grid;
