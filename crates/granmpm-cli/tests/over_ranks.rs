@@ -36,6 +36,24 @@ fn output_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     files
 }
 
+/// `granmpm run SCENARIO --out OUT` on one process, which must succeed.
+fn run_on_one_process(scenario: &Path, out: &Path) {
+    let run = Command::new(GRANMPM)
+        .args([
+            "run",
+            scenario.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 /// The same files with the same bytes, or which one differs.
 fn same(expected: &[(String, Vec<u8>)], got: &[(String, Vec<u8>)], what: &str) {
     let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
@@ -61,15 +79,7 @@ fn granmpm_run_under_mpirun_writes_one_process_files() {
     let s = scenario.to_str().unwrap();
 
     let one = dir.join("one");
-    let status = Command::new(GRANMPM)
-        .args(["run", s, "--out", one.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    run_on_one_process(&scenario, &one);
     let two = dir.join("two");
     let run = on_ranks(2, &["run", s, "--out", two.to_str().unwrap()]);
     let said = String::from_utf8_lossy(&run.stdout).to_string();
@@ -168,15 +178,7 @@ fn a_signal_to_mpirun_stops_every_rank_after_a_checkpoint() {
         String::from_utf8_lossy(&resumed.stderr)
     );
     let one = dir.join("one");
-    let status = Command::new(GRANMPM)
-        .args(["run", s, "--out", one.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    run_on_one_process(&scenario, &one);
     let files = output_files(&one);
     assert_eq!(
         files.len(),

@@ -44,34 +44,23 @@ impl<const D: usize> VelocityFields<D> {
         grid: &Grid<D>,
         code_path: CodePath,
     ) -> Self {
-        let half_side: Vec<f64> = critical_volume
-            .iter()
-            .map(|&v| critical_half_side::<D>(v))
-            .collect();
-        let fixed_interaction = if shape.domain_follows_deformation() {
-            Vec::new()
-        } else {
-            half_side
-                .iter()
-                .zip(initial_domain)
-                .map(|(&side, r0)| scaled_half_lengths(r0.diagonal(), side))
-                .collect()
-        };
-        Self {
+        let mut fields = Self {
             enabled,
-            critical_volume,
-            critical_half_side: half_side,
-            fixed_interaction,
+            critical_volume: Vec::new(),
+            critical_half_side: Vec::new(),
+            fixed_interaction: Vec::new(),
             assigner: field_assigner(grid, code_path),
             domains: Vec::new(),
-            count: usize::from(!initial_domain.is_empty()),
+            count: 0,
             given: false,
-        }
+        };
+        fields.reset_points(critical_volume, initial_domain, shape);
+        fields
     }
 
-    /// Take new points (a subdomain's, [`crate::Simulation::replace_points`]):
-    /// their critical volumes and initial particle domains, keeping the
-    /// pair search's scratch.
+    /// Take new points (the set-up's, or a subdomain's:
+    /// [`crate::Simulation::replace_points`]): their critical volumes and
+    /// initial particle domains, keeping the pair search's scratch.
     pub(crate) fn reset_points(
         &mut self,
         critical_volume: Vec<f64>,
