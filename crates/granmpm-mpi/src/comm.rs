@@ -71,6 +71,20 @@ impl Comm {
         out
     }
 
+    /// The element-wise sum of every rank's `local` (all of one length).
+    pub(crate) fn sum(&self, local: &[u64]) -> Vec<u64> {
+        // Never empty (see all_to_all_bytes).
+        let mut send = local.to_vec();
+        send.push(0);
+        let mut out = vec![0u64; send.len()];
+        self.timed(|| {
+            self.world
+                .all_reduce_into(&send[..], &mut out[..], SystemOperation::sum())
+        });
+        out.truncate(local.len());
+        out
+    }
+
     /// `local` if every rank succeeded; this rank's error if it failed;
     /// [`MpiError::OtherRank`] naming the lowest failed rank otherwise.
     pub(crate) fn agree<T>(&self, local: Result<T, MpiError>, step: u64) -> Result<T, MpiError> {

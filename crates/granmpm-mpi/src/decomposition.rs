@@ -25,6 +25,31 @@ impl<const D: usize> Decomposition<D> {
     /// `positions` in it. The same positions give the same blocks on every
     /// rank. A grid too small for the ranks is [`MpiError::TooManyRanks`].
     pub fn bisect(grid: &Grid<D>, positions: &[Vector<D>], ranks: usize) -> Result<Self, MpiError> {
+        Self::from_weights(grid, &Self::cell_weights(grid, positions), ranks)
+    }
+
+    /// The points of `positions` in each cell of `grid`, the cells in
+    /// `granmpm_grid`'s order (the first axis fastest): what
+    /// [`Self::from_weights`] cuts by. Summed over the ranks, each rank's
+    /// count of its own points gives the whole run's.
+    pub fn cell_weights(grid: &Grid<D>, positions: &[Vector<D>]) -> Vec<u64> {
+        let cells = grid.cells();
+        let mut weights = vec![0u64; cells.iter().product()];
+        for x in positions {
+            let c = cell_of(grid.origin(), grid.spacing(), cells, x);
+            let mut index = 0;
+            for k in (0..D).rev() {
+                index = index * cells[k] + c[k];
+            }
+            weights[index] += 1;
+        }
+        weights
+    }
+
+    /// Cut `grid` into `ranks` blocks, each cell weighed by `weights` (one
+    /// per cell, as [`Self::cell_weights`] orders them): the same weights
+    /// give the same blocks on every rank.
+    pub fn from_weights(grid: &Grid<D>, weights: &[u64], ranks: usize) -> Result<Self, MpiError> {
         let mut d = Self {
             blocks: Vec::new(),
             corners: Vec::new(),
@@ -33,18 +58,9 @@ impl<const D: usize> Decomposition<D> {
             cells: grid.cells(),
             period: std::array::from_fn(|k| grid.period(k)),
         };
-        let mut weights = vec![0u64; d.cells.iter().product()];
-        for x in positions {
-            let c = d.cell_of(x);
-            let mut index = 0;
-            for k in (0..D).rev() {
-                index = index * d.cells[k] + c[k];
-            }
-            weights[index] += 1;
-        }
         // Any width will do: a rank takes its ghosts from every block
         // within reach, not from its neighbours alone.
-        d.blocks = granmpm_grid::bisect(d.cells, &weights, ranks, 1).map_err(|e| {
+        d.blocks = granmpm_grid::bisect(d.cells, weights, ranks, 1).map_err(|e| {
             MpiError::TooManyRanks {
                 ranks,
                 reason: e.to_string(),
@@ -76,14 +92,7 @@ impl<const D: usize> Decomposition<D> {
     /// The cell holding `x` (clamped into the grid: a position is inside
     /// it while its support is).
     pub fn cell_of(&self, x: &Vector<D>) -> [usize; D] {
-        std::array::from_fn(|k| {
-            let c = ((x[k] - self.origin[k]) / self.spacing).floor();
-            if c.is_nan() || c < 0.0 {
-                0
-            } else {
-                (c as usize).min(self.cells[k] - 1)
-            }
-        })
+        cell_of(self.origin, self.spacing, self.cells, x)
     }
 
     /// The rank owning position `x`.
@@ -133,6 +142,24 @@ impl<const D: usize> Decomposition<D> {
         let mean = total as f64 / counts.len() as f64;
         counts.iter().copied().max().unwrap_or(0) as f64 / mean
     }
+}
+
+/// The cell of a grid (`origin`, `spacing`, `cells`) holding `x`, clamped
+/// into it.
+fn cell_of<const D: usize>(
+    origin: Vector<D>,
+    spacing: f64,
+    cells: [usize; D],
+    x: &Vector<D>,
+) -> [usize; D] {
+    std::array::from_fn(|k| {
+        let c = ((x[k] - origin[k]) / spacing).floor();
+        if c.is_nan() || c < 0.0 {
+            0
+        } else {
+            (c as usize).min(cells[k] - 1)
+        }
+    })
 }
 
 #[cfg(test)]

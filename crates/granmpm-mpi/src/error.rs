@@ -44,6 +44,15 @@ pub enum MpiError {
         /// The step.
         step: u64,
     },
+    /// The points a rank was given are not a share of a run
+    /// ([`crate::RankSimulation::from_parts`]).
+    #[error("rank {rank}: the points given are not a share of the run: {reason}")]
+    Share {
+        /// This rank.
+        rank: usize,
+        /// What is wrong with them.
+        reason: String,
+    },
     /// Material points sent between ranks could not be encoded or decoded.
     #[error("rank {rank}: material points from rank {from} could not be decoded: {message}")]
     Exchange {

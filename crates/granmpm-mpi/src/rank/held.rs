@@ -217,16 +217,18 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         if !(imbalance > self.rebalance_above && imbalance > 1.1 * self.imbalance_after_cut) {
             return Ok(());
         }
-        let mut mine = Vec::new();
-        for i in self.own() {
-            mine.extend_from_slice(&self.sim.points().position(i).0);
-        }
-        let all = self.comm.all_gather(&mine);
-        let positions: Vec<granmpm_math::Vector<D>> = all
-            .chunks_exact(D)
-            .map(|c| granmpm_math::Vector::new(std::array::from_fn(|k| c[k])))
+        // The whole run's count per cell: a number per cell, never a
+        // position per point.
+        let own: Vec<granmpm_math::Vector<D>> = self
+            .own()
+            .iter()
+            .map(|&i| self.sim.points().position(i))
             .collect();
-        self.decomposition = Decomposition::bisect(self.sim.grid(), &positions, self.comm.size)?;
+        let weights = self
+            .comm
+            .sum(&Decomposition::cell_weights(self.sim.grid(), &own));
+        self.decomposition =
+            Decomposition::from_weights(self.sim.grid(), &weights, self.comm.size)?;
         self.traffic.rebalances += 1;
         self.migrate(step)?;
         self.imbalance_after_cut = Decomposition::<D>::imbalance(&self.counts());

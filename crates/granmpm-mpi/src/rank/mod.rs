@@ -36,6 +36,7 @@ use granmpm_math::Vector;
 use granmpm_solver::{Integrator, MaterialPoints, Simulation, SolverError, UpdateScheme};
 use held::{Batch, Held};
 use mpi::topology::SimpleCommunicator;
+use mpi::traits::Communicator;
 use std::time::Duration;
 
 /// What a rank sent over the run (ghost copies and migrations; the field
@@ -91,10 +92,48 @@ pub const REBALANCE_ABOVE: f64 = 1.2;
 impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
     /// Share `sim` out over the ranks of `world`: every rank passes the same
     /// simulation (set up from the same scenario, or resumed from the same
-    /// state); each keeps the points its block owns. The explicit step only
-    /// (an implicit integrator is [`MpiError::Unsupported`]), and no rigid
-    /// body free to move (its load is a sum over every rank).
+    /// state), keeps a share of its points by id, and passes them on to the
+    /// owners of their blocks ([`Self::from_parts`]). The fields before the
+    /// first step are those the simulation made for it, over every point
+    /// (as one rank's outputs show at step 0).
     pub fn new(world: SimpleCommunicator, mut sim: Simulation<D, M>) -> Result<Self, MpiError> {
+        let (rank, size) = (world.rank() as usize, world.size() as usize);
+        let solver = |error| MpiError::Solver {
+            rank,
+            error,
+            point_id: None,
+        };
+        let all = sim.points();
+        let n = all.len();
+        let every: Vec<u64> = (0..n as u64).collect();
+        let field_names = local_names(&every, all.fields());
+        let mine: Vec<usize> = (n * rank / size..n * (rank + 1) / size).collect();
+        let names = mine
+            .iter()
+            .map(|&p| field_names[all.field(p) as usize])
+            .collect();
+        let ids = mine.iter().map(|&p| p as u64).collect();
+        let points = all.select(&mine).map_err(solver)?;
+        sim.replace_points(points).map_err(solver)?;
+        Self::from_parts(world, sim, ids, names)
+    }
+
+    /// A run over the ranks of `world` from any share of its points: each
+    /// rank passes the run's simulation holding some of them (every point on
+    /// exactly one rank), their global ids `ids` (ascending) and the names of
+    /// their velocity fields `names` (the smallest global id in each, as
+    /// [`crate::fields`] names them). The blocks are cut by the whole run's
+    /// count per cell, summed over the ranks, and each point goes to the
+    /// owner of its block: no rank holds more than its share and what it is
+    /// given. The explicit step only (an implicit integrator is
+    /// [`MpiError::Unsupported`]), and no rigid body free to move (its load
+    /// is a sum over every rank). Collective.
+    pub fn from_parts(
+        world: SimpleCommunicator,
+        mut sim: Simulation<D, M>,
+        ids: Vec<u64>,
+        names: Vec<u64>,
+    ) -> Result<Self, MpiError> {
         let comm = Comm::new(world);
         let rank = comm.rank;
         if sim.config().integrator != Integrator::Explicit {
@@ -109,6 +148,22 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 instead: "run it on one rank, or prescribe the body's motion",
             });
         }
+        let n = sim.points().len();
+        let share = if ids.len() != n || names.len() != n {
+            Err(format!(
+                "{n} points, {} ids and {} field names",
+                ids.len(),
+                names.len()
+            ))
+        } else if ids.windows(2).any(|w| w[0] >= w[1]) {
+            Err("the ids are not ascending".to_string())
+        } else {
+            Ok(())
+        };
+        comm.agree(
+            share.map_err(|reason| MpiError::Share { rank, reason }),
+            sim.step_count(),
+        )?;
         let solver = |error| MpiError::Solver {
             rank,
             error,
@@ -116,45 +171,38 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         };
         let largest_mass = {
             let p = sim.points();
-            (0..p.len()).map(|i| p.mass(i)).fold(0.0, f64::max)
+            comm.max((0..p.len()).map(|i| p.mass(i)).fold(0.0, f64::max))
         };
         sim.set_largest_point_mass(largest_mass).map_err(solver)?;
         let fields = sim.config().velocity_fields;
-        let critical_density = sim
+        let critical_density: Vec<Option<f64>> = sim
             .materials()
             .iter()
             .map(|m| m.critical_density().filter(|_| fields))
             .collect();
-        let decomposition = Decomposition::bisect(sim.grid(), sim.points().positions(), comm.size)?;
-        let all = sim.points();
+        let weights = comm.sum(&Decomposition::cell_weights(
+            sim.grid(),
+            sim.points().positions(),
+        ));
+        let decomposition = Decomposition::from_weights(sim.grid(), &weights, comm.size);
+        let decomposition = comm.agree(decomposition, sim.step_count())?;
         let fixed_reach = (!sim.config().shape_function.domain_follows_deformation()).then(|| {
-            let every: Vec<usize> = (0..all.len()).collect();
-            let crit: &Vec<Option<f64>> = &critical_density;
-            largest_reach(all, &every, sim.grid().spacing(), |m| {
-                crit.get(m).copied().flatten()
-            })
+            let every: Vec<usize> = (0..n).collect();
+            let crit = &critical_density;
+            comm.max(largest_reach(
+                sim.points(),
+                &every,
+                sim.grid().spacing(),
+                |m| crit.get(m).copied().flatten(),
+            ))
         });
-        let mine: Vec<usize> = (0..all.len())
-            .filter(|&p| decomposition.owner(&all.position(p)) == rank)
-            .collect();
-        // The fields before the first step are those the simulation made
-        // for it, over every point (as one rank's outputs show at step 0).
-        let every: Vec<u64> = (0..all.len() as u64).collect();
-        let field_names = local_names(&every, all.fields());
-        let names: Vec<u64> = mine
-            .iter()
-            .map(|&p| field_names[all.field(p) as usize])
-            .collect();
-        let points = all.select(&mine).map_err(solver)?;
-        let spare = sim.replace_points(points).map_err(solver)?;
-        let ids: Vec<u64> = mine.iter().map(|&p| p as u64).collect();
-        tracing::debug!(rank, points = ids.len(), "rank set up");
-        Ok(Self {
+        let spare = MaterialPoints::new();
+        let mut this = Self {
             comm,
             decomposition,
             sim,
             held: Held {
-                owned: vec![true; ids.len()],
+                owned: vec![true; n],
                 names,
                 ids,
             },
@@ -166,7 +214,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             imbalance_after_cut: 1.0,
             halo_scale: 1.0,
             traffic: Traffic::default(),
-        })
+        };
+        this.migrate(this.sim.step_count())?;
+        this.traffic.migrated = 0;
+        tracing::debug!(rank, points = this.own().len(), "rank set up");
+        Ok(this)
     }
 
     /// Cut the blocks again when the largest rank holds more than `ratio`
