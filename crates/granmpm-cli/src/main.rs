@@ -434,7 +434,9 @@ fn continue_from<const D: usize>(
     out: PathBuf,
     stop: &AtomicI32,
 ) -> Result<Ended, Failure> {
-    let cp = checkpoint::decode::<D>(path, bytes).map_err(|e| Failure::Input(e.into()))?;
+    let mut cp = checkpoint::decode::<D>(path, bytes).map_err(|e| Failure::Input(e.into()))?;
+    // A run over ranks wrote its points in pieces beside the checkpoint.
+    checkpoint::assemble(path, &mut cp).map_err(|e| Failure::Input(e.into()))?;
     let folder = RunFolder::for_resume(
         &out,
         &cp.scenario_path,

@@ -123,15 +123,15 @@ impl Ranks {
                 }
                 Ok(Ended::Finished)
             }
-            // Every rank reads the same input, so rank 0 says what is wrong
-            // with it; a rank stopped by another's failure says nothing.
+            // The lowest rank that found the input at fault says why (rank
+            // 0 where every rank read the same input); a rank stopped by
+            // another's failure says nothing, rank 0 which one failed.
             Err(e)
                 if !root
-                    && (e.is_input()
-                        || matches!(
-                            e,
-                            MpiError::OtherRank { .. } | MpiError::OtherRankInput { .. }
-                        )) =>
+                    && matches!(
+                        e,
+                        MpiError::OtherRank { .. } | MpiError::OtherRankInput { .. }
+                    ) =>
             {
                 Err(Failure::Quiet(if e.is_input() { 2 } else { 1 }))
             }

@@ -58,6 +58,7 @@ fn save<const D: usize>(
         total_steps: job.total_steps,
         state: sim.state(),
         outputs: lengths,
+        pieces: Vec::new(),
     };
     checkpoint::write(&path, &cp).map_err(|e| Failure::Run(e.into()))?;
     tracing::info!(path = %path.display(), "checkpoint written");

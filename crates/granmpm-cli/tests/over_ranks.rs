@@ -1,6 +1,6 @@
 //! `granmpm run` and `granmpm resume` under `mpirun` (the `mpi` feature):
 //! the files of a one-process run, byte for byte, on 2 ranks, and a resume
-//! on 3. Needs a system MPI (`.ci/run` installs Open MPI where missing):
+//! on 3 and on one process. Needs a system MPI (`.ci/run` installs Open MPI where missing):
 //!
 //! ```sh
 //! cargo test -p granmpm-cli --features mpi --test over_ranks
@@ -109,6 +109,23 @@ fn granmpm_run_under_mpirun_writes_one_process_files() {
     );
     assert!(said.contains("1500 steps on 3 MPI ranks"), "{said}");
     same(&expected, &output_files(&two), "resumed on 3 ranks");
+
+    // The 2-rank checkpoint holds its points in a piece per rank; one
+    // process reads them back and resumes to the same files again.
+    for piece in 0..2 {
+        let name = format!("checkpoint_00001000.piece{piece:04}.bin");
+        assert!(two.join(&name).is_file(), "{name}");
+    }
+    let resumed = Command::new(GRANMPM)
+        .args(["resume", checkpoint.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    same(&expected, &output_files(&two), "resumed on one process");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -159,7 +176,10 @@ fn a_signal_to_mpirun_stops_every_rank_after_a_checkpoint() {
     let checkpoints: Vec<PathBuf> = std::fs::read_dir(&two)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "bin"))
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name.ends_with(".bin") && !name.contains(".piece")
+        })
         .collect();
     assert_eq!(checkpoints.len(), 1, "{checkpoints:?}: {said}");
     let checkpoint = &checkpoints[0];

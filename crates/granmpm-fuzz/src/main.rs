@@ -122,6 +122,7 @@ fn checkpoint_seeds(scenarios: &[(String, String)]) -> Vec<(String, Vec<u8>)> {
             total_steps: setup.steps,
             state: setup.simulation.state(),
             outputs: OutputLengths::default(),
+            pieces: Vec::new(),
         };
         checkpoint::encode(&cp).ok()
     }

@@ -128,6 +128,7 @@ pub fn step_and_check<const D: usize>(s: &Scenario, path: &Path, setup: Setup<D>
         total_steps: steps,
         state: simulation.state(),
         outputs: OutputLengths::default(),
+        pieces: Vec::new(),
     };
     let Ok(bytes) = checkpoint::encode(&cp) else {
         return;

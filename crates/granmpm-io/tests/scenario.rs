@@ -154,6 +154,7 @@ fn round_trip_bit_for_bit(text: &str) {
         total_steps: 10,
         state: setup.simulation.state(),
         outputs: OutputLengths::default(),
+        pieces: Vec::new(),
     };
     checkpoint::write(&path, &cp).unwrap();
     assert_eq!(checkpoint::open(&path).unwrap().0, 2);
@@ -181,6 +182,7 @@ fn checkpoints_of_spinning_bodies_round_trip() {
             total_steps: 10,
             state: setup.simulation.state(),
             outputs: OutputLengths::default(),
+            pieces: Vec::new(),
         };
         let bytes = checkpoint::encode(&cp).unwrap();
         let back = checkpoint::decode::<D>(Path::new("c.bin"), &bytes).unwrap();
@@ -387,6 +389,7 @@ fn one_point_checkpoint(extra: &str, steps: u64) -> Checkpoint<2> {
         total_steps: 10,
         state: setup.simulation.state(),
         outputs: OutputLengths::default(),
+        pieces: Vec::new(),
     }
 }
 
@@ -549,6 +552,7 @@ velocity_gradient = [[-20.0, 0.0], [0.0, 0.0]]
         total_steps: 20,
         state: setup.simulation.state(),
         outputs: OutputLengths::default(),
+        pieces: Vec::new(),
     };
     let back =
         checkpoint::decode::<2>(Path::new("c.bin"), &checkpoint::encode(&cp).unwrap()).unwrap();

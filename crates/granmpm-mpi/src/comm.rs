@@ -85,7 +85,9 @@ impl Comm {
         out
     }
 
-    /// `local` if every rank succeeded; this rank's error if it failed;
+    /// `local` if every rank succeeded; this rank's error if it failed
+    /// (an input error only on the lowest rank that found one, which says
+    /// why: [`MpiError::OtherRankInput`] on the others);
     /// [`MpiError::OtherRank`] naming the lowest failed rank otherwise.
     pub(crate) fn agree<T>(&self, local: Result<T, MpiError>, step: u64) -> Result<T, MpiError> {
         let flag: u32 = if local.is_err() {
@@ -99,6 +101,14 @@ impl Comm {
                 .all_reduce_into(&flag, &mut lowest, SystemOperation::min())
         });
         match local {
+            // The input at fault on a lower rank too: that rank says why.
+            Err(e) if e.is_input() && (lowest as usize) < self.rank => {
+                tracing::debug!(rank = self.rank, step, "{e}");
+                Err(MpiError::OtherRankInput {
+                    rank: self.rank,
+                    failed: lowest as usize,
+                })
+            }
             Err(e) => {
                 tracing::debug!(rank = self.rank, step, "{e}");
                 Err(e)

@@ -9,7 +9,7 @@
 
 use crate::error::MpiError;
 use crate::rank::{Gathered, RankSimulation};
-use granmpm_io::checkpoint::{self, Checkpoint};
+use granmpm_io::checkpoint::{self, Checkpoint, CheckpointPiece, PiecePoints};
 use granmpm_io::{OutputLengths, Outputs, RunFolder, Scenario};
 use granmpm_solver::{Simulation, SimulationState};
 use mpi::collective::SystemOperation;
@@ -36,7 +36,8 @@ pub struct RunSummary {
 }
 
 /// `result` where it is fine on every rank; this rank's error where it
-/// failed here, else that rank 0 (the one that writes) or another failed.
+/// failed here (an input error only on the lowest rank that found one, which
+/// says why), else that rank 0 (the one that writes) or another failed.
 /// Collective.
 fn agreed<T>(comm: &SimpleCommunicator, result: Result<T, MpiError>) -> Result<T, MpiError> {
     let failed = if result.is_err() {
@@ -50,6 +51,13 @@ fn agreed<T>(comm: &SimpleCommunicator, result: Result<T, MpiError>) -> Result<T
     let mut any_input = 0u8;
     comm.all_reduce_into(&u8::from(input), &mut any_input, SystemOperation::max());
     match result {
+        Err(e) if input && lowest < comm.rank() as u32 => {
+            tracing::debug!(rank = comm.rank(), "{e}");
+            Err(MpiError::OtherRankInput {
+                rank: comm.rank() as usize,
+                failed: lowest as usize,
+            })
+        }
         Ok(_) if lowest != u32::MAX => {
             let (rank, failed) = (comm.rank() as usize, lowest as usize);
             Err(if any_input == 1 {
@@ -68,7 +76,8 @@ fn agreed<T>(comm: &SimpleCommunicator, result: Result<T, MpiError>) -> Result<T
 
 /// Rank 0's part: the folder, the writers, and what the mirror is made of.
 struct Writer<const D: usize> {
-    folder: RunFolder,
+    /// The folder, locked for the run while this lives.
+    _folder: RunFolder,
     outputs: Outputs<D>,
     /// The run's state without its points: the mirror's frame.
     frame: SimulationState<D>,
@@ -91,10 +100,9 @@ impl<const D: usize> Writer<D> {
             (sim.materials(), sim.rigid_bodies()),
             resume,
         )?;
-        let mut frame = sim.state();
-        frame.points = granmpm_solver::MaterialPoints::new();
+        let frame = sim.state_without_points();
         Ok(Self {
-            folder,
+            _folder: folder,
             outputs,
             frame,
             scenario,
@@ -126,21 +134,26 @@ impl<const D: usize> Writer<D> {
         Ok(())
     }
 
-    fn checkpoint(&mut self, mirror: &Simulation<D>) -> Result<PathBuf, MpiError> {
+    /// The checkpoint at `path` of the run at `step`, its points in
+    /// `pieces` (every rank's written and whole): written last.
+    fn checkpoint(
+        &mut self,
+        path: &Path,
+        step: u64,
+        pieces: Vec<CheckpointPiece>,
+    ) -> Result<(), MpiError> {
         let lengths = self.outputs.lengths()?;
-        let path = self
-            .folder
-            .dir()
-            .join(format!("checkpoint_{:08}.bin", mirror.step_count()));
+        let mut state = self.frame.clone();
+        state.step = step;
         let cp = Checkpoint {
             scenario: self.scenario.clone(),
             scenario_path: self.scenario_path.clone(),
             total_steps: self.total_steps,
-            state: mirror.state(),
+            state,
             outputs: lengths,
+            pieces,
         };
-        checkpoint::write(&path, &cp).map_err(MpiError::CheckpointWrite)?;
-        Ok(path)
+        checkpoint::write(path, &cp).map_err(MpiError::CheckpointWrite)
     }
 }
 
@@ -214,7 +227,7 @@ fn resume_in<const D: usize>(
 ) -> Result<RunSummary, MpiError> {
     let comm = world.duplicate();
     let root = world.rank() == 0;
-    let cp = checkpoint::decode::<D>(path, bytes)?;
+    let mut cp = checkpoint::decode::<D>(path, bytes)?;
     let out = out.map_or_else(
         || {
             path.parent()
@@ -222,11 +235,29 @@ fn resume_in<const D: usize>(
         },
         Path::to_path_buf,
     );
-    let sim = Simulation::from_state(cp.state).map_err(|error| MpiError::Solver {
-        rank: comm.rank() as usize,
+    let rank = comm.rank() as usize;
+    let solver = |error| MpiError::Solver {
+        rank,
         error,
         point_id: None,
-    })?;
+    };
+    // A checkpoint in pieces: each rank reads some of them, whole, and
+    // hands their points on; one with its points in it: each rank reads it.
+    let mut share = if cp.pieces.is_empty() {
+        None
+    } else {
+        let mine = agreed(&comm, read_pieces::<D>(path, &cp, &comm))?;
+        Some(mine)
+    };
+    // The state without its points is small: a copy of it, and the points
+    // moved in.
+    let points = match share.as_mut() {
+        Some(piece) => std::mem::take(&mut piece.points),
+        None => std::mem::take(&mut cp.state.points),
+    };
+    let mut state = cp.state.clone();
+    state.points = points;
+    let sim = agreed(&comm, Simulation::from_state(state).map_err(solver))?;
     agreed(&comm, refuse_bodies(&sim))?;
     let writer = root
         .then(|| {
@@ -254,7 +285,10 @@ fn resume_in<const D: usize>(
             "resuming"
         );
     }
-    let ranks = RankSimulation::new(world, sim)?;
+    let ranks = match share {
+        Some(piece) => RankSimulation::from_parts(world, sim, piece.ids, piece.field_names)?,
+        None => RankSimulation::new(world, sim)?,
+    };
     drive(
         &comm,
         ranks,
@@ -262,6 +296,38 @@ fn resume_in<const D: usize>(
         (&cp.scenario, cp.total_steps, false),
         (&out, stop),
     )
+}
+
+/// This rank's share of the pieces of the checkpoint `cp` (read from
+/// `path`): pieces `rank`, `rank + ranks`, ..., their points in global-id
+/// order.
+fn read_pieces<const D: usize>(
+    path: &Path,
+    cp: &Checkpoint<D>,
+    comm: &SimpleCommunicator,
+) -> Result<PiecePoints<D>, MpiError> {
+    let (rank, size) = (comm.rank() as usize, comm.size() as usize);
+    // The header's store of no points: its internal variables per point.
+    let mut points = cp.state.points.clone();
+    let (mut ids, mut names) = (Vec::new(), Vec::new());
+    let solver = |error| MpiError::Solver {
+        rank,
+        error,
+        point_id: None,
+    };
+    for piece in cp.pieces.iter().skip(rank).step_by(size) {
+        let p = checkpoint::read_piece::<D>(path, piece)?;
+        points.append(&p.points).map_err(solver)?;
+        ids.extend(p.ids);
+        names.extend(p.field_names);
+    }
+    let mut order: Vec<usize> = (0..ids.len()).collect();
+    order.sort_unstable_by_key(|&i| ids[i]);
+    Ok(PiecePoints {
+        ids: order.iter().map(|&i| ids[i]).collect(),
+        field_names: order.iter().map(|&i| names[i]).collect(),
+        points: points.select(&order).map_err(solver)?,
+    })
 }
 
 /// Rigid bodies are refused in a run over ranks: the loads they feel, which
@@ -291,26 +357,32 @@ fn drive<const D: usize>(
     let start = Instant::now();
     let first = ranks.step_count();
     let mut report = Instant::now();
-    // Gather the points and write what this step asks for (collective);
-    // the checkpoint's path on rank 0.
+    // Write what this step asks for (collective): the output step from the
+    // points gathered, then the checkpoint, every rank its piece and rank
+    // 0 the file that lists them; the checkpoint's path on rank 0.
     let mut output = |ranks: &RankSimulation<D>, write: bool, save: bool| {
-        let gathered = ranks.gather()?;
-        let written = match (writer.as_mut(), gathered) {
-            (Some(w), Some(g)) => (|| {
-                let mut mirror = w.mirror(g, ranks.step_count())?;
-                if write {
-                    w.write(&mut mirror)?;
-                }
-                if save {
-                    let path = w.checkpoint(&mirror)?;
-                    tracing::info!(path = %path.display(), "checkpoint written");
-                    return Ok(Some(path));
-                }
-                Ok(None)
-            })(),
+        let step = ranks.step_count();
+        if write {
+            let gathered = ranks.gather()?;
+            let written = match (writer.as_mut(), gathered) {
+                (Some(w), Some(g)) => w.mirror(g, step).and_then(|mut m| w.write(&mut m)),
+                _ => Ok(()),
+            };
+            agreed(comm, written)?;
+        }
+        if !save {
+            return Ok(None);
+        }
+        let path = out.join(format!("checkpoint_{step:08}.bin"));
+        let pieces = ranks.write_checkpoint_piece(&path)?;
+        let saved = match (writer.as_mut(), pieces) {
+            (Some(w), Some(pieces)) => w.checkpoint(&path, step, pieces).map(|()| {
+                tracing::info!(path = %path.display(), "checkpoint written");
+                Some(path)
+            }),
             _ => Ok(None),
         };
-        agreed(comm, written)
+        agreed(comm, saved)
     };
     if new {
         output(&ranks, true, false)?;

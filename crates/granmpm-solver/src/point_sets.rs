@@ -6,7 +6,8 @@ use crate::{MaterialPoints, SolverError};
 
 impl<const D: usize> MaterialPoints<D> {
     /// The points `indices` of this store, in that order (an index may
-    /// repeat), with every quantity they carry: a store of their own.
+    /// repeat), with every quantity they carry: a store of their own (of
+    /// this one's internal variables per point, for no points too).
     /// An index not in the store is [`SolverError::NoSuchPoint`].
     pub fn select(&self, indices: &[usize]) -> Result<Self, SolverError> {
         let mut out = Self::new();
@@ -42,12 +43,15 @@ impl<const D: usize> MaterialPoints<D> {
             self.internal_width = other.internal_width;
             return Ok(());
         }
+        if other.is_empty() {
+            return Ok(());
+        }
         if self.internal_width != other.internal_width {
             return Err(SolverError::MismatchedPoints(
                 "they keep different numbers of internal variables per point",
             ));
         }
-        if !other.is_empty() && self.affine.is_empty() != other.affine.is_empty() {
+        if self.affine.is_empty() != other.affine.is_empty() {
             return Err(SolverError::MismatchedPoints(
                 "one carries affine velocities (APIC) and the other does not",
             ));
@@ -63,10 +67,12 @@ impl<const D: usize> MaterialPoints<D> {
         if let Some(&point) = indices.iter().find(|&&p| p >= count) {
             return Err(SolverError::NoSuchPoint { point, count });
         }
+        // Checked (and an empty store given `other`'s width) even for no
+        // points: a selection of none keeps the internal variables' width.
+        self.joinable(other)?;
         if indices.is_empty() {
             return Ok(());
         }
-        self.joinable(other)?;
         fn pick<T: Copy>(to: &mut Vec<T>, from: &[T], indices: &[usize]) {
             to.extend(indices.iter().map(|&p| from[p]));
         }

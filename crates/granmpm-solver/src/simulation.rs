@@ -300,10 +300,26 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         M: Clone,
     {
         SimulationState {
+            points: self.points.clone(),
+            ..self.state_without_points()
+        }
+    }
+
+    /// The state of the run without its material points (a store of none,
+    /// with the internal variables per point of this one's): what a run
+    /// split over processes keeps beside the points each holds.
+    pub fn state_without_points(&self) -> SimulationState<D, M>
+    where
+        M: Clone,
+    {
+        SimulationState {
             config: self.config.clone(),
             grid: self.grid.clone(),
             materials: self.materials.clone(),
-            points: self.points.clone(),
+            points: self
+                .points
+                .select(&[])
+                .expect("a store takes none of its own points"),
             step: self.step,
             fixed: self.boundary.fixed.clone(),
             walls: self.boundary.walls.clone(),

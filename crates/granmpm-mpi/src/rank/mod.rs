@@ -25,6 +25,7 @@
 //! fallible part ends with an all-reduce of who failed.
 
 mod held;
+mod output;
 
 use crate::comm::Comm;
 use crate::decomposition::Decomposition;

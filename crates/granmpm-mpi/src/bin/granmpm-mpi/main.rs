@@ -69,15 +69,15 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            // Every rank reads the same input, so rank 0 says what is wrong
-            // with it; a rank stopped by another's failure says nothing.
+            // The lowest rank that found the input at fault says why (rank
+            // 0 where every rank read the same input); a rank stopped by
+            // another's failure says nothing, rank 0 which one failed.
             let quiet = e.downcast_ref::<granmpm_mpi::MpiError>().is_some_and(|e| {
-                e.is_input()
-                    || matches!(
-                        e,
-                        granmpm_mpi::MpiError::OtherRank { .. }
-                            | granmpm_mpi::MpiError::OtherRankInput { .. }
-                    )
+                matches!(
+                    e,
+                    granmpm_mpi::MpiError::OtherRank { .. }
+                        | granmpm_mpi::MpiError::OtherRankInput { .. }
+                )
             });
             if !quiet || rank == 0 {
                 eprintln!("error: {e:#}");

@@ -8,12 +8,21 @@
 //! the scenario as TOML text (what [`Scenario::to_toml`] writes, parsed
 //! again on reading: a key added to the scenario with a default leaves the
 //! format as it is), the scenario's path, the run's steps, the
-//! [`SimulationState`] and the outputs' lengths. A foreign, older, newer, truncated or corrupt file is a
+//! [`SimulationState`], the outputs' lengths and the pieces. A foreign, older, newer, truncated or corrupt file is a
 //! clear error; a single flipped bit anywhere is caught by the checksum.
+//!
+//! A run over several processes (granmpm-mpi) writes its points in pieces,
+//! one file per rank beside this one ([`pieces`]), and this file, holding
+//! the state without its points and a list of the pieces (each one's name,
+//! point count, length and CRC-32), last: a checkpoint whose file is there
+//! has every piece whole. [`assemble`] reads them back into one state.
 //! What decodes is checked again by [`Simulation::from_state`] and by
 //! [`Checkpoint::check`].
 //!
 //! [`Simulation::from_state`]: granmpm_solver::Simulation::from_state
+
+mod pieces;
+pub use pieces::{assemble, piece_path, read_piece, write_piece, CheckpointPiece, PiecePoints};
 
 use crate::scenario::Scenario;
 use crate::{write_atomically, CheckpointError, OutputLengths};
@@ -22,7 +31,8 @@ use granmpm_solver::SimulationState;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The format this build writes and the only one it reads (13: the
+/// The format this build writes and the only one it reads (14: the
+/// points may be in pieces, one file per rank of a run over ranks; 13: the
 /// settings carry the velocity transfer, the points APIC's affine
 /// velocities; 12: a rigid
 /// body may be free in translation, its motion carrying its mass, position
@@ -42,7 +52,7 @@ use std::path::{Path, PathBuf};
 /// state carries the model's internal variables and a density switch names
 /// its solid model; 2: the file carries its body's length and a checksum,
 /// the state the out-of-plane stress of plane strain).
-pub const FORMAT_VERSION: u32 = 13;
+pub const FORMAT_VERSION: u32 = 14;
 const SIGNATURE: &[u8; 8] = b"GRANMPM\0";
 const HEADER: usize = 28;
 
@@ -59,6 +69,9 @@ pub struct Checkpoint<const D: usize> {
     pub state: SimulationState<D>,
     /// How far the output files had got.
     pub outputs: OutputLengths,
+    /// The files holding the points, when a run over ranks wrote them in
+    /// pieces (the state then holds none); empty when the state holds them.
+    pub pieces: Vec<CheckpointPiece>,
 }
 
 /// The body as written: [`Checkpoint`] with its scenario as text.
@@ -69,6 +82,7 @@ struct Body<S> {
     total_steps: u64,
     state: S,
     outputs: OutputLengths,
+    pieces: Vec<CheckpointPiece>,
 }
 
 impl<const D: usize> Checkpoint<D> {
@@ -79,6 +93,13 @@ impl<const D: usize> Checkpoint<D> {
             return Err(format!(
                 "the scenario is {}D, the state {D}D",
                 self.scenario.dimension
+            ));
+        }
+        if !self.pieces.is_empty() && !self.state.points.is_empty() {
+            return Err(format!(
+                "the state holds {} points and names {} pieces",
+                self.state.points.len(),
+                self.pieces.len()
             ));
         }
         if self.state.step > self.total_steps {
@@ -105,18 +126,25 @@ pub fn encode<const D: usize>(checkpoint: &Checkpoint<D>) -> Result<Vec<u8>, Str
         total_steps: checkpoint.total_steps,
         state: &checkpoint.state,
         outputs: checkpoint.outputs.clone(),
+        pieces: checkpoint.pieces.clone(),
     };
     let body = options().serialize(&body).map_err(|e| e.to_string())?;
+    Ok(framed(SIGNATURE, D, &body))
+}
+
+/// `body` behind the header: `signature`, the format version, the
+/// dimension `d`, the body's length and the CRC-32 of it all.
+fn framed(signature: &[u8; 8], d: usize, body: &[u8]) -> Vec<u8> {
     let mut bytes = Vec::with_capacity(HEADER + body.len());
-    bytes.extend_from_slice(SIGNATURE);
+    bytes.extend_from_slice(signature);
     bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    bytes.extend_from_slice(&(D as u32).to_le_bytes());
+    bytes.extend_from_slice(&(d as u32).to_le_bytes());
     bytes.extend_from_slice(&(body.len() as u64).to_le_bytes());
     bytes.extend_from_slice(&0u32.to_le_bytes());
-    bytes.extend_from_slice(&body);
+    bytes.extend_from_slice(body);
     let crc = crc32fast::hash(&bytes);
     bytes[24..28].copy_from_slice(&crc.to_le_bytes());
-    Ok(bytes)
+    bytes
 }
 
 /// Write `checkpoint` to `path` (through a temporary file, synced, then renamed).
@@ -141,7 +169,12 @@ pub fn write<const D: usize>(
 /// file "of format 17" or "of dimension 21". (Format 1, of the project's
 /// first days, carried no checksum: such a file reads as corrupt.)
 fn verified(path: &Path, bytes: &[u8]) -> Result<usize, CheckpointError> {
-    if bytes.len() < 8 || &bytes[..8] != SIGNATURE {
+    verified_as(SIGNATURE, path, bytes)
+}
+
+/// [`verified`] for a file of `signature`.
+fn verified_as(signature: &[u8; 8], path: &Path, bytes: &[u8]) -> Result<usize, CheckpointError> {
+    if bytes.len() < 8 || &bytes[..8] != signature {
         return Err(CheckpointError::Foreign {
             path: path.to_path_buf(),
         });
@@ -200,7 +233,8 @@ pub fn open(path: &Path) -> Result<(usize, Vec<u8>), CheckpointError> {
 
 /// Decode the whole file `bytes` (read from `path`, which names it in
 /// messages) as the checkpoint of a run in dimension `D`: the header, the
-/// length, the checksum, the body, and [`Checkpoint::check`].
+/// length, the checksum, the body, and [`Checkpoint::check`]. Its pieces,
+/// if it has any, are left unread ([`assemble`] reads them).
 pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>, CheckpointError> {
     let d = verified(path, bytes)?;
     let corrupt = |message: String| CheckpointError::Corrupt {
@@ -229,6 +263,7 @@ pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>
         total_steps: body.total_steps,
         state: body.state,
         outputs: body.outputs,
+        pieces: body.pieces,
     };
     checkpoint
         .check()
@@ -239,11 +274,14 @@ pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>
     Ok(checkpoint)
 }
 
-/// Read the checkpoint in `path`, of a run in dimension `D`.
+/// Read the checkpoint in `path`, of a run in dimension `D`, with its
+/// points (read from its pieces where it has them: [`assemble`]).
 pub fn read<const D: usize>(path: &Path) -> Result<Checkpoint<D>, CheckpointError> {
     let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
         path: path.to_path_buf(),
         source,
     })?;
-    decode(path, &bytes)
+    let mut checkpoint = decode(path, &bytes)?;
+    assemble(path, &mut checkpoint)?;
+    Ok(checkpoint)
 }
