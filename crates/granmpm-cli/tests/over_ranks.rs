@@ -21,21 +21,6 @@ fn on_ranks(ranks: usize, args: &[&str]) -> Output {
         .expect("mpirun (or mpiexec) runs: is MPI installed?")
 }
 
-/// The points, summary and ParaView files of a folder, by name.
-fn output_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter_map(|p| {
-            let name = p.file_name()?.to_string_lossy().to_string();
-            let output = [".csv", ".vtp", ".pvd"].iter().any(|e| name.ends_with(e));
-            output.then(|| (name, std::fs::read(&p).unwrap()))
-        })
-        .collect();
-    files.sort();
-    files
-}
-
 /// `granmpm run SCENARIO --out OUT` on one process, which must succeed.
 fn run_on_one_process(scenario: &Path, out: &Path) {
     let run = Command::new(GRANMPM)
@@ -54,13 +39,10 @@ fn run_on_one_process(scenario: &Path, out: &Path) {
     );
 }
 
-/// The same files with the same bytes, or which one differs.
-fn same(expected: &[(String, Vec<u8>)], got: &[(String, Vec<u8>)], what: &str) {
-    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
-    assert_eq!(names(expected), names(got), "{what}: the files");
-    for ((name, a), (_, b)) in expected.iter().zip(got) {
-        assert!(a == b, "{what}: {name} differs");
-    }
+/// `got` holds `expected`'s outputs (its ParaView steps in pieces joined):
+/// how many files.
+fn same(expected: &Path, got: &Path, what: &str) -> usize {
+    granmpm_io::same_outputs(expected, got).unwrap_or_else(|e| panic!("{what}: {e}"))
 }
 
 #[test]
@@ -89,13 +71,8 @@ fn granmpm_run_under_mpirun_writes_one_process_files() {
         String::from_utf8_lossy(&run.stderr)
     );
     assert!(said.contains("2500 steps on 2 MPI ranks"), "{said}");
-    let expected = output_files(&one);
-    assert!(expected.len() > 20, "{} files", expected.len());
-    same(
-        &expected,
-        &output_files(&two),
-        "2 ranks against one process",
-    );
+    let files = same(&one, &two, "2 ranks against one process");
+    assert!(files > 20, "{files} files");
 
     // Resumed on 3 ranks from the 2-rank run's checkpoint at step 1000: its
     // later files written again, the same.
@@ -108,7 +85,7 @@ fn granmpm_run_under_mpirun_writes_one_process_files() {
         String::from_utf8_lossy(&resumed.stderr)
     );
     assert!(said.contains("1500 steps on 3 MPI ranks"), "{said}");
-    same(&expected, &output_files(&two), "resumed on 3 ranks");
+    same(&one, &two, "resumed on 3 ranks");
 
     // The 2-rank checkpoint holds its points in a piece per rank; one
     // process reads them back and resumes to the same files again.
@@ -125,7 +102,7 @@ fn granmpm_run_under_mpirun_writes_one_process_files() {
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
-    same(&expected, &output_files(&two), "resumed on one process");
+    same(&one, &two, "resumed on one process");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -199,16 +176,10 @@ fn a_signal_to_mpirun_stops_every_rank_after_a_checkpoint() {
     );
     let one = dir.join("one");
     run_on_one_process(&scenario, &one);
-    let files = output_files(&one);
     assert_eq!(
-        files.len(),
+        same(&one, &two, "stopped on 2 ranks, resumed on 3"),
         2 * 26 + 2,
         "points csv and vtp per output step, the summary, the series"
-    );
-    same(
-        &files,
-        &output_files(&two),
-        "stopped on 2 ranks, resumed on 3",
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -58,8 +58,9 @@ mod scenario;
 pub use atomic::{write_atomically, AtomicFile};
 pub use error::{CheckpointError, FolderError, OutputError, ScenarioError};
 pub use output::{
-    bodies_vtp, bodies_vtp_name, body_outlines, points_csv_name, read_outlines, step_of_file,
-    Outline, OutputLengths, Outputs,
+    bodies_vtp, bodies_vtp_name, body_outlines, joined_pieces, points_csv_name, read_outlines,
+    read_vtp, same_outputs, step_of_file, vtp_piece_name, Outline, OutputLengths, Outputs,
+    PointColumns, PointTotals, PointsView, StepRows, VtkArray, VtkArrays,
 };
 pub use run_folder::{is_run_file, written_by, RunFolder, MANIFEST};
 pub use scenario::*;

@@ -28,7 +28,13 @@ pub fn written_by(files: &[OutputFile]) -> Vec<&'static str> {
         names.extend_from_slice(match f {
             OutputFile::Points => &["points_*.csv"][..],
             OutputFile::Summary => &["summary.csv"][..],
-            OutputFile::Vtk => &["points.pvd", "points_*.vtp", "bodies.pvd", "bodies_*.vtp"][..],
+            OutputFile::Vtk => &[
+                "points.pvd",
+                "points_*.vtp",
+                "points_*.pvtp",
+                "bodies.pvd",
+                "bodies_*.vtp",
+            ][..],
         });
     }
     names.push("checkpoint_*.bin");

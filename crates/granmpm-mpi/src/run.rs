@@ -1,16 +1,18 @@
 //! A scenario over the ranks with the outputs and checkpoints of
 //! `granmpm run` (the `mpi` feature): what `granmpm-mpi run` and, built
 //! with its `mpi` feature, `granmpm run` under `mpirun` do. Every rank sets
-//! the run up and steps its part; at an output step the points come to
-//! rank 0 in global-id order, which makes the whole run's simulation from
-//! them (a mirror) and writes it with granmpm-io's writers, so the files are
-//! those of a one-process run. A checkpoint is the one-process format: it
-//! resumes on any number of ranks, or on one process with `granmpm resume`.
+//! the run up and steps its part. At an output step each rank writes its
+//! piece of the ParaView file (`points_<step>.pvtp` lists them) and sends
+//! its rows to rank 0 in windows of ids, which writes the points file and
+//! the summary in id order: one process's bytes, with no rank holding every
+//! point ([`RankSimulation::write_output`]). A checkpoint is a piece per
+//! rank and the file that lists them, written last; it resumes on any number
+//! of ranks, or on one process with `granmpm resume`.
 
 use crate::error::MpiError;
-use crate::rank::{Gathered, RankSimulation};
+use crate::rank::RankSimulation;
 use granmpm_io::checkpoint::{self, Checkpoint, CheckpointPiece, PiecePoints};
-use granmpm_io::{OutputLengths, Outputs, RunFolder, Scenario};
+use granmpm_io::{OutputLengths, Outputs, PointColumns, RunFolder, Scenario};
 use granmpm_solver::{Simulation, SimulationState};
 use mpi::collective::SystemOperation;
 use mpi::topology::SimpleCommunicator;
@@ -74,12 +76,13 @@ fn agreed<T>(comm: &SimpleCommunicator, result: Result<T, MpiError>) -> Result<T
     }
 }
 
-/// Rank 0's part: the folder, the writers, and what the mirror is made of.
+/// Rank 0's part: the folder, the writers, and the state beside the points
+/// that its checkpoints hold.
 struct Writer<const D: usize> {
     /// The folder, locked for the run while this lives.
     _folder: RunFolder,
     outputs: Outputs<D>,
-    /// The run's state without its points: the mirror's frame.
+    /// The run's state without its points.
     frame: SimulationState<D>,
     scenario: Scenario,
     scenario_path: PathBuf,
@@ -109,29 +112,6 @@ impl<const D: usize> Writer<D> {
             scenario_path,
             total_steps,
         })
-    }
-
-    /// The whole run at `step`, from the points gathered.
-    fn mirror(&self, gathered: Gathered<D>, step: u64) -> Result<Simulation<D>, MpiError> {
-        let labels = gathered.points.fields().to_vec();
-        let mut state = self.frame.clone();
-        state.points = gathered.points;
-        state.step = step;
-        let solver = |error| MpiError::Solver {
-            rank: 0,
-            error,
-            point_id: None,
-        };
-        let mut sim = Simulation::from_state(state).map_err(solver)?;
-        sim.set_next_field_labels(&labels).map_err(solver)?;
-        sim.set_grid_velocities(&gathered.grid_velocity)
-            .map_err(solver)?;
-        Ok(sim)
-    }
-
-    fn write(&mut self, mirror: &mut Simulation<D>) -> Result<(), MpiError> {
-        self.outputs.write(mirror)?;
-        Ok(())
     }
 
     /// The checkpoint at `path` of the run at `step`, its points in
@@ -360,15 +340,13 @@ fn drive<const D: usize>(
     // Write what this step asks for (collective): the output step from the
     // points gathered, then the checkpoint, every rank its piece and rank
     // 0 the file that lists them; the checkpoint's path on rank 0.
+    let columns = PointColumns::new::<D>(ranks.materials());
+    let files = scenario.output.files.clone();
     let mut output = |ranks: &RankSimulation<D>, write: bool, save: bool| {
         let step = ranks.step_count();
         if write {
-            let gathered = ranks.gather()?;
-            let written = match (writer.as_mut(), gathered) {
-                (Some(w), Some(g)) => w.mirror(g, step).and_then(|mut m| w.write(&mut m)),
-                _ => Ok(()),
-            };
-            agreed(comm, written)?;
+            let outputs = writer.as_mut().map(|w| &mut w.outputs);
+            ranks.write_output(outputs, (&columns, &files, out))?;
         }
         if !save {
             return Ok(None);

@@ -264,38 +264,19 @@ fn one_process_outputs(path: &Path, out: &Path) {
     outputs.publish().unwrap();
 }
 
-/// The output files (points, summary, ParaView) of a folder, by name.
-fn output_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            let name = p.file_name().unwrap().to_string_lossy().to_string();
-            name.ends_with(".csv") || name.ends_with(".vtp") || name.ends_with(".pvd")
-        })
-        .map(|p| {
-            let name = p.file_name().unwrap().to_string_lossy().to_string();
-            (name, std::fs::read(&p).unwrap())
-        })
-        .collect();
-    files.sort();
-    files
-}
-
+/// `got` holds `expected`'s outputs (its ParaView steps in pieces joined).
 fn assert_same_files(expected: &Path, got: &Path, what: &str) {
-    let (a, b) = (output_files(expected), output_files(got));
-    let names = |f: &[(String, Vec<u8>)]| f.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
-    assert_eq!(names(&a), names(&b), "{what}: the files written");
-    assert!(a.len() > 20, "{what}: {} files", a.len());
-    for ((name, x), (_, y)) in a.iter().zip(&b) {
-        assert!(x == y, "{what}: {name} differs from one process's");
+    match granmpm_io::same_outputs(expected, got) {
+        Ok(files) => assert!(files > 20, "{what}: {files} files"),
+        Err(e) => panic!("{what}: {e}"),
     }
 }
 
-/// `granmpm-mpi run` writes, on 2 and 3 ranks, the files one process
-/// writes (every points file, the summary, the ParaView series) byte for
-/// byte; a checkpoint it wrote resumes on another rank count (and a
-/// one-process checkpoint on three ranks) to the same files again.
+/// `granmpm-mpi run` writes, on 2 and 3 ranks, what one process writes:
+/// every points file and the summary byte for byte, and each step's
+/// ParaView file in a piece per rank, whose points joined are one
+/// process's; a checkpoint it wrote (in pieces) resumes on another rank
+/// count to the same files again.
 #[test]
 fn a_run_over_ranks_writes_one_process_files_and_resumes_on_any_rank_count() {
     let dir = std::env::temp_dir().join(format!("granmpm-mpi-run-{}", std::process::id()));

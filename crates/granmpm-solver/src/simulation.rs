@@ -541,6 +541,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         self.grid_velocity[p]
     }
 
+    /// Every point's [`Self::grid_velocity`], in point order.
+    pub fn grid_velocities(&self) -> &[Vector<D>] {
+        &self.grid_velocity
+    }
+
     /// The nodal store of the last step.
     pub fn nodal(&self) -> &NodalFields<D> {
         &self.nodal
@@ -610,29 +615,33 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
     }
 
     /// Total strain energy, as the materials define it
-    /// ([`ConstitutiveModel::strain_energy`]).
+    /// ([`ConstitutiveModel::strain_energy`]), summed in point order.
     pub fn strain_energy(&self) -> f64 {
-        let p = &self.points;
-        (0..p.len())
-            .map(|k| {
-                self.materials[p.material[k] as usize].strain_energy(
-                    &p.state[k],
-                    &p.deformation_gradient[k],
-                    p.volume[k],
-                    p.initial_volume[k],
-                )
-            })
-            .sum()
+        (0..self.points.len())
+            .map(|k| self.point_energies(k).1)
+            .fold(0.0, |s, e| s + e)
     }
 
-    /// Total kinetic energy `sum_p m_p |v_p|^2 / 2`.
+    /// Total kinetic energy `sum_p m_p |v_p|^2 / 2`, summed in point order.
     pub fn kinetic_energy(&self) -> f64 {
-        self.points
-            .mass
-            .iter()
-            .zip(&self.points.velocity)
-            .map(|(m, v)| 0.5 * m * v.dot(v))
-            .sum()
+        (0..self.points.len())
+            .map(|k| self.point_energies(k).0)
+            .fold(0.0, |s, e| s + e)
+    }
+
+    /// Point `p`'s kinetic energy `m_p |v_p|^2 / 2` and strain energy (as
+    /// its material defines it): the terms of [`Self::kinetic_energy`] and
+    /// [`Self::strain_energy`], for sums taken elsewhere in the same order.
+    pub fn point_energies(&self, p: usize) -> (f64, f64) {
+        let pts = &self.points;
+        let v = pts.velocity[p];
+        let strain = self.materials[pts.material[p] as usize].strain_energy(
+            &pts.state[p],
+            &pts.deformation_gradient[p],
+            pts.volume[p],
+            pts.initial_volume[p],
+        );
+        (0.5 * pts.mass[p] * v.dot(&v), strain)
     }
 
     /// Take `steps` steps; stops at the first error.

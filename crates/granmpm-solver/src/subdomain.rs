@@ -137,8 +137,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
 
     /// Take `velocities` as the velocity each point moved with over the
     /// last step ([`Simulation::grid_velocity`]): what a run split over
-    /// processes computed for the points a mirror of the whole run holds,
-    /// to write them. Refused unless one per point.
+    /// processes computed for points it has moved between stores, to write
+    /// them. Refused unless one per point.
     pub fn set_grid_velocities(&mut self, velocities: &[Vector<D>]) -> Result<(), SolverError> {
         if velocities.len() != self.points.len() {
             return Err(SolverError::InconsistentPoints {
@@ -149,6 +149,19 @@ impl<const D: usize, M: ConstitutiveModel<D>> Simulation<D, M> {
         }
         self.grid_velocity.clear();
         self.grid_velocity.extend_from_slice(velocities);
+        Ok(())
+    }
+
+    /// Take `velocity` as the velocity point `p` moved with over the last
+    /// step ([`Self::set_grid_velocities`] for one point); no such point is
+    /// [`SolverError::NoSuchPoint`].
+    pub fn set_grid_velocity(&mut self, p: usize, velocity: Vector<D>) -> Result<(), SolverError> {
+        let count = self.points.len();
+        let slot = self
+            .grid_velocity
+            .get_mut(p)
+            .ok_or(SolverError::NoSuchPoint { point: p, count })?;
+        *slot = velocity;
         Ok(())
     }
 }

@@ -12,14 +12,18 @@ mod bodies;
 pub use bodies::{bodies_vtp, bodies_vtp_name, body_outlines, read_outlines, Outline};
 mod columns;
 mod csv;
+mod rows;
 mod vtk;
+mod vtk_read;
+pub use rows::{vtp_piece_name, PointColumns, PointTotals, PointsView, StepRows, VtkArrays};
+pub use vtk_read::{joined_pieces, read_vtp, same_outputs, VtkArray};
 
 use crate::scenario::OutputFile;
 use crate::{AtomicFile, OutputError};
 use columns::InternalColumns;
 use csv::PublishedCsv;
-use granmpm_constitutive::{MaterialModel, Phase};
-use granmpm_solver::{MaterialPoints, RigidBody, Simulation};
+use granmpm_constitutive::MaterialModel;
+use granmpm_solver::{BodyLoad, RigidBody, Simulation};
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -76,16 +80,16 @@ pub struct Outputs<const D: usize> {
     /// The last output step written, and its points file's length and CRC.
     last: Option<(u64, u64, u32)>,
     summary: Option<PublishedCsv>,
-    vtk: Option<Vec<(u64, f64)>>,
+    /// The ParaView series: each step's time and whether its file is in
+    /// pieces (`.pvtp`).
+    vtk: Option<Vec<(u64, f64, bool)>>,
     /// How many steps of the series its `.pvd` files on disk list.
     vtk_published: usize,
     /// Whether the run has rigid bodies (and so a `bodies.pvd`).
     bodies: bool,
     /// When the growing files were last published.
     published_at: Instant,
-    internal: InternalColumns,
-    /// One output step's rows, before they are written at once.
-    block: String,
+    columns: rows::PointColumns,
 }
 
 /// Write `text` as the whole of `path` through a temporary file renamed
@@ -185,7 +189,8 @@ impl<const D: usize> Outputs<D> {
         (materials, bodies): (&[MaterialModel], &[RigidBody<D>]),
         resume: Option<&OutputLengths>,
     ) -> Result<Self, OutputError> {
-        let internal = InternalColumns::of::<D>(materials);
+        let columns = rows::PointColumns::new::<D>(materials);
+        let internal = &columns.internal;
         std::fs::create_dir_all(dir).map_err(|source| OutputError {
             path: dir.to_path_buf(),
             source,
@@ -246,8 +251,10 @@ impl<const D: usize> Outputs<D> {
             resume.map_or_else(Vec::new, |r| {
                 r.vtk_steps
                     .iter()
-                    .copied()
-                    .filter(|(s, _)| dir.join(vtk::vtp_name(*s)).is_file())
+                    .filter_map(|&(s, t)| {
+                        let pieces = dir.join(vtk::pvtp_name(s)).is_file();
+                        (pieces || dir.join(vtk::vtp_name(s)).is_file()).then_some((s, t, pieces))
+                    })
                     .collect()
             })
         });
@@ -261,8 +268,7 @@ impl<const D: usize> Outputs<D> {
             vtk_published: usize::MAX,
             bodies: !bodies.is_empty(),
             published_at: Instant::now(),
-            internal,
-            block: String::new(),
+            columns,
         };
         outputs.publish()?;
         Ok(outputs)
@@ -277,99 +283,53 @@ impl<const D: usize> Outputs<D> {
         let loads = sim.take_mean_body_loads();
         let sim = &*sim;
         let (step, time) = (sim.step_count(), sim.time());
-        let pts = sim.points();
-        let mut int = itoa::Buffer::new();
-        let mut points_file = (0, 0);
-        if let Some(header) = &self.points_header {
-            let mut prefix = String::new();
-            prefix.push_str(int.format(step));
-            prefix.push(',');
-            num(&mut prefix, time);
-            prefix.push(',');
-            let block = &mut self.block;
-            block.clear();
-            block.push_str(header);
-            for k in 0..pts.len() {
-                point_row(
-                    block,
-                    &prefix,
-                    (pts, sim.grid_velocity(k)),
-                    &self.internal,
-                    k,
-                );
-            }
-            write_whole(&self.dir.join(points_csv_name(step)), block)?;
-            points_file = (block.len() as u64, crc32fast::hash(block.as_bytes()));
-        }
-        if let Some(file) = &mut self.summary {
-            let row = &mut self.block;
-            row.clear();
-            let gas = (0..pts.len())
-                .filter(|&k| pts.phase(k) == Phase::Gas)
-                .count();
-            row.push_str(int.format(step));
-            row.push(',');
-            num(row, time);
-            row.push(',');
-            row.push_str(int.format(sim.field_count()));
-            row.push(',');
-            row.push_str(int.format(gas));
-            for x in [sim.kinetic_energy(), sim.strain_energy()] {
-                row.push(',');
-                num(row, x);
-            }
-            let p = sim.total_momentum();
-            for a in 0..D {
-                row.push(',');
-                num(row, p[a]);
-            }
-            for (load, body) in loads.iter().zip(sim.rigid_bodies()) {
-                let moments = match D {
-                    1 => &load.moment[..0],
-                    2 => &load.moment[2..],
-                    _ => &load.moment[..],
-                };
-                for &x in load.force.as_array().iter().chain(moments) {
-                    row.push(',');
-                    num(row, x);
+        let view = PointsView::all(sim.points(), sim.grid_velocities());
+        let vtk = match &self.vtk {
+            Some(_) => {
+                let path = self.dir.join(vtk::vtp_name(step));
+                self.columns.write_vtp(&path, &view)?;
+                if self.bodies {
+                    // The bodies where they are, a series of their own.
+                    let text = bodies::bodies_vtp(sim.rigid_bodies(), sim.grid(), time);
+                    write_whole(&self.dir.join(bodies::bodies_vtp_name(step)), &text)?;
                 }
-                if body.motion.free.is_some() {
-                    let pose = body.motion.pose(time);
-                    for v in [pose.origin, pose.velocity] {
-                        for &x in v.as_array() {
-                            row.push(',');
-                            num(row, x);
-                        }
-                    }
-                }
+                Some(rows::Vtk::Whole)
             }
-            row.push('\n');
-            file.push(row);
-        }
-        if let Some(list) = &mut self.vtk {
-            let path = self.dir.join(vtk::vtp_name(step));
-            let io = |source| OutputError {
-                path: path.clone(),
-                source,
-            };
-            let mut file = AtomicFile::create(&path).map_err(io)?;
-            vtk::write_vtp(&mut file, sim, &self.internal).map_err(io)?;
-            file.commit(false).map_err(io)?;
-            if list.last().is_some_and(|&(s, _)| s >= step) {
-                list.retain(|&(s, _)| s < step);
-                self.vtk_published = usize::MAX;
+            None => None,
+        };
+        let columns = self.columns.clone();
+        let mut rows = self.begin_step(step, time)?;
+        let mut tail = String::new();
+        for r in 0..view.len() {
+            tail.clear();
+            if rows.writes_points() {
+                columns.csv_tail(&view, r, &mut tail);
             }
-            list.push((step, time));
-            if self.bodies {
-                // The bodies where they are, a series of their own.
-                let text = bodies::bodies_vtp(sim.rigid_bodies(), sim.grid(), time);
-                write_whole(&self.dir.join(bodies::bodies_vtp_name(step)), &text)?;
+            let totals = view.totals(r, sim.point_energies(r));
+            rows.push((r as u64, view.field(r)), &tail, &totals)?;
+        }
+        rows.finish_with(sim.field_count(), (&loads, sim.rigid_bodies()), vtk)
+    }
+
+    /// Enter output step `step` at `time` in the ParaView series, its file
+    /// written as `vtk` says (the `.pvtp` file written here for pieces).
+    fn record_vtk(&mut self, step: u64, time: f64, vtk: rows::Vtk<'_>) -> Result<(), OutputError> {
+        let Some(list) = &mut self.vtk else {
+            return Ok(());
+        };
+        let pieces = match vtk {
+            rows::Vtk::Whole => false,
+            rows::Vtk::Pieces((arrays, count)) => {
+                let names: Vec<String> = (0..count).map(|r| vtk::vtp_piece_name(step, r)).collect();
+                rows::write_pvtp(&self.dir.join(vtk::pvtp_name(step)), arrays, &names)?;
+                true
             }
+        };
+        if list.last().is_some_and(|&(s, _, _)| s >= step) {
+            list.retain(|&(s, _, _)| s < step);
+            self.vtk_published = usize::MAX;
         }
-        self.last = Some((step, points_file.0, points_file.1));
-        if self.published_at.elapsed() >= PUBLISH_EVERY {
-            self.publish()?;
-        }
+        list.push((step, time, pieces));
         Ok(())
     }
 
@@ -383,9 +343,32 @@ impl<const D: usize> Outputs<D> {
         }
         if let Some(list) = &self.vtk {
             if self.vtk_published != list.len() {
-                write_whole(&self.dir.join("points.pvd"), &vtk::pvd(list, vtk::vtp_name))?;
+                let names: Vec<String> = list
+                    .iter()
+                    .map(|&(s, _, pieces)| {
+                        if pieces {
+                            vtk::pvtp_name(s)
+                        } else {
+                            vtk::vtp_name(s)
+                        }
+                    })
+                    .collect();
+                let series = vtk::pvd(
+                    list.iter()
+                        .zip(&names)
+                        .map(|(&(s, t, _), name)| (s, t, name.as_str())),
+                );
+                write_whole(&self.dir.join("points.pvd"), &series)?;
                 if self.bodies {
-                    let series = vtk::pvd(list, bodies::bodies_vtp_name);
+                    let names: Vec<String> = list
+                        .iter()
+                        .map(|&(s, _, _)| bodies::bodies_vtp_name(s))
+                        .collect();
+                    let series = vtk::pvd(
+                        list.iter()
+                            .zip(&names)
+                            .map(|(&(s, t, _), name)| (s, t, name.as_str())),
+                    );
                     write_whole(&self.dir.join("bodies.pvd"), &series)?;
                 }
                 self.vtk_published = list.len();
@@ -408,7 +391,7 @@ impl<const D: usize> Outputs<D> {
             points_crc: self.last.map_or(0, |(_, _, c)| c),
             summary_csv,
             summary_crc,
-            vtk_steps: self.vtk.clone().unwrap_or_default(),
+            vtk_steps: self.vtk.iter().flatten().map(|&(s, t, _)| (s, t)).collect(),
         })
     }
 }
@@ -434,8 +417,17 @@ fn remove_later_steps(dir: &Path, last: Option<u64>) -> Result<(), OutputError> 
     for entry in std::fs::read_dir(dir).map_err(io)? {
         let name = entry.map_err(io)?.file_name();
         let Some(name) = name.to_str() else { continue };
+        let piece = name
+            .strip_suffix(".vtp")
+            .and_then(|n| n.rsplit_once(".piece"))
+            .and_then(|(head, piece)| {
+                let digits = !piece.is_empty() && piece.bytes().all(|b| b.is_ascii_digit());
+                digits.then(|| step_of_file(head, "points_", "")).flatten()
+            });
         let step = step_of_file(name, "points_", ".csv")
             .or_else(|| step_of_file(name, "points_", ".vtp"))
+            .or_else(|| step_of_file(name, "points_", ".pvtp"))
+            .or(piece)
             .or_else(|| step_of_file(name, "bodies_", ".vtp"));
         if step.is_some_and(|s| last.is_none_or(|l| s > l)) {
             let path = dir.join(name);
@@ -445,49 +437,51 @@ fn remove_later_steps(dir: &Path, last: Option<u64>) -> Result<(), OutputError> 
     Ok(())
 }
 
-/// Append point `k`'s row of `points.csv` (after `prefix`, its step and
-/// time), `grid` its grid velocity.
-fn point_row<const D: usize>(
+/// Append output step `step`'s row of `summary.csv`: its `fields` and
+/// `gas` points, the `totals` summed over its points, and the rigid bodies'
+/// mean `loads` (and a free body's position and velocity).
+fn summary_row<const D: usize>(
     row: &mut String,
-    prefix: &str,
-    (pts, grid): (&MaterialPoints<D>, granmpm_math::Vector<D>),
-    internal: &InternalColumns,
-    k: usize,
+    (step, time): (u64, f64),
+    (fields, gas): (usize, usize),
+    totals: &PointTotals<D>,
+    (loads, bodies): (&[BodyLoad<D>], &[RigidBody<D>]),
 ) {
     let mut int = itoa::Buffer::new();
-    row.push_str(prefix);
-    row.push_str(int.format(k));
+    row.push_str(int.format(step));
     row.push(',');
-    row.push_str(int.format(pts.field(k)));
+    num(row, time);
     row.push(',');
-    row.push_str(pts.phase(k).name());
-    for x in [pts.mass(k), pts.volume(k), pts.density(k)] {
+    row.push_str(int.format(fields));
+    row.push(',');
+    row.push_str(int.format(gas));
+    for x in [totals.kinetic, totals.strain] {
         row.push(',');
         num(row, x);
     }
     for a in 0..D {
         row.push(',');
-        num(row, pts.position(k)[a]);
+        num(row, totals.momentum[a]);
     }
-    for a in 0..D {
-        row.push(',');
-        num(row, pts.velocity(k)[a]);
-    }
-    for a in 0..D {
-        row.push(',');
-        num(row, grid[a]);
-    }
-    for &(_, c) in stress_columns(D) {
-        row.push(',');
-        num(row, stress_of(pts, k, c));
-    }
-    for x in [pts.pressure(k), pts.shear_stress(k)] {
-        row.push(',');
-        num(row, x);
-    }
-    for c in 0..internal.names.len() {
-        row.push(',');
-        num(row, internal.value(pts, k, c));
+    for (load, body) in loads.iter().zip(bodies) {
+        let moments = match D {
+            1 => &load.moment[..0],
+            2 => &load.moment[2..],
+            _ => &load.moment[..],
+        };
+        for &x in load.force.as_array().iter().chain(moments) {
+            row.push(',');
+            num(row, x);
+        }
+        if body.motion.free.is_some() {
+            let pose = body.motion.pose(time);
+            for v in [pose.origin, pose.velocity] {
+                for &x in v.as_array() {
+                    row.push(',');
+                    num(row, x);
+                }
+            }
+        }
     }
     row.push('\n');
 }

@@ -7,10 +7,23 @@ use super::RankSimulation;
 use crate::decomposition::Decomposition;
 use crate::error::MpiError;
 use granmpm_constitutive::ConstitutiveModel;
+use granmpm_math::Vector;
 use granmpm_solver::MaterialPoints;
 
-/// Points sent between ranks: global ids, field names, states.
-pub(super) type Batch<const D: usize> = (Vec<u64>, Vec<u64>, MaterialPoints<D>);
+/// Points sent between ranks.
+#[derive(serde::Serialize, serde::Deserialize)]
+pub(super) struct Batch<const D: usize> {
+    /// Their global ids, ascending.
+    pub(super) ids: Vec<u64>,
+    /// Their velocity fields' names.
+    pub(super) names: Vec<u64>,
+    /// Their states.
+    pub(super) points: MaterialPoints<D>,
+    /// The velocity each moved with over the last step, for points handed
+    /// to their new owner (its outputs carry it); empty for ghosts, whose
+    /// next step makes it again.
+    pub(super) moved: Vec<Vector<D>>,
+}
 
 /// What the other ranks sent here: the senders, and a batch from each.
 pub(super) struct Received<const D: usize> {
@@ -48,8 +61,8 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
     /// own; arrivals (`owned` true) keep them.
     pub(super) fn place(&mut self, incoming: &[Batch<D>], owned: bool) -> Result<(), MpiError> {
         let mut order: Vec<(u64, usize, usize)> = Vec::new();
-        for (b, (ids, _, _)) in incoming.iter().enumerate() {
-            order.extend(ids.iter().enumerate().map(|(j, &id)| (id, b, j)));
+        for (b, batch) in incoming.iter().enumerate() {
+            order.extend(batch.ids.iter().enumerate().map(|(j, &id)| (id, b, j)));
         }
         order.sort_unstable();
         let held = &self.held;
@@ -66,12 +79,17 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         if !stale && at.iter().all(Option::is_some) {
             for (&(_, b, j), i) in order.iter().zip(&at) {
                 let i = i.expect("every incoming point is held");
-                let (_, names, points) = &incoming[b];
+                let batch = &incoming[b];
                 self.sim
                     .points_mut()
-                    .copy_point(i, points, j)
+                    .copy_point(i, &batch.points, j)
                     .map_err(|e| self.solver_error(e))?;
-                self.held.names[i] = names[j];
+                if let Some(&v) = batch.moved.get(j) {
+                    self.sim
+                        .set_grid_velocity(i, v)
+                        .map_err(|e| self.solver_error(e))?;
+                }
+                self.held.names[i] = batch.names[j];
                 self.held.owned[i] |= owned;
             }
             return Ok(());
@@ -95,6 +113,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             .collect();
         let mut next = Held::default();
         let mut picks: Vec<(Source, usize)> = Vec::with_capacity(kept.len() + order.len());
+        let mut moved: Vec<Vector<D>> = Vec::with_capacity(kept.len() + order.len());
         let (mut a, mut b) = (0, 0);
         while a < kept.len() || b < order.len() {
             let take_held = b == order.len() || (a < kept.len() && held.ids[kept[a]] < order[b].0);
@@ -104,13 +123,22 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 next.ids.push(held.ids[i]);
                 next.owned.push(held.owned[i]);
                 next.names.push(held.names[i]);
+                moved.push(self.sim.grid_velocity(i));
                 a += 1;
             } else {
                 let (id, s, j) = order[b];
                 picks.push((Source::Incoming(s), j));
                 next.ids.push(id);
                 next.owned.push(owned);
-                next.names.push(incoming[s].1[j]);
+                next.names.push(incoming[s].names[j]);
+                let batch = &incoming[s];
+                moved.push(
+                    batch
+                        .moved
+                        .get(j)
+                        .copied()
+                        .unwrap_or_else(|| batch.points.velocity(j)),
+                );
                 b += 1;
             }
         }
@@ -124,7 +152,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 let run: Vec<usize> = picks[start..k].iter().map(|&(_, i)| i).collect();
                 let source = match picks[start].0 {
                     Source::Held => self.sim.points(),
-                    Source::Incoming(b) => &incoming[b].2,
+                    Source::Incoming(b) => &incoming[b].points,
                 };
                 copied = copied.and_then(|()| spare.extend_from(source, &run));
                 start = k;
@@ -134,6 +162,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         let old = self
             .sim
             .replace_points(spare)
+            .map_err(|e| self.solver_error(e))?;
+        // What each point moved with, for the outputs (a ghost's next step
+        // makes its own again).
+        self.sim
+            .set_grid_velocities(&moved)
             .map_err(|e| self.solver_error(e))?;
         self.spare = old;
         self.held = next;
@@ -154,17 +187,19 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             }
         }
         // A collective even when nothing leaves: others may send here.
-        let arrivals = self.exchange(&sends, step)?;
+        let arrivals = self.exchange(&sends, step, true)?;
         let placed = self.place(&arrivals.batches, true);
         self.comm.agree(placed, step)
     }
 
     /// Send the held points `sends[r]` to rank `r` (each with its global id
-    /// and field name) and receive what the others send here.
+    /// and field name, and with `moved` the velocity it moved with) and
+    /// receive what the others send here.
     pub(super) fn exchange(
         &mut self,
         sends: &[Vec<usize>],
         step: u64,
+        moved: bool,
     ) -> Result<Received<D>, MpiError> {
         let rank = self.comm.rank;
         let encoded: Result<Vec<Vec<u8>>, MpiError> = sends
@@ -173,14 +208,21 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 if to.is_empty() {
                     return Ok(Vec::new());
                 }
-                let pts = self
-                    .sim
-                    .points()
-                    .select(to)
-                    .map_err(|e| self.solver_error(e))?;
-                let ids: Vec<u64> = to.iter().map(|&p| self.held.ids[p]).collect();
-                let names: Vec<u64> = to.iter().map(|&p| self.held.names[p]).collect();
-                bincode::serialize(&(ids, names, pts)).map_err(|e| MpiError::Exchange {
+                let batch = Batch {
+                    points: self
+                        .sim
+                        .points()
+                        .select(to)
+                        .map_err(|e| self.solver_error(e))?,
+                    ids: to.iter().map(|&p| self.held.ids[p]).collect(),
+                    names: to.iter().map(|&p| self.held.names[p]).collect(),
+                    moved: if moved {
+                        to.iter().map(|&p| self.sim.grid_velocity(p)).collect()
+                    } else {
+                        Vec::new()
+                    },
+                };
+                bincode::serialize(&batch).map_err(|e| MpiError::Exchange {
                     rank,
                     from: rank,
                     message: e.to_string(),

@@ -26,16 +26,17 @@
 
 mod held;
 mod output;
+mod written;
+pub use output::Gathered;
 
 use crate::comm::Comm;
 use crate::decomposition::Decomposition;
 use crate::error::MpiError;
-use crate::fields::{dense_labels, dense_labels_of, local_names};
+use crate::fields::{dense_labels_of, local_names};
 use crate::halo::largest_reach;
 use granmpm_constitutive::{ConstitutiveModel, MaterialModel};
-use granmpm_math::Vector;
 use granmpm_solver::{Integrator, MaterialPoints, Simulation, SolverError, UpdateScheme};
-use held::{Batch, Held};
+use held::Held;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::Communicator;
 use std::time::Duration;
@@ -248,6 +249,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         &self.decomposition
     }
 
+    /// The run's materials.
+    pub fn materials(&self) -> &[M] {
+        self.sim.materials()
+    }
+
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
         self.sim.step_count()
@@ -303,17 +309,20 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
                 }
             }
         }
-        let ghosts = self.exchange(&sends, step)?;
-        self.traffic.ghosts_received +=
-            ghosts.batches.iter().map(|g| g.0.len() as u64).sum::<u64>();
+        let ghosts = self.exchange(&sends, step, false)?;
+        self.traffic.ghosts_received += ghosts
+            .batches
+            .iter()
+            .map(|g| g.ids.len() as u64)
+            .sum::<u64>();
         // The points this rank shares with each other (both ranks list
         // them in id order): its own it sent there and the ghosts from there.
         let mut shared: Vec<Vec<u64>> = sends
             .iter()
             .map(|to| to.iter().map(|&i| self.held.ids[i]).collect())
             .collect();
-        for (&r, (ids, _, _)) in ghosts.from.iter().zip(&ghosts.batches) {
-            shared[r].extend_from_slice(ids);
+        for (&r, batch) in ghosts.from.iter().zip(&ghosts.batches) {
+            shared[r].extend_from_slice(&batch.ids);
             shared[r].sort_unstable();
         }
         let placed = self.place(&ghosts.batches, false);
@@ -425,64 +434,6 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         }
         count.values().copied().max().unwrap_or(0)
     }
-
-    /// Every rank's own points, in global-id order, on rank 0 (`None` on the
-    /// others), with the fields numbered as one rank numbers them (by first
-    /// appearance), and the velocity each moved with over the last step.
-    /// Collective.
-    pub fn gather(&self) -> Result<Option<Gathered<D>>, MpiError> {
-        let rank = self.comm.rank;
-        let own = self.own();
-        let solver = |e| self.solver_error(e);
-        let points = self.sim.points().select(&own).map_err(solver)?;
-        let ids: Vec<u64> = own.iter().map(|&i| self.held.ids[i]).collect();
-        let names: Vec<u64> = own.iter().map(|&i| self.held.names[i]).collect();
-        let moved: Vec<Vector<D>> = own.iter().map(|&i| self.sim.grid_velocity(i)).collect();
-        let bytes =
-            bincode::serialize(&((ids, names, points), moved)).map_err(|e| MpiError::Exchange {
-                rank,
-                from: rank,
-                message: e.to_string(),
-            })?;
-        let Some(parts) = self.comm.gather_bytes(&bytes)? else {
-            return Ok(None);
-        };
-        let (mut ids, mut names, mut pts, mut moved) =
-            (Vec::new(), Vec::new(), MaterialPoints::new(), Vec::new());
-        for (from, part) in parts.iter().enumerate() {
-            let ((i, n, p), v): (Batch<D>, Vec<Vector<D>>) =
-                bincode::deserialize(part).map_err(|e| MpiError::Exchange {
-                    rank,
-                    from,
-                    message: e.to_string(),
-                })?;
-            ids.extend(i);
-            names.extend(n);
-            moved.extend(v);
-            pts.append(&p).map_err(solver)?;
-        }
-        let mut order: Vec<usize> = (0..ids.len()).collect();
-        order.sort_unstable_by_key(|&i| ids[i]);
-        let mut points = pts.select(&order).map_err(solver)?;
-        let names: Vec<u64> = order.iter().map(|&i| names[i]).collect();
-        points
-            .set_field_labels(&dense_labels(&names))
-            .map_err(solver)?;
-        let grid_velocity = order.iter().map(|&i| moved[i]).collect();
-        Ok(Some(Gathered {
-            points,
-            grid_velocity,
-        }))
-    }
-}
-
-/// The whole run's points on rank 0 ([`RankSimulation::gather`]).
-pub struct Gathered<const D: usize> {
-    /// Every point, in global-id order, the fields numbered as one rank
-    /// numbers them.
-    pub points: MaterialPoints<D>,
-    /// The velocity each moved with over the last step, in the same order.
-    pub grid_velocity: Vec<Vector<D>>,
 }
 
 /// How far beyond a block a rank needs ghosts, for points that reach at
