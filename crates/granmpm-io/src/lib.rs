@@ -5,20 +5,26 @@
 //!   with line and column in every parse error. [`Scenario::build`] checks
 //!   every value and makes the [`Simulation`](granmpm_solver::Simulation);
 //!   each error names the key or the material point at fault.
+//!   [`Scenario::build_share`] makes one rank's share of the points of a run
+//!   over ranks.
 //! * [`Outputs`]: `points_<step>.csv` (one row per point, one file per
 //!   output step), `summary.csv` (one row per output step) and a ParaView
 //!   time series
 //!   (`points_<step>.vtp` and `points.pvd`; with rigid bodies, their surfaces
 //!   in `bodies_<step>.vtp` and `bodies.pvd`: [`bodies_vtp`]). Numbers
 //!   round-trip bit-exact, and a reader finds whole output steps only, even
-//!   after a run is killed.
-//! * [`checkpoint`]: the complete state in bincode with a format version;
-//!   resuming from any checkpoint is bit-identical to the uninterrupted run.
-//!   One-shot files are written to a temporary name, then renamed.
+//!   after a run is killed. A run over ranks writes a step's points through
+//!   [`StepRows`] in id order and its ParaView file in pieces
+//!   ([`PointColumns::write_vtp_piece`], listed by `points_<step>.pvtp`);
+//!   [`same_outputs`] compares two runs' folders.
+//! * [`checkpoint`]: the complete state in bincode with a format version,
+//!   its points inline or in a piece per rank; resuming from any checkpoint
+//!   is bit-identical to the uninterrupted run. One-shot files are written
+//!   to a temporary name, then renamed.
 //!
 //! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
 //! `granmpm-connectivity` (its broad phase checks that particle domains do
-//! not overlap), `granmpm-solver`, serde, toml, bincode 1.3.3. Never on the CLI.
+//! not overlap; its fields' names number a checkpoint's pieces' fields), `granmpm-solver`, serde, toml, bincode 1.3.3. Never on the CLI.
 //!
 //! ```
 //! use granmpm_io::Scenario;

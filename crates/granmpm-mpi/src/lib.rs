@@ -13,7 +13,10 @@
 //! through the points they share, the ranks passing the fields' names to
 //! their neighbours until none changes ([`fields`]): the same partition as
 //! one rank. The ghosts' own updates are dropped; points that leave a block
-//! move to its owner.
+//! move to its owner. No rank holds every point: a run starts from each
+//! rank's share of the scenario's points, writes its outputs and
+//! checkpoints in pieces per rank, and streams the points file's rows to
+//! rank 0 in id order.
 //!
 //! Without the `mpi` feature this crate is the decomposition and the field
 //! join alone (no MPI needed to build or test them); with it,
@@ -23,8 +26,9 @@
 //! `mpirun` calls), and the binary `granmpm-mpi` runs, resumes, checks a
 //! run against one process bit for bit (`check`) and times it (`time`).
 //!
-//! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-constitutive`,
-//! `granmpm-solver`, `granmpm-io` (the binary reads scenarios),
+//! **Depends on:** `granmpm-math`, `granmpm-grid`, `granmpm-connectivity`
+//! (the fields' names), `granmpm-constitutive`, `granmpm-solver`,
+//! `granmpm-io` (scenarios, outputs, checkpoints),
 //! serde, bincode 1.3.3, thiserror, tracing; with `mpi`, the `mpi` crate and
 //! a system MPI. Only the binaries depend on it (granmpm-cli through its
 //! `mpi` feature).

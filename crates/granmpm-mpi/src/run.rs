@@ -158,24 +158,32 @@ pub fn run_scenario<const D: usize>(
         .transpose()
         .map_err(MpiError::from);
     let folder = agreed(&comm, folder)?;
-    let setup = agreed(&comm, scenario.build::<D>(path).map_err(MpiError::from))?;
+    // Each rank makes its share of the points (ids rank, rank + size, ...),
+    // and hands them on to their blocks' owners.
+    let (rank, size) = (comm.rank() as u64, comm.size() as u64);
+    let limit = granmpm_io::memory::available_bytes();
+    let built = scenario.build_share::<D>(path, limit, (rank as usize, size as usize));
+    let (setup, ids) = agreed(&comm, built.map_err(MpiError::from))?;
     agreed(&comm, refuse_bodies(&setup.simulation))?;
+    let (steps, origins) = (setup.steps, setup.origins);
+    let ranks = RankSimulation::from_parts(world, setup.simulation, ids, None)?;
+    // Where the shares meet, overlapping particle domains, as one process
+    // refuses them.
+    let origin = |id: u64| {
+        (id % size == rank)
+            .then(|| origins.get((id / size) as usize).cloned())
+            .flatten()
+    };
+    ranks.refuse_overlaps((&scenario, path), origin)?;
     let writer = folder
         .map(|mut folder| {
             folder.begin(path, &scenario.output.files)?;
-            let job = (scenario.clone(), path.to_path_buf(), setup.steps);
-            Writer::new(folder, &setup.simulation, job, None)
+            let job = (scenario.clone(), path.to_path_buf(), steps);
+            Writer::new(folder, ranks.simulation(), job, None)
         })
         .transpose();
     let writer = agreed(&comm, writer)?;
-    let ranks = RankSimulation::new(world, setup.simulation)?;
-    drive(
-        &comm,
-        ranks,
-        writer,
-        (&scenario, setup.steps, true),
-        (out, stop),
-    )
+    drive(&comm, ranks, writer, (&scenario, steps, true), (out, stop))
 }
 
 /// Resume the run of the checkpoint at `path` over the ranks of `world`,
@@ -266,7 +274,7 @@ fn resume_in<const D: usize>(
         );
     }
     let ranks = match share {
-        Some(piece) => RankSimulation::from_parts(world, sim, piece.ids, piece.field_names)?,
+        Some(piece) => RankSimulation::from_parts(world, sim, piece.ids, Some(piece.field_names))?,
         None => RankSimulation::new(world, sim)?,
     };
     drive(

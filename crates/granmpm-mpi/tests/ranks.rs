@@ -230,6 +230,67 @@ fn what_the_ranks_refuse_is_named() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Each rank makes only its share of the points (ids `r, r + ranks, ...`),
+/// so two blocks that overlap have their overlapping points on different
+/// ranks: the run over ranks refuses them where the points meet, with one
+/// process's message (the same two points, where each was defined).
+#[test]
+fn overlapping_blocks_are_refused_as_on_one_process() {
+    let dir = std::env::temp_dir().join(format!("granmpm-mpi-overlap-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = r#"
+dimension = 2
+variant = "ugimp"
+dt = 1e-5
+steps = 10
+grid = { origin = [0.0, 0.0], spacing = 0.01, cells = [30, 20] }
+[[materials]]
+name = "sand"
+model = "density-switch"
+youngs_modulus = 1e5
+poisson_ratio = 0.3
+critical_density = 1400
+[[blocks]]
+material = "sand"
+lower = [0.02, 0.02]
+upper = [0.12, 0.10]
+points_per_cell = [2, 2]
+density = 1500
+[[blocks]]
+material = "sand"
+lower = [0.10, 0.06]
+upper = [0.20, 0.12]
+points_per_cell = [2, 2]
+density = 1500
+"#;
+    let path = dir.join("overlap.toml");
+    std::fs::write(&path, text).unwrap();
+    let scenario = granmpm_io::Scenario::load(&path).unwrap();
+    let Err(one) = scenario.build::<2>(&path) else {
+        panic!("one process refuses it")
+    };
+    let expected = one.to_string();
+    assert!(
+        expected.contains("overlaps that of material point"),
+        "{expected}"
+    );
+    let out = dir.join("out");
+    let run = launch(
+        3,
+        &[
+            "run",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    let said = report(&run);
+    assert_eq!(run.status.code(), Some(2), "{said}");
+    assert!(said.contains(&expected), "expected {expected:?} in: {said}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// The collapse with outputs every 100 steps and checkpoints every 1000,
 /// written to `dir`: the scenario's path.
 fn collapse_with_outputs(dir: &Path) -> PathBuf {

@@ -182,12 +182,35 @@ struct Maker<'c, 'p, const D: usize> {
     points: MaterialPoints<D>,
     origins: Vec<String>,
     affine: bool,
+    /// Keep only the points of ids `r, r + n, ...` (`Some((r, n))`): a
+    /// share of a run over ranks; the others are checked and dropped.
+    share: Option<(u64, u64)>,
+    /// The global id of the next point.
+    next: u64,
+    /// The global ids of the points kept, with a share.
+    ids: Vec<u64>,
+    /// Where the points dropped are checked.
+    scratch: MaterialPoints<D>,
 }
 
 impl<const D: usize> Maker<'_, '_, D> {
-    fn push(&mut self, p: MaterialPoint<D>, origin: String) -> Result<(), ScenarioError> {
-        let id = self.points.len();
-        self.points.push(p).map_err(|e| match e {
+    /// Make the next point (checked, whether it is kept or not): its index
+    /// among those kept, if it is.
+    fn push(
+        &mut self,
+        p: MaterialPoint<D>,
+        origin: String,
+    ) -> Result<Option<usize>, ScenarioError> {
+        let id = self.next as usize;
+        self.next += 1;
+        let kept = self.share.is_none_or(|(r, n)| id as u64 % n == r);
+        let store = if kept {
+            &mut self.points
+        } else {
+            self.scratch.clear();
+            &mut self.scratch
+        };
+        store.push(p).map_err(|e| match e {
             SolverError::BadPoint {
                 field,
                 requirement,
@@ -206,8 +229,14 @@ impl<const D: usize> Maker<'_, '_, D> {
             }
             other => self.ctx.point(id, &origin, other.to_string()),
         })?;
+        if !kept {
+            return Ok(None);
+        }
+        if self.share.is_some() {
+            self.ids.push(id as u64);
+        }
         self.origins.push(origin);
-        Ok(())
+        Ok(Some(self.points.len() - 1))
     }
 
     /// A point on every sub-cell of the body's lattice that it holds.
@@ -227,13 +256,13 @@ impl<const D: usize> Maker<'_, '_, D> {
                 velocity: body.motion.at(&position),
                 material: body.material,
             };
-            let id = self.points.len();
-            self.push(point, format!("{} point {made}", body.label))?;
-            if self.affine && gradient != Tensor::zeros() {
+            let kept = self.push(point, format!("{} point {made}", body.label))?;
+            if let Some(k) = kept.filter(|_| self.affine && gradient != Tensor::zeros()) {
                 // What APIC starts from.
+                let id = self.next as usize - 1;
                 self.points
-                    .set_initial_affine_velocity(id, gradient)
-                    .map_err(|e| self.ctx.point(id, &self.origins[id], e.to_string()))?;
+                    .set_initial_affine_velocity(k, gradient)
+                    .map_err(|e| self.ctx.point(id, &self.origins[k], e.to_string()))?;
             }
             made += 1;
         }
@@ -310,15 +339,25 @@ impl<const D: usize> PointPlan<D> {
     /// `spheres`, `polygons`, `points_csv`; and where each was defined. No
     /// two particle domains may overlap (modulo the periods of `grid`).
     /// With `affine` (APIC), each filled body's points start from the
-    /// gradient of the velocity it gives them.
+    /// gradient of the velocity it gives them. With `share` `Some((r, n))`,
+    /// only the points of ids `r, r + n, ...` are kept (every point is
+    /// checked), with their ids, and the overlaps are not tested: the pair
+    /// one process names may lie in two shares, and a run over ranks finds
+    /// it where its points meet ([`first_overlap`]).
     pub(super) fn make(
         self,
         ctx: &Ctx,
         grid: &Grid<D>,
         affine: bool,
-    ) -> Result<(MaterialPoints<D>, Vec<String>), ScenarioError> {
+        share: Option<(u64, u64)>,
+    ) -> Result<(MaterialPoints<D>, Vec<String>, Vec<u64>), ScenarioError> {
         // The bodies' counts are upper bounds (their lattices' boxes).
-        let most = usize::try_from(self.most()).unwrap_or(usize::MAX);
+        let most = self.most();
+        let most = match share {
+            Some((_, n)) => most.div_ceil(u128::from(n.max(1))),
+            None => most,
+        };
+        let most = usize::try_from(most).unwrap_or(usize::MAX);
         let mut origins = Vec::new();
         let room = MaterialPoints::try_with_capacity(most).and_then(|points| {
             origins
@@ -338,6 +377,10 @@ impl<const D: usize> PointPlan<D> {
             points,
             origins,
             affine,
+            share,
+            next: 0,
+            ids: Vec::new(),
+            scratch: MaterialPoints::new(),
         };
         for (p, origin) in self.single {
             maker.push(p, origin)?;
@@ -358,14 +401,20 @@ impl<const D: usize> PointPlan<D> {
         for (p, origin) in self.csv {
             maker.push(p, origin)?;
         }
-        if maker.points.is_empty() {
+        if maker.next == 0 {
             return Err(ctx.key(
                 "points",
                 "the scenario defines no material point (give points, blocks, disks, spheres, polygons or points_csv)",
             ));
         }
-        check_overlaps(ctx, &maker.points, &maker.origins, grid)?;
-        Ok((maker.points, maker.origins))
+        if let Some((q, p)) = first_overlap(&maker.points, grid).filter(|_| share.is_none()) {
+            return Err(overlap_error(
+                ctx,
+                (q, &maker.origins[q]),
+                (p, &maker.origins[p]),
+            ));
+        }
+        Ok((maker.points, maker.origins, maker.ids))
     }
 }
 
@@ -765,21 +814,34 @@ fn read_points_csv<const D: usize>(
     Ok(out)
 }
 
-/// Particle domains that overlap with positive measure (beyond round-off of
-/// the lattice fill, and of the coordinates themselves) cannot be meant: an
-/// error naming the lowest-numbered point that overlaps an earlier one, and
-/// the earliest of those. The pairs come from the connectivity crate's broad
-/// phase, at a cost linear in the points.
-/// Along a periodic axis the test is made modulo the period: each domain
-/// with its centre brought into the period, and an image shifted by a
-/// period for each seam it crosses, so that two points overlapping across
-/// the seam, or coinciding a period apart, are refused as in mid-grid.
-fn check_overlaps<const D: usize>(
+/// The error for point `q` whose particle domain overlaps that of the
+/// earlier point `p` (each with where it was defined).
+pub(super) fn overlap_error(
     ctx: &Ctx,
+    (q, origin_q): (usize, &str),
+    (p, origin_p): (usize, &str),
+) -> ScenarioError {
+    ctx.point(
+        q,
+        origin_q,
+        format!("its particle domain overlaps that of material point {p} ({origin_p})"),
+    )
+}
+
+/// Particle domains that overlap with positive measure (beyond round-off of
+/// the lattice fill, and of the coordinates themselves) cannot be meant: the
+/// lowest-numbered point of `points` that overlaps an earlier one, and the
+/// earliest of those, `(later, earlier)`, if any (a set-up refuses them).
+/// The pairs come from the connectivity crate's broad phase, at a cost
+/// linear in the points. Along a periodic axis of `grid` the test is made
+/// modulo the period: each domain with its centre brought into the period,
+/// and an image shifted by a period for each seam it crosses, so that two
+/// points overlapping across the seam, or coinciding a period apart, are
+/// found as in mid-grid.
+pub fn first_overlap<const D: usize>(
     points: &MaterialPoints<D>,
-    origins: &[String],
     grid: &Grid<D>,
-) -> Result<(), ScenarioError> {
+) -> Option<(usize, usize)> {
     let n = points.len();
     let half = |p: usize| points.domain(p).diagonal();
     let centre = |p: usize| {
@@ -838,15 +900,5 @@ fn check_overlaps<const D: usize>(
             first = Some((b, a));
         }
     });
-    match first {
-        Some((q, p)) => Err(ctx.point(
-            q,
-            &origins[q],
-            format!(
-                "its particle domain overlaps that of material point {p} ({})",
-                origins[p]
-            ),
-        )),
-        None => Ok(()),
-    }
+    first
 }

@@ -16,7 +16,8 @@ pub struct Setup<const D: usize> {
     pub simulation: Simulation<D>,
     /// Steps to take.
     pub steps: u64,
-    /// Where each point was defined, by id (`points[3]`, `blocks[0] point 12`, ...).
+    /// Where each point was defined, by id (`points[3]`, `blocks[0] point 12`, ...;
+    /// of a share, [`Scenario::build_share`], by its place in the share).
     pub origins: Vec<String>,
     /// The estimated peak memory of the simulation (bytes), as checked before it was made.
     pub memory: u128,
@@ -151,6 +152,53 @@ impl Scenario {
         max_bytes: Option<u64>,
         progress: &mut dyn FnMut(SetupStage),
     ) -> Result<Setup<D>, ScenarioError> {
+        self.build_in::<D>(path, max_bytes, progress, None)
+            .map(|(setup, _)| setup)
+    }
+
+    /// One rank's share of the run over `ranks` ranks: the simulation
+    /// holding the points of ids `rank, rank + ranks, ...` only, and their
+    /// ids. Every point is made and checked on every rank, but only the
+    /// share is kept (the memory estimate checked against `max_bytes` is
+    /// the share's). Overlapping particle domains are not tested here: the
+    /// pair one process names may lie in two shares, and the run over
+    /// ranks finds it where its points meet ([`first_overlap`],
+    /// [`Scenario::overlap_error`]). Ids are a one-process run's: the
+    /// shares, joined in id order, are its set-up.
+    pub fn build_share<const D: usize>(
+        &self,
+        path: &Path,
+        max_bytes: Option<u64>,
+        (rank, ranks): (usize, usize),
+    ) -> Result<(Setup<D>, Vec<u64>), ScenarioError> {
+        let share = (rank as u64, (ranks as u64).max(1));
+        self.build_in::<D>(path, max_bytes, &mut |_| {}, Some(share))
+    }
+
+    /// The error of a set-up in which material point `later`'s particle
+    /// domain overlaps that of the `earlier` one (each a global id and where
+    /// it was defined, [`Setup::origins`]), as [`Scenario::build`] words it:
+    /// for a run over ranks, which finds such pairs across its shares.
+    pub fn overlap_error(
+        &self,
+        path: &Path,
+        later: (u64, &str),
+        earlier: (u64, &str),
+    ) -> ScenarioError {
+        super::bodies::overlap_error(
+            &Ctx { path },
+            (later.0 as usize, later.1),
+            (earlier.0 as usize, earlier.1),
+        )
+    }
+
+    fn build_in<const D: usize>(
+        &self,
+        path: &Path,
+        max_bytes: Option<u64>,
+        progress: &mut dyn FnMut(SetupStage),
+        share: Option<(u64, u64)>,
+    ) -> Result<(Setup<D>, Vec<u64>), ScenarioError> {
         let ctx = Ctx { path };
         if self.dimension != D {
             return Err(ctx.key(
@@ -279,7 +327,8 @@ impl Scenario {
         if self.transfer == Transfer::Apic {
             estimate = estimate.with_affine_velocities::<D>();
         }
-        let memory = estimate.bytes(most, nodes);
+        let held = share.map_or(most, |(_, n)| most.div_ceil(u128::from(n)));
+        let memory = estimate.bytes(held, nodes);
         if let Some(limit) = max_bytes {
             if memory > limit as u128 {
                 return Err(ScenarioError::TooLarge {
@@ -314,7 +363,8 @@ impl Scenario {
             }
             _ => {}
         }
-        let (points, origins) = plan.make(&ctx, &grid, self.transfer == Transfer::Apic)?;
+        let (points, origins, ids) =
+            plan.make(&ctx, &grid, self.transfer == Transfer::Apic, share)?;
         progress(SetupStage::PointsMade);
         let config = SimulationConfig {
             shape_function: self.variant,
@@ -337,12 +387,13 @@ impl Scenario {
         self.fix_nodes(&ctx, &grid, &mut simulation)?;
         self.add_rigid_bodies(&ctx, &mut simulation)?;
         progress(SetupStage::Built);
-        Ok(Setup {
+        let setup = Setup {
             simulation,
             steps,
             origins,
             memory,
-        })
+        };
+        Ok((setup, ids))
     }
 
     fn grid<const D: usize>(&self, ctx: &Ctx) -> Result<Grid<D>, ScenarioError> {

@@ -7,6 +7,7 @@ mod materials;
 mod rigid_bodies;
 mod schema;
 
+pub use bodies::first_overlap;
 pub use build::{Setup, SetupStage};
 pub use schema::*;
 

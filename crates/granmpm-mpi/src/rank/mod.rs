@@ -26,6 +26,7 @@
 
 mod held;
 mod output;
+mod overlaps;
 mod written;
 pub use output::Gathered;
 
@@ -95,36 +96,37 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
     /// Share `sim` out over the ranks of `world`: every rank passes the same
     /// simulation (set up from the same scenario, or resumed from the same
     /// state), keeps a share of its points by id, and passes them on to the
-    /// owners of their blocks ([`Self::from_parts`]). The fields before the
-    /// first step are those the simulation made for it, over every point
-    /// (as one rank's outputs show at step 0).
+    /// owners of their blocks ([`Self::from_parts`]), which find the
+    /// velocity fields the first step will take, as one process shows them
+    /// before it.
     pub fn new(world: SimpleCommunicator, mut sim: Simulation<D, M>) -> Result<Self, MpiError> {
         let (rank, size) = (world.rank() as usize, world.size() as usize);
-        let solver = |error| MpiError::Solver {
-            rank,
-            error,
-            point_id: None,
-        };
-        let all = sim.points();
-        let n = all.len();
-        let every: Vec<u64> = (0..n as u64).collect();
-        let field_names = local_names(&every, all.fields());
+        let n = sim.points().len();
         let mine: Vec<usize> = (n * rank / size..n * (rank + 1) / size).collect();
-        let names = mine
-            .iter()
-            .map(|&p| field_names[all.field(p) as usize])
-            .collect();
         let ids = mine.iter().map(|&p| p as u64).collect();
-        let points = all.select(&mine).map_err(solver)?;
-        sim.replace_points(points).map_err(solver)?;
-        Self::from_parts(world, sim, ids, names)
+        let points = sim
+            .points()
+            .select(&mine)
+            .map_err(|error| MpiError::Solver {
+                rank,
+                error,
+                point_id: None,
+            })?;
+        sim.replace_points(points)
+            .map_err(|error| MpiError::Solver {
+                rank,
+                error,
+                point_id: None,
+            })?;
+        Self::from_parts(world, sim, ids, None)
     }
 
     /// A run over the ranks of `world` from any share of its points: each
     /// rank passes the run's simulation holding some of them (every point on
     /// exactly one rank), their global ids `ids` (ascending) and the names of
     /// their velocity fields `names` (the smallest global id in each, as
-    /// [`crate::fields`] names them). The blocks are cut by the whole run's
+    /// [`crate::fields`] names them; `None` at a run's start: the ranks
+    /// find them, as the first step will). The blocks are cut by the whole run's
     /// count per cell, summed over the ranks, and each point goes to the
     /// owner of its block: no rank holds more than its share and what it is
     /// given. The explicit step only (an implicit integrator is
@@ -134,7 +136,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         world: SimpleCommunicator,
         mut sim: Simulation<D, M>,
         ids: Vec<u64>,
-        names: Vec<u64>,
+        names: Option<Vec<u64>>,
     ) -> Result<Self, MpiError> {
         let comm = Comm::new(world);
         let rank = comm.rank;
@@ -151,11 +153,11 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             });
         }
         let n = sim.points().len();
-        let share = if ids.len() != n || names.len() != n {
+        let named = names.as_ref().map_or(n, Vec::len);
+        let share = if ids.len() != n || named != n {
             Err(format!(
-                "{n} points, {} ids and {} field names",
-                ids.len(),
-                names.len()
+                "{n} points, {} ids and {named} field names",
+                ids.len()
             ))
         } else if ids.windows(2).any(|w| w[0] >= w[1]) {
             Err("the ids are not ascending".to_string())
@@ -205,7 +207,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             sim,
             held: Held {
                 owned: vec![true; n],
-                names,
+                names: names.clone().unwrap_or_else(|| vec![0; n]),
                 ids,
             },
             spare,
@@ -217,8 +219,16 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             halo_scale: 1.0,
             traffic: Traffic::default(),
         };
-        this.migrate(this.sim.step_count())?;
+        let step = this.sim.step_count();
+        this.migrate(step)?;
         this.traffic.migrated = 0;
+        if names.is_none() {
+            // The fields the first step will take, as one process shows
+            // them before it.
+            let (_, names) = this.ghosts_and_fields(step)?;
+            this.held.names = names;
+            this.traffic = Traffic::default();
+        }
         tracing::debug!(rank, points = this.own().len(), "rank set up");
         Ok(this)
     }
@@ -254,6 +264,12 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
         self.sim.materials()
     }
 
+    /// This rank's simulation: its own points and its ghosts, in global-id
+    /// order, and the run's settings, grid, materials and boundary.
+    pub fn simulation(&self) -> &Simulation<D, M> {
+        &self.sim
+    }
+
     /// Steps taken.
     pub fn step_count(&self) -> u64 {
         self.sim.step_count()
@@ -285,6 +301,25 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
     /// Take one step on every rank (collective: every rank calls it).
     pub fn step(&mut self) -> Result<(), MpiError> {
         let step = self.sim.step_count();
+        let (labels, names) = self.ghosts_and_fields(step)?;
+        let stepped = self
+            .sim
+            .set_next_field_labels(&labels)
+            .and_then(|()| self.sim.step())
+            .map_err(|e| self.solver_error(e));
+        self.comm.agree(stepped, step)?;
+        self.held.names = names;
+
+        self.migrate(step)?;
+        self.rebalance(step)?;
+        self.traffic.steps += 1;
+        Ok(())
+    }
+
+    /// A step's first part: the halo, the ghosts in place, and the velocity
+    /// fields of the points held, joined across the ranks: the labels the
+    /// step takes (numbered on this rank) and each held point's field name.
+    fn ghosts_and_fields(&mut self, step: u64) -> Result<(Vec<u32>, Vec<u64>), MpiError> {
         let own = self.own();
         let h = self.sim.grid().spacing();
         let crit = &self.critical_density;
@@ -356,18 +391,7 @@ impl<const D: usize, M: ConstitutiveModel<D>> RankSimulation<D, M> {
             let n = self.held.ids.len();
             (vec![0; n], vec![0; n])
         };
-        let stepped = self
-            .sim
-            .set_next_field_labels(&labels)
-            .and_then(|()| self.sim.step())
-            .map_err(|e| self.solver_error(e));
-        self.comm.agree(stepped, step)?;
-        self.held.names = names;
-
-        self.migrate(step)?;
-        self.rebalance(step)?;
-        self.traffic.steps += 1;
-        Ok(())
+        Ok((labels, names))
     }
 
     /// Global names of this rank's fields (`names`, one per field), where
