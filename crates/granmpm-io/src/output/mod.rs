@@ -343,33 +343,20 @@ impl<const D: usize> Outputs<D> {
         }
         if let Some(list) = &self.vtk {
             if self.vtk_published != list.len() {
-                let names: Vec<String> = list
-                    .iter()
-                    .map(|&(s, _, pieces)| {
-                        if pieces {
-                            vtk::pvtp_name(s)
-                        } else {
-                            vtk::vtp_name(s)
-                        }
-                    })
-                    .collect();
-                let series = vtk::pvd(
-                    list.iter()
-                        .zip(&names)
-                        .map(|(&(s, t, _), name)| (s, t, name.as_str())),
-                );
-                write_whole(&self.dir.join("points.pvd"), &series)?;
+                let files = list.iter().map(|&(s, t, pieces)| {
+                    let name = if pieces {
+                        vtk::pvtp_name(s)
+                    } else {
+                        vtk::vtp_name(s)
+                    };
+                    (t, name)
+                });
+                write_whole(&self.dir.join("points.pvd"), &vtk::pvd(files))?;
                 if self.bodies {
-                    let names: Vec<String> = list
+                    let files = list
                         .iter()
-                        .map(|&(s, _, _)| bodies::bodies_vtp_name(s))
-                        .collect();
-                    let series = vtk::pvd(
-                        list.iter()
-                            .zip(&names)
-                            .map(|(&(s, t, _), name)| (s, t, name.as_str())),
-                    );
-                    write_whole(&self.dir.join("bodies.pvd"), &series)?;
+                        .map(|&(s, t, _)| (t, bodies::bodies_vtp_name(s)));
+                    write_whole(&self.dir.join("bodies.pvd"), &vtk::pvd(files))?;
                 }
                 self.vtk_published = list.len();
             }

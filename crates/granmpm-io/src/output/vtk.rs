@@ -247,11 +247,10 @@ pub fn vtp_piece_name(step: u64, piece: usize) -> String {
     format!("points_{step:08}.piece{piece:04}.vtp")
 }
 
-/// The ParaView collection of the steps written so far (`(step, time,
-/// file)`).
-pub(super) fn pvd<'a>(steps: impl Iterator<Item = (u64, f64, &'a str)>) -> String {
+/// The ParaView collection of the steps written so far (`(time, file)`).
+pub(super) fn pvd(steps: impl Iterator<Item = (f64, String)>) -> String {
     let mut s = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n");
-    for (_, time, file) in steps {
+    for (time, file) in steps {
         let mut t = String::new();
         num(&mut t, time);
         s += &format!("    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{file}\"/>\n");
