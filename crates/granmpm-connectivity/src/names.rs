@@ -37,14 +37,7 @@ pub fn dense_labels(names: &[u64]) -> Vec<u32> {
 /// than per point. The first point of a name is the first point of the
 /// smallest label it names.
 pub fn dense_labels_of(labels: &[u32], names: &[u64]) -> Vec<u32> {
-    let mut number: HashMap<u64, u32> = HashMap::new();
-    let of_label: Vec<u32> = names
-        .iter()
-        .map(|n| {
-            let next = number.len() as u32;
-            *number.entry(*n).or_insert(next)
-        })
-        .collect();
+    let of_label = dense_labels(names);
     labels.iter().map(|&l| of_label[l as usize]).collect()
 }
 

@@ -295,27 +295,8 @@ fn read_pieces<const D: usize>(
     comm: &SimpleCommunicator,
 ) -> Result<PiecePoints<D>, MpiError> {
     let (rank, size) = (comm.rank() as usize, comm.size() as usize);
-    // The header's store of no points: its internal variables per point.
-    let mut points = cp.state.points.clone();
-    let (mut ids, mut names) = (Vec::new(), Vec::new());
-    let solver = |error| MpiError::Solver {
-        rank,
-        error,
-        point_id: None,
-    };
-    for piece in cp.pieces.iter().skip(rank).step_by(size) {
-        let p = checkpoint::read_piece::<D>(path, piece)?;
-        points.append(&p.points).map_err(solver)?;
-        ids.extend(p.ids);
-        names.extend(p.field_names);
-    }
-    let mut order: Vec<usize> = (0..ids.len()).collect();
-    order.sort_unstable_by_key(|&i| ids[i]);
-    Ok(PiecePoints {
-        ids: order.iter().map(|&i| ids[i]).collect(),
-        field_names: order.iter().map(|&i| names[i]).collect(),
-        points: points.select(&order).map_err(solver)?,
-    })
+    let mine = cp.pieces.iter().skip(rank).step_by(size);
+    Ok(checkpoint::join_pieces(path, cp, mine)?)
 }
 
 /// Rigid bodies are refused in a run over ranks: the loads they feel, which

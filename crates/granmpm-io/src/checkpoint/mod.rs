@@ -22,7 +22,9 @@
 //! [`Simulation::from_state`]: granmpm_solver::Simulation::from_state
 
 mod pieces;
-pub use pieces::{assemble, piece_path, read_piece, write_piece, CheckpointPiece, PiecePoints};
+pub use pieces::{
+    assemble, join_pieces, piece_path, read_piece, write_piece, CheckpointPiece, PiecePoints,
+};
 
 use crate::scenario::Scenario;
 use crate::{write_atomically, CheckpointError, OutputLengths};

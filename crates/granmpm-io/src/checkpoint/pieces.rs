@@ -155,6 +155,37 @@ pub fn read_piece<const D: usize>(
     Ok(points)
 }
 
+/// The points of `pieces` of `checkpoint` (read beside `path`, the
+/// checkpoint's file) joined in global-id order: every piece for one
+/// process ([`assemble`]), a share of them for a rank of a run over ranks.
+pub fn join_pieces<'a, const D: usize>(
+    path: &Path,
+    checkpoint: &Checkpoint<D>,
+    pieces: impl Iterator<Item = &'a CheckpointPiece>,
+) -> Result<PiecePoints<D>, CheckpointError> {
+    let invalid = |message: String| CheckpointError::Invalid {
+        path: path.to_path_buf(),
+        message,
+    };
+    // The state's store of no points: its internal variables per point.
+    let mut all = checkpoint.state.points.clone();
+    let (mut ids, mut names) = (Vec::new(), Vec::new());
+    for piece in pieces {
+        let p = read_piece::<D>(path, piece)?;
+        all.append(&p.points)
+            .map_err(|e| invalid(format!("{}: {e}", piece.file)))?;
+        ids.extend(p.ids);
+        names.extend(p.field_names);
+    }
+    let mut order: Vec<usize> = (0..ids.len()).collect();
+    order.sort_unstable_by_key(|&i| ids[i]);
+    Ok(PiecePoints {
+        ids: order.iter().map(|&i| ids[i]).collect(),
+        field_names: order.iter().map(|&i| names[i]).collect(),
+        points: all.select(&order).map_err(|e| invalid(e.to_string()))?,
+    })
+}
+
 /// Put the points of `checkpoint`'s pieces (read beside `path`, the
 /// checkpoint's file) into its state, in global-id order, their fields
 /// numbered by first appearance as one process numbers them; nothing to do
@@ -171,30 +202,18 @@ pub fn assemble<const D: usize>(
         path: path.to_path_buf(),
         message,
     };
-    // The state's store of no points: its internal variables per point.
-    let mut all = checkpoint.state.points.clone();
-    let (mut ids, mut names) = (Vec::new(), Vec::new());
-    for piece in &checkpoint.pieces {
-        let p = read_piece::<D>(path, piece)?;
-        all.append(&p.points)
-            .map_err(|e| invalid(format!("{}: {e}", piece.file)))?;
-        ids.extend(p.ids);
-        names.extend(p.field_names);
-    }
-    let mut order: Vec<usize> = (0..ids.len()).collect();
-    order.sort_unstable_by_key(|&i| ids[i]);
-    if let Some(k) = (0..order.len()).find(|&k| ids[order[k]] != k as u64) {
+    let mut joined = join_pieces(path, checkpoint, checkpoint.pieces.iter())?;
+    if let Some(k) = (0..joined.ids.len()).find(|&k| joined.ids[k] != k as u64) {
         return Err(invalid(format!(
             "its pieces do not hold the points 0..{} each once (point {k} is missing or repeated)",
-            ids.len()
+            joined.ids.len()
         )));
     }
-    let mut points = all.select(&order).map_err(|e| invalid(e.to_string()))?;
-    let names: Vec<u64> = order.iter().map(|&i| names[i]).collect();
-    points
-        .set_field_labels(&granmpm_connectivity::dense_labels(&names))
+    joined
+        .points
+        .set_field_labels(&granmpm_connectivity::dense_labels(&joined.field_names))
         .map_err(|e| invalid(e.to_string()))?;
-    checkpoint.state.points = points;
+    checkpoint.state.points = joined.points;
     checkpoint.pieces.clear();
     Ok(())
 }
